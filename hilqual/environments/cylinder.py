@@ -319,6 +319,17 @@ class _InfiniteCylinder(Environment):
         return self.values["area_cap"] / self.values["area_ratio"]
 
     @property
+    def reflected_inertia_kg_m2(self) -> float:
+        """Virtual mass seen on the rod motor's shaft, M·(k_d/A_rod)² [kg·m²].
+
+        The rod motor turns k_d/A_rod radians per metre of stroke, so the virtual mass
+        weighs on it like this inertia.  Its ratio to the motor's own inertia is the gain
+        of the flow-to-pressure loop (the pressure controller's torque ≈ k_d·p_d feeds the
+        shaft's own acceleration back, filtered and delayed); see docs/ENVIRONMENTS.md.
+        """
+        return self.values["mass"] * (self.displacement_m3_rad / self.area_rod_m2) ** 2
+
+    @property
     def viscous_friction_per_normalized_n(self) -> float:
         """k_f expressed per normalized rod-motor speed [N/normalized] (for the report)."""
         return friction_si_to_per_normalized(self.values["viscous_friction"], self.area_rod_m2,

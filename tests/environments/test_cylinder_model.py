@@ -174,7 +174,7 @@ def test_flow_to_pressure_differentiator_exact_on_velocity_ramp():
 
 
 def test_flow_to_pressure_filtered_acceleration_converges_on_ramp():
-    env = build("infinite_cylinder_flow_to_pressure")  # 20 Hz filter: τ = 8 ms
+    env = build("infinite_cylinder_flow_to_pressure", acceleration_filter_cutoff="20 Hz")  # τ = 8 ms
     acceleration = 0.5
     n = 400  # 50 time constants
     velocity = acceleration * DT * np.arange(1, n + 1)

@@ -42,6 +42,7 @@ def cylinder_runs(rig):
     valve = cylinder_valve(10000)
     cases = {
         "C1": ("infinite_cylinder_flow_to_pressure", {}),
+        "C2": ("infinite_cylinder_flow_to_pressure", {"mass": "70000 lbf*s/normalized"}),
         "C3": ("infinite_cylinder_pressure_to_flow", {}),
         "C4": ("infinite_cylinder_pressure_to_flow", {"mass": "1000 lbf*s/normalized"}),
         "C5": ("infinite_cylinder_pressure_to_flow", {"viscous_friction": "-2700 lbf/normalized"}),
@@ -58,6 +59,30 @@ def test_flow_to_pressure_is_far_noisier_than_pressure_to_flow(cylinder_runs):
     """C1 vs C3 (Figs. 44, 48): the inverse-dynamics causality drowns in torque noise."""
     assert torque_noise_share(cylinder_runs["C1"]) >= 3 * torque_noise_share(cylinder_runs["C3"])
     assert torque_noise_share(cylinder_runs["C3"]) < 0.10  # "smooth and relatively noise free"
+
+
+def test_heavier_virtual_mass_is_noisier_still(cylinder_runs):
+    """C2 vs C1 (Figs. 44-45): at 70,000 lb 'the noise consumed almost the entire torque'."""
+    c1, c2 = (torque_noise_share(cylinder_runs[k], window=slice(4000, 6000)) for k in ("C1", "C2"))
+    assert c2 > c1 + 0.05
+    assert c2 > 0.9
+
+
+def test_flow_to_pressure_quiet_when_virtual_mass_is_light_on_the_shaft(rig):
+    """The inverse-dynamics loop gain is the virtual mass reflected to the rod motor's shaft
+    over the shaft's own inertia (docs/ENVIRONMENTS.md): with the same valve steps, a
+    virtual mass reflected at a tenth of the unit's inertia stays quiet, the thesis's
+    30,000 lb (reflected at ~23x) does not."""
+    unit_inertia = rig["motor.rotor_inertia"] + rig["motor.coupling_inertia"] + rig["gear_motor.inertia"]
+    light = environment(rig, "infinite_cylinder_flow_to_pressure", mass="130 lbf*s/normalized")
+    heavy = environment(rig, "infinite_cylinder_flow_to_pressure")
+    assert light.reflected_inertia_kg_m2 / unit_inertia == pytest.approx(0.1, rel=0.05)
+    assert heavy.reflected_inertia_kg_m2 / unit_inertia == pytest.approx(23.2, rel=0.05)
+    valve = cylinder_valve(10000)
+    quiet, loud = (torque_noise_share(run(rig, env, valve, 10.0), window=slice(4000, 6000))
+                   for env in (light, heavy))
+    assert quiet < 0.15
+    assert loud > 3 * quiet
 
 
 def test_pressure_to_flow_rod_pressure_spikes_on_flow_increase(cylinder_runs):
