@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hilqual.environments import make_environment
 from hilqual.environments._units import PSI_TO_PA, STANDARD_GRAVITY_M_S2
@@ -220,3 +222,47 @@ def test_boom_on_ideal_oil_columns_rings_at_its_linear_frequency():
         np.testing.assert_allclose(measured, predicted, rtol=0.02)
         frequencies.append(measured)
     assert frequencies[0] < frequencies[1] < frequencies[2]
+
+
+# ------------------------------------------------------------------ raising: which side holds
+
+def steady_raising_rod_pressure(env, angle, boom_velocity, pressure_cap):
+    """Rod pressure [Pa] at which the boom, raising at ``boom_velocity`` [rad/s] through
+    ``angle`` [rad] against ``pressure_cap`` [Pa], neither speeds up nor slows down over one
+    step of the model (bisection: the boom accelerates monotonically with rod pressure)."""
+    params = env.params_array()
+    measured = np.array([0.0, pressure_cap, 0.0, 0.0, 6.0])
+    out = np.zeros(env.out_length)
+
+    def gain(pressure_rod):
+        state = np.array([angle, boom_velocity])
+        measured[0] = pressure_rod
+        backhoe_boom_step(params, state, measured, out, DT)
+        return state[1] - boom_velocity
+
+    low, high = 0.0, 1.0e9
+    assert gain(low) < 0 < gain(high)
+    for _ in range(80):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if gain(middle) < 0 else (low, middle)
+    return 0.5 * (low + high)
+
+
+@settings(max_examples=60, deadline=None)
+@given(angle=st.floats(0.25, 1.2), boom_velocity=st.floats(0.01, 0.5),
+       pressure_cap_psi=st.floats(0.0, 1500.0))
+def test_steady_raising_needs_rod_pressure_above_cap_pressure(angle, boom_velocity,
+                                                              pressure_cap_psi):
+    """B2, p. 83.  Raising retracts the cylinder (extension lowers the boom): the boom's
+    weight pulls on the rod side, and friction opposes the retraction, so holding a steady
+    raise takes p_rod·A_rod = p_cap·A_cap + |F_gravity| + |F_friction|, i.e. p_rod > 1.37·p_cap
+    whatever the cap back-pressure through the meter-out orifice.  The thesis's 'pressure
+    in the cap side is much higher during raising' can only mean higher than while
+    lowering (Fig. 54: near zero), which B2/B3 show; cap above rod in steady raising, as
+    ACCEPTANCE.md's B2 row reads it, contradicts this balance."""
+    env = build()
+    pressure_cap = pressure_cap_psi * PSI_TO_PA
+    pressure_rod = steady_raising_rod_pressure(env, angle, boom_velocity, pressure_cap)
+    assert pressure_rod > 1.37 * pressure_cap
+    # and at least the holding pressure of that angle on top of the cap's push
+    assert pressure_rod >= env.holding_pressure_rod_pa(angle) + 1.37 * pressure_cap - 1.0
