@@ -188,7 +188,7 @@ def test_flow_to_pressure_constant_speed_force_balance_and_continuity():
     v = env.values
     omega_rod = 100.0  # valve flow into the rod side: retraction
     p_cap = 1.5e6
-    outs = run(env, [[0.0, p_cap, omega_rod, 0.0, 5.2]] * 300)
+    outs = run(env, [[0.0, p_cap, omega_rod, 0.0, 5.2]] * 5000)  # 30 time constants of 1 Hz
     velocity = -K_D * omega_rod / env.area_rod_m2
     np.testing.assert_allclose(outs[-1, 2], velocity, rtol=1e-12)
     expected = (p_cap * v["area_cap"] - v["viscous_friction"] * velocity) / env.area_rod_m2
