@@ -42,8 +42,9 @@ Kinds and their options (times as unit strings, e.g. ``"2 s"``):
 ``rig_parameter``  ``parameter`` (dotted rig key) or ``parameters`` (summed); ``from_unit``
                    converts a derived value, ``times`` multiplies it (e.g. a speed),
                    ``minus_parameter`` is subtracted (flow start = neutral − deadband)
-``compare_reference``  ``reference`` (a CSV in ``reference_data/backhoe/``) — the reference
-                   is read when it exists; otherwise NaN with the reason
+``compare_reference``  ``reference`` (a CSV in ``reference_data/backhoe/traces/`` with its
+                   provenance sidecar): peak of ``output`` over the reference's peak; a
+                   missing, invalid or synthetic reference gives NaN with the reason
 =================  ==========================================================================
 
 Any kind also takes ``of = [a, b]`` with ``op = "ratio" | "difference"``: the metric is
@@ -74,7 +75,8 @@ from hilqual.metrics import (
     oscillation_metrics,
     step_metrics,
 )
-from hilqual.qualify.figures import METRIC_UNITS, REFERENCE_DATA
+from hilqual.qualify.figures import METRIC_UNITS
+from hilqual.qualify.reference import BACKHOE_DATA, load_reference_trace
 from hilqual.units import convert, parse_any_quantity
 
 __all__ = ["Measurement", "measure", "measure_one", "metric_unit", "KIND_FUNCTIONS"]
@@ -390,16 +392,30 @@ def _rig_parameter(spec: MetricSpec, ctx: _Context, opts: dict) -> float:
 
 
 def _compare_reference(spec: MetricSpec, ctx: _Context, opts: dict) -> float:
-    path = REFERENCE_DATA / "backhoe" / str(opts.get("reference", ""))
+    """Peak of ``output`` in ``window`` over the peak of the reference trace's column.
+
+    The reference is read with its provenance (:func:`hilqual.qualify.reference.load_reference_trace`);
+    a synthetic one, or one that fails validation, gives NaN with the reason.
+    """
+    name = str(opts.get("reference", ""))
+    path = BACKHOE_DATA / "traces" / name
     if not path.is_file():
-        raise _Missing(f"reference data {path.relative_to(REFERENCE_DATA.parent)} not "
-                       "available yet: the real-backhoe reference is not in reference_data/")
-    reference = pd.read_csv(path)
-    column = opts.get("reference_column", spec.output)
-    if column not in reference.columns:
-        raise _Missing(f"reference {path.name} has no column {column!r}")
+        raise _Missing(f"no measured or digitised reference {name} in "
+                       "reference_data/backhoe/traces/ (a synthetic trace is refused for "
+                       "fidelity verdicts)")
+    try:
+        reference = load_reference_trace(path)
+    except TraceError as exc:
+        raise _Missing(f"reference refused: {exc}") from None
+    if reference.kind == "synthetic":
+        raise _Missing(f"reference {name} is synthetic: refused for fidelity verdicts")
+    # the sidecar's [compare] columns map reference columns to emulation columns
+    mapped = [ref for ref, emulated in reference.columns.items() if emulated == spec.output]
+    column = opts.get("reference_column", mapped[0] if mapped else spec.output)
+    if column not in reference.frame.columns:
+        raise _Missing(f"reference {name} has no column {column!r}")
     measured = float(ctx.column(spec.output)[ctx.mask(spec.window)].max())
-    return measured / float(reference[column].max())
+    return measured / float(reference.frame[column].max())
 
 
 KIND_FUNCTIONS: dict[str, Callable[[MetricSpec, _Context, dict], float]] = {

@@ -97,4 +97,48 @@ def test_missing_reference_data_is_nan_with_reason(context):
     trace = pd.DataFrame({"time_s": T, "p": 0 * T})
     ratio = _measure(context, trace, name="peak_to_reference_ratio", kind="compare_reference",
                      output="p", options={"reference": "no-such-file.csv"})
-    assert math.isnan(ratio.value) and "not available" in ratio.reason
+    assert math.isnan(ratio.value) and "no measured or digitised reference" in ratio.reason
+
+
+def test_synthetic_reference_is_refused_for_verdicts(context):
+    trace = pd.DataFrame({"time_s": T, "pressure_b_pa": 0 * T})
+    ratio = _measure(context, trace, name="peak_to_reference_ratio", kind="compare_reference",
+                     output="pressure_b_pa",
+                     options={"reference": "synthetic_fig57_raise_lower.csv"})
+    assert math.isnan(ratio.value) and "synthetic: refused" in ratio.reason
+
+
+def _measured_reference(tmp_path, monkeypatch, kind="measured"):
+    """The bundled synthetic trace copied as if it were a measured recording."""
+    import hilqual.qualify.measure as measure_module
+    from hilqual.qualify.reference import BACKHOE_DATA
+
+    source = BACKHOE_DATA / "traces" / "synthetic_fig57_raise_lower"
+    folder = tmp_path / "traces"
+    folder.mkdir()
+    (folder / "fig57_recording.csv").write_bytes(source.with_suffix(".csv").read_bytes())
+    sidecar = source.with_name(source.name + ".provenance.toml").read_text()
+    (folder / "fig57_recording.provenance.toml").write_text(
+        sidecar.replace('kind = "synthetic"', f'kind = "{kind}"'))
+    monkeypatch.setattr(measure_module, "BACKHOE_DATA", tmp_path)
+    return pd.read_csv(folder / "fig57_recording.csv")
+
+
+def test_measured_reference_ratio_of_peaks_through_the_sidecar_columns(context, tmp_path,
+                                                                       monkeypatch):
+    reference = _measured_reference(tmp_path, monkeypatch)
+    trace = pd.DataFrame({"time_s": T, "pressure_b_pa": 1.0e6 * np.sin(T)})
+    ratio = _measure(context, trace, name="peak_to_reference_ratio", kind="compare_reference",
+                     output="pressure_b_pa", options={"reference": "fig57_recording.csv"})
+    # pressure_b_pa is the cap side: the sidecar maps pressure_cap_pa to it
+    expected = 1.0e6 * np.sin(T).max() / reference["pressure_cap_pa"].max()
+    np.testing.assert_allclose(ratio.value, expected, rtol=1e-12)
+
+
+def test_invalid_reference_is_nan_naming_the_problem(context, tmp_path, monkeypatch):
+    _measured_reference(tmp_path, monkeypatch, kind="guessed")
+    trace = pd.DataFrame({"time_s": T, "pressure_b_pa": 0 * T})
+    ratio = _measure(context, trace, name="peak_to_reference_ratio", kind="compare_reference",
+                     output="pressure_b_pa", options={"reference": "fig57_recording.csv"})
+    assert math.isnan(ratio.value) and "reference refused" in ratio.reason
+    assert "kind must be one of" in ratio.reason
