@@ -98,6 +98,7 @@ ENVIRONMENT_KINDS = (
 METRIC_KINDS = (
     "step", "chirp", "effort", "delay", "oscillation", "noise", "tracking", "peak", "min",
     "mean", "slope", "spectrum", "steady_state", "compare_reference", "rig_parameter",
+    "emulation",
 )
 _ID_RE = re.compile(r"^([A-Z][0-9]{1,2})-[a-z0-9]+(?:-[a-z0-9]+)*$")
 _COLUMN_RE = re.compile(r"^[a-z][a-z0-9_]*$")

@@ -45,6 +45,11 @@ Kinds and their options (times as unit strings, e.g. ``"2 s"``):
 ``compare_reference``  ``reference`` (a CSV in ``reference_data/backhoe/traces/`` with its
                    provenance sidecar): peak of ``output`` over the reference's peak; a
                    missing, invalid or synthetic reference gives NaN with the reason
+``emulation``      ``quantity`` = ``loop_gain_ratio`` | ``oil_column_frequency_hz`` |
+                   ``reflected_inertia_kg_m2`` | ``motor_hose_frequency_hz`` |
+                   ``moment_arm_m``: closed-form figures of the environment on the rig
+                   (:mod:`hilqual.environments.feasibility`); ``at`` = a time at which the
+                   backhoe's moment arm is read off the trace (default: its initial angle)
 =================  ==========================================================================
 
 Any kind also takes ``of = [a, b]`` with ``op = "ratio" | "difference"``: the metric is
@@ -418,11 +423,39 @@ def _compare_reference(spec: MetricSpec, ctx: _Context, opts: dict) -> float:
     return measured / float(reference.frame[column].max())
 
 
+def _emulation(spec: MetricSpec, ctx: _Context, opts: dict) -> float:
+    """A closed-form figure of the experiment's environment on the rig
+    (:func:`hilqual.environments.feasibility.emulation_figures`); ``at`` (a time) reads the
+    backhoe's moment arm off the trace at that instant."""
+    from hilqual.environments.dispatch import make_environment
+    from hilqual.environments.feasibility import EMULATION_QUANTITIES, emulation_figures
+
+    quantity = opts["quantity"]
+    if quantity not in EMULATION_QUANTITIES:
+        raise InputError(f"unknown quantity {quantity!r} ({', '.join(EMULATION_QUANTITIES)})",
+                         file=str(ctx.experiment.source), key=f"metrics.{spec.name}.options")
+    spec_env = ctx.experiment.environment
+    if spec_env is None:
+        raise _Missing("the experiment has no [environment]")
+    environment = make_environment(
+        spec_env.kind, spec_env.parameters, displacement_m3_rad=ctx.rig["gear_motor.displacement"],
+        nominal_speed_rad_s=ctx.rig["motor.nominal_speed"], file=ctx.experiment.source)
+    arm = None
+    if "at" in opts:
+        index = int(np.searchsorted(ctx.t, _seconds(opts["at"])))
+        arm = float(ctx.column("env_moment_arm_m")[min(index, ctx.t.size - 1)])
+    figures = emulation_figures(environment, ctx.rig, moment_arm_m=arm)
+    if quantity not in figures:
+        raise _Missing(f"{quantity} does not apply to {spec_env.kind}")
+    return figures[quantity]
+
+
 KIND_FUNCTIONS: dict[str, Callable[[MetricSpec, _Context, dict], float]] = {
     "step": _step, "chirp": _chirp, "effort": _effort, "delay": _delay, "noise": _noise,
     "tracking": _tracking, "peak": _peak, "min": _min, "mean": _mean, "slope": _slope,
     "steady_state": _steady_state, "oscillation": _oscillation,
     "rig_parameter": _rig_parameter, "compare_reference": _compare_reference,
+    "emulation": _emulation,
 }
 
 def metric_unit(name: str) -> str:
@@ -485,7 +518,7 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
         else:
             ctx = _Context(experiment, trace, rig, done)
             value = KIND_FUNCTIONS[spec.kind](spec, ctx, opts)
-            if spec.kind != "rig_parameter" and _si_unit(unit) is not None:
+            if spec.kind not in ("rig_parameter", "emulation") and _si_unit(unit) is not None:
                 value = float(convert(value, _si_unit(unit), _pint_unit(unit)))
     except _Missing as why:
         return Measurement(NAN, unit, str(why))

@@ -142,3 +142,18 @@ def test_invalid_reference_is_nan_naming_the_problem(context, tmp_path, monkeypa
                      output="pressure_b_pa", options={"reference": "fig57_recording.csv"})
     assert math.isnan(ratio.value) and "reference refused" in ratio.reason
     assert "kind must be one of" in ratio.reason
+
+
+def test_emulation_figure_needs_an_environment(context):
+    trace = pd.DataFrame({"time_s": T})
+    gain = _measure(context, trace, name="loop_gain_ratio", kind="emulation",
+                    options={"quantity": "loop_gain_ratio"})
+    assert math.isnan(gain.value) and "no [environment]" in gain.reason
+
+
+def test_emulation_figure_unknown_quantity_is_an_input_error(context):
+    from hilqual.errors import InputError
+
+    with pytest.raises(InputError, match="unknown quantity 'stiffness'"):
+        _measure(context, pd.DataFrame({"time_s": T}), name="stiffness_ratio",
+                 kind="emulation", options={"quantity": "stiffness"})
