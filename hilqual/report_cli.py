@@ -1,12 +1,14 @@
 """``hilqual report RUN_DIR``: re-render report.html and report.pdf from a run folder.
 
-Reads ``results.json`` and the traces (DESIGN.md §9); nothing is simulated.  Exit 0 when
-the reports were written, 2 when the run folder or its results.json cannot be used.
+Reads ``results.json`` and the traces (DESIGN.md §9); nothing is simulated.  A sweep folder
+(``summary.json``, no ``results.json``) gets its ``sweep.html`` re-rendered instead.  Exit 0
+when the reports were written, 2 when the folder or its results cannot be used.
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from hilqual.report import build_reports
 
@@ -15,13 +17,20 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``report`` options to ``parser``."""
-    parser.add_argument("run_dir", metavar="RUN_DIR", help="a run folder with results.json")
+    parser.add_argument("run_dir", metavar="RUN_DIR",
+                        help="a run folder with results.json, or a sweep folder with summary.json")
     parser.add_argument("--no-pdf", action="store_true", help="write report.html only")
     parser.add_argument("--no-html", action="store_true", help="write report.pdf only")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hilqual report``; returns the exit code."""
+    folder = Path(args.run_dir)
+    if not (folder / "results.json").is_file() and (folder / "summary.json").is_file():
+        from hilqual.report.sweep import render_sweep_html
+
+        print(render_sweep_html(folder))
+        return 0
     for path in build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf):
         print(path)
     return 0

@@ -73,7 +73,8 @@ def _print_summary(run) -> None:
             print(f"  sensitivity {metric}: " +
                   ", ".join(f"{r['parameter']} {r['spearman_rho']:+.2f}" for r in top))
     plots = f", {run.out}/plots/" if (run.out / "plots").is_dir() else ""
-    print(f"  results: {run.out}/summary.json, {run.out}/samples.sqlite{plots}")
+    print(f"  results: {run.out}/summary.json, {run.out}/samples.sqlite{plots}, "
+          f"{run.out}/sweep.html")
 
 
 def run(args) -> int:

@@ -240,7 +240,8 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
               scheduler: str | None = None, keep_traces: bool = False,
               figures_path: str | None = None, plots: bool = True,
               progress: Callable[[int, int], None] | None = None) -> SweepRun:
-    """Run (or resume) a sweep and write ``samples.sqlite``, ``summary.json`` and plots.
+    """Run (or resume) a sweep and write ``samples.sqlite``, ``summary.json``, plots and
+    ``sweep.html`` (:func:`hilqual.report.sweep.render_sweep_html`).
 
     ``progress(done, total)`` is called after each finished sample.
     """
@@ -273,5 +274,8 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
         from hilqual.sweep.plots import plot_summary
 
         plot_summary(out, summary)
+    from hilqual.report.sweep import render_sweep_html
+
+    render_sweep_html(out)
     return SweepRun(out, total, computed, len(done), errors, time.perf_counter() - start,
                     executor.name, summary)
