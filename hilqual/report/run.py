@@ -19,10 +19,10 @@ from pathlib import Path
 import pandas as pd
 
 from hilqual.errors import InputError, TraceError
-from hilqual.traceio import TIME_COLUMN
 from hilqual.qualify.text import finite  # noqa: F401  (re-exported for the report modules)
+from hilqual.traceio import TIME_COLUMN
 
-__all__ = ["RunData", "load_run", "read_trace_columns", "read_history", "History",
+__all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
            "git_commit"]
 
 
@@ -60,6 +60,23 @@ class RunData:
         return None if not rel else (self.run_dir / rel)
 
 
+def read_document(folder: Path, name: str, *, folder_kind: str, how: str,
+                  schema_note: str = "") -> dict:
+    """``folder/name`` as a JSON object of schema 1, or InputError naming the file."""
+    path = folder / name
+    if not folder.is_dir():
+        raise InputError(f"no such {folder_kind} folder", file=str(folder))
+    if not path.is_file():
+        raise InputError(f"no {name} in the {folder_kind} folder ({how})", file=str(path))
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
+    if not isinstance(document, dict) or document.get("schema") != 1:
+        raise InputError(f"{name} schema must be 1{schema_note}", file=str(path), key="schema")
+    return document
+
+
 def load_run(run_dir: str | Path) -> RunData:
     """Load ``RUN_DIR/results.json``.
 
@@ -70,18 +87,8 @@ def load_run(run_dir: str | Path) -> RunData:
     """
     run_dir = Path(run_dir)
     path = run_dir / "results.json"
-    if not run_dir.is_dir():
-        raise InputError("no such run folder", file=str(run_dir))
-    if not path.is_file():
-        raise InputError("no results.json in the run folder (run hilqual run-suite first)",
-                         file=str(path))
-    try:
-        results = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
-    if not isinstance(results, dict) or results.get("schema") != 1:
-        raise InputError("results.json schema must be 1 (DESIGN.md §9)", file=str(path),
-                         key="schema")
+    results = read_document(run_dir, "results.json", folder_kind="run",
+                            how="run hilqual run-suite first", schema_note=" (DESIGN.md §9)")
     experiments = results.get("experiments")
     if not isinstance(experiments, list) or not all(isinstance(e, dict) for e in experiments):
         raise InputError("'experiments' must be a list of objects", file=str(path),

@@ -10,40 +10,30 @@ escaping and content-security policy as ``report.html`` (:mod:`hilqual.report.ht
 from __future__ import annotations
 
 import base64
-import json
 from pathlib import Path
 
 from hilqual import __version__
 from hilqual.errors import InputError
 from hilqual.qualify.text import expected_text, format_value
 from hilqual.report.html import _ENV
+from hilqual.report.run import read_document
 
 __all__ = ["render_sweep_html", "SWEEP_REPORT_NAME"]
 
 SWEEP_REPORT_NAME = "sweep.html"
 _PLOTS = (("metrics", "Distribution of each metric over the samples; criteria bands shaded."),
-          ("pass_probability", "Probability of passing each criterion, with its 95 % "
-                               "Clopper-Pearson interval."),
+          ("pass_probability", ("Probability of passing each criterion, with its 95 % "
+                                "Clopper-Pearson interval.")),
           ("sensitivity", "Spearman rank correlation of each parameter with each metric."))
 _STATS = ("mean", "std", "min", "p05", "p50", "p95", "max")
 
 
 def _load_summary(folder: Path) -> dict:
-    path = folder / "summary.json"
-    if not folder.is_dir():
-        raise InputError("no such sweep folder", file=str(folder))
-    if not path.is_file():
-        raise InputError("no summary.json in the sweep folder (run hilqual sweep first)",
-                         file=str(path))
-    try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
-    if not isinstance(summary, dict) or summary.get("schema") != 1:
-        raise InputError("summary.json schema must be 1", file=str(path), key="schema")
+    summary = read_document(folder, "summary.json", folder_kind="sweep", how="run hilqual sweep first")
     for key in ("metrics", "criteria", "parameters", "samples"):
         if key not in summary:
-            raise InputError(f"summary.json has no '{key}'", file=str(path), key=key)
+            raise InputError(f"summary.json has no '{key}'", file=str(folder / "summary.json"),
+                             key=key)
     return summary
 
 

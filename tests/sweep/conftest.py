@@ -52,3 +52,16 @@ def write_spec(tmp_path: Path):
         return path
 
     return write
+
+
+@pytest.fixture(scope="session")
+def finished_sweep(tmp_path_factory):
+    """One finished run of SPEC_TEXT (2 workers, traces kept) shared by the output tests."""
+    from hilqual.cli import main
+
+    folder = tmp_path_factory.mktemp("sweep")
+    spec = folder / "sweep.toml"
+    spec.write_text(SPEC_TEXT, encoding="utf-8")
+    out = folder / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--keep-traces", "--jobs", "2"]) == 0
+    return out

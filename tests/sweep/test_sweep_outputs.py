@@ -17,13 +17,8 @@ from hilqual.sweep.task import perturbed_rig
 
 
 @pytest.fixture(scope="module")
-def finished(tmp_path_factory, spec_text):
-    folder = tmp_path_factory.mktemp("sweep")
-    spec = folder / "sweep.toml"
-    spec.write_text(spec_text, encoding="utf-8")
-    out = folder / "out"
-    assert main(["sweep", str(spec), "--out", str(out), "--keep-traces", "--jobs", "2"]) == 0
-    return out
+def finished(finished_sweep):
+    return finished_sweep
 
 
 def test_summary_document(finished):

@@ -15,13 +15,8 @@ from hilqual.report.sweep import render_sweep_html
 
 
 @pytest.fixture(scope="module")
-def finished(tmp_path_factory, spec_text):
-    folder = tmp_path_factory.mktemp("sweep-report")
-    spec = folder / "sweep.toml"
-    spec.write_text(spec_text, encoding="utf-8")
-    out = folder / "out"
-    assert main(["sweep", str(spec), "--out", str(out), "--jobs", "2"]) == 0
-    return out
+def finished(finished_sweep):
+    return finished_sweep
 
 
 def test_sweep_writes_its_report_with_every_criterion_and_metric(finished):
