@@ -36,8 +36,12 @@ PSI = 6894.757293168361  # [Pa] per psi: the grids below are written as the thes
 
 #: desired pressures of the torque map and the low-speed table [psi] (Fig. 24 range and beyond)
 PRESSURE_GRID_PSI = (0.0, 100.0, 200.0, 300.0, 450.0, 600.0, 900.0, 1200.0, 1500.0, 1800.0, 2100.0)
-#: motor speeds of the torque map [rad/s] (+-0.5 normalized; low speeds for Fig. 21)
-SPEED_GRID = (-157.0, -80.0, -40.0, -15.0, -6.0, 6.0, 15.0, 40.0, 80.0, 157.0)
+#: motor speeds of the torque map [rad/s] (+-0.5 normalized; low speeds for Fig. 21; 88.2 rad/s
+#: = 2.1 GPM, the flow of the thesis's pressure tests (Fig. 24): a lab calibrates at the flow
+#: it tests.  Without that row the table at 2.1 GPM is interpolated towards 157 rad/s, where
+#: 200 psi lies below the line-loss floor and the row is extrapolated: the 200 psi stair of
+#: P5 then moved by up to 25 psi with the details of that extrapolation)
+SPEED_GRID = (-157.0, -80.0, -40.0, -15.0, -6.0, 6.0, 15.0, 40.0, 80.0, 88.2, 157.0)
 #: oil temperatures of the torque map [degC] (Fig. 19: two temperature curves)
 TEMPERATURE_GRID = (30.0, 45.0)
 #: zero-flow hold pressures for the leakage fit [psi]
