@@ -7,7 +7,10 @@
   pressure controller; a line through the origin fits speed against pressure.
 - Torque map (Figs. 19-20, pp. 37-39): steady torque that holds a pressure at a given motor
   speed and oil temperature, measured with a flow source on the port (the bench of Fig. 12)
-  and the PID controller driving the pressure error to zero.
+  and the PID controller driving the pressure error to zero, the motor already turning with
+  the flow.  Only steady holds count; the lowest pressure held at each absorbing speed is
+  that speed's floor (the line loss between transducer and motor, p. 44), which the
+  look-up respects (:func:`hilqual.rig.controllers.lookup_torque`).
 - Low-speed compensation (Fig. 21, p. 40): "recording the increased input pressure necessary
   to achieve a certain desired pressure" at zero flow with the final controller.
 
@@ -48,6 +51,9 @@ TEMPERATURE_GRID = (30.0, 45.0)
 LEAKAGE_PRESSURES_PSI = (300.0, 600.0, 900.0, 1200.0)
 
 HOLD_S = 1.6  # [s] each calibration run
+#: a torque-map hold counts when its true pressure varies by less than this share of the
+#: pressure, or this floor (the P1 loop's noise-driven ripple is 20-30 psi std) [1], [Pa]
+STEADY_SHARE, STEADY_FLOOR_PA = 0.1, 4.0e5
 AVERAGE_FROM_S = 0.8  # [s] averaging window start (steady part)
 
 _memory: dict[str, Tables] = {}
@@ -76,12 +82,12 @@ def calibrate(rig: RigParameters) -> Tables:
     base = base._replace(moog_gain=moog_gain, orifice_coefficient=orifice)
     leakage = _calibrate_leakage(rig, base)
     base = base._replace(leakage_speed_per_pa=leakage)
-    torque = _calibrate_torque_map(rig, base)
+    torque, floor = _calibrate_torque_map(rig, base)
     tables = base._replace(
         pressure_grid=np.array(PRESSURE_GRID_PSI) * PSI,
         speed_grid=np.array(SPEED_GRID, dtype=float),
         temperature_grid=np.array(TEMPERATURE_GRID, dtype=float),
-        torque=torque,
+        torque=torque, floor_pressure=floor,
         low_speed_adjustment=np.zeros(len(PRESSURE_GRID_PSI)),
     )
     return tables._replace(low_speed_adjustment=_calibrate_low_speed(rig, tables))
@@ -119,25 +125,36 @@ def _calibrate_leakage(rig: RigParameters, tables: Tables) -> float:
     return float(np.dot(pressures, speeds) / np.dot(pressures, pressures))  # least squares through 0
 
 
-def _calibrate_torque_map(rig: RigParameters, tables: Tables) -> np.ndarray:
+def _calibrate_torque_map(rig: RigParameters, tables: Tables) -> tuple[np.ndarray, np.ndarray]:
+    """The torque map [nT, nW, nP] and, per speed, the lowest pressure held [nW] (its floor)."""
     pressures = np.array(PRESSURE_GRID_PSI) * PSI
     kd = rig["gear_motor.displacement"]
     limit = 0.98 * rig["amplifier.torque_limit"]
     torque = np.empty((len(TEMPERATURE_GRID), len(SPEED_GRID), len(pressures)))
+    floor = np.zeros(len(SPEED_GRID))
     for it, temperature in enumerate(TEMPERATURE_GRID):
         hot = _isothermal(rig, temperature)
         for iw, speed in enumerate(SPEED_GRID):
             row = np.full(len(pressures), np.nan)
             for ip, pressure in enumerate(pressures):
-                scenario = Scenario(HOLD_S, port_a=PortSetup("pressure", pressure, initial_pressure=pressure),
+                # the motor already turning with the bench flow: no start-up transient
+                scenario = Scenario(HOLD_S, port_a=PortSetup("pressure", pressure, initial_pressure=pressure,
+                                                             initial_speed=speed),
                                     pressure_design="P1", supply="off", bench_flow_a=kd * speed)
                 trace = simulate(hot, scenario, seed=CALIBRATION_SEED, tables=tables)
                 tau = _steady(trace, "torque_cmd_a_nm")
                 reached = abs(_steady(trace, "pressure_a_pa") - pressure) < 0.02 * max(pressure, 5e5)
-                if abs(tau) < limit and reached:
+                # a run chattering near the line-loss floor can average to the right pressure
+                # with the wrong torque: only a steady hold counts
+                held = trace["pressure_true_a_pa"].to_numpy()[int(AVERAGE_FROM_S * 1000):]
+                steady = held.std() < max(STEADY_SHARE * pressure, STEADY_FLOOR_PA)
+                if abs(tau) < limit and reached and steady:
                     row[ip] = tau
             torque[it, iw] = _fill_row(pressures, row, kd)
-    return torque
+            good = np.flatnonzero(np.isfinite(row))
+            if speed > 0 and good.size:
+                floor[iw] = max(floor[iw], pressures[good[0]])  # the hotter oil may hold less
+    return torque, floor
 
 
 def _fill_row(pressures: np.ndarray, row: np.ndarray, kd: float) -> np.ndarray:
@@ -184,6 +201,7 @@ def _load(path: Path) -> Tables | None:
             return Tables(
                 pressure_grid=data["pressure_grid"], speed_grid=data["speed_grid"],
                 temperature_grid=data["temperature_grid"], torque=data["torque"],
+                floor_pressure=data["floor_pressure"],
                 low_speed_adjustment=data["low_speed_adjustment"],
                 leakage_speed_per_pa=float(data["leakage_speed_per_pa"]),
                 moog_gain=float(data["moog_gain"]), orifice_coefficient=float(data["orifice_coefficient"]),

@@ -72,6 +72,7 @@ class Tables(NamedTuple):
     speed_grid: np.ndarray  # [rad/s], ascending
     temperature_grid: np.ndarray  # [degC], ascending
     torque: np.ndarray  # [nT, nW, nP] steady torque [N*m] for (T, w, p)
+    floor_pressure: np.ndarray  # [nW] lowest desired pressure held at speed w [Pa] (line loss)
     low_speed_adjustment: np.ndarray  # [nP] desired-pressure adjustment at low speed [Pa]
     leakage_speed_per_pa: float  # speed that holds pressure at zero flow, per Pa [rad/(s*Pa)]
     moog_gain: float  # calibrated Q / (x sqrt(dp)) [m^3/(s*Pa^0.5)]
@@ -97,6 +98,29 @@ def _interval(grid, value):
 
 
 @njit(cache=True, inline="always")
+def _highest_holding_speed(speed_grid, floor_pressure, pressure):
+    """The highest absorbing speed [rad/s] at which ``pressure`` [Pa] was held in calibration.
+
+    Above a speed the line loss between transducer and motor alone exceeds a low desired
+    pressure (p. 44); the map there is an extrapolation the rig never produced.  Reading it
+    at the measured speed would command ever more driving torque as the motor speeds up, a
+    runaway once the hose cavitates and stops resisting; the look-up reads the map at this
+    speed instead.  ``floor_pressure`` is interpolated linearly between grid speeds.
+    """
+    previous_speed, previous_floor = 0.0, 0.0  # at standstill every pressure holds
+    for k in range(speed_grid.size):
+        if speed_grid[k] <= 0.0:
+            continue
+        if floor_pressure[k] > pressure:
+            if floor_pressure[k] <= previous_floor:
+                return previous_speed
+            share = max(pressure - previous_floor, 0.0) / (floor_pressure[k] - previous_floor)
+            return previous_speed + share * (speed_grid[k] - previous_speed)
+        previous_speed, previous_floor = speed_grid[k], floor_pressure[k]
+    return np.inf
+
+
+@njit(cache=True, inline="always")
 def lookup_torque(tables, pressure, speed, temperature):
     """Steady-state torque for (desired pressure [Pa], speed [rad/s], temperature [degC]).
 
@@ -104,9 +128,12 @@ def lookup_torque(tables, pressure, speed, temperature):
     interpolated map between desired pressure and torque, to which an adjustment based on
     temperature and flow rate is added").  Desired pressures below the lowest calibrated one
     (gauge zero) are held at it: a hose cannot be asked below atmospheric by feed-forward.
+    The speed is held at the highest one that showed the desired pressure in calibration
+    (:func:`_highest_holding_speed`).
     """
     pg = tables.pressure_grid
     pressure = max(pressure, pg[0])  # no feed-forward below the lowest calibrated pressure
+    speed = min(speed, _highest_holding_speed(tables.speed_grid, tables.floor_pressure, pressure))
     ip, wp = _interval(pg, pressure)
     iw, ww = _interval(tables.speed_grid, speed)
     it, wt = _interval(tables.temperature_grid, temperature)

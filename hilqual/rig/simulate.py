@@ -35,7 +35,7 @@ from hilqual.rig.controllers import (
 )
 from hilqual.rig.engine import MAX_SIGNALS, TRACE_COLUMNS, run_compiled
 from hilqual.rig.params import RigParameters
-from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, initial_state, plant_params
+from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B, initial_state, plant_params
 from hilqual.rig.sensors import pressure_noise
 
 __all__ = ["PortSetup", "Scenario", "simulate", "control_params", "nominal_tables", "DESIGNS", "MODES"]
@@ -57,11 +57,14 @@ class PortSetup:
     initial_pressure : float, optional
         Hose pressure at t = 0 [Pa] (gauge); default 0, or for an ``environment`` port the
         pressure that holds the environment's initial state (e.g. the boom's weight).
+    initial_speed : float, optional
+        Motor speed at t = 0 [rad/s]; default 0 (at rest).
     """
 
     mode: str = "off"
     reference: Any = None
     initial_pressure: float | None = None
+    initial_speed: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -139,7 +142,8 @@ def nominal_tables(rig: RigParameters) -> Tables:
     sup = rig.section("supply")
     return Tables(
         pressure_grid=pressure_grid, speed_grid=speed_grid, temperature_grid=temperature_grid,
-        torque=torque, low_speed_adjustment=np.zeros(2), leakage_speed_per_pa=0.0,
+        torque=torque, floor_pressure=np.zeros(2), low_speed_adjustment=np.zeros(2),
+        leakage_speed_per_pa=0.0,
         moog_gain=sup["moog_rated_flow"] / math.sqrt(sup["moog_rated_pressure_drop"]),
         orifice_coefficient=sup["flow_reference"] / math.sqrt(sup["orifice_pressure_drop"]),
     )
@@ -238,9 +242,11 @@ def simulate(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: Tabl
     flow_ref = _series(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
     x = initial_state(rig, scenario.initial_temperature_c)
     held = env.initial_port_pressures() if env is not None else (0.0, 0.0)
-    for port, index, ip, irc in ((scenario.port_a, 0, P_A, RC_A), (scenario.port_b, 1, P_B, RC_B)):
+    for port, index, ip, irc, iw in ((scenario.port_a, 0, P_A, RC_A, W_A),
+                                     (scenario.port_b, 1, P_B, RC_B, W_B)):
         default = held[index] if port.mode == "environment" else 0.0
         x[ip] = x[irc] = default if port.initial_pressure is None else port.initial_pressure
+        x[iw] = float(port.initial_speed)
     if scenario.supply == "regulated":
         _supply_equilibrium(rig, x, float(flow_ref[0]))
     amp = rig.section("amplifier")
