@@ -40,6 +40,7 @@ __all__ = [
     "MAX_SIGNALS",
     "environment_step",
     "make_environment",
+    "make_environment_on_rig",
 ]
 
 KIND_NONE = 0
@@ -112,3 +113,10 @@ def make_environment(kind_name: str, config: Mapping[str, Any] | None = None, *,
                          + ", ".join(sorted(ENVIRONMENTS)), file=file, key="environment")
     return ENVIRONMENTS[kind_name].from_config(config, displacement_m3_rad=displacement_m3_rad,
                                                nominal_speed_rad_s=nominal_speed_rad_s, file=file)
+
+
+def make_environment_on_rig(kind_name: str, config: Mapping[str, Any] | None, rig, *,
+                            file: str | Path | None = None) -> Environment:
+    """:func:`make_environment` with the displacement and nominal speed of ``rig``."""
+    return make_environment(kind_name, config, displacement_m3_rad=rig["gear_motor.displacement"],
+                            nominal_speed_rad_s=rig["motor.nominal_speed"], file=file)

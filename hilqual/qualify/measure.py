@@ -427,7 +427,7 @@ def _emulation(spec: MetricSpec, ctx: _Context, opts: dict) -> float:
     """A closed-form figure of the experiment's environment on the rig
     (:func:`hilqual.environments.feasibility.emulation_figures`); ``at`` (a time) reads the
     backhoe's moment arm off the trace at that instant."""
-    from hilqual.environments.dispatch import make_environment
+    from hilqual.environments.dispatch import make_environment_on_rig
     from hilqual.environments.feasibility import EMULATION_QUANTITIES, emulation_figures
 
     quantity = opts["quantity"]
@@ -437,9 +437,8 @@ def _emulation(spec: MetricSpec, ctx: _Context, opts: dict) -> float:
     spec_env = ctx.experiment.environment
     if spec_env is None:
         raise _Missing("the experiment has no [environment]")
-    environment = make_environment(
-        spec_env.kind, spec_env.parameters, displacement_m3_rad=ctx.rig["gear_motor.displacement"],
-        nominal_speed_rad_s=ctx.rig["motor.nominal_speed"], file=ctx.experiment.source)
+    environment = make_environment_on_rig(spec_env.kind, spec_env.parameters, ctx.rig,
+                                          file=ctx.experiment.source)
     arm = None
     if "at" in opts:
         index = int(np.searchsorted(ctx.t, _seconds(opts["at"])))
@@ -518,7 +517,7 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
         else:
             ctx = _Context(experiment, trace, rig, done)
             value = KIND_FUNCTIONS[spec.kind](spec, ctx, opts)
-            if spec.kind not in ("rig_parameter", "emulation") and _si_unit(unit) is not None:
+            if spec.kind != "rig_parameter" and _si_unit(unit) is not None:
                 value = float(convert(value, _si_unit(unit), _pint_unit(unit)))
     except _Missing as why:
         return Measurement(NAN, unit, str(why))

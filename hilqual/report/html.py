@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from hilqual.report.content import ReportContent
 from hilqual.report.plots import RC_PARAMS, Plot
 
-__all__ = ["render_html", "plot_svg", "PLOT_WIDTH_IN"]
+__all__ = ["render_html", "plot_svg", "svg_data_uri", "write_page", "PLOT_WIDTH_IN"]
 
 #: width of a plot on screen [in] (at 96 px/in about 830 px)
 PLOT_WIDTH_IN = 8.6
@@ -42,8 +42,19 @@ def plot_svg(plot: Plot) -> bytes:
     return buf.getvalue()
 
 
-def _data_uri(svg: bytes) -> str:
+def svg_data_uri(svg: bytes) -> str:
+    """An SVG as the ``data:`` URI of an ``<img>`` (no fetch, no script)."""
     return "data:image/svg+xml;base64," + base64.b64encode(svg).decode("ascii")
+
+
+def write_page(template: str, path: Path, **context) -> Path:
+    """Render ``templates/<template>`` (autoescaped) into ``path``: written beside it, then
+    renamed into place, so a reader never sees half a page."""
+    html = _ENV.get_template(template).render(**context)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(html, encoding="utf-8")
+    tmp.replace(path)
+    return path
 
 
 def render_html(content: ReportContent, path: Path, svgs: dict[str, bytes] | None = None) -> Path:
@@ -54,9 +65,5 @@ def render_html(content: ReportContent, path: Path, svgs: dict[str, bytes] | Non
         svg = svgs.get(plot.key)
         if svg is None:
             svg = plot_svg(plot)
-        images[plot.key] = _data_uri(svg)
-    html = _ENV.get_template("report.html.j2").render(c=content, images=images)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(html, encoding="utf-8")
-    tmp.replace(path)
-    return path
+        images[plot.key] = svg_data_uri(svg)
+    return write_page("report.html.j2", path, c=content, images=images)

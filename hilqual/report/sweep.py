@@ -9,13 +9,12 @@ escaping and content-security policy as ``report.html`` (:mod:`hilqual.report.ht
 
 from __future__ import annotations
 
-import base64
 from pathlib import Path
 
 from hilqual import __version__
 from hilqual.errors import InputError
 from hilqual.qualify.text import expected_text, format_value
-from hilqual.report.html import _ENV
+from hilqual.report.html import svg_data_uri, write_page
 from hilqual.report.run import read_document
 
 __all__ = ["render_sweep_html", "SWEEP_REPORT_NAME"]
@@ -80,8 +79,7 @@ def _content(summary: dict, folder: Path) -> dict:
     for name, caption in _PLOTS:
         svg = folder / "plots" / f"{name}.svg"
         if svg.is_file():
-            images.append({"name": name, "caption": caption, "uri": "data:image/svg+xml;base64,"
-                           + base64.b64encode(svg.read_bytes()).decode("ascii")})
+            images.append({"name": name, "caption": caption, "uri": svg_data_uri(svg.read_bytes())})
     samples = summary["samples"]
     return {"title": str(summary.get("title") or ""), "experiment": str(summary.get("experiment", "")),
             "spec": str(summary.get("spec", "")), "seed": summary.get("seed"),
@@ -92,8 +90,11 @@ def _content(summary: dict, folder: Path) -> dict:
             "missing_plots": [n for n, _ in _PLOTS if n not in {i["name"] for i in images}]}
 
 
-def render_sweep_html(folder: str | Path) -> Path:
+def render_sweep_html(folder: str | Path, summary: dict | None = None) -> Path:
     """Write ``<folder>/sweep.html`` from its ``summary.json`` and ``plots/``; return the path.
+
+    ``summary`` is the summary document when the caller has it already (the sweep that just
+    wrote it); otherwise it is read from the folder.
 
     Raises
     ------
@@ -101,10 +102,5 @@ def render_sweep_html(folder: str | Path) -> Path:
         No folder, no or invalid summary.json.
     """
     folder = Path(folder)
-    content = _content(_load_summary(folder), folder)
-    html = _ENV.get_template("sweep.html.j2").render(s=content)
-    path = folder / SWEEP_REPORT_NAME
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(html, encoding="utf-8")
-    tmp.replace(path)
-    return path
+    content = _content(_load_summary(folder) if summary is None else summary, folder)
+    return write_page("sweep.html.j2", folder / SWEEP_REPORT_NAME, s=content)

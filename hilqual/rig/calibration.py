@@ -93,8 +93,13 @@ def calibrate(rig: RigParameters) -> Tables:
     return tables._replace(low_speed_adjustment=_calibrate_low_speed(rig, tables))
 
 
+def _steady_part(trace, column: str) -> np.ndarray:
+    """``column`` over the averaging window of a calibration run (from AVERAGE_FROM_S on)."""
+    return trace[column].to_numpy()[int(AVERAGE_FROM_S * 1000):]
+
+
 def _steady(trace, column: str) -> float:
-    return float(trace[column].to_numpy()[int(AVERAGE_FROM_S * 1000):].mean())
+    return float(_steady_part(trace, column).mean())
 
 
 def _isothermal(rig: RigParameters, temperature_c: float) -> RigParameters:
@@ -107,9 +112,9 @@ def _calibrate_supply(rig: RigParameters, tables: Tables) -> tuple[float, float]
     trace = simulate(rig, Scenario(HOLD_S, supply="regulated"), seed=CALIBRATION_SEED, tables=tables)
     flow = _steady(trace, "flow_turbine_m3_s")
     command = _steady(trace, "moog_cmd")
-    p_up = trace["pressure_upstream_pa"].to_numpy()[int(AVERAGE_FROM_S * 1000):]
+    p_up = _steady_part(trace, "pressure_upstream_pa")
     moog_drop = rig["supply.source_pressure"] - p_up.mean()
-    orifice_drop = (p_up - trace["supply_pressure_pa"].to_numpy()[int(AVERAGE_FROM_S * 1000):]).mean()
+    orifice_drop = (p_up - _steady_part(trace, "supply_pressure_pa")).mean()
     return flow / (command * math.sqrt(moog_drop)), flow / math.sqrt(orifice_drop)
 
 
@@ -146,7 +151,7 @@ def _calibrate_torque_map(rig: RigParameters, tables: Tables) -> tuple[np.ndarra
                 reached = abs(_steady(trace, "pressure_a_pa") - pressure) < 0.02 * max(pressure, 5e5)
                 # a run chattering near the line-loss floor can average to the right pressure
                 # with the wrong torque: only a steady hold counts
-                held = trace["pressure_true_a_pa"].to_numpy()[int(AVERAGE_FROM_S * 1000):]
+                held = _steady_part(trace, "pressure_true_a_pa")
                 steady = held.std() < max(STEADY_SHARE * pressure, STEADY_FLOOR_PA)
                 if abs(tau) < limit and reached and steady:
                     row[ip] = tau

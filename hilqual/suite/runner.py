@@ -123,12 +123,11 @@ def build_scenario(experiment: Experiment, rig) -> Scenario:
     pulse = bool(pulse) if isinstance(pulse, bool) else _samples(pulse, n, dt)
     environment = None
     if experiment.environment is not None:
-        from hilqual.environments.dispatch import make_environment
+        from hilqual.environments.dispatch import make_environment_on_rig
 
-        environment = make_environment(
-            experiment.environment.kind, experiment.environment.parameters,
-            displacement_m3_rad=rig["gear_motor.displacement"],
-            nominal_speed_rad_s=rig["motor.nominal_speed"], file=experiment.source)
+        environment = make_environment_on_rig(experiment.environment.kind,
+                                              experiment.environment.parameters, rig,
+                                              file=experiment.source)
     return Scenario(
         experiment.duration, port_a=_port(experiment, "a", n, dt),
         port_b=_port(experiment, "b", n, dt),

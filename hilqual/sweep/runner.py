@@ -276,6 +276,6 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
         plot_summary(out, summary)
     from hilqual.report.sweep import render_sweep_html
 
-    render_sweep_html(out)
+    render_sweep_html(out, summary)
     return SweepRun(out, total, computed, len(done), errors, time.perf_counter() - start,
                     executor.name, summary)

@@ -8,7 +8,7 @@ hidden by loose tolerances here.
 import numpy as np
 import pytest
 
-from hilqual.environments.dispatch import make_environment
+from hilqual.environments.dispatch import make_environment_on_rig
 from hilqual.metrics import oscillation_metrics
 from hilqual.rig import PortSetup, Scenario, load_rig, simulate
 
@@ -21,8 +21,7 @@ def rig():
 
 
 def environment(rig, name, **config):
-    return make_environment(name, config, displacement_m3_rad=rig["gear_motor.displacement"],
-                            nominal_speed_rad_s=rig["motor.nominal_speed"])
+    return make_environment_on_rig(name, config, rig)
 
 
 def run(rig, env, valve, duration):

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from hilqual.environments import make_environment
 from hilqual.environments.backhoe import backhoe_boom_step
 from hilqual.environments.cylinder import pressure_to_flow_step
+from hilqual.environments.dispatch import make_environment_on_rig
 from hilqual.environments.feasibility import (
     emulation_figures,
     hose_capacitance_m3_pa,
@@ -25,8 +25,7 @@ def rig():
 
 
 def build(rig, name, **config):
-    return make_environment(name, config, displacement_m3_rad=rig["gear_motor.displacement"],
-                            nominal_speed_rad_s=rig["motor.nominal_speed"])
+    return make_environment_on_rig(name, config, rig)
 
 
 def ring_frequency(step, env, rig, pressures, kick_index, kick, steps=4000):
