@@ -56,6 +56,10 @@ __all__ = [
     "degc_to_degf",
     "motor_friction_to_cylinder",
     "cylinder_friction_to_motor",
+    "METRIC_UNITS",
+    "metric_unit",
+    "metric_si_unit",
+    "PSI_PA",
 ]
 
 #: The package's unit registry (not pint's application registry).
@@ -66,6 +70,44 @@ ureg.define("@alias revolution = rev")
 
 #: Normalized speed 1.0 in rad/s (3000 rpm, thesis Fig. 25 caption).
 NORMALIZED_SPEED_RAD_S = 3000.0 * 2.0 * math.pi / 60.0
+#: One psi in Pa (lbf/in², exact from the international pound and inch).
+PSI_PA = 4.4482216152605 / 0.0254**2
+
+#: Metric-name suffix -> unit of the value (DESIGN §9: a metric's unit is its name's suffix).
+METRIC_UNITS = {
+    "db_per_decade": "dB/decade", "psi_s": "psi/s", "in3_rev": "in^3/rev", "kg_m2": "kg*m^2",
+    "normalized": "normalized", "ratio": "1", "pct": "%", "psi": "psi", "gpm": "gpm",
+    "rpm": "rpm", "hz": "Hz", "nm": "N*m", "s": "s", "m": "m", "v": "V", "c": "degC",
+}
+#: the SI unit a metric is computed in before it is shown in its own unit (None: no conversion)
+_SI_OF_METRIC_UNIT = {"psi": "Pa", "psi/s": "Pa/s", "normalized": "rad/s", "gpm": "m^3/s",
+                      "rpm": "rad/s", "in^3/rev": "m^3/rad"}
+_METRIC_RE = re.compile(
+    r"^[a-z][a-z0-9_]*?_(" + "|".join(sorted(METRIC_UNITS, key=len, reverse=True)) + r")$"
+)
+
+
+def metric_unit(name: str) -> str:
+    """Unit of a metric from the longest unit suffix of its name.
+
+    ``"bandwidth_90deg_hz"`` -> ``"Hz"``; ``"pressure_slope_rod_psi_s"`` -> ``"psi/s"`` (not
+    ``"s"``: the longest suffix wins).
+
+    Raises
+    ------
+    ValueError
+        The name is not snake_case or has no unit suffix.
+    """
+    match = _METRIC_RE.match(name)
+    if match is None:
+        raise ValueError(f"metric name {name!r} must be snake_case ending in a unit suffix "
+                         f"({', '.join(METRIC_UNITS)})")
+    return METRIC_UNITS[match.group(1)]
+
+
+def metric_si_unit(unit: str) -> str | None:
+    """The SI unit in which a metric shown in ``unit`` is computed, or None (no conversion)."""
+    return _SI_OF_METRIC_UNIT.get(unit)
 
 # A number, then the unit text (possibly empty).  Splitting here lets offset units such as
 # "30 degC" parse (pint refuses ``30 * degC`` as an expression).

@@ -52,6 +52,7 @@ Top level
 
 from __future__ import annotations
 
+import difflib
 import re
 from typing import Annotated, Any, Iterator, Literal, Mapping, Union
 
@@ -68,6 +69,7 @@ from pydantic import (
 
 from hilqual.catalogue.signals import VALVE_COMMAND_RANGE_V, signal_type, tag_of
 from hilqual.qualify.figures import metric_unit, parse_band
+from hilqual.qualify.options import parse_options
 from hilqual.units import parse_any_quantity, quantity_problem
 
 __all__ = [
@@ -264,7 +266,11 @@ def _window(value: Any) -> tuple[float, float]:
 
 
 class MetricSpec(_Model):
-    """Which metric to compute on which trace columns and time window."""
+    """Which metric to compute on which trace columns and time window.
+
+    ``options`` are kept as written (for the report); ``typed_options`` is their validated
+    model (:mod:`hilqual.qualify.options`): an unknown or malformed option fails here.
+    """
 
     name: str
     kind: Literal[METRIC_KINDS]
@@ -272,6 +278,18 @@ class MetricSpec(_Model):
     output: str | None = None
     window: tuple[float, float] | None = None
     options: Mapping[str, Any] = Field(default_factory=dict)
+
+    _typed: Any = PrivateAttr(default=None)
+
+    @model_validator(mode="after")
+    def _typed_options(self):
+        self._typed = parse_options(self.kind, self.options)
+        return self
+
+    @property
+    def typed_options(self):
+        """The options as their typed model (SI values, defaults filled in)."""
+        return self._typed
 
     @field_validator("name")
     @classmethod
@@ -395,14 +413,63 @@ def consistency_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
     yield from _metric_problems(experiment)
 
 
+def trace_columns(experiment: Experiment) -> tuple[str, ...]:
+    """The trace columns an experiment's metrics may read: the rig's (docs/CONTRACTS.md) and
+    its environment's signals (``env_`` prefix)."""
+    from hilqual.rig.engine import TRACE_COLUMNS
+
+    columns = list(TRACE_COLUMNS)
+    if experiment.environment is not None:
+        from hilqual.environments.dispatch import ENVIRONMENTS
+
+        columns += [f"env_{name}" for name in ENVIRONMENTS[experiment.environment.kind].signal_names]
+    return tuple(columns)
+
+
+def _column_problem(column: str, known: tuple[str, ...]) -> str:
+    guess = difflib.get_close_matches(column, known, n=1)
+    hint = f"did you mean {guess[0]!r}? " if guess else ""
+    return f"no trace column {column!r}; {hint}columns: docs/CONTRACTS.md"
+
+
+def _reference_problems(n: int, spec: MetricSpec, earlier: list[str]) -> Iterator[tuple[str, str]]:
+    """Metrics named by ``at_metric`` and ``of`` must be measured before this one."""
+    opts = spec.typed_options
+    named = [("at_metric", getattr(opts, "at_metric", None))]
+    named += [("of", name) for name in (opts.of or ())]
+    for key, name in named:
+        if name is not None and name not in earlier:
+            guess = difflib.get_close_matches(name, earlier, n=1)
+            hint = f"; did you mean {guess[0]!r}?" if guess else ""
+            yield (f"metrics[{n}].options.{key}",
+                   f"{name!r} is not a metric defined before {spec.name!r}{hint}")
+
+
 def _metric_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
+    from hilqual.qualify.measure import columns_read
+    from hilqual.rig.params import RIG_SCHEMA
+
     names = [m.name for m in experiment.metrics]
+    known = trace_columns(experiment)
+    rig_keys = [f"{section}.{key}" for section, keys in RIG_SCHEMA.items() for key in keys]
     for n, spec in enumerate(experiment.metrics):
         if names.count(spec.name) > 1:
             yield f"metrics[{n}].name", f"metric {spec.name!r} defined twice"
         if spec.window is not None and spec.window[1] > experiment.duration:
             yield f"metrics[{n}].window", (f"window ends at {spec.window[1]:g} s, after the "
                                            f"duration {experiment.duration:g} s")
+        for column in columns_read(spec):
+            if column not in known:
+                where = "input" if column == spec.input else "output" if column == spec.output else "options"
+                yield f"metrics[{n}].{where}", _column_problem(column, known)
+        yield from _reference_problems(n, spec, names[:n])
+        if spec.kind == "rig_parameter":
+            opts = spec.typed_options
+            for key in (*opts.keys, opts.minus_parameter):
+                if key is not None and key not in rig_keys:
+                    guess = difflib.get_close_matches(key, rig_keys, n=1)
+                    hint = f"; did you mean {guess[0]!r}?" if guess else ""
+                    yield f"metrics[{n}].options", f"no rig parameter {key!r}{hint}"
     for n, criterion in enumerate(experiment.criteria):
         if criterion.metric not in names:
             yield f"criteria[{n}].metric", (f"metric {criterion.metric!r} is not defined in "

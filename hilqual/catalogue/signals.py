@@ -28,6 +28,8 @@ sequence   ``points = [[time, level], ...]``, ``interpolation = "previous" | "li
 
 from __future__ import annotations
 
+import re
+
 import functools
 import json
 import math
@@ -526,6 +528,9 @@ def catalogue_error_from_validation(exc: ValidationError, *, file, experiment: s
     key = dotted_key(error["loc"], prefix) or None
     last = key.rsplit(".", 1)[-1] if key else ""
     message = error["msg"].removeprefix("Value error, ")
+    nested = re.match(r"(options(?:\.\w+)?): (.*)", message, re.S)
+    if nested and key:  # a metric's typed options name the option they refuse
+        key, message = f"{key}.{nested.group(1)}", nested.group(2)
     if error["type"] == "extra_forbidden":
         message = f"unknown key {last!r}"
     elif error["type"] == "missing":

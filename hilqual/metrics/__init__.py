@@ -19,8 +19,13 @@ Oscillation
 Noise
     noise_share, NoiseMetrics
 Tracking and comparison
-    tracking_error, compare_traces, common_time_base, estimate_shift,
+    tracking_error, recovery_time, compare_traces, common_time_base, estimate_shift,
     funnel_check, TrackingMetrics, ComparisonMetrics, FunnelResult
+Levels (window statistics, peaks, plateaus)
+    hilqual.metrics.levels: window_mean, window_slope, rise_over_baseline, peak_lag,
+    cycle_growth, plateaus, plateau_statistic, ... ; MetricUndefined
+Whole-record health (requirement H1)
+    record_health, HealthMetrics, HealthProblem
 """
 
 from hilqual.metrics._common import MetricResult
@@ -37,6 +42,8 @@ from hilqual.metrics.frequency import (
     frequency_response,
     magnitude_slope,
 )
+from hilqual.metrics.health import HealthMetrics, HealthProblem, record_health
+from hilqual.metrics.levels import MetricUndefined
 from hilqual.metrics.noise import NoiseMetrics, noise_share
 from hilqual.metrics.oscillation import OscillationMetrics, oscillation_metrics
 from hilqual.metrics.step import StepMetrics, detect_step_time, step_metrics
@@ -48,6 +55,7 @@ from hilqual.metrics.tracking import (
     compare_traces,
     estimate_shift,
     funnel_check,
+    recovery_time,
     tracking_error,
 )
 
@@ -81,6 +89,7 @@ __all__ = [
     "NoiseMetrics",
     # tracking
     "tracking_error",
+    "recovery_time",
     "compare_traces",
     "common_time_base",
     "estimate_shift",
@@ -88,4 +97,10 @@ __all__ = [
     "TrackingMetrics",
     "ComparisonMetrics",
     "FunnelResult",
+    # levels
+    "MetricUndefined",
+    # health
+    "record_health",
+    "HealthMetrics",
+    "HealthProblem",
 ]

@@ -36,6 +36,7 @@ __all__ = [
     "ComparisonMetrics",
     "FunnelResult",
     "tracking_error",
+    "recovery_time",
     "common_time_base",
     "estimate_shift",
     "compare_traces",
@@ -53,12 +54,19 @@ class TrackingMetrics(MetricResult):
         RMS, largest absolute and mean error [signal units].
     peak_error_time_s : float
         Time of the largest absolute error [s].
+    nrmse_pct : float
+        RMS error over the desired signal's range ``max - min`` [%] (nan for a constant
+        desired signal).
+    relative_rms_pct : float
+        RMS error over the desired signal's RMS [%] (nan for a zero desired signal).
     """
 
     rms_error: float
     peak_error: float
     mean_error: float
     peak_error_time_s: float
+    nrmse_pct: float = float("nan")
+    relative_rms_pct: float = float("nan")
 
     _METRICS = (
         ("rms_error", "tracking_rms_error", SIGNAL_UNIT),
@@ -88,9 +96,40 @@ def tracking_error(t, desired, achieved, *, window=None, unit: str = "",
     sel = window_mask(t, window)
     err = a[sel] - d[sel]
     k = int(np.argmax(np.abs(err)))
+    rms = float(np.sqrt(np.mean(err**2)))
+    span, scale = float(np.ptp(d[sel])), float(np.sqrt(np.mean(d[sel] ** 2)))
+    reasons = {}
+    if span <= 0:
+        reasons["nrmse_pct"] = "the desired signal is constant: NRMSE undefined"
+    if scale <= 0:
+        reasons["relative_rms_pct"] = "the desired signal is zero: relative RMS undefined"
     return TrackingMetrics(
-        rms_error=float(np.sqrt(np.mean(err**2))), peak_error=float(abs(err[k])),
-        mean_error=float(err.mean()), peak_error_time_s=float(t[sel][k]), unit=unit)
+        rms_error=rms, peak_error=float(abs(err[k])),
+        mean_error=float(err.mean()), peak_error_time_s=float(t[sel][k]),
+        nrmse_pct=100.0 * rms / span if span > 0 else float("nan"),
+        relative_rms_pct=100.0 * rms / scale if scale > 0 else float("nan"),
+        reasons=reasons, unit=unit)
+
+
+def recovery_time(t, desired, achieved, *, after: float, tolerance: float,
+                  desired_name: str = "desired", achieved_name: str = "achieved") -> float:
+    """Time from ``after`` to the last sample whose error exceeds ``tolerance`` [s].
+
+    0 when the error stays within ``tolerance`` from ``after`` on (thesis Fig. 25: how long a
+    flow disturbance moves the pressure).
+
+    Parameters
+    ----------
+    t : array_like  [s]
+    desired, achieved : array_like  [same unit]
+    after : float  [s]
+    tolerance : float  [signal unit], > 0
+    """
+    t = as_time(t)
+    err = as_signal(achieved, t, achieved_name) - as_signal(desired, t, desired_name)
+    late = t >= after
+    outside = np.flatnonzero(np.abs(err[late]) > tolerance)
+    return 0.0 if outside.size == 0 else float(t[late][outside[-1]] - after)
 
 
 def common_time_base(t_ref, y_ref, t_test, y_test, *, dt: float | None = None,

@@ -31,7 +31,7 @@ from hilqual.qualify.criteria import (
     LessThanReference,
     Trend,
 )
-from hilqual.units import parse_any_quantity
+from hilqual.units import METRIC_UNITS, metric_unit, parse_any_quantity
 
 __all__ = [
     "REFERENCE_DATA",
@@ -52,15 +52,6 @@ REFERENCE_DATA = Path(__file__).resolve().parents[2] / "reference_data"
 #: The default reference-figure file.
 FIGURES_FILE = REFERENCE_DATA / "thesis" / "figures.toml"
 
-#: Metric-name suffix → unit of the value (DESIGN §9: the unit is the name's suffix).
-METRIC_UNITS = {
-    "db_per_decade": "dB/decade", "psi_s": "psi/s", "in3_rev": "in^3/rev", "kg_m2": "kg*m^2",
-    "normalized": "normalized", "ratio": "1", "pct": "%", "psi": "psi", "gpm": "gpm",
-    "rpm": "rpm", "hz": "Hz", "nm": "N*m", "s": "s", "m": "m", "v": "V", "c": "degC",
-}
-_METRIC_RE = re.compile(
-    r"^[a-z][a-z0-9_]*_(" + "|".join(sorted(METRIC_UNITS, key=len, reverse=True)) + r")$"
-)
 _ID_RE = re.compile(r"^[A-Z][0-9]{1,2}$")
 
 _BAND_EXAMPLE = ('{approx = 11.0, tolerance = 0.25} | {between = [0.25, 0.35]} | '
@@ -71,15 +62,6 @@ _ROW_EXAMPLE = ('[[row]] id = "S1", figure = "Fig. 34", page = 55, kind = "fidel
                 'summary = "...", quote = "...", [[row.check]] metric = "bandwidth_90deg_hz", '
                 'band = {approx = 11.0, tolerance = 0.25}, reason = "...", '
                 'regression = {tolerance = 0.1, direction = "higher_is_better"}')
-
-
-def metric_unit(name: str) -> str:
-    """Unit of a metric from its name's suffix (``"bandwidth_90deg_hz"`` → ``"Hz"``)."""
-    match = _METRIC_RE.match(name)
-    if match is None:
-        raise ValueError(f"metric name {name!r} must be snake_case ending in a unit suffix "
-                         f"({', '.join(METRIC_UNITS)})")
-    return METRIC_UNITS[match.group(1)]
 
 
 _BAND_KEYS = {

@@ -28,6 +28,7 @@ from hilqual.catalogue.schema import Experiment
 from hilqual.errors import HilqualError, InputError, SimulationError
 from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.measure import Measurement, measure
+from hilqual.qualify.rigview import twin_view
 from hilqual.rig import PortSetup, Scenario, load_rig, simulate
 
 __all__ = ["Task", "TaskResult", "build_scenario", "prepare_rig", "plan_tasks", "run_task",
@@ -174,7 +175,7 @@ def run_task(task: Task) -> TaskResult:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
             write_trace(trace, task.trace_path)
             result.trace = task.trace_path
-        result.metrics = measure(experiment, trace, rig)
+        result.metrics = measure(experiment, trace, twin_view(rig))
     except SimulationError as exc:
         result.error = f"simulation error: {exc}"
     except InputError as exc:

@@ -122,7 +122,7 @@ def _criterion_summary(criterion: dict, verdicts: np.ndarray, grid: np.ndarray,
 
 def summarise(connection: sqlite3.Connection, spec, prepared) -> dict:
     """The sweep's ``summary.json`` document from every committed sample."""
-    from hilqual.qualify.measure import metric_unit
+    from hilqual.units import metric_unit
 
     parameters = list(spec.parameters)
     criteria = [{"name": c.name, "figure": c.figure, "metric": c.metric, "kind": c.kind,

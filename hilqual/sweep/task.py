@@ -175,6 +175,7 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
     """Run one sample.  A simulation or input problem of this sample is recorded, not raised."""
     from hilqual.catalogue.loader import load_experiment
     from hilqual.qualify.measure import measure
+    from hilqual.qualify.rigview import twin_view
     from hilqual.rig import simulate
     from hilqual.suite.runner import build_scenario, write_trace
 
@@ -200,7 +201,7 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
             path.parent.mkdir(parents=True, exist_ok=True)
             write_trace(trace, path)  # the suite's CSV form: time_s first, 7 digits
             result.trace = str(path)
-        for name, measurement in measure(experiment, trace, rig).items():
+        for name, measurement in measure(experiment, trace, twin_view(rig)).items():
             finite = math.isfinite(measurement.value)
             result.metrics[name] = float(measurement.value) if finite else None
             if measurement.reason:

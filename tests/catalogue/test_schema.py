@@ -47,6 +47,7 @@ kind = "step"
 input = "ref_speed_a_rad_s"
 output = "speed_meas_a_rad_s"
 window = ["0.5 s", "1.5 s"]
+options = { t_step = "0.5 s" }
 
 [[criteria]]
 figure = "S3"
@@ -148,8 +149,8 @@ MALFORMED = [
     ("band widened", 'metric = "settling_time_s"\n',
      'metric = "settling_time_s"\nband = { at_most = 1.0 }\n', "criteria[0].band", "never widen"),
     ("figure without that check", '[[criteria]]\nfigure = "S3"\nmetric = "settling_time_s"\n',
-     '[[metrics]]\nname = "overshoot_pct"\nkind = "step"\noutput = "speed_meas_a_rad_s"\n\n'
-     '[[criteria]]\nfigure = "S3"\nmetric = "overshoot_pct"\n', "criteria[0].metric", "no check"),
+     '[[metrics]]\nname = "overshoot_pct"\nkind = "step"\noutput = "speed_meas_a_rad_s"\n'
+     'options = { t_step = "0.5 s" }\n\n[[criteria]]\nfigure = "S3"\nmetric = "overshoot_pct"\n', "criteria[0].metric", "no check"),
     ("environment mode without table", 'mode = "pressure"\nreference = { kind = "hold", value = "100 psi" }',
      'mode = "environment"', "ports.b.mode", "[environment]"),
     ("sweep key not in the file", "[[criteria]]",

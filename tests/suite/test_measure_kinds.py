@@ -8,7 +8,9 @@ import pytest
 
 from hilqual.catalogue.loader import load_experiment
 from hilqual.catalogue.schema import MetricSpec
-from hilqual.qualify.measure import Measurement, measure_one, metric_unit
+from hilqual.qualify.measure import Measurement, measure_one
+from hilqual.qualify.rigview import twin_view
+from hilqual.units import metric_unit
 from hilqual.rig import load_rig
 
 from suite_helpers import DATA
@@ -24,7 +26,7 @@ def context():
 
 def _measure(context, trace, done=None, **spec):
     experiment, rig = context
-    return measure_one(MetricSpec(**spec), experiment, trace, rig, done or {})
+    return measure_one(MetricSpec(**spec), experiment, trace, twin_view(rig), done or {})
 
 
 def test_unit_from_the_longest_suffix():
@@ -151,9 +153,7 @@ def test_emulation_figure_needs_an_environment(context):
     assert math.isnan(gain.value) and "no [environment]" in gain.reason
 
 
-def test_emulation_figure_unknown_quantity_is_an_input_error(context):
-    from hilqual.errors import InputError
-
-    with pytest.raises(InputError, match="unknown quantity 'stiffness'"):
-        _measure(context, pd.DataFrame({"time_s": T}), name="stiffness_ratio",
-                 kind="emulation", options={"quantity": "stiffness"})
+def test_emulation_figure_unknown_quantity_is_refused_by_the_spec(context):
+    """The options are typed: an unknown quantity fails when the spec is read, not later."""
+    with pytest.raises(ValueError, match="options.quantity: Input should be 'loop_gain_ratio'"):
+        MetricSpec(name="stiffness_ratio", kind="emulation", options={"quantity": "stiffness"})

@@ -1,0 +1,305 @@
+"""Typed options of the catalogue's metric kinds (``[[metrics]] options = {...}``).
+
+One pydantic model per kind, unknown keys forbidden, every value parsed once into SI: a
+typo (``t_stpe``) is an error when the catalogue loads, with a "did you mean", never a
+silent fall-back to a default.  :func:`parse_options` validates a spec's options; the
+measuring layer (:mod:`hilqual.qualify.measure`) reads the typed model.
+
+Options every kind takes:
+
+``smooth``   a time: ``output`` and ``columns`` pass a centred moving average of that length
+             first (the pressure sensors' noise exceeds a ±5 % band of a 200 psi step; the
+             thesis read settling off its plots)
+``of``, ``op``  the metric is computed from two metrics measured before it
+             (``op = "ratio" | "difference"``), no trace needed
+"""
+
+from __future__ import annotations
+
+import difflib
+from typing import Annotated, Any, Literal, Mapping
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+
+from hilqual.units import parse_any_quantity, quantity_problem
+
+__all__ = ["OPTION_MODELS", "parse_options", "option_problem", "MetricOptions", "STEP_FIELDS",
+           "EFFORT_FIELDS", "OSCILLATION_FIELDS", "EMULATION_QUANTITIES"]
+
+
+def _time(value: Any) -> float:
+    seconds, problem = quantity_problem(value, "[time]")
+    if problem is not None:
+        raise ValueError(problem)
+    return seconds
+
+
+def _quantity(value: Any) -> float:
+    """Any quantity in SI base units (a level in the signal's unit: psi -> Pa, ...)."""
+    return float(parse_any_quantity(value)[0])
+
+
+Time = Annotated[float, BeforeValidator(_time)]
+Quantity = Annotated[float, BeforeValidator(_quantity)]
+TimeWindow = tuple[Time, Time]
+
+#: fields of :class:`hilqual.metrics.StepMetrics` a step metric may report
+STEP_FIELDS = ("settling_time_s", "rise_time_s", "overshoot_pct", "undershoot_pct",
+               "peak_time_s", "delay_s", "steady_state_error")
+#: fields of :class:`hilqual.metrics.EffortMetrics`
+EFFORT_FIELDS = ("peak_share_pct", "rms_share_pct")
+OSCILLATION_FIELDS = ("frequency_hz", "damping_ratio", "decay_time_s")
+#: closed-form figures of :mod:`hilqual.environments.feasibility`
+EMULATION_QUANTITIES = ("loop_gain_ratio", "oil_column_frequency_hz", "reflected_inertia_kg_m2",
+                        "motor_hose_frequency_hz", "moment_arm_m")
+
+
+class MetricOptions(BaseModel):
+    """Options every kind takes (see the module docstring)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    smooth: Time | None = None
+    of: tuple[str, str] | None = None
+    op: Literal["ratio", "difference"] = "ratio"
+
+    @model_validator(mode="after")
+    def _smooth_positive(self):
+        if self.smooth is not None and self.smooth <= 0:
+            raise ValueError(f"smooth must be a positive time, got {self.smooth:g} s")
+        return self
+
+
+class StepOptions(MetricOptions):
+    """``t_step`` (one time or a list: the worst of several steps), settling ``band``
+    (fraction of the step), the StepMetrics ``field``, ``span`` (analysis window after a step)."""
+
+    t_step: tuple[Time, ...] | None = None
+    band: float = Field(default=0.02, gt=0.0, lt=1.0)
+    field: Literal[STEP_FIELDS] = "settling_time_s"
+    span: Time = 1.5
+
+    @model_validator(mode="before")
+    @classmethod
+    def _one_or_more(cls, data):
+        if isinstance(data, dict) and "t_step" in data and not isinstance(data["t_step"], list):
+            data = {**data, "t_step": [data["t_step"]]}
+        return data
+
+    @model_validator(mode="after")
+    def _needs_step(self):
+        if self.of is None and not self.t_step:
+            raise ValueError("a step metric needs t_step, e.g. t_step = \"2 s\"")
+        return self
+
+
+class ChirpOptions(MetricOptions):
+    """``field`` (default the metric name; ``second_order_fit_error_pct`` = the fit's relative
+    error); the band and estimator of :func:`hilqual.metrics.frequency_response`."""
+
+    field: Literal["bandwidth_90deg_hz", "bandwidth_3db_hz", "magnitude_slope_db_per_decade",
+                   "second_order_fit_error_pct"] | None = None
+    f_min_hz: float | None = Field(default=None, gt=0.0)
+    f_max_hz: float | None = Field(default=None, gt=0.0)
+    segment_s: Time | None = None
+    coherence_min: float = Field(default=0.8, gt=0.0, le=1.0)
+
+
+class EffortOptions(MetricOptions):
+    """Torque share over ``periods`` periods around the frequency ``at_metric`` measured before."""
+
+    at_metric: str | None = None
+    periods: float = Field(default=2.0, gt=0.0)
+    field: Literal[EFFORT_FIELDS] = "peak_share_pct"
+
+    @model_validator(mode="after")
+    def _needs_frequency(self):
+        if self.of is None and self.at_metric is None:
+            raise ValueError("an effort metric needs at_metric, e.g. at_metric = \"bandwidth_90deg_hz\"")
+        return self
+
+
+class DelayOptions(MetricOptions):
+    """Time from ``t_step`` to the first sample of ``output`` that differs from its value there."""
+
+    t_step: Time | None = None
+
+    @model_validator(mode="after")
+    def _needs_step(self):
+        if self.of is None and self.t_step is None:
+            raise ValueError("a delay metric needs t_step, e.g. t_step = \"0.5 s\"")
+        return self
+
+
+class NoiseOptions(MetricOptions):
+    """Standard deviation share of ``full_scale`` (default the rig's torque limit)."""
+
+    full_scale: Quantity | None = None
+    detrend: Literal["constant", "linear"] = "constant"
+
+
+class TrackingOptions(MetricOptions):
+    """``statistic`` of ``output - input`` over the window; ``pairs`` = more [input, output]
+    column pairs, the worst pair is kept (a requirement over both motors)."""
+
+    statistic: Literal["peak", "rms", "nrmse_pct", "relative_rms_pct", "recovery"] = "rms"
+    after: Time | None = None
+    tolerance: Quantity | None = None
+    pairs: tuple[tuple[str, str], ...] = ()
+
+    @model_validator(mode="after")
+    def _recovery(self):
+        if self.statistic == "recovery" and (self.after is None or self.tolerance is None):
+            raise ValueError("statistic 'recovery' needs after (a time) and tolerance (a level)")
+        return self
+
+
+class PeakOptions(MetricOptions):
+    """See :mod:`hilqual.metrics.levels`: ``max`` | ``abs_max`` | ``rise`` | ``cycle_growth`` |
+    ``peak_lag`` | ``error_at_peak_pct`` over ``columns`` (default ``[output]``)."""
+
+    statistic: Literal["max", "abs_max", "rise", "cycle_growth", "peak_lag",
+                       "error_at_peak_pct"] = "max"
+    columns: tuple[str, ...] | None = None
+    baseline: TimeWindow = (0.0, 0.5)
+    cycles: tuple[TimeWindow, ...] = ()
+    reference: Quantity | None = None
+
+    @model_validator(mode="after")
+    def _statistic_needs(self):
+        if self.statistic == "cycle_growth" and len(self.cycles) < 2:
+            raise ValueError("statistic 'cycle_growth' needs cycles = [[start, stop], ...] (two or more)")
+        if self.statistic == "peak_lag" and (self.columns is None or len(self.columns) != 2):
+            raise ValueError("statistic 'peak_lag' needs columns = [first, second]")
+        return self
+
+
+class MinOptions(MetricOptions):
+    """Minimum of ``output`` over the window."""
+
+
+class MeanOptions(MetricOptions):
+    """Mean of ``output`` (minus the column ``minus``) over the window."""
+
+    minus: str | None = None
+
+
+class SlopeOptions(MetricOptions):
+    """Least-squares slope of ``output`` over the window [unit/s]."""
+
+
+class SteadyStateOptions(MetricOptions):
+    """Plateaus of ``input`` (runs of a constant reference at least ``min_dwell`` long); the last
+    ``settled_share`` of each; see :func:`hilqual.metrics.levels.plateau_statistic`."""
+
+    statistic: Literal["max_abs_error", "max_rel_error_pct", "max_mean", "variation",
+                       "p2p_ratio"] = "max_abs_error"
+    min_dwell: Time = 0.3
+    settled_share: float = Field(default=0.5, gt=0.0, le=1.0)
+    above: Quantity | None = None
+    below: Quantity | None = None
+    levels: tuple[Quantity, Quantity] | None = None
+    windows: tuple[TimeWindow, TimeWindow] | None = None
+    holdable_only: bool = False
+
+    @model_validator(mode="after")
+    def _ratio(self):
+        if self.statistic == "p2p_ratio" and self.levels is None and self.windows is None:
+            raise ValueError("statistic 'p2p_ratio' needs levels = [a, b] or windows = [[..], [..]]")
+        return self
+
+
+class OscillationOptions(MetricOptions):
+    """``field`` of :func:`hilqual.metrics.oscillation_metrics` over the window."""
+
+    field: Literal[OSCILLATION_FIELDS] = "frequency_hz"
+    noise_sigmas: float | None = Field(default=None, gt=0.0)
+    min_amplitude: float | None = Field(default=None, ge=0.0)
+
+
+class RigParameterOptions(MetricOptions):
+    """A rig-file value read back (a configuration check): ``parameter`` or ``parameters``
+    (summed), ``times`` a factor, ``minus_parameter`` subtracted, ``from_unit`` the SI unit
+    of the derived value, converted to the metric's unit."""
+
+    parameter: str | None = None
+    parameters: tuple[str, ...] = ()
+    times: float = 1.0
+    minus_parameter: str | None = None
+    from_unit: str | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if self.of is None and (self.parameter is None) == (not self.parameters):
+            raise ValueError("give either parameter = \"section.key\" or parameters = [...]")
+        return self
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return self.parameters or (self.parameter,)
+
+
+class CompareReferenceOptions(MetricOptions):
+    """Peak of ``output`` over the peak of a reference trace's column."""
+
+    reference: str | None = None
+    reference_column: str | None = None
+
+    @model_validator(mode="after")
+    def _needs_reference(self):
+        if self.of is None and not self.reference:
+            raise ValueError("compare_reference needs reference = \"<file in reference_data/backhoe/traces>\"")
+        return self
+
+
+class EmulationOptions(MetricOptions):
+    """A closed-form figure of the environment on the rig; ``at`` reads the moment arm then."""
+
+    quantity: Literal[EMULATION_QUANTITIES] | None = None
+    at: Time | None = None
+
+    @model_validator(mode="after")
+    def _needs_quantity(self):
+        if self.of is None and self.quantity is None:
+            raise ValueError(f"emulation needs quantity = one of {', '.join(EMULATION_QUANTITIES)}")
+        return self
+
+
+#: metric kind -> its options model
+OPTION_MODELS: dict[str, type[MetricOptions]] = {
+    "step": StepOptions, "chirp": ChirpOptions, "effort": EffortOptions, "delay": DelayOptions,
+    "noise": NoiseOptions, "tracking": TrackingOptions, "peak": PeakOptions,
+    "min": MinOptions, "mean": MeanOptions, "slope": SlopeOptions,
+    "steady_state": SteadyStateOptions, "oscillation": OscillationOptions,
+    "rig_parameter": RigParameterOptions, "compare_reference": CompareReferenceOptions,
+    "emulation": EmulationOptions,
+}
+
+
+def option_problem(kind: str, error: dict) -> tuple[str, str]:
+    """(option key, problem) of one pydantic error on a kind's options, with a "did you mean"."""
+    loc = [str(p) for p in error.get("loc", ())]
+    key = loc[0] if loc else ""
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] == "extra_forbidden":
+        known = sorted(OPTION_MODELS[kind].model_fields)
+        guess = difflib.get_close_matches(key, known, n=1)
+        hint = f"did you mean {guess[0]!r}? " if guess else ""
+        message = f"unknown option {key!r} of a {kind} metric; {hint}options: {', '.join(known)}"
+    return key, message
+
+
+def parse_options(kind: str, options: Mapping[str, Any]) -> MetricOptions:
+    """The typed options of a metric of ``kind``.
+
+    Raises
+    ------
+    ValueError
+        ``"options.<key>: <problem>"`` for the first bad option (an unknown key with a
+        "did you mean").
+    """
+    try:
+        return OPTION_MODELS[kind].model_validate(dict(options))
+    except ValidationError as exc:
+        key, message = option_problem(kind, exc.errors()[0])
+        raise ValueError(f"options.{key}: {message}" if key else f"options: {message}") from None
