@@ -384,6 +384,11 @@ class Experiment(_Model):
                 return spec
         raise KeyError(name)
 
+    def change_times(self) -> tuple[float, ...]:
+        """Every time a command of the experiment changes [s], sorted (port references,
+        valve command, switches; an environment's references are not commands)."""
+        return tuple(sorted({t for spec in self.signals().values() for t in spec.change_times()}))
+
     def signals(self) -> dict[str, Any]:
         """Every signal spec of the experiment by dotted key."""
         found = {f"ports.{p}.reference": getattr(self.ports, p).reference

@@ -151,6 +151,11 @@ class _Signal(BaseModel):
         """Every time the spec names [s] (for checks against the experiment duration)."""
         return ()
 
+    def change_times(self) -> tuple[float, ...]:
+        """When the command changes [s]: a jump, or the start or end of a ramp or oscillation
+        (whole-record health counts settling and decay from these)."""
+        return self.times()
+
     def sample(self, t) -> np.ndarray:
         """Evaluate on the time grid ``t`` [s]; returns an array in SI (the level unit)."""
         raise NotImplementedError
@@ -281,6 +286,10 @@ class Staircase(_Signal):
 
     def times(self):
         return (self.start + self.dwell * len(self.levels_),)
+
+    def change_times(self):
+        return tuple(self.start + self.dwell * k for k in range(1, len(self.levels_))
+                     if self.levels_[k] != self.levels_[k - 1])
 
     def sample(self, t):
         index = np.floor((_grid(t) - self.start) / self.dwell)
@@ -434,6 +443,12 @@ class Sequence(_Signal):
 
     def times(self):
         return tuple(time for time, _ in self.points)
+
+    def change_times(self):
+        if self.interpolation == "linear":
+            return self.times()
+        return tuple(time for k, (time, level) in enumerate(self.points)
+                     if k > 0 and level != self.points[k - 1][1])
 
     def sample(self, t):
         t = _grid(t)

@@ -16,8 +16,9 @@ The functions take raw arrays (time [s] and signals) and thresholds as keyword a
 so they apply to a recorded trace as to a simulated one.  Definitions (documented choices):
 
 - the *envelope* of a window is half the range between the 1st and 99th percentiles of the
-  signal after removing its least-squares line: the amplitude ``A`` of a sinusoid (to within
-  1 %), robust to a few spikes, blind to a slow drift;
+  signal in it: the amplitude ``A`` of a sinusoid of a period shorter than the window (to
+  within 1 %), robust to a few spikes; no trend is removed (a least-squares line would take
+  away most of an oscillation slower than the window, and how much depends on its phase);
 - the *noise* of a sensor is given by the caller as an envelope in signal units (the twin
   derives it from its sensor model: 3 standard deviations of the sensor noise, a pure-noise
   window has an envelope of about 2.3 standard deviations);
@@ -100,20 +101,11 @@ class HealthMetrics(MetricResult):
         return "; ".join(f"{p.check} of {p.signal}: {p.reason}" for p in self.problems)
 
 
-def envelope(t: np.ndarray, y: np.ndarray) -> float:
-    """Half the 1st-99th percentile range of ``y`` about its least-squares line [unit of y].
-
-    Parameters
-    ----------
-    t : array  [s]
-    y : array  (finite)
-    """
-    if y.size < 3:
+def envelope(y: np.ndarray) -> float:
+    """Half the 1st-99th percentile range of ``y`` [unit of y] (0 for fewer than 2 samples)."""
+    if y.size < 2:
         return 0.0
-    tc = t - t.mean()
-    slope = float(np.dot(tc, y - y.mean()) / max(np.dot(tc, tc), np.finfo(float).tiny))
-    residual = y - y.mean() - slope * tc
-    low, high = np.percentile(residual, [1.0, 99.0])
+    low, high = np.percentile(y, [1.0, 99.0])
     return 0.5 * float(high - low)
 
 
@@ -138,14 +130,16 @@ def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: st
     problem.
     """
     end = float(t[-1])
-    if end - last_change_s < 2.0 * window_s - 1e-9:
-        return HealthProblem("record", name, f"the record ends {end - last_change_s:.3g} s after "
-                             f"the last command change ({last_change_s:.3g} s): H1 needs "
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    covered = end + dt - last_change_s  # the last sample stands for one sample period
+    if covered < 2.0 * window_s - 1e-6:
+        return HealthProblem("record", name, f"the record ends {covered:.3g} s after the last "
+                             f"command change ({last_change_s:.3g} s): H1 needs "
                              f"{2 * window_s:g} s to see an oscillation decay",
                              last_change_s, end)
     last = t > end - window_s
     before = (t > end - 2.0 * window_s) & ~last
-    env_last, env_before = envelope(t[last], y[last]), envelope(t[before], y[before])
+    env_last, env_before = envelope(y[last]), envelope(y[before])
     if env_last < DECAY_RATIO * env_before or env_last <= noise_envelope:
         return None
     return HealthProblem(

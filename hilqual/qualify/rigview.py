@@ -14,11 +14,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-__all__ = ["RigView", "twin_view", "PRESSURE_SENSOR_COLUMNS", "SPEED_SENSOR_COLUMNS",
+__all__ = ["RigView", "twin_view", "PORT_PRESSURE_COLUMNS", "PRESSURE_SENSOR_COLUMNS", "SPEED_SENSOR_COLUMNS",
            "TORQUE_COMMAND_COLUMNS", "NOISE_ENVELOPE_SIGMAS"]
 
-#: trace columns read through the rig's pressure transducers (docs/CONTRACTS.md)
-PRESSURE_SENSOR_COLUMNS = ("pressure_a_pa", "pressure_b_pa", "pressure_upstream_pa")
+#: the work-port pressure transducers (docs/CONTRACTS.md)
+PORT_PRESSURE_COLUMNS = ("pressure_a_pa", "pressure_b_pa")
+#: trace columns read through the rig's pressure transducers (the ports and the supply meter)
+PRESSURE_SENSOR_COLUMNS = (*PORT_PRESSURE_COLUMNS, "pressure_upstream_pa")
 #: trace columns of the amplifier-reported motor speeds
 SPEED_SENSOR_COLUMNS = ("speed_meas_a_rad_s", "speed_meas_b_rad_s")
 #: torque commands, checked for saturation
