@@ -14,6 +14,9 @@ Top level
     ``duration``  time > 0, e.g. ``"12 s"``
     ``seed``      int ≥ 0 (noise generators), default 0
     ``notes``     free text
+    ``expected_unfit``  the thesis's words and page where the 2005 rig itself failed this
+                  experiment (C1, C2, B5 only, REQUIREMENTS.md): its H1 and requirements are
+                  expected to fail (an expected failure does not fail the gate, a pass does)
 ``[setup]``
     ``pressure_controller``  ``"P1"`` (PID only, Fig. 14) | ``"P2"`` (lookup + D, Fig. 15) |
                              ``"P3"`` (final, Fig. 23; default)
@@ -113,6 +116,7 @@ SECTION_EXAMPLES = {
     "rig": 'rig = "gatech-2005"',
     "duration": 'duration = "12 s"',
     "seed": "seed = 0",
+    "expected_unfit": 'expected_unfit = "the pressure control scheme was largely ineffective (p. 71)"',
     "notes": 'notes = "free text"',
     "setup": '[setup] pressure_controller = "P3", pulse_compensation = false, '
              'supply = "regulated", supply_flow = "6 gpm", oil_temperature = "30 degC"',
@@ -334,6 +338,7 @@ class Experiment(_Model):
     duration: float
     seed: int = Field(default=0, ge=0)
     notes: str = ""
+    expected_unfit: str | None = Field(default=None, min_length=1)
     setup: Setup = Field(default_factory=Setup)
     ports: Ports
     valve: Valve = Field(default_factory=Valve)

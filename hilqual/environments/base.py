@@ -39,6 +39,7 @@ __all__ = [
     "REFERENCE_DIR",
     "quantity",
     "load_parameter_file",
+    "fitted_figures",
 ]
 
 PORT_MODES = ("speed", "pressure")
@@ -106,6 +107,9 @@ class ParameterModel(BaseModel):
 def load_parameter_file(path: Path, sections: tuple[str, ...]) -> tuple[dict, dict]:
     """Read ``{key: {value, source}}`` tables from the given sections of a TOML file.
 
+    An entry may also say ``fitted_to = ["C2"]``: the figures its value was chosen with
+    (:func:`fitted_figures` reads them).
+
     Returns
     -------
     (dict, dict)
@@ -122,8 +126,36 @@ def load_parameter_file(path: Path, sections: tuple[str, ...]) -> tuple[dict, di
             if not isinstance(entry, dict) or "value" not in entry or "source" not in entry:
                 raise InputError("each parameter needs a 'value' (with its unit) and a "
                                  "'source'", file=path, key=f"{section}.{key}")
+            extra = set(entry) - {"value", "source", "fitted_to"}
+            if extra:
+                raise InputError(f"unknown field {sorted(extra)[0]!r} (allowed: value, source, "
+                                 "fitted_to)", file=path, key=f"{section}.{key}")
             values[key], sources[key] = entry["value"], entry["source"]
     return values, sources
+
+
+def fitted_figures(path: Path, sections: tuple[str, ...], overridden=()) -> dict[str, tuple[str, ...]]:
+    """figure id -> the parameters of a file whose values were chosen with it (``fitted_to``).
+
+    A parameter in ``overridden`` (a catalogue override) no longer holds the fitted value.
+    """
+    try:
+        with open(path, "rb") as handle:
+            document = tomllib.load(handle)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"cannot read the environment parameter file: {exc}", file=path)
+    out: dict[str, list[str]] = {}
+    for section in sections:
+        for key, entry in document.get(section, {}).items():
+            if key in overridden or not isinstance(entry, dict):
+                continue
+            figures = entry.get("fitted_to", [])
+            if not isinstance(figures, list) or not all(isinstance(f, str) for f in figures):
+                raise InputError('fitted_to must list figure ids, e.g. fitted_to = ["C2"]',
+                                 file=path, key=f"{section}.{key}.fitted_to")
+            for figure in figures:
+                out.setdefault(figure, []).append(f"environment.{key}")
+    return {figure: tuple(keys) for figure, keys in out.items()}
 
 
 @dataclass(frozen=True)

@@ -109,8 +109,16 @@ def envelope(y: np.ndarray) -> float:
     return 0.5 * float(high - low)
 
 
+def _shown(value: float, display: tuple[float, str] | None) -> str:
+    """A value in the reader's unit (``display`` = (factor, unit)) for a message."""
+    if display is None:
+        return f"{value:.4g}"
+    return f"{value * display[0]:.4g} {display[1]}"
+
+
 def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: str,
-                  window_s: float = 1.0) -> HealthProblem | None:
+                  window_s: float = 1.0, display: tuple[float, str] | None = None
+                  ) -> HealthProblem | None:
     """Check 1 of H1 on one signal: does every oscillation decay after the last change?
 
     Parameters
@@ -122,6 +130,8 @@ def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: st
         The sensor's noise as an envelope [unit of y]; a last window below it passes.
     window_s : float, default 1.0
         Length of the two compared windows at the end of the record [s].
+    display : (factor, unit), optional
+        How a reader's message shows the signal's values (e.g. Pa -> psi).
 
     Returns
     -------
@@ -145,9 +155,10 @@ def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: st
     return HealthProblem(
         "oscillation", name,
         f"does not decay after the last command change at {last_change_s:.3g} s: envelope "
-        f"{env_last:.4g} over the last {window_s:g} s, {env_before:.4g} over the "
-        f"{window_s:g} s before (needs < {DECAY_RATIO:g}x, or below the sensor noise "
-        f"{noise_envelope:.4g})", end - 2.0 * window_s, end)
+        f"{_shown(env_last, display)} over the last {window_s:g} s, "
+        f"{_shown(env_before, display)} over the {window_s:g} s before (needs < "
+        f"{DECAY_RATIO:g}x, or below the sensor noise {_shown(noise_envelope, display)})",
+        end - 2.0 * window_s, end)
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -196,7 +207,8 @@ def full_scale_samples(y, *, full_scale: float, tolerance: float = 0.0) -> np.nd
 
 
 def full_scale_problem(t, y, *, full_scale: float, name: str, tolerance: float = 0.0,
-                       max_run_s: float = 0.005) -> HealthProblem | None:
+                       max_run_s: float = 0.005, display: tuple[float, str] | None = None
+                       ) -> HealthProblem | None:
     """Check 3 of H1 on one sensor: at its full scale for more than ``max_run_s`` in a row?
 
     A run of ``n`` samples at full scale lasts ``n`` sample periods.
@@ -210,7 +222,7 @@ def full_scale_problem(t, y, *, full_scale: float, name: str, tolerance: float =
     total = sum(b_ - a_ for a_, b_ in runs)
     return HealthProblem(
         "full_scale", name,
-        f"at its {full_scale:.6g} full scale for {(b - a) * dt * 1e3:.0f} ms in a row "
+        f"at its {_shown(full_scale, display)} full scale for {(b - a) * dt * 1e3:.0f} ms in a row "
         f"({total} samples in {len(runs)} runs; at most {max_run_s * 1e3:g} ms in a row)",
         float(t[a]), float(t[b - 1]))
 
@@ -230,7 +242,8 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
                   full_scale: Mapping[str, tuple[np.ndarray, float, float]],
                   change_times: Sequence[float], window_s: float = 1.0,
                   settle_s: float = 0.5, max_saturated_share: float = 0.10,
-                  max_full_scale_s: float = 0.005) -> HealthMetrics:
+                  max_full_scale_s: float = 0.005,
+                  display: Mapping[str, tuple[float, str]] | None = None) -> HealthMetrics:
     """Requirement H1 on a whole record.
 
     Parameters
@@ -245,7 +258,10 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
     change_times : sequence of float
         Times of the command changes [s] (valve command, port references, switches); the
         record's start counts as one.
+    display : {name: (factor, unit)}, optional
+        How messages show a signal's values (thresholds and checks stay in its own unit).
     """
+    display = display or {}
     t = np.asarray(t, dtype=float)
     changes = sorted({0.0, *[float(c) for c in change_times if c <= t[-1]]})
     problems: list[HealthProblem] = []
@@ -258,7 +274,8 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
     for name, (y, noise) in oscillation.items():
         if name not in bad:
             problem = decay_problem(t, np.asarray(y, float), last_change_s=changes[-1],
-                                    noise_envelope=noise, name=name, window_s=window_s)
+                                    noise_envelope=noise, name=name, window_s=window_s,
+                                    display=display.get(name))
             problems += [problem] if problem else []
     for name, (y, limit) in torque.items():
         if name not in bad:
@@ -268,6 +285,6 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
             problems += [problem] if problem else []
     for name, (y, scale, tolerance) in full_scale.items():
         problem = full_scale_problem(t, y, full_scale=scale, name=name, tolerance=tolerance,
-                                     max_run_s=max_full_scale_s)
+                                     max_run_s=max_full_scale_s, display=display.get(name))
         problems += [problem] if problem else []
     return HealthMetrics(not problems, tuple(problems), shares)

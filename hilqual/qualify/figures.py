@@ -42,6 +42,7 @@ __all__ = [
     "SweepPoint",
     "Check",
     "Figure",
+    "RequirementText",
     "FigureTable",
     "load_figures",
     "parse_band",
@@ -166,8 +167,27 @@ class Check(_Frozen):
         return self.band.expected()
 
 
+class RequirementText(_Frozen):
+    """A requirement's definition, copied verbatim from REQUIREMENTS.md (kind ``requirement``).
+
+    The markdown table's cells (``experiment``, ``metric``, ``pass_when``, ``why``) and the
+    paragraphs that apply to the row (``rules``); the ``\\|`` of markdown table cells is
+    written as ``|``.
+    """
+
+    experiment: str = Field(min_length=1)
+    metric: str = Field(min_length=1)
+    pass_when: str = Field(min_length=1)
+    why: str = Field(min_length=1)
+    rules: tuple[str, ...] = ()
+
+
 class Figure(_Frozen):
-    """One row of figures.toml (an ACCEPTANCE.md row)."""
+    """One row of figures.toml (an ACCEPTANCE.md row, or one of REQUIREMENTS.md).
+
+    ``health = true`` marks the whole-record health requirement (H1): it is checked on every
+    experiment's record, not by a ``[[row.check]]``.
+    """
 
     id: str
     figure: str = Field(min_length=1)
@@ -179,6 +199,8 @@ class Figure(_Frozen):
     values: Mapping[str, str] = Field(default_factory=dict)
     note: str = ""
     check: tuple[Check, ...] = ()
+    requirement: RequirementText | None = None
+    health: bool = False
 
     @field_validator("id")
     @classmethod
@@ -204,8 +226,13 @@ class Figure(_Frozen):
 
     @model_validator(mode="after")
     def _checks_for_quantitative_rows(self):
-        if self.kind != "context" and not self.check:
+        if self.kind != "context" and not self.check and not self.health:
             raise ValueError(f"a {self.kind} row needs at least one [[row.check]]")
+        if self.kind == "requirement" and self.requirement is None:
+            raise ValueError("a requirement row needs its [row.requirement] definition "
+                             "(copied from REQUIREMENTS.md)")
+        if self.health and self.kind != "requirement":
+            raise ValueError("health = true is the whole-record health requirement (kind requirement)")
         if self.page_end is not None and (self.page is None or self.page_end < self.page):
             raise ValueError("page_end needs a page before it")
         return self

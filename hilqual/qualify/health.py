@@ -19,8 +19,10 @@ from __future__ import annotations
 
 from hilqual.catalogue.schema import Experiment
 from hilqual.metrics.health import HealthMetrics, record_health
+from hilqual.units import pa_to_psi
 from hilqual.qualify.rigview import (
     PORT_PRESSURE_COLUMNS,
+    PRESSURE_SENSOR_COLUMNS,
     SPEED_SENSOR_COLUMNS,
     TORQUE_COMMAND_COLUMNS,
     RigView,
@@ -41,5 +43,7 @@ def experiment_health(experiment: Experiment, trace, rig: RigView) -> HealthMetr
                   if c in columns}
     full_scale = {c: (trace[c].to_numpy(), *rig.full_scale[c]) for c in rig.full_scale
                   if c in columns}
+    display = {c: (pa_to_psi(1.0), "psi") for c in PRESSURE_SENSOR_COLUMNS}
+    display.update({c: (1.0, "rad/s") for c in SPEED_SENSOR_COLUMNS})
     return record_health(t, oscillation=oscillation, torque=torque, full_scale=full_scale,
-                         change_times=experiment.change_times())
+                         change_times=experiment.change_times(), display=display)

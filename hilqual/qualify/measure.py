@@ -22,7 +22,7 @@ Kinds (options in :mod:`hilqual.qualify.options`): ``step``, ``chirp``, ``effort
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -69,6 +69,9 @@ class Measurement:
     reason: str = ""
     clipped: bool = False
     note: str = ""
+    #: what the metric function returned beside the value (a chirp's frequency response),
+    #: for the run folder; not part of results.json
+    detail: Any = field(default=None, compare=False, repr=False)
 
     def to_dict(self) -> dict:
         value = None if not math.isfinite(self.value) else float(self.value)
@@ -82,6 +85,15 @@ class Measurement:
 
 class _Missing(Exception):
     """The metric cannot be measured from this trace (NaN with this reason)."""
+
+
+@dataclass(frozen=True)
+class _Value:
+    """A kind's value with what goes beside it (a note, the metric function's result)."""
+
+    value: float
+    note: str = ""
+    detail: Any = None
 
 
 @dataclass(frozen=True)
@@ -184,7 +196,7 @@ def _chirp(spec: MetricSpec, ctx: _Context) -> float:
         value, why = getattr(result, field), result.reason_for(field)
     if not np.isfinite(value):
         raise _Missing(why or f"{field} not measured")
-    return float(value)
+    return _Value(float(value), detail=result)
 
 
 def _effort(spec: MetricSpec, ctx: _Context) -> float:
@@ -283,7 +295,7 @@ def _holdable(runs, y, t) -> tuple[list, str]:
     return kept, note
 
 
-def _steady_state(spec: MetricSpec, ctx: _Context) -> float | tuple[float, str]:
+def _steady_state(spec: MetricSpec, ctx: _Context) -> float | _Value:
     opts = spec.typed_options
     y = ctx.column(spec.output)
     if opts.windows is not None:
@@ -300,7 +312,7 @@ def _steady_state(spec: MetricSpec, ctx: _Context) -> float | tuple[float, str]:
     value = levels.plateau_statistic(
         y, runs, opts.statistic, above=-math.inf if opts.above is None else opts.above,
         below=math.inf if opts.below is None else opts.below, levels=opts.levels)
-    return (value, note) if note else value
+    return _Value(value, note) if note else value
 
 
 def _oscillation(spec: MetricSpec, ctx: _Context) -> float:
@@ -472,7 +484,7 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
         if missing:
             clipped = any(done[n].clipped for n in missing)
             return Measurement(NAN, unit, f"{', '.join(missing)} not measured", clipped)
-        value, note = _derived(spec, done), ""
+        value, note, detail = _derived(spec, done), "", None
     else:
         ctx = _Context(experiment, trace, rig, done)
         clipped = _clipping(spec, ctx)
@@ -486,13 +498,14 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
             return Measurement(NAN, unit, str(why))
         except (TraceError, ValueError, IndexError) as exc:
             return Measurement(NAN, unit, f"{spec.kind}: {exc}")
-        value, note = value if isinstance(value, tuple) else (value, "")
+        value, note, detail = ((value.value, value.note, value.detail)
+                               if isinstance(value, _Value) else (value, "", None))
         si = metric_si_unit(unit)
         if spec.kind not in _NO_CONVERSION and si is not None:
             value = float(convert(value, si, _pint_unit(unit)))
     if not np.isfinite(value):
         return Measurement(NAN, unit, f"{spec.name} is not finite")
-    return Measurement(float(value), unit, note=note)
+    return Measurement(float(value), unit, note=note, detail=detail)
 
 
 def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView) -> dict[str, Measurement]:

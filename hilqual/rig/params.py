@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -189,6 +190,9 @@ class RigParameters:
         The file it was loaded from ("<mapping>" otherwise).
     sha256 : str
         Hash of the canonical SI values: a changed rig recalibrates.
+    fitted_to : Mapping[str, tuple[str, ...]]
+        dotted key -> the figure ids a value was chosen with (``fitted_to = ["S1", "S3"]``
+        next to the value): those figures' verdicts are *fitted*, not predicted.
     """
 
     name: str
@@ -198,6 +202,15 @@ class RigParameters:
     file: str
     meta: Mapping[str, str] = field(default_factory=dict)
     sha256: str = ""
+    fitted_to: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def fitted_figures(self) -> dict[str, tuple[str, ...]]:
+        """figure id -> the dotted keys of the values chosen with it."""
+        out: dict[str, list[str]] = {}
+        for key, figures in self.fitted_to.items():
+            for figure in figures:
+                out.setdefault(figure, []).append(key)
+        return {figure: tuple(keys) for figure, keys in out.items()}
 
     def __getitem__(self, dotted_key: str) -> float:
         section, _, key = dotted_key.partition(".")
@@ -259,6 +272,7 @@ def _apply_overrides(raw: dict, overrides: Mapping[str, Any], file: str) -> None
             raise RigFileError("unknown rig parameter in override", file=file, key=dotted)
         entry = raw.setdefault(section, {}).get(key)
         source = entry.get("source", "") if isinstance(entry, dict) else ""
+        # an overridden value is no longer the one chosen with a figure: no fitted_to
         raw[section][key] = {"value": value, "source": f"override (was: {source})" if source else "override"}
 
 
@@ -267,6 +281,7 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
     values: dict[str, dict[str, float]] = {}
     sources: dict[str, str] = {}
     texts: dict[str, str] = {}
+    fitted: dict[str, tuple[str, ...]] = {}
     meta = {k: str(v) for k, v in dict(raw.get("meta", {})).items()}
     unknown_meta = set(meta) - _TEXT_KEYS["meta"]
     if unknown_meta:
@@ -286,28 +301,41 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
             dotted = f"{section}.{key}"
             if key not in table:
                 raise RigFileError(f"missing parameter ({spec.meaning}; unit {spec.unit})", file=file, key=dotted)
-            text, source = _entry(table[key], file, dotted)
+            text, source, figures = _entry(table[key], file, dotted)
             values[section][key] = _parse(text, spec, file, dotted)
             sources[dotted] = source
             texts[dotted] = str(text)
+            if figures:
+                fitted[dotted] = figures
     _check_consistency(values, file)
     frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
     digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
     return RigParameters(
         name=meta.get("name", Path(file).stem), values=frozen, sources=MappingProxyType(sources),
         texts=MappingProxyType(texts), file=file, meta=MappingProxyType(meta), sha256=digest,
+        fitted_to=MappingProxyType(fitted),
     )
 
 
-def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str]:
+_ENTRY_FIELDS = ("value", "source", "fitted_to")
+_FIGURE_ID = re.compile(r"^[A-Z][0-9]{1,2}\Z")
+
+
+def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...]]:
+    """(value as written, source, figures it was fitted to) of one parameter entry."""
     if isinstance(entry, Mapping):
-        extra = set(entry) - {"value", "source"}
+        extra = set(entry) - set(_ENTRY_FIELDS)
         if extra:
-            raise RigFileError(f"unknown field {sorted(extra)[0]!r} (allowed: value, source)", file=file, key=dotted)
+            raise RigFileError(f"unknown field {sorted(extra)[0]!r} (allowed: {', '.join(_ENTRY_FIELDS)})",
+                               file=file, key=dotted)
         if "value" not in entry:
             raise RigFileError('missing "value"; write e.g. { value = "19.5 N*m", source = "..." }', file=file, key=dotted)
-        return entry["value"], str(entry.get("source", ""))
-    return entry, ""
+        figures = entry.get("fitted_to", [])
+        if not isinstance(figures, list) or not all(isinstance(f, str) and _FIGURE_ID.match(f) for f in figures):
+            raise RigFileError('fitted_to must list figure ids, e.g. fitted_to = ["S1", "S3"]', file=file,
+                               key=f"{dotted}.fitted_to")
+        return entry["value"], str(entry.get("source", "")), tuple(figures)
+    return entry, "", ()
 
 
 def _parse(text: Any, spec: _Spec, file: str, dotted: str) -> float:
@@ -352,8 +380,11 @@ def _check_consistency(values: dict, file: str) -> None:
 def _raw_from(rig: RigParameters) -> dict:
     raw: dict[str, Any] = {"meta": dict(rig.meta)}
     for section, specs in RIG_SCHEMA.items():
-        raw[section] = {
-            key: {"value": rig.texts[f"{section}.{key}"], "source": rig.sources[f"{section}.{key}"]}
-            for key in specs
-        }
+        raw[section] = {}
+        for key in specs:
+            dotted = f"{section}.{key}"
+            entry = {"value": rig.texts[dotted], "source": rig.sources[dotted]}
+            if dotted in rig.fitted_to:
+                entry["fitted_to"] = list(rig.fitted_to[dotted])
+            raw[section][key] = entry
     return raw

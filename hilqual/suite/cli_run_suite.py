@@ -16,6 +16,7 @@ from hilqual.suite.session import (
     DEFAULT_CATALOGUE,
     SessionOptions,
     environment_is_ci,
+    parse_seeds,
     parse_set_pairs,
     run_session,
 )
@@ -25,8 +26,12 @@ __all__ = ["add_arguments", "run", "add_common", "options_from", "report_and_sum
 
 def add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, help="run folder (default reports/<run_id>/)")
-    parser.add_argument("--seed", type=int, default=0,
-                        help="added to each experiment's seed (default 0)")
+    parser.add_argument("--seeds", default=None, metavar="N|LIST",
+                        help="run every experiment at each seed: a count (3 = seeds 0, 1, 2; "
+                             "the default) or a list (0,5,7); each is added to the "
+                             "experiment's own seed")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="one seed only (the same as --seeds N,)")
     parser.add_argument("--rig", help="another rig file (path or name in reference_data/rigs)")
     parser.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                         help="override a rig value (amplifier.torque_limit='9.75 N*m') or an "
@@ -45,7 +50,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-k", dest="pattern", help="only experiments whose id contains or "
                         "glob-matches PATTERN")
     parser.add_argument("--baseline", help="results.json to compare with, or 'none' "
-                        "(default: the last accepted run in the history with the same rig)")
+                        "(default: the last accepted full run in the history with the same "
+                        "catalogue, rig file and seeds)")
     parser.add_argument("--strict", action="store_true",
                         help="fidelity verdicts are required too")
     parser.add_argument("--no-report", action="store_true", help="skip report.html/report.pdf")
@@ -56,7 +62,8 @@ def options_from(args, **extra) -> SessionOptions:
         from hilqual.errors import InputError
 
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", key="--jobs")
-    return SessionOptions(catalogue=args.catalogue, out=args.out, seed=args.seed, rig=args.rig,
+    return SessionOptions(catalogue=args.catalogue, out=args.out,
+                          seeds=parse_seeds(args.seeds, args.seed), rig=args.rig,
                           sets=parse_set_pairs(args.sets), history=args.history,
                           figures=args.figures, **extra)
 
@@ -79,9 +86,9 @@ def report_and_summarise(options: SessionOptions, no_report: bool) -> int:
     with Progress(plain) as progress:
         result = run_session(options, progress)
     figures = load_figures(options.figures) if options.figures else load_figures()
-    print_summary(result.outcomes, figures, plain=plain, regressions=result.regressions,
-                  failures=result.failures, exit_code=result.exit_code,
-                  run_dir=result.run_dir, strict=options.strict)
+    print_summary(result.outcomes, figures, plain=plain, document=result.document,
+                  regressions=result.regressions, failures=result.failures,
+                  exit_code=result.exit_code, run_dir=result.run_dir, baseline=result.baseline)
     if not no_report:
         _build_reports(result.run_dir)
     return result.exit_code

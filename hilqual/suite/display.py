@@ -1,7 +1,8 @@
-"""What a person reads: progress while the suite runs and the summary table at the end.
+"""What a person reads: progress while the suite runs and the summary at the end.
 
 On a terminal (and not under CI) a rich progress bar and table; otherwise plain lines, one
-per finished task and one per verdict, so CI logs stay readable.
+per finished task and one per verdict, so CI logs stay readable.  The summary leads with the
+gate, then the fidelity score by provenance, then every verdict with the reason of each miss.
 """
 
 from __future__ import annotations
@@ -10,10 +11,10 @@ import sys
 from typing import Sequence
 
 from hilqual.qualify.figures import FigureTable
-from hilqual.suite.verdicts import Outcome, is_required
 from hilqual.qualify.text import expected_text, format_value
+from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
 
-__all__ = ["Progress", "summary_rows", "print_summary"]
+__all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "baseline_line"]
 
 
 class Progress:
@@ -41,6 +42,7 @@ class Progress:
     def __call__(self, task, result, done: int, total: int) -> None:
         state = "error" if result.error else "done"
         label = task.experiment_id + (f" [point {task.point}]" if task.point_values else "")
+        label += f" seed {task.run_seed}"
         if self._bar is not None:
             self._bar.update(self._task, total=total, completed=done,
                              description=f"{label} {state}")
@@ -49,58 +51,101 @@ class Progress:
                   file=self.stream, flush=True)
 
 
-def summary_rows(outcomes: Sequence[Outcome], strict: bool = False) -> list[tuple]:
-    """(figure, experiment, metric, measured, expected, kind, required, verdict), by figure."""
+def summary_rows(outcomes: Sequence[Outcome]) -> list[tuple]:
+    """(figure, experiment, metric, measured, expected, provenance, seeds, required, verdict,
+    reason) per criterion, then H1 per experiment."""
     rows = []
-    for outcome in outcomes:
-        for v in outcome.verdicts:
-            rows.append((v.figure, outcome.experiment.id, v.metric, format_value(v.measured),
-                         expected_text(v.expected), v.kind,
-                         "yes" if is_required(v, strict) else "", v.verdict))
+    for o in outcomes:
+        for c in o.criteria:
+            v = c.verdict
+            verdict = c.outcome if c.required else v.verdict
+            reason = "" if v.verdict == "pass" else v.reason
+            rows.append((v.figure, o.experiment.id, v.metric, format_value(v.measured),
+                         expected_text(v.expected), c.provenance, c.passed_seeds,
+                         "yes" if c.required else "", verdict, reason))
+        h = o.health
+        healthy = sum(r[2] == "pass" for r in h.runs)
+        rows.append((HEALTH_FIGURE, o.experiment.id, "whole_record_health", h.verdict,
+                     "all hold", "requirement", f"{healthy}/{len(h.runs)}", "yes", h.outcome,
+                     "" if h.verdict == "pass" else h.reason))
     return rows
 
 
+def fidelity_lines(document: dict) -> list[str]:
+    """The fidelity score by provenance, predicted first."""
+    f = document["fidelity"]
+    lines = []
+    for name, label in (("predicted", "predicted"), ("fitted", "fitted (a value was chosen with "
+                        "the figure)"), ("configuration", "configuration (rig-file values read "
+                        "back, not fidelity)"), ("user", "user criteria")):
+        b = f[name]
+        if b["total"]:
+            lines.append(f"  {label}: {b['pass']}/{b['total']} pass, {b['fail']} fail, "
+                         f"{b['error']} error")
+    return lines
+
+
+def baseline_line(baseline: dict | None) -> str:
+    if not baseline:
+        return ("baseline: none (no accepted full run with this catalogue, rig file and seeds; "
+                "accept one with `hilqual approve RUN_DIR`)")
+    return f"baseline: {baseline['run_id']} ({baseline.get('started_at') or 'date unknown'}, " \
+           f"{baseline.get('source', 'history')})"
+
+
 def _uncovered(outcomes: Sequence[Outcome], figures: FigureTable) -> list[str]:
-    covered = {v.figure for o in outcomes for v in o.verdicts}
+    covered = {v.figure for o in outcomes for v in o.verdicts} | {HEALTH_FIGURE}
     return [f"{f} ({figures[f].kind})" for f in figures if f not in covered]
 
 
-def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
-                  regressions: Sequence[dict], failures: Sequence, exit_code: int,
-                  run_dir, strict: bool = False, stream=sys.stdout) -> None:
-    """The summary table, the regressions, the required failures and the gate outcome."""
-    rows = summary_rows(outcomes, strict)
-    header = ("figure", "experiment", "metric", "measured", "expected", "kind", "required",
-              "verdict")
+def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
     if plain:
-        widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+        widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header) - 1)]
         for row in [header, *rows]:
-            print("  ".join(str(c).ljust(w) for c, w in zip(row, widths)).rstrip(), file=stream)
-    else:
-        from rich.console import Console
-        from rich.table import Table
+            cells = [str(c).ljust(w) for c, w in zip(row[:-1], widths)]
+            line = "  ".join(cells).rstrip()
+            print(f"{line}  {row[-1]}".rstrip() if row[-1] else line, file=stream)
+        return
+    from rich.console import Console
+    from rich.table import Table
 
-        table = Table(title="hilqual qualification summary")
-        for name in header:
-            table.add_column(name)
-        colours = {"pass": "green", "fail": "red", "error": "yellow"}
-        for row in rows:
-            table.add_row(*row[:-1], f"[{colours[row[-1]]}]{row[-1]}[/]")
-        console = Console(file=stream)
-        console.width = max(console.width, 150)  # the table, not the terminal, sets the width
-        console.print(table)
-    counts = {k: sum(r[-1] == k for r in rows) for k in ("pass", "fail", "error")}
-    print(f"verdicts: {counts['pass']} pass, {counts['fail']} fail, {counts['error']} error "
-          f"(fidelity misses are reported; the gate counts required verdicts and regressions)",
-          file=stream)
+    table = Table(title="hilqual qualification summary")
+    for name in header:
+        table.add_column(name, overflow="fold")
+    colours = {"pass": "green", "fail": "red", "error": "yellow", "xfail": "blue",
+               "xpass": "magenta"}
+    for row in rows:
+        verdict = row[-2]
+        table.add_row(*row[:-2], f"[{colours.get(verdict, 'white')}]{verdict}[/]", row[-1])
+    Console(file=stream).print(table)
+
+
+def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
+                  document: dict, regressions: Sequence[dict], failures: Sequence[dict],
+                  exit_code: int, run_dir, baseline: dict | None = None,
+                  stream=sys.stdout) -> None:
+    """The verdict table, the fidelity score, the required verdicts, regressions and the gate."""
+    rows = summary_rows(outcomes)
+    header = ("figure", "experiment", "metric", "measured", "expected", "provenance", "seeds",
+              "required", "verdict", "reason")
+    _table(rows, header, plain, stream)
+    seeds = document["seeds"]
+    print(f"seeds: {', '.join(map(str, seeds))} (a criterion passes only at every seed; "
+          f"k/n = seeds passed)", file=stream)
+    print("fidelity score (how close the twin is to the 2005 rig):", file=stream)
+    for line in fidelity_lines(document):
+        print(line, file=stream)
     missing = _uncovered(outcomes, figures)
     if missing:
         print("figures without an experiment in this run: " + ", ".join(missing), file=stream)
+    print(baseline_line(baseline), file=stream)
     for r in regressions:
         point = "" if r["point"] == 0 else f" [point {r['point']}]"
-        print(f"REGRESSED {r['experiment']} {r['metric']}{point}: {r['reason']}", file=stream)
-    for exp_id, v in failures:
-        print(f"REQUIRED {v.verdict.upper()} {exp_id} {v.figure}:{v.metric}: {v.reason}",
-              file=stream)
+        print(f"REGRESSED {r['experiment']} {r['metric']}{point} seed {r['seed']}: "
+              f"{r['reason']}", file=stream)
+    for f in failures:
+        print(f"REQUIRED {f['outcome'].upper()} {f['experiment']} {f['figure']}:{f['metric']}: "
+              f"{f['reason']}", file=stream)
     gate = "PASS" if exit_code == 0 else "FAIL"
-    print(f"gate: {gate} (exit {exit_code}); results in {run_dir}", file=stream)
+    print(f"gate: {gate} (exit {exit_code}): {len(failures)} required verdicts counted, "
+          f"{len(regressions)} regressions; results in {run_dir}", file=stream)

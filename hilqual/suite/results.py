@@ -1,12 +1,13 @@
-"""results.json (DESIGN.md §9) and junit.xml of a run, each written atomically.
+"""results.json (schema 2, docs/RESULTS.md) and junit.xml of a run, each written atomically.
 
-Both files are written to a temporary file in the run folder and renamed into place
+Both files are written to a temporary file in the run folder, fsynced and renamed into place
 (``os.replace``), so an interrupted run never leaves a half-written file.
 
-Beyond the contract's keys, an experiment entry of a sweep has ``sweep`` (key → the values as
-written) and ``traces`` (one CSV per point); its metric values are then lists, one per
-point.  ``summary`` counts criteria verdicts and adds ``experiments`` (counts of experiment
-statuses), ``required_failed``, ``regressions`` and the ``gate`` outcome.
+junit.xml agrees with the gate: a test case *fails* exactly when the gate counts it (a
+required verdict -- K3, Q1, Q2, H1, or any fidelity one with ``--strict`` -- that fails,
+errs or passes unexpectedly).  Fidelity misses and expected failures are *skipped* with
+their reason, so a CI system shows them without counting them; a test case per criterion
+and one H1 case per experiment.
 """
 
 from __future__ import annotations
@@ -19,9 +20,12 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Sequence
 
-from hilqual.suite.verdicts import Outcome, is_required
+from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
 
-__all__ = ["experiment_entry", "build_results", "write_atomic", "write_results", "write_junit"]
+__all__ = ["experiment_entry", "build_results", "write_atomic", "write_results", "write_junit",
+           "SCHEMA"]
+
+SCHEMA = 2
 
 
 def _clean(value: Any) -> Any:
@@ -30,6 +34,8 @@ def _clean(value: Any) -> Any:
         return {k: _clean(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [_clean(v) for v in value]
+    if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
+        return value
     if isinstance(value, float) or hasattr(value, "dtype"):
         value = float(value)
         return value if math.isfinite(value) else None
@@ -45,26 +51,58 @@ def _relative(path: str | None, run_dir: Path) -> str | None:
         return str(path)
 
 
+def _metric_entry(spec, outcome: Outcome) -> dict:
+    per_seed, reasons, notes, unit = [], [], [], spec.unit
+    for seed in outcome.seeds:
+        points = [p.metrics.get(spec.name) for p in outcome.at_seed(seed)]
+        values = [m.value if m else math.nan for m in points]
+        per_seed.append(values[0] if len(values) == 1 else values)
+        reasons += [m.reason for m in points if m and m.reason]
+        notes += [m.note for m in points if m and m.note]
+        unit = next((m.unit for m in points if m), unit)
+    entry = {"value": per_seed[0] if per_seed else None, "unit": unit, "kind": spec.kind,
+             "window": list(spec.window) if spec.window else None,
+             "options": dict(spec.options), "per_seed": per_seed}
+    if reasons:
+        entry["reason"] = reasons[0]
+    if notes:
+        entry["note"] = notes[0]
+    return entry
+
+
+def _criterion_entry(c) -> dict:
+    out = c.verdict.to_dict()
+    out.update({"provenance": c.provenance, "fitted_by": list(c.fitted_by),
+                "required": c.required, "counted": c.counted, "outcome": c.outcome,
+                "passed_seeds": c.passed_seeds,
+                "seeds": [{"seed": s, "measured": v.measured, "verdict": v.verdict,
+                           "reason": v.reason, "margin": v.margin} for s, v in c.seeds]})
+    return out
+
+
+def _health_entry(outcome: Outcome) -> dict:
+    h = outcome.health
+    return {"verdict": h.verdict, "outcome": h.outcome, "reason": h.reason,
+            "problems": [{**problem.to_dict(), "seed": seed, "point": point}
+                         for seed, point, problem in h.problems],
+            "seeds": [{"seed": s, "point": p, "verdict": v} for s, p, v in h.runs]}
+
+
 def experiment_entry(outcome: Outcome, run_dir: Path) -> dict:
     """One entry of ``experiments`` in results.json."""
     exp = outcome.experiment
-    metrics: dict[str, dict] = {}
-    for spec in exp.metrics:
-        per_point = [p.metrics.get(spec.name) for p in outcome.points]
-        values = [m.value if m else math.nan for m in per_point]
-        unit = next((m.unit for m in per_point if m), spec.unit)
-        entry = {"value": values[0] if len(values) == 1 else values, "unit": unit}
-        reasons = [m.reason for m in per_point if m and m.reason]
-        if reasons:
-            entry["reason"] = reasons[0]
-        metrics[spec.name] = entry
-    traces = [_relative(p.trace, run_dir) for p in outcome.points]
+    first = outcome.at_seed(outcome.seeds[0])
+    traces = [_relative(p.trace, run_dir) for p in first]
     entry = {
         "id": exp.id, "title": exp.title, "figures": list(exp.figures),
         "status": outcome.status, "error": outcome.error,
         "wall_s": round(sum(p.wall_s for p in outcome.points), 3),
-        "metrics": metrics, "criteria": [v.to_dict() for v in outcome.verdicts],
+        "expected_unfit": exp.expected_unfit, "health": _health_entry(outcome),
+        "metrics": {spec.name: _metric_entry(spec, outcome) for spec in exp.metrics},
+        "criteria": [_criterion_entry(c) for c in outcome.criteria],
         "trace": traces[0] if traces else None,
+        "frequency_responses": [{**f, "file": _relative(f["file"], run_dir)}
+                                for p in first for f in p.frequency_responses],
     }
     if exp.sweep:
         entry["sweep"] = {k: list(v) for k, v in exp.sweep.items()}
@@ -72,32 +110,76 @@ def experiment_entry(outcome: Outcome, run_dir: Path) -> dict:
     return entry
 
 
-def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str, seed: int,
-                  rig: dict, version: str, run_dir: Path, regressions: list[dict],
-                  baseline: str | None, strict: bool, exit_code: int) -> dict:
-    """The whole results.json document."""
-    verdicts = [v for o in outcomes for v in o.verdicts]
+def _fidelity(outcomes: Sequence[Outcome]) -> dict:
+    """Criterion counts by provenance (fidelity criteria only; requirements gate apart)."""
+    score = {k: {"pass": 0, "fail": 0, "error": 0, "total": 0}
+             for k in ("predicted", "fitted", "configuration", "user")}
+    for o in outcomes:
+        for c in o.criteria:
+            if c.verdict.kind == "requirement":
+                continue
+            bucket = score[c.provenance]
+            bucket[c.verdict.verdict] += 1
+            bucket["total"] += 1
+    return score
+
+
+def _required(outcomes: Sequence[Outcome]) -> list[dict]:
+    found = []
+    for o in outcomes:
+        for c in o.criteria:
+            if c.required:
+                found.append({"experiment": o.experiment.id, "figure": c.verdict.figure,
+                              "metric": c.verdict.metric, "outcome": c.outcome,
+                              "measured": c.verdict.measured, "expected": c.verdict.expected,
+                              "passed_seeds": c.passed_seeds, "reason": c.verdict.reason})
+        found.append({"experiment": o.experiment.id, "figure": HEALTH_FIGURE,
+                      "metric": "whole_record_health", "outcome": o.health.outcome,
+                      "measured": None, "expected": {"health": "all hold"},
+                      "passed_seeds": f"{sum(v == 'pass' for _, _, v in o.health.runs)}/"
+                                      f"{len(o.health.runs)}",
+                      "reason": o.health.reason})
+    return found
+
+
+def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
+                  finished_at: str, seeds: Sequence[int], rig: dict, catalogue: dict,
+                  version: str, run_dir: Path, regressions: list[dict], counted: list[dict],
+                  baseline: dict | None, strict: bool, exit_code: int,
+                  citations: list[dict] | None = None,
+                  reference_features: list[dict] | None = None) -> dict:
+    """The whole results.json document (schema 2)."""
+    verdicts = [c.verdict for o in outcomes for c in o.criteria]
     summary = {k: sum(v.verdict == k for v in verdicts) for k in ("pass", "fail", "error")}
     summary["experiments"] = {k: sum(o.status == k for o in outcomes)
                               for k in ("pass", "fail", "error")}
-    summary["required_failed"] = [
-        {"experiment": o.experiment.id, "figure": v.figure, "metric": v.metric,
-         "verdict": v.verdict} for o in outcomes for v in o.verdicts
-        if is_required(v, strict) and v.verdict != "pass"]
+    summary["required_failed"] = counted
     summary["regressions"] = regressions
-    summary["baseline"] = baseline
+    summary["baseline"] = baseline["run_id"] if baseline else None
     summary["gate"] = "pass" if exit_code == 0 else "fail"
     document = {
-        "schema": 1, "hilqual_version": version, "run_id": run_id, "started_at": started_at,
-        "seed": seed, "rig": rig,
-        "experiments": [experiment_entry(o, run_dir) for o in outcomes],
+        "schema": SCHEMA, "hilqual_version": version, "run_id": run_id,
+        "started_at": started_at, "finished_at": finished_at, "seeds": list(seeds),
+        "seed": seeds[0], "rig": rig, "catalogue": catalogue,
+        "gate": {"verdict": summary["gate"], "exit_code": exit_code, "strict": strict,
+                 "required": _required(outcomes), "counted": counted,
+                 "regressions": regressions, "baseline": baseline},
+        "fidelity": _fidelity(outcomes),
         "summary": summary,
+        "citations": citations or [],
+        "reference_features": reference_features or [],
+        "experiments": [experiment_entry(o, run_dir) for o in outcomes],
     }
     return _clean(document)
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file next to ``path``, then rename it into place."""
+    """Write ``text`` to a unique temporary file next to ``path``, fsync it, rename it into place.
+
+    The temporary name is made by ``mkstemp`` (``O_EXCL``: never a file or link that was
+    there before) and the rename replaces ``path`` itself, so a symlink placed at ``path``
+    is replaced, not followed.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -119,31 +201,58 @@ def write_results(document: dict, run_dir: Path) -> Path:
     return path
 
 
+def _case(suite, classname: str, name: str, state: str, message: str, counts: dict) -> None:
+    case = ET.SubElement(suite, "testcase", classname=classname, name=name)
+    counts["tests"] += 1
+    if state == "failure":
+        counts["failures"] += 1
+        ET.SubElement(case, "failure", message=message)
+    elif state == "skipped":
+        counts["skipped"] += 1
+        ET.SubElement(case, "skipped", message=message)
+    else:
+        ET.SubElement(case, "system-out").text = message
+
+
+def _state(counted: bool, outcome: str) -> str:
+    if counted:
+        return "failure"
+    return "pass" if outcome == "pass" else "skipped"
+
+
 def write_junit(document: dict, run_dir: Path) -> Path:
-    """junit.xml: one test suite per experiment, one test case per criterion."""
-    root = ET.Element("testsuites", name="hilqual", tests="0", failures="0", errors="0")
-    totals = {"tests": 0, "failures": 0, "errors": 0}
+    """junit.xml: a test suite per experiment, a test case per criterion and one for H1.
+
+    A case fails exactly when the gate counts it; fidelity misses and expected failures
+    (xfail) are skipped with their reason (see the module docstring).
+    """
+    root = ET.Element("testsuites", name="hilqual", tests="0", failures="0", errors="0",
+                      skipped="0")
+    totals = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
     for exp in document["experiments"]:
         suite = ET.SubElement(root, "testsuite", name=exp["id"], time=str(exp["wall_s"]))
-        counts = {"tests": 0, "failures": 0, "errors": 0}
-        criteria = exp["criteria"] or []
-        if exp["error"] and not criteria:
-            criteria = [{"figure": exp["figures"][0], "metric": "run", "kind": "fidelity",
-                         "verdict": "error", "reason": exp["error"], "measured": None,
-                         "expected": {}}]
-        for c in criteria:
-            case = ET.SubElement(suite, "testcase", classname=exp["id"],
-                                 name=f"{c['figure']}:{c['metric']} [{c['kind']}]")
-            counts["tests"] += 1
-            message = f"measured {c['measured']}, expected {c['expected']}: {c['reason']}"
-            if c["verdict"] == "fail":
-                counts["failures"] += 1
-                ET.SubElement(case, "failure", message=message)
-            elif c["verdict"] == "error":
-                counts["errors"] += 1
-                ET.SubElement(case, "error", message=message)
-            else:
-                ET.SubElement(case, "system-out").text = message
+        counts = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
+        for c in exp["criteria"]:
+            message = (f"[{c['outcome'] or c['verdict']}, {c['provenance']}, "
+                       f"{c['passed_seeds']} seeds] measured {c['measured']}, expected "
+                       f"{c['expected']}: {c['reason']}")
+            _case(suite, exp["id"], f"{c['figure']}:{c['metric']} [{c['kind']}]",
+                  _state(c["counted"], c["outcome"] or c["verdict"]), message, counts)
+        health = exp["health"]
+        counted = health["outcome"] in ("fail", "error", "xpass")
+        _case(suite, exp["id"], f"{HEALTH_FIGURE}:whole_record_health [requirement]",
+              _state(counted, health["outcome"]), f"[{health['outcome']}] {health['reason']}",
+              counts)
+        for k, v in counts.items():
+            suite.set(k, str(v))
+            totals[k] += v
+    regressions = document["gate"]["regressions"]
+    if regressions:  # the gate counts every regression: each is a failing case
+        suite = ET.SubElement(root, "testsuite", name="regressions")
+        counts = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
+        for r in regressions:
+            _case(suite, "regressions", f"{r['experiment']}[{r['point']}] seed {r['seed']}: "
+                  f"{r['metric']}", "failure", r["reason"], counts)
         for k, v in counts.items():
             suite.set(k, str(v))
             totals[k] += v

@@ -1,16 +1,23 @@
-"""Running experiments: spec → Scenario → trace → metrics (one task per sweep point).
+"""Running experiments: spec → Scenario → trace → metrics and health, one task per run.
 
-A *task* is one experiment at one sweep point.  :func:`run_task` is a plain function of
-plain values (paths, dicts, ints) so a process pool can run it; it loads the rig (the
-calibrated tables come from the disk cache that :func:`prepare_rig` filled), simulates,
-writes the trace CSV and returns the measured metrics.  :func:`run_tasks` runs them in a
-pool of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives
-exactly what ``--jobs 1`` gives.
+:func:`run_experiment` is the one run path: an experiment on a rig at a seed gives its trace,
+its metrics and its whole-record health (requirement H1).  The suite, sweeps and
+identification call it.
+
+A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is a plain
+function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
+(the calibrated tables come from the disk cache that :func:`prepare_rig` filled), runs the
+experiment, writes the trace CSV (first seed only) and the frequency responses of its chirp
+metrics, and returns what it measured.  Any exception of one task becomes that task's error
+with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
+of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
+what ``--jobs 1`` gives.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import os
 import signal
@@ -25,19 +32,26 @@ import numpy as np
 
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
-from hilqual.errors import HilqualError, InputError, SimulationError
+from hilqual.errors import InputError, SimulationError
+from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
+from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
-from hilqual.qualify.rigview import twin_view
+from hilqual.qualify.rigview import RigView, twin_view
 from hilqual.rig import PortSetup, Scenario, load_rig, simulate
 
-__all__ = ["Task", "TaskResult", "build_scenario", "prepare_rig", "plan_tasks", "run_task",
-           "run_tasks", "split_overrides", "file_sha256", "write_trace"]
+__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment", "build_scenario",
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "split_overrides",
+           "file_sha256", "write_trace"]
 
 
 @dataclass(frozen=True)
 class Task:
-    """One experiment at one sweep point, as plain values a worker process can receive."""
+    """One experiment at one sweep point and one seed, as plain values a worker can receive.
+
+    ``seed`` is the noise seed the run uses (the experiment's own ``seed`` plus the run's seed
+    ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first).
+    """
 
     experiment_id: str
     source: str
@@ -48,6 +62,7 @@ class Task:
     rig_overrides: Mapping[str, Any]
     seed: int
     trace_path: str | None
+    run_seed: int = 0
 
 
 @dataclass
@@ -56,10 +71,22 @@ class TaskResult:
 
     experiment_id: str
     point: int
+    run_seed: int = 0
     metrics: dict[str, Measurement] = field(default_factory=dict)
+    health: HealthMetrics | None = None
     error: str | None = None
     wall_s: float = 0.0
     trace: str | None = None
+    frequency_responses: list[dict] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ExperimentRun:
+    """One run of an experiment: its trace, metrics and whole-record health."""
+
+    trace: Any
+    metrics: dict[str, Measurement]
+    health: HealthMetrics
 
 
 def file_sha256(path: str | Path) -> str:
@@ -138,11 +165,34 @@ def build_scenario(experiment: Experiment, rig) -> Scenario:
         initial_temperature_c=setup.oil_temperature)
 
 
-def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],
-               experiment_overrides: Mapping[str, Any], seed: int, traces_dir: Path | None,
-               figures: FigureTable) -> list[Task]:
-    """One task per experiment and sweep point, in catalogue order.
+def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
+                   view: RigView | None = None) -> ExperimentRun:
+    """Run ``experiment`` on the twin ``rig`` at noise ``seed``: trace, metrics, health.
 
+    Parameters
+    ----------
+    experiment : Experiment
+    rig : RigParameters
+    seed : int  the noise seed (bit-identical results for the same seed)
+    tables : Tables, optional  controller tables (default: calibrated on ``rig``)
+    view : RigView, optional  what the qualification knows of the rig (default: the twin's)
+
+    Raises
+    ------
+    SimulationError, InputError
+    """
+    view = twin_view(rig) if view is None else view
+    trace = simulate(rig, build_scenario(experiment, rig), seed=seed, tables=tables)
+    return ExperimentRun(trace, measure(experiment, trace, view),
+                         experiment_health(experiment, trace, view))
+
+
+def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],
+               experiment_overrides: Mapping[str, Any], seeds=(0,), traces_dir: Path | None,
+               figures: FigureTable) -> list[Task]:
+    """One task per experiment, sweep point and seed, in catalogue order.
+
+    The trace is kept for the first seed only (the report plots it; the others are measured).
     Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
     point makes an experiment invalid, before anything runs.
     """
@@ -155,33 +205,65 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
             spec = load_experiment(experiment.source, figures=figures, overrides=overrides)
             point_rig = {key[4:]: v for key, v in point.items() if key.startswith("rig.")}
             name = experiment.id if len(points) == 1 else f"{experiment.id}_p{k}"
-            tasks.append(Task(
-                experiment.id, str(experiment.source), k, dict(point), overrides,
-                str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
-                int(spec.seed) + int(seed),
-                None if traces_dir is None else str(traces_dir / f"{name}.csv")))
+            for n, run_seed in enumerate(seeds):
+                tasks.append(Task(
+                    experiment.id, str(experiment.source), k, dict(point), overrides,
+                    str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
+                    int(spec.seed) + int(run_seed),
+                    None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv"),
+                    int(run_seed)))
     return tasks
+
+
+def _frequency_response_file(trace_path: str, spec, measurement: Measurement) -> dict | None:
+    """Write a chirp metric's frequency response beside the trace (for the report)."""
+    result = measurement.detail
+    response = getattr(result, "response", None)
+    if response is None:
+        return None
+    path = Path(trace_path).with_suffix(f".{spec.name}.frf.json")
+    document = {
+        "metric": spec.name, "input": spec.input, "output": spec.output,
+        "frequency_hz": response.frequency_hz.tolist(),
+        "magnitude_db": (20.0 * np.log10(np.abs(response.response))).tolist(),
+        "phase_deg": np.degrees(np.unwrap(np.angle(response.response))).tolist(),
+        "coherence": response.coherence.tolist(), "coherent": response.valid.tolist(),
+        "bandwidth_90deg_hz": _finite(getattr(result, "bandwidth_90deg_hz", None)),
+        "bandwidth_3db_hz": _finite(getattr(result, "bandwidth_3db_hz", None)),
+    }
+    from hilqual.suite.results import write_atomic
+
+    write_atomic(path, json.dumps(document))
+    return {"metric": spec.name, "input": spec.input, "output": spec.output, "file": str(path)}
+
+
+def _finite(value) -> float | None:
+    return float(value) if value is not None and math.isfinite(value) else None
 
 
 def run_task(task: Task) -> TaskResult:
     """Run one task: simulate, write the trace, measure.  Never raises for a run problem."""
     start = time.perf_counter()
-    result = TaskResult(task.experiment_id, task.point)
+    result = TaskResult(task.experiment_id, task.point, task.run_seed)
     try:
         experiment = load_experiment(task.source, overrides=task.experiment_overrides)
         rig = load_rig(task.rig_path, dict(task.rig_overrides) or None)
-        trace = simulate(rig, build_scenario(experiment, rig), seed=task.seed)
+        run = run_experiment(experiment, rig, seed=task.seed)
+        result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-            write_trace(trace, task.trace_path)
+            write_trace(run.trace, task.trace_path)
             result.trace = task.trace_path
-        result.metrics = measure(experiment, trace, twin_view(rig))
+            for spec in experiment.metrics:
+                written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
+                if written:
+                    result.frequency_responses.append(written)
     except SimulationError as exc:
         result.error = f"simulation error: {exc}"
     except InputError as exc:
         result.error = f"input error: {exc}"
-    except HilqualError as exc:  # pragma: no cover - defensive
-        result.error = f"{type(exc).__name__}: {exc}"
+    except Exception as exc:  # noqa: BLE001 - one experiment's failure must not end the suite
+        result.error = f"unexpected {type(exc).__name__}: {exc}"
     result.wall_s = time.perf_counter() - start
     return result
 

@@ -1,16 +1,20 @@
 """One run of the suite, end to end: validate → run → evaluate → write → record.
 
 :func:`run_session` is what ``hilqual run`` and ``hilqual run-suite`` call.  Every input is
-validated before anything runs (a bad catalogue, figure file, rig or ``--set`` raises an
+validated before anything runs (a bad catalogue, figure file, rig, ``--set`` or seed raises an
 :class:`~hilqual.errors.InputError`: exit 2, nothing run).  The final writes (results.json,
 junit.xml, the history row) happen with SIGINT/SIGTERM blocked, so an interruption either
 stops the run before any of them or after all of them.
+
+Each experiment runs at every seed of the run (``seeds``, default 0, 1, 2): its own ``seed``
+plus each.  A criterion passes only when it passes at every seed.
 """
 
 from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import hashlib
 import os
 import secrets
 import signal
@@ -22,17 +26,19 @@ from typing import Any, Callable, Sequence
 from hilqual import __version__
 from hilqual.catalogue.loader import load_catalogue
 from hilqual.errors import InputError
-from hilqual.qualify.figures import REFERENCE_DATA, load_figures
+from hilqual.qualify.figures import FIGURES_FILE, REFERENCE_DATA, load_figures
 from hilqual.suite import results as results_io
 from hilqual.suite import store
 from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks, split_overrides
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 
 __all__ = ["SessionOptions", "SessionResult", "run_session", "DEFAULT_CATALOGUE",
-           "parse_set_pairs"]
+           "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256"]
 
 #: The bundled catalogue (next to the package), used when ``--catalogue`` is not given.
 DEFAULT_CATALOGUE = REFERENCE_DATA.parent / "experiments"
+#: The seeds of a run unless ``--seeds`` says otherwise.
+DEFAULT_SEEDS = (0, 1, 2)
 EXIT_OK, EXIT_FAIL = 0, 1
 
 
@@ -43,7 +49,7 @@ class SessionOptions:
     pattern: str | None = None
     out: Path | None = None
     jobs: int = 1
-    seed: int = 0
+    seeds: tuple[int, ...] = DEFAULT_SEEDS
     rig: str | None = None
     sets: dict[str, Any] = field(default_factory=dict)
     baseline: str | None = None      # None: history; "none": no check; else a results.json
@@ -61,6 +67,7 @@ class SessionResult:
     outcomes: list[Outcome]
     regressions: list[dict]
     failures: list
+    baseline: dict | None = None
 
 
 def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
@@ -78,6 +85,46 @@ def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
     return out
 
 
+def parse_seeds(text: str | None, seed: int | None = None) -> tuple[int, ...]:
+    """``--seeds``: a count (``3`` → 0, 1, 2) or a list (``0,5,7``); ``--seed N`` → (N,).
+
+    Seeds are non-negative integers without repeats.
+    """
+    if seed is not None and text is not None:
+        raise InputError("give --seed or --seeds, not both", key="--seeds")
+    if seed is not None:
+        values = (seed,)
+    elif text is None:
+        return DEFAULT_SEEDS
+    else:
+        parts = [p.strip() for p in str(text).split(",") if p.strip()]
+        try:
+            numbers = [int(p) for p in parts]
+        except ValueError:
+            raise InputError(f"--seeds takes a count or a comma list of integers, got {text!r}",
+                             key="--seeds") from None
+        if len(numbers) == 1 and "," not in str(text):
+            if numbers[0] < 1:
+                raise InputError(f"--seeds count must be at least 1, got {numbers[0]}",
+                                 key="--seeds")
+            return tuple(range(numbers[0]))
+        values = tuple(numbers)
+    if not values or any(v < 0 for v in values) or len(set(values)) != len(values):
+        raise InputError(f"seeds must be distinct non-negative integers, got {list(values)}",
+                         key="--seeds")
+    return values
+
+
+def catalogue_sha256(experiments, figures_file: Path) -> str:
+    """Hash of what the verdicts depend on besides the rig: the experiment files and figures."""
+    digest = hashlib.sha256()
+    for path in sorted({Path(e.source) for e in experiments}, key=lambda p: p.name):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    digest.update(Path(figures_file).read_bytes())
+    return digest.hexdigest()
+
+
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
@@ -91,7 +138,11 @@ def _select(catalogue, options: SessionOptions):
     if options.ids:
         missing = [i for i in options.ids if i not in catalogue.ids()]
         if missing:
-            raise InputError(f"unknown experiment id(s) {missing}; known: "
+            import difflib
+
+            hints = [f"{m!r} (did you mean {g[0]!r}?)" if (g := difflib.get_close_matches(
+                m, catalogue.ids(), n=1)) else repr(m) for m in missing]
+            raise InputError(f"unknown experiment id(s) {', '.join(hints)}; known: "
                              f"{', '.join(catalogue.ids())}", file=str(catalogue.directory),
                              key="ID")
         return tuple(catalogue.get(i) for i in options.ids)
@@ -102,7 +153,7 @@ def _select(catalogue, options: SessionOptions):
     return chosen
 
 
-def _baseline(options: SessionOptions, rig_name: str, rig_file_sha: str):
+def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str):
     if options.baseline == "none":
         return None, {}
     if options.baseline:
@@ -111,13 +162,41 @@ def _baseline(options: SessionOptions, rig_name: str, rig_file_sha: str):
             raise InputError("baseline results.json not found", file=str(path), key="--baseline")
         try:
             return store.baseline_from_results(path)
-        except (ValueError, KeyError, TypeError) as exc:
-            raise InputError(f"not a results.json: {exc}", file=str(path),
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"not a results.json of schema 2: {exc}", file=str(path),
                              key="--baseline") from None
     if options.history is None:
         return None, {}
-    return store.baseline_from_history(options.history, rig_name=rig_name,
-                                       rig_file_sha256=rig_file_sha)
+    return store.baseline_from_history(options.history, rig_file_sha256=rig_file_sha,
+                                       catalogue_sha256=catalogue_sha, seeds=options.seeds)
+
+
+def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
+    """experiment id -> {figure: rig and environment keys chosen with it}."""
+    from hilqual.environments.base import REFERENCE_DIR, fitted_figures
+    from hilqual.environments.dispatch import ENVIRONMENTS
+
+    rig_fitted = rig.fitted_figures()
+    out = {}
+    for exp in experiments:
+        merged = {k: tuple(v) for k, v in rig_fitted.items()}
+        if exp.environment is not None:
+            cls = ENVIRONMENTS[exp.environment.kind]
+            env = fitted_figures(REFERENCE_DIR / cls.defaults_file, cls.sections,
+                                 overridden=set(exp.environment.parameters))
+            for figure, keys in env.items():
+                merged[figure] = merged.get(figure, ()) + keys
+        out[exp.id] = merged
+    return out
+
+
+def _rig_parameters(rig) -> list[dict]:
+    from hilqual.rig.params import RIG_SCHEMA
+
+    return [{"key": f"{section}.{key}", "value": rig.values[section][key], "unit": spec.unit,
+             "text": rig.texts[f"{section}.{key}"], "source": rig.sources[f"{section}.{key}"],
+             "fitted_to": list(rig.fitted_to.get(f"{section}.{key}", ()))}
+            for section, specs in RIG_SCHEMA.items() for key, spec in specs.items()]
 
 
 @contextlib.contextmanager
@@ -141,9 +220,11 @@ def _sigterm_as_interrupt(signum, frame):
 def run_session(options: SessionOptions,
                 progress: Callable[[Any, Any, int, int], None] | None = None) -> SessionResult:
     """Validate, run, evaluate and write one run; returns the exit code and the document."""
-    figures = load_figures(options.figures) if options.figures else load_figures()
+    figures_file = Path(options.figures) if options.figures else FIGURES_FILE
+    figures = load_figures(figures_file)
     catalogue = load_catalogue(options.catalogue, figures=figures)
     experiments = _select(catalogue, options)
+    partial = len(experiments) != len(catalogue)
     rig_path = options.rig or str(experiments[0].rig_path)
     from hilqual.rig import load_rig
 
@@ -153,10 +234,11 @@ def run_session(options: SessionOptions,
     run_id = _run_id()
     run_dir = Path(options.out) if options.out else Path("reports") / run_id
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
-                       experiment_overrides=exp_overrides, seed=options.seed,
+                       experiment_overrides=exp_overrides, seeds=options.seeds,
                        traces_dir=run_dir / "traces", figures=figures)
     rig_file_sha = file_sha256(base_rig.file)
-    baseline_id, baseline = _baseline(options, base_rig.name, rig_file_sha)
+    catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
+    baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha)
     started_at = _now()
     previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     try:
@@ -171,26 +253,33 @@ def run_session(options: SessionOptions,
                 progress(task, result, done[0], len(tasks))
 
         task_results = run_tasks(tasks, jobs=max(1, options.jobs), progress=_tick)
-        outcomes = evaluate_experiments(experiments, task_results, figures)
-        regressions = find_regressions(outcomes, baseline, figures)
-        failures = gate_failures(outcomes, options.strict)
-        exit_code = EXIT_FAIL if failures or regressions else EXIT_OK
+        outcomes = evaluate_experiments(experiments, task_results, figures, seeds=options.seeds,
+                                        fitted=_fitted(experiments, rig), strict=options.strict)
+        regressions = find_regressions(outcomes, baseline_values, figures)
+        counted = gate_failures(outcomes)
+        exit_code = EXIT_FAIL if counted or regressions else EXIT_OK
         rig_info = {"name": rig.name, "sha256": rig.sha256, "file": str(rig.file),
-                    "file_sha256": rig_file_sha, "overrides": rig_overrides}
+                    "file_sha256": rig_file_sha, "overrides": rig_overrides, "adapter": "twin",
+                    "description": f"the simulated rig of {Path(rig.file).name}",
+                    "parameters": _rig_parameters(rig)}
+        catalogue_info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
+                          "partial": partial, "selection": options.pattern or
+                          (" ".join(options.ids) if options.ids else None),
+                          "experiments": [e.id for e in experiments]}
         document = results_io.build_results(
-            outcomes, run_id=run_id, started_at=started_at, seed=options.seed, rig=rig_info,
-            version=__version__, run_dir=run_dir, regressions=regressions,
-            baseline=baseline_id, strict=options.strict, exit_code=exit_code)
+            outcomes, run_id=run_id, started_at=started_at, finished_at=_now(),
+            seeds=options.seeds, rig=rig_info, catalogue=catalogue_info, version=__version__,
+            run_dir=run_dir, regressions=regressions, counted=counted, baseline=baseline,
+            strict=options.strict, exit_code=exit_code)
         with _signals_blocked():
             results_io.write_junit(document, run_dir)
             results_io.write_results(document, run_dir)
             if options.record and options.history is not None:
-                store.record_run(options.history, document, rig_file_sha256=rig_file_sha,
-                                 overrides=rig_overrides, finished_at=_now(),
+                store.record_run(options.history, document, finished_at=_now(),
                                  exit_code=exit_code)
     finally:
         signal.signal(signal.SIGTERM, previous)
-    return SessionResult(exit_code, run_dir, document, outcomes, regressions, failures)
+    return SessionResult(exit_code, run_dir, document, outcomes, regressions, counted, baseline)
 
 
 def environment_is_ci() -> bool:

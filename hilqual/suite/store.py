@@ -1,18 +1,27 @@
 """The run history: ``reports/history.sqlite`` (SQLite, one transaction per run).
 
-Schema (version 1)::
+Schema (``PRAGMA user_version = 2``)::
 
     runs(run_id TEXT PRIMARY KEY, started_at TEXT, finished_at TEXT, hilqual_version TEXT,
-         rig_name TEXT, rig_sha256 TEXT, rig_file_sha256 TEXT, seed INTEGER,
-         overrides TEXT (JSON), gate TEXT 'pass'|'fail', exit_code INTEGER, results TEXT)
-    metrics(run_id TEXT, experiment TEXT, point INTEGER, metric TEXT, value REAL, unit TEXT)
+         rig_name TEXT, rig_sha256 TEXT, rig_file_sha256 TEXT, catalogue_sha256 TEXT,
+         seeds TEXT (JSON list), partial INTEGER (0|1), overrides TEXT (JSON),
+         gate TEXT 'pass'|'fail', exit_code INTEGER, approved INTEGER (0|1))
+    metrics(run_id TEXT, experiment TEXT, point INTEGER, seed INTEGER, metric TEXT,
+            value REAL, unit TEXT)
     verdicts(run_id TEXT, experiment TEXT, figure TEXT, metric TEXT, kind TEXT,
-             verdict TEXT, measured TEXT (JSON), reason TEXT)
+             verdict TEXT, measured TEXT (JSON), reason TEXT, provenance TEXT, seeds TEXT)
 
 A run is inserted in one transaction (``with connection``): an interrupted insert rolls
-back, so the history only ever holds whole runs.  The default **baseline** of the regression
-check is the last run with the same rig name and the same rig file (SHA-256 of the file as
-written) whose gate passed and that had no ``--set`` rig overrides — "the last accepted run".
+back, so the history only ever holds whole runs.
+
+The **baseline** of the regression check is the last *accepted* run with the same rig file
+(SHA-256 of the file as written), the same catalogue contents (its experiment files and the
+figures file) and the same seeds, that was a *full* run (no ``-k``, no ids) without ``--set``
+overrides.  Accepted = its gate passed, or it was approved (``hilqual approve``).  A partial or
+overridden run is compared with the baseline but never becomes one.
+
+A history file of another schema (schema 1, written by hilqual 0.1) is an input error: the
+message names the file; move it aside.
 """
 
 from __future__ import annotations
@@ -23,123 +32,170 @@ import sqlite3
 from pathlib import Path
 from typing import Any, Iterator
 
-__all__ = ["SCHEMA", "connect", "record_run", "baseline_from_history", "baseline_from_results",
-           "metric_history"]
+from hilqual.errors import InputError
 
+__all__ = ["SCHEMA", "SCHEMA_VERSION", "connect", "record_run", "baseline_from_history",
+           "baseline_from_results", "metric_history", "mark_approved"]
+
+SCHEMA_VERSION = 2
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
     run_id TEXT PRIMARY KEY, started_at TEXT NOT NULL, finished_at TEXT NOT NULL,
     hilqual_version TEXT, rig_name TEXT NOT NULL, rig_sha256 TEXT NOT NULL,
-    rig_file_sha256 TEXT NOT NULL, seed INTEGER, overrides TEXT NOT NULL,
-    gate TEXT NOT NULL, exit_code INTEGER NOT NULL, results TEXT);
+    rig_file_sha256 TEXT NOT NULL, catalogue_sha256 TEXT NOT NULL, seeds TEXT NOT NULL,
+    partial INTEGER NOT NULL, overrides TEXT NOT NULL, gate TEXT NOT NULL,
+    exit_code INTEGER NOT NULL, approved INTEGER NOT NULL DEFAULT 0);
 CREATE TABLE IF NOT EXISTS metrics (
     run_id TEXT NOT NULL REFERENCES runs(run_id) ON DELETE CASCADE, experiment TEXT NOT NULL,
-    point INTEGER NOT NULL, metric TEXT NOT NULL, value REAL, unit TEXT,
-    PRIMARY KEY (run_id, experiment, point, metric));
+    point INTEGER NOT NULL, seed INTEGER NOT NULL, metric TEXT NOT NULL, value REAL, unit TEXT,
+    PRIMARY KEY (run_id, experiment, point, seed, metric));
 CREATE TABLE IF NOT EXISTS verdicts (
     run_id TEXT NOT NULL REFERENCES runs(run_id) ON DELETE CASCADE, experiment TEXT NOT NULL,
     figure TEXT NOT NULL, metric TEXT NOT NULL, kind TEXT, verdict TEXT, measured TEXT,
-    reason TEXT);
+    reason TEXT, provenance TEXT, seeds TEXT);
 CREATE INDEX IF NOT EXISTS runs_by_rig ON runs (rig_name, rig_file_sha256, started_at);
 """
 
 
-def connect(path: str | Path) -> sqlite3.Connection:
-    """Open (and create) the history database."""
+def connect(path: str | Path, *, timeout_s: float = 30.0) -> sqlite3.Connection:
+    """Open (and create) the history database; refuse another schema."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    connection = sqlite3.connect(path, timeout=30.0)
+    try:
+        connection = sqlite3.connect(path, timeout=timeout_s)
+        version = connection.execute("PRAGMA user_version").fetchone()[0]
+        tables = {r[0] for r in connection.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+    except sqlite3.DatabaseError as exc:
+        raise InputError(f"not a hilqual history database ({exc})", file=str(path),
+                         key="--history") from None
+    if tables and version != SCHEMA_VERSION:
+        connection.close()
+        raise InputError(f"history of schema {version or 1}, this hilqual writes schema "
+                         f"{SCHEMA_VERSION}: move the file aside or give --history another",
+                         file=str(path), key="--history")
     connection.execute("PRAGMA foreign_keys = ON")
-    connection.executescript(SCHEMA)
+    if not tables:
+        with connection:
+            connection.executescript(SCHEMA)
+            connection.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
     return connection
 
 
 def _metric_rows(document: dict) -> Iterator[tuple]:
     for exp in document["experiments"]:
         for name, entry in exp["metrics"].items():
-            values = entry["value"] if isinstance(entry["value"], list) else [entry["value"]]
-            for point, value in enumerate(values):
-                yield (document["run_id"], exp["id"], point, name, value, entry["unit"])
+            for seed, value in zip(document["seeds"], entry["per_seed"]):
+                values = value if isinstance(value, list) else [value]
+                for point, v in enumerate(values):
+                    yield (document["run_id"], exp["id"], point, seed, name, v, entry["unit"])
 
 
-def record_run(path: str | Path, document: dict, *, rig_file_sha256: str,
-               overrides: dict, finished_at: str, exit_code: int) -> None:
-    """Append one run (results.json document) to the history, in one transaction."""
+def record_run(path: str | Path, document: dict, *, finished_at: str, exit_code: int) -> None:
+    """Append one run (a results.json document) to the history, in one transaction."""
+    rig, catalogue = document["rig"], document["catalogue"]
     connection = connect(path)
     try:
         with connection:
             connection.execute(
-                "INSERT INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
+                "INSERT INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,0)",
                 (document["run_id"], document["started_at"], finished_at,
-                 document["hilqual_version"], document["rig"]["name"],
-                 document["rig"]["sha256"], rig_file_sha256, document["seed"],
-                 json.dumps(overrides, sort_keys=True), document["summary"]["gate"],
-                 exit_code, None))
-            connection.executemany("INSERT INTO metrics VALUES (?,?,?,?,?,?)",
+                 document["hilqual_version"], rig["name"], rig["sha256"], rig["file_sha256"],
+                 catalogue["sha256"], json.dumps(document["seeds"]),
+                 int(bool(catalogue["partial"])), json.dumps(rig["overrides"], sort_keys=True),
+                 document["gate"]["verdict"], exit_code))
+            connection.executemany("INSERT INTO metrics VALUES (?,?,?,?,?,?,?)",
                                    list(_metric_rows(document)))
             connection.executemany(
-                "INSERT INTO verdicts VALUES (?,?,?,?,?,?,?,?)",
+                "INSERT INTO verdicts VALUES (?,?,?,?,?,?,?,?,?,?)",
                 [(document["run_id"], exp["id"], c["figure"], c["metric"], c["kind"],
-                  c["verdict"], json.dumps(c["measured"]), c["reason"])
+                  c["verdict"], json.dumps(c["measured"]), c["reason"], c["provenance"],
+                  json.dumps([s["verdict"] for s in c["seeds"]]))
                  for exp in document["experiments"] for c in exp["criteria"]])
     finally:
         connection.close()
 
 
+def mark_approved(path: str | Path, run_id: str) -> bool:
+    """Mark a run of the history approved (it may become the baseline); False if absent."""
+    if not Path(path).is_file():
+        return False
+    connection = connect(path)
+    try:
+        with connection:
+            changed = connection.execute("UPDATE runs SET approved = 1 WHERE run_id = ?",
+                                         (run_id,)).rowcount
+        return bool(changed)
+    finally:
+        connection.close()
+
+
 def _as_baseline(rows) -> dict[tuple, float]:
-    return {(e, int(p), m): (math.nan if v is None else float(v)) for e, p, m, v in rows}
+    return {(e, int(p), int(s), m): (math.nan if v is None else float(v))
+            for e, p, s, m, v in rows}
 
 
-def baseline_from_history(path: str | Path, *, rig_name: str,
-                          rig_file_sha256: str) -> tuple[str | None, dict[tuple, float]]:
-    """(run id, {(experiment, point, metric): value}) of the last accepted run, or (None, {})."""
+def baseline_from_history(path: str | Path, *, rig_file_sha256: str, catalogue_sha256: str,
+                          seeds) -> tuple[dict | None, dict[tuple, float]]:
+    """({run_id, started_at, source}, {(experiment, point, seed, metric): value}) of the last
+    accepted full run with this rig file, catalogue and seeds, or (None, {})."""
     if not Path(path).is_file():
         return None, {}
     connection = connect(path)
     try:
         row = connection.execute(
-            "SELECT run_id FROM runs WHERE rig_name = ? AND rig_file_sha256 = ? AND gate = "
-            "'pass' AND overrides = '{}' ORDER BY finished_at DESC, rowid DESC LIMIT 1",
-            (rig_name, rig_file_sha256)).fetchone()
+            "SELECT run_id, started_at FROM runs WHERE rig_file_sha256 = ? AND "
+            "catalogue_sha256 = ? AND seeds = ? AND partial = 0 AND overrides = '{}' AND "
+            "(gate = 'pass' OR approved = 1) ORDER BY finished_at DESC, rowid DESC LIMIT 1",
+            (rig_file_sha256, catalogue_sha256, json.dumps(list(seeds)))).fetchone()
         if row is None:
             return None, {}
         rows = connection.execute(
-            "SELECT experiment, point, metric, value FROM metrics WHERE run_id = ?", row)
-        return row[0], _as_baseline(rows)
+            "SELECT experiment, point, seed, metric, value FROM metrics WHERE run_id = ?",
+            (row[0],))
+        return {"run_id": row[0], "started_at": row[1], "source": "history"}, _as_baseline(rows)
     finally:
         connection.close()
 
 
-def baseline_from_results(path: str | Path) -> tuple[str, dict[tuple, float]]:
-    """The baseline in a results.json file (``--baseline PATH``)."""
+def baseline_from_results(path: str | Path) -> tuple[dict, dict[tuple, float]]:
+    """The baseline in a results.json file (``--baseline PATH``), schema 2."""
     document = json.loads(Path(path).read_text(encoding="utf-8"))
+    if document.get("schema") != 2:
+        raise ValueError(f"results.json of schema {document.get('schema')}, expected 2")
     rows = []
     for exp in document["experiments"]:
         for name, entry in exp["metrics"].items():
-            values = entry["value"] if isinstance(entry["value"], list) else [entry["value"]]
-            rows.extend((exp["id"], k, name, v) for k, v in enumerate(values))
-    return str(document.get("run_id", path)), _as_baseline(rows)
+            for seed, value in zip(document["seeds"], entry["per_seed"]):
+                values = value if isinstance(value, list) else [value]
+                rows.extend((exp["id"], k, seed, name, v) for k, v in enumerate(values))
+    info = {"run_id": str(document.get("run_id", path)),
+            "started_at": document.get("started_at"), "source": "file"}
+    return info, _as_baseline(rows)
 
 
 def metric_history(path: str | Path, experiment: str | None = None,
                    metric: str | None = None) -> list[dict[str, Any]]:
-    """Rows of (run, time, rig, gate, experiment, point, metric, value, unit), oldest first."""
+    """Rows of (run, time, rig, gate, experiment, point, seed, metric, value, unit), oldest first.
+
+    ``experiment`` and ``metric`` match as ``-k`` does: a substring or a glob.
+    """
+    import fnmatch
+
     if not Path(path).is_file():
         return []
     connection = connect(path)
     try:
         sql = ("SELECT r.run_id, r.started_at, r.rig_name, r.gate, m.experiment, m.point, "
-               "m.metric, m.value, m.unit FROM metrics m JOIN runs r USING (run_id) WHERE 1=1")
-        args: list[Any] = []
-        if experiment:
-            sql += " AND m.experiment = ?"
-            args.append(experiment)
-        if metric:
-            sql += " AND m.metric = ?"
-            args.append(metric)
-        sql += " ORDER BY r.started_at, r.rowid, m.experiment, m.point, m.metric"
-        keys = ("run_id", "started_at", "rig", "gate", "experiment", "point", "metric",
-                "value", "unit")
-        return [dict(zip(keys, row)) for row in connection.execute(sql, args)]
+               "m.seed, m.metric, m.value, m.unit FROM metrics m JOIN runs r USING (run_id) "
+               "ORDER BY r.started_at, r.rowid, m.experiment, m.point, m.seed, m.metric")
+        keys = ("run_id", "started_at", "rig", "gate", "experiment", "point", "seed",
+                "metric", "value", "unit")
+        rows = [dict(zip(keys, row)) for row in connection.execute(sql)]
     finally:
         connection.close()
+
+    def matches(value: str, pattern: str | None) -> bool:
+        return not pattern or pattern in value or fnmatch.fnmatchcase(value, pattern)
+
+    return [r for r in rows if matches(r["experiment"], experiment) and matches(r["metric"], metric)]

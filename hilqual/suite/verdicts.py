@@ -1,27 +1,42 @@
-"""Verdicts of a run: the figures' checks applied to what each experiment measured.
+"""Verdicts of a run: the figures' checks applied to what each experiment measured, per seed.
 
 A criterion of an experiment resolves (``resolve_criteria``) to one check per figure check
-on its metric; each gives one :class:`~hilqual.qualify.criteria.Verdict`:
+on its metric, evaluated at every seed of the run (REQUIREMENTS.md: "it passes only when it
+passes at every seed"):
 
 - a ``trend`` check across the sweep points (:func:`evaluate_trend`),
 - a check with ``at`` at one sweep point (:func:`evaluate_at`),
 - a ``less/greater_than_reference`` check against the metric of the experiment that carries
-  the referenced figure in the same run,
+  the referenced figure, at the same seed,
 - any other check on each sweep point (the worst verdict is kept).
 
-**Required** verdicts decide the gate: every verdict whose figure is of kind
-``requirement``, plus every fidelity verdict when ``strict`` (``--strict``).  Fidelity
-misses are reported but do not fail the gate, so CI keeps running while the twin is improved.
+The combined verdict passes when every seed passes, errs when a seed errs, fails otherwise;
+``k/n`` says at how many seeds it passed.
+
+**Whole-record health (H1)** is checked on every run.  When it fails, every verdict of that
+experiment at that seed becomes an error naming what failed and when ("unstable: ...",
+"clipped: ...", "saturated: ..."), unless the experiment is ``expected_unfit`` (C1, C2, B5:
+the thesis's own rig failed there): its metrics then describe the failure the thesis saw.
+
+**Provenance**: ``configuration`` (a rig-file value read back: ``rig_parameter`` metrics),
+``fitted`` (a rig or environment value was chosen with this figure: ``fitted_to`` in the
+files), ``predicted`` otherwise.
+
+**The gate** counts the *required* verdicts -- kind ``requirement`` (K3, Q1, Q2) and H1 of
+every experiment, plus every fidelity verdict with ``strict`` -- that fail or err.  At an
+``expected_unfit`` experiment a requirement's failure is an expected ``xfail`` (not counted)
+and a pass an unexpected ``xpass`` (counted).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 from hilqual.catalogue.loader import ResolvedCriterion, resolve_criteria
 from hilqual.catalogue.schema import Experiment
+from hilqual.metrics.health import HealthProblem
 from hilqual.qualify.criteria import (
     GreaterThanReference,
     LessThanReference,
@@ -36,18 +51,77 @@ from hilqual.qualify.figures import FigureTable
 from hilqual.suite.runner import TaskResult
 from hilqual.units import parse_any_quantity
 
-__all__ = ["Outcome", "evaluate_experiments", "is_required", "find_regressions", "gate_failures"]
+__all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",
+           "find_regressions", "gate_failures", "HEALTH_LABELS", "HEALTH_FIGURE"]
 
 _ORDER = {"pass": 0, "fail": 1, "error": 2}
+#: the figure id of the whole-record health requirement (REQUIREMENTS.md)
+HEALTH_FIGURE = "H1"
+#: what a failed health check turns a verdict into
+HEALTH_LABELS = {"oscillation": "unstable", "saturation": "saturated", "full_scale": "clipped",
+                 "nan": "non-finite", "record": "record too short"}
+
+
+@dataclass
+class CriterionResult:
+    """One criterion of one experiment over every seed of the run.
+
+    Attributes
+    ----------
+    verdict : Verdict
+        Combined over the seeds (``measured`` at the first seed).
+    seeds : list of (seed, Verdict)
+    provenance : str  predicted | fitted | configuration
+    fitted_by : tuple of str  the rig/environment keys chosen with this figure
+    required : bool  the gate depends on it
+    outcome : str  pass | fail | error | xfail | xpass
+    """
+
+    verdict: Verdict
+    seeds: list[tuple[int, Verdict]]
+    provenance: str
+    fitted_by: tuple[str, ...] = ()
+    required: bool = False
+    outcome: str = ""
+
+    @property
+    def counted(self) -> bool:
+        """Fails the gate: a required verdict that fails, errs, or passes unexpectedly."""
+        return self.required and self.outcome in ("fail", "error", "xpass")
+
+    @property
+    def passed_seeds(self) -> str:
+        return f"{sum(v.verdict == 'pass' for _, v in self.seeds)}/{len(self.seeds)}"
+
+
+@dataclass
+class HealthResult:
+    """H1 of one experiment over its runs (every sweep point, every seed)."""
+
+    verdict: str
+    outcome: str
+    reason: str
+    problems: list[tuple[int, int, HealthProblem]] = field(default_factory=list)
+    runs: list[tuple[int, int, str]] = field(default_factory=list)
+
+    @property
+    def counted(self) -> bool:
+        return self.outcome in ("fail", "error", "xpass")
 
 
 @dataclass
 class Outcome:
-    """One experiment of the run: its spec, its per-point results and its verdicts."""
+    """One experiment of the run: its spec, its task results, health and criteria."""
 
     experiment: Experiment
     points: list[TaskResult]
-    verdicts: list[Verdict]
+    verdicts: list[Verdict] = field(default_factory=list)
+    criteria: list[CriterionResult] = field(default_factory=list)
+    health: HealthResult | None = None
+    seeds: tuple[int, ...] = (0,)
+
+    def at_seed(self, seed: int) -> list[TaskResult]:
+        return sorted((p for p in self.points if p.run_seed == seed), key=lambda p: p.point)
 
     @property
     def error(self) -> str | None:
@@ -59,13 +133,18 @@ class Outcome:
         if self.error:
             return "error"
         worst = max((_ORDER[v.verdict] for v in self.verdicts), default=0)
+        if self.health is not None and self.health.counted:
+            worst = max(worst, 1)
         return {0: "pass", 1: "fail", 2: "error"}[worst]
 
-    def values(self, metric: str) -> list[float]:
-        return [p.metrics[metric].value if metric in p.metrics else math.nan for p in self.points]
+    def values(self, metric: str, seed: int | None = None) -> list[float]:
+        seed = self.seeds[0] if seed is None else seed
+        return [p.metrics[metric].value if metric in p.metrics else math.nan
+                for p in self.at_seed(seed)]
 
-    def reason(self, metric: str) -> str:
-        for p in self.points:
+    def reason(self, metric: str, seed: int | None = None) -> str:
+        seed = self.seeds[0] if seed is None else seed
+        for p in self.at_seed(seed):
             if p.error:
                 return p.error
             if metric in p.metrics and p.metrics[metric].reason:
@@ -73,50 +152,157 @@ class Outcome:
         return ""
 
 
-def _sweep_values(experiment: Experiment, key: str, points: Sequence[TaskResult]) -> list[float]:
+def _sweep_values(experiment: Experiment, key: str) -> list[float]:
     raw = experiment.sweep.get(key)
     if raw is None:
         return []
     return [float(parse_any_quantity(v)[0]) if isinstance(v, str) else float(v) for v in raw]
 
 
-def _reference_value(band, outcomes: Mapping[str, Outcome]) -> float | None:
+def _reference_value(band, outcomes: Mapping[str, Outcome], seed: int) -> float | None:
     figure, metric = band.figure, band.metric
     candidates = [o for o in outcomes.values() if figure in o.experiment.figures
                   and any(m.name == metric for m in o.experiment.metrics)]
     candidates.sort(key=lambda o: not o.experiment.id.startswith(figure + "-"))
     if not candidates:
         return None
-    return candidates[0].values(metric)[0]
+    values = candidates[0].values(metric, seed)
+    return values[0] if values else None
 
 
-def _verdict(rc: ResolvedCriterion, outcome: Outcome, outcomes: Mapping[str, Outcome]) -> Verdict:
+def _seed_verdict(rc: ResolvedCriterion, outcome: Outcome, outcomes: Mapping[str, Outcome],
+                  seed: int) -> Verdict:
     exp, band = outcome.experiment, rc.band
-    values, reason = outcome.values(rc.metric), outcome.reason(rc.metric)
+    values, reason = outcome.values(rc.metric, seed), outcome.reason(rc.metric, seed)
     common = {"figure": rc.figure, "metric": rc.metric, "kind": rc.kind, "reason": reason}
     if isinstance(band, Trend):
-        return evaluate_trend(band, _sweep_values(exp, band.along, outcome.points), values,
-                              **common)
+        return evaluate_trend(band, _sweep_values(exp, band.along), values, **common)
     if rc.check.at is not None:
-        xs = _sweep_values(exp, rc.check.at.key, outcome.points)
-        return evaluate_at(band, xs, values, rc.check.at.si_value(), **common)
+        return evaluate_at(band, _sweep_values(exp, rc.check.at.key), values,
+                           rc.check.at.si_value(), **common)
     reference = None
     if isinstance(band, (LessThanReference, GreaterThanReference)):
-        reference = _reference_value(band, outcomes)
+        reference = _reference_value(band, outcomes, seed)
     verdicts = [evaluate(band, v, reference_value=reference, **common) for v in values]
+    if not verdicts:
+        return Verdict(rc.figure, rc.metric, rc.kind, band.expected(), None, "error",
+                       reason or "no run of this experiment at this seed")
     return max(verdicts, key=lambda v: _ORDER[v.verdict])
 
 
+def _points_used(rc: ResolvedCriterion, experiment: Experiment) -> list[int] | None:
+    """Sweep points a criterion reads (None: every point)."""
+    if rc.check.at is None or isinstance(rc.band, Trend):
+        return None
+    xs = _sweep_values(experiment, rc.check.at.key)
+    target = rc.check.at.si_value()
+    hits = [k for k, x in enumerate(xs) if math.isclose(x, target, rel_tol=1e-9)]
+    return hits or None
+
+
+def health_text(problem: HealthProblem) -> str:
+    """'unstable: pressure_a_pa does not decay ... (t = 6.00-8.00 s)'."""
+    return (f"{HEALTH_LABELS.get(problem.check, problem.check)}: {problem.signal} "
+            f"{problem.reason} (t = {problem.t_start_s:.2f}-{problem.t_end_s:.2f} s)")
+
+
+def _unhealthy(outcome: Outcome, seed: int, points: list[int] | None) -> HealthProblem | None:
+    """The first health problem of the runs a criterion reads at ``seed``, or None."""
+    for p in outcome.at_seed(seed):
+        if (points is None or p.point in points) and p.health is not None and p.health.problems:
+            return p.health.problems[0]
+    return None
+
+
+def _combine(seeds: list[tuple[int, Verdict]]) -> Verdict:
+    """Pass when every seed passes; error when one errs; else fail (the first seed's value)."""
+    first = seeds[0][1]
+    worst = max((v for _, v in seeds), key=lambda v: _ORDER[v.verdict])
+    margins = [v.margin for _, v in seeds if v.margin is not None]
+    verdict = worst.verdict
+    reason = first.reason if verdict == first.verdict else worst.reason
+    if len(seeds) > 1 and verdict != "pass":
+        bad = [str(s) for s, v in seeds if v.verdict != "pass"]
+        reason = f"seed {', '.join(bad)}: {reason}"
+    return Verdict(first.figure, first.metric, first.kind, first.expected, first.measured,
+                   verdict, reason, min(margins) if margins else None)
+
+
+def _provenance(rc: ResolvedCriterion, experiment: Experiment,
+                fitted: Mapping[str, tuple[str, ...]]) -> tuple[str, tuple[str, ...]]:
+    if experiment.metric(rc.metric).kind == "rig_parameter":
+        return "configuration", ()
+    keys = fitted.get(rc.figure, ())
+    return ("fitted", keys) if keys else ("predicted", ())
+
+
+def _required_outcome(verdict: str, required: bool, unfit: bool, kind: str) -> str:
+    if not required:
+        return verdict
+    if unfit and kind == "requirement":
+        return "xpass" if verdict == "pass" else "xfail"
+    return verdict
+
+
+def _health(outcome: Outcome) -> HealthResult:
+    unfit = outcome.experiment.expected_unfit is not None
+    problems, runs = [], []
+    errored = False
+    for p in sorted(outcome.points, key=lambda p: (p.run_seed, p.point)):
+        if p.health is None:
+            errored = True
+            runs.append((p.run_seed, p.point, "error"))
+            continue
+        runs.append((p.run_seed, p.point, "pass" if p.health.passed else "fail"))
+        problems += [(p.run_seed, p.point, problem) for problem in p.health.problems]
+    if errored:
+        verdict, reason = "error", outcome.error or "not run"
+    elif problems:
+        verdict, reason = "fail", health_text(problems[0][2])
+    else:
+        verdict, reason = "pass", "every oscillation decays, no saturation, no clipped sensor, no NaN"
+    if unfit and verdict != "error":
+        result = "xpass" if verdict == "pass" else "xfail"
+    else:
+        result = verdict
+    return HealthResult(verdict, result, reason, problems, runs)
+
+
 def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[TaskResult],
-                         figures: FigureTable) -> list[Outcome]:
-    """Group task results by experiment (catalogue order) and evaluate every criterion."""
+                         figures: FigureTable, *, seeds: Sequence[int] = (0,),
+                         fitted: Mapping[str, Mapping[str, tuple[str, ...]]] | None = None,
+                         strict: bool = False) -> list[Outcome]:
+    """Group task results by experiment (catalogue order) and evaluate every criterion.
+
+    ``fitted`` maps an experiment id to {figure: keys chosen with it} (rig and environment).
+    """
+    seeds = tuple(seeds)
     outcomes: dict[str, Outcome] = {}
     for exp in experiments:
-        points = sorted((r for r in results if r.experiment_id == exp.id), key=lambda r: r.point)
-        outcomes[exp.id] = Outcome(exp, points, [])
+        points = [r for r in results if r.experiment_id == exp.id]
+        outcomes[exp.id] = Outcome(exp, points, seeds=seeds)
     for outcome in outcomes.values():
-        for rc in resolve_criteria(outcome.experiment, figures):
-            outcome.verdicts.append(_verdict(rc, outcome, outcomes))
+        exp = outcome.experiment
+        unfit = exp.expected_unfit is not None
+        outcome.health = _health(outcome)
+        for rc in resolve_criteria(exp, figures):
+            used = _points_used(rc, exp)
+            per_seed = []
+            for seed in seeds:
+                verdict = _seed_verdict(rc, outcome, outcomes, seed)
+                problem = None if unfit else _unhealthy(outcome, seed, used)
+                if problem is not None:
+                    verdict = Verdict(verdict.figure, verdict.metric, verdict.kind,
+                                      verdict.expected, verdict.measured, "error",
+                                      health_text(problem), None)
+                per_seed.append((seed, verdict))
+            combined = _combine(per_seed)
+            provenance, keys = _provenance(rc, exp, (fitted or {}).get(exp.id, {}))
+            required = is_required(combined, strict)
+            outcome.criteria.append(CriterionResult(
+                combined, per_seed, provenance, keys, required,
+                _required_outcome(combined.verdict, required, unfit, rc.kind)))
+        outcome.verdicts = [c.verdict for c in outcome.criteria]
     return list(outcomes.values())
 
 
@@ -126,10 +312,22 @@ def is_required(verdict: Verdict | Mapping[str, Any], strict: bool = False) -> b
     return kind == "requirement" or (strict and kind == "fidelity")
 
 
-def gate_failures(outcomes: Sequence[Outcome], strict: bool = False) -> list[tuple[str, Verdict]]:
-    """(experiment id, verdict) of every required verdict that did not pass."""
-    return [(o.experiment.id, v) for o in outcomes for v in o.verdicts
-            if is_required(v, strict) and v.verdict != "pass"]
+def gate_failures(outcomes: Sequence[Outcome]) -> list[dict]:
+    """Every verdict the gate counts: required criteria and H1 that fail, err or pass unexpectedly."""
+    found = []
+    for o in outcomes:
+        for c in o.criteria:
+            if c.counted:
+                found.append({"experiment": o.experiment.id, "figure": c.verdict.figure,
+                              "metric": c.verdict.metric, "outcome": c.outcome,
+                              "measured": c.verdict.measured, "expected": c.verdict.expected,
+                              "reason": c.verdict.reason})
+        if o.health is not None and o.health.counted:
+            found.append({"experiment": o.experiment.id, "figure": HEALTH_FIGURE,
+                          "metric": "whole_record_health", "outcome": o.health.outcome,
+                          "measured": None, "expected": {"health": "all hold"},
+                          "reason": o.health.reason})
+    return found
 
 
 def _rules(outcome: Outcome, figures: FigureTable) -> dict[str, Any]:
@@ -143,22 +341,23 @@ def find_regressions(outcomes: Sequence[Outcome], baseline: Mapping[tuple, float
                      figures: FigureTable) -> list[dict]:
     """Metrics that moved beyond their regression tolerance in the bad direction.
 
-    ``baseline`` maps (experiment id, point, metric) to the baseline run's value.  Metrics
-    without a figure check carry no tolerance and are not compared.
+    ``baseline`` maps (experiment id, point, seed, metric) to the baseline run's value.
+    Metrics without a figure check carry no tolerance and are not compared.
     """
     found = []
     for outcome in outcomes:
         for metric, rule in _rules(outcome, figures).items():
-            for point, value in enumerate(outcome.values(metric)):
-                key = (outcome.experiment.id, point, metric)
-                if key not in baseline:
-                    continue
-                result = check_regression(value, baseline[key], tolerance=rule.tolerance,
-                                          direction=rule.direction, absolute=rule.absolute)
-                if result.regressed:
-                    found.append({"experiment": outcome.experiment.id, "point": point,
-                                  "metric": metric, "baseline": baseline[key],
-                                  "current": None if math.isnan(value) else value,
-                                  "allowed": result.allowed, "direction": rule.direction,
-                                  "reason": result.reason})
+            for seed in outcome.seeds:
+                for point, value in enumerate(outcome.values(metric, seed)):
+                    key = (outcome.experiment.id, point, seed, metric)
+                    if key not in baseline:
+                        continue
+                    result = check_regression(value, baseline[key], tolerance=rule.tolerance,
+                                              direction=rule.direction, absolute=rule.absolute)
+                    if result.regressed:
+                        found.append({"experiment": outcome.experiment.id, "point": point,
+                                      "seed": seed, "metric": metric, "baseline": baseline[key],
+                                      "current": None if math.isnan(value) else value,
+                                      "allowed": result.allowed, "direction": rule.direction,
+                                      "reason": result.reason})
     return found
