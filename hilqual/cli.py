@@ -25,6 +25,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run-suite": ("hilqual.suite.cli_run_suite",
                   "run the qualification suite; exit 0/1/2 for CI (the gate)"),
     "history": ("hilqual.suite.cli_history", "metric values of past runs"),
+    "approve": ("hilqual.suite.cli_approve", "approve a full run's verdicts (reference_data/"
+                "approved/), or --check a run against them"),
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
 }

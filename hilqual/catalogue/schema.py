@@ -285,6 +285,15 @@ class MetricSpec(_Model):
 
     _typed: Any = PrivateAttr(default=None)
 
+    @field_validator("kind", mode="before")
+    @classmethod
+    def _known_kind(cls, value):
+        if isinstance(value, str) and value not in METRIC_KINDS:
+            guess = difflib.get_close_matches(value, METRIC_KINDS, n=1)
+            hint = f"did you mean {guess[0]!r}? " if guess else ""
+            raise ValueError(f"unknown metric kind {value!r}; {hint}kinds: {', '.join(METRIC_KINDS)}")
+        return value
+
     @model_validator(mode="after")
     def _typed_options(self):
         self._typed = parse_options(self.kind, self.options)

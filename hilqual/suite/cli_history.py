@@ -11,8 +11,9 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--experiment", help="only this experiment id")
-    parser.add_argument("--metric", help="only this metric name")
+    parser.add_argument("--experiment", help="only experiments whose id contains or "
+                        "glob-matches this (as -k)")
+    parser.add_argument("--metric", help="only metrics whose name contains or glob-matches this")
     parser.add_argument("--history", type=Path, default=Path("reports") / "history.sqlite")
     parser.add_argument("--json", action="store_true", help="rows as a JSON list")
 
@@ -29,5 +30,5 @@ def run(args) -> int:
         value = "nan" if r["value"] is None else f"{r['value']:.6g}"
         point = "" if r["point"] == 0 else f"[{r['point']}]"
         print(f"{r['started_at']}  {r['run_id']}  {r['gate']:<4}  {r['experiment']}{point}  "
-              f"{r['metric']} = {value} {r['unit']}")
+              f"seed {r['seed']}  {r['metric']} = {value} {r['unit']}")
     return 0

@@ -263,6 +263,7 @@ def run_session(options: SessionOptions,
                     "description": f"the simulated rig of {Path(rig.file).name}",
                     "parameters": _rig_parameters(rig)}
         catalogue_info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
+                          "figures": str(figures_file),
                           "partial": partial, "selection": options.pattern or
                           (" ".join(options.ids) if options.ids else None),
                           "experiments": [e.id for e in experiments]}

@@ -9,18 +9,18 @@ ID = "K3-speed-chirp-short"
 
 
 CASES = {
-    "unknown_key": (lambda s: s.replace('duration = "9 s"', 'duration = "9 s"\ncolour = "red"'),
+    "unknown_key": (lambda s: s.replace('duration = "11 s"', 'duration = "11 s"\ncolour = "red"'),
                     ID, "colour"),
-    "missing_unit": (lambda s: s.replace('duration = "9 s"', 'duration = "9"'), ID, "duration"),
+    "missing_unit": (lambda s: s.replace('duration = "11 s"', 'duration = "11"'), ID, "duration"),
     "wrong_dimension": (lambda s: s.replace('offset = "-0.1 normalized"', 'offset = "-0.1 psi"'),
                         ID, "offset"),
-    "negative_duration": (lambda s: s.replace('duration = "9 s"', 'duration = "-9 s"'), ID,
+    "negative_duration": (lambda s: s.replace('duration = "11 s"', 'duration = "-11 s"'), ID,
                           "duration"),
     "chirp_above_nyquist": (lambda s: s.replace('f1 = "30 Hz"', 'f1 = "800 Hz"'), ID, "f1"),
     "missing_figure": (lambda s: s.replace('figures = ["K3", "S2"]', 'figures = ["K3", "S9"]'),
                        ID, "figures"),
-    "toml_syntax": (lambda s: s.replace('duration = "9 s"', 'duration = "9 s'), ID, "duration"),
-    "unknown_rig": (lambda s: s.replace('duration = "9 s"', 'duration = "9 s"\nrig = "no-such-rig"'),
+    "toml_syntax": (lambda s: s.replace('duration = "11 s"', 'duration = "11 s'), ID, "duration"),
+    "unknown_rig": (lambda s: s.replace('duration = "11 s"', 'duration = "11 s"\nrig = "no-such-rig"'),
                     ID, "rig"),
     "criterion_metric_missing": (lambda s: s.replace('metric = "torque_share_at_bandwidth_pct"',
                                                      'metric = "settling_time_s"'), ID, "criteria"),
@@ -29,6 +29,15 @@ CASES = {
     "window_after_end": (lambda s: s.replace('output = "speed_meas_a_rad_s"',
                                              'output = "speed_meas_a_rad_s"\nwindow = ["1 s", "20 s"]', 1),
                          ID, "window"),
+    # caught when the catalogue loads, not while running (issue "Honest verdicts")
+    "misspelt_trace_column": (lambda s: s.replace('output = "speed_meas_a_rad_s"',
+                                                  'output = "speed_mes_a_rad_s"', 1),
+                              ID, "metrics[0].output"),
+    "misspelt_metric_kind": (lambda s: s.replace('kind = "chirp"\ninput', 'kind = "chrip"\ninput', 1),
+                             ID, "metrics[0].kind"),
+    "misspelt_option": (lambda s: s.replace('options = { at_metric = "bandwidth_90deg_hz" }',
+                                            'options = { at_metrc = "bandwidth_90deg_hz" }'),
+                        ID, "metrics[1].options.at_metrc"),
 }
 
 
@@ -103,3 +112,14 @@ def test_run_unknown_id_exits_2(run_cli, tmp_path):
     result = run_cli("run", "S9-nothing", "--out", tmp_path / "run")
     _assert_nothing_ran(result, tmp_path)
     assert "S9-nothing" in result.stderr
+
+
+@pytest.mark.parametrize("case, hint", [("misspelt_trace_column", "did you mean 'speed_meas_a_rad_s'"),
+                                        ("misspelt_metric_kind", "did you mean 'chirp'"),
+                                        ("misspelt_option", "did you mean 'at_metric'")])
+def test_misspelt_names_get_a_did_you_mean(case, hint, run_cli, tmp_path):
+    edit, _, _ = CASES[case]
+    folder = _catalogue(tmp_path, {"bad.toml": edit(GOOD)})
+    result = run_cli("run-suite", "--catalogue", folder, "--out", tmp_path / "run")
+    _assert_nothing_ran(result, tmp_path)
+    assert hint in result.stderr

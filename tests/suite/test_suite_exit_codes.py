@@ -13,30 +13,44 @@ def test_exit_0_when_every_required_verdict_passes(run_cli, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     assert "gate: PASS" in result.stdout
     document = json.loads((out / "results.json").read_text())
-    assert set(document) >= {"schema", "hilqual_version", "run_id", "started_at", "seed", "rig",
-                             "experiments", "summary"}
-    assert document["schema"] == 1 and set(document["rig"]) >= {"name", "sha256"}
+    assert set(document) >= {"schema", "hilqual_version", "run_id", "started_at", "seed", "seeds",
+                             "rig", "catalogue", "gate", "fidelity", "experiments", "summary"}
+    assert document["schema"] == 2 and set(document["rig"]) >= {"name", "sha256", "parameters"}
+    assert document["seeds"] == [0, 1, 2]  # the default: three seeds
+    assert document["gate"]["verdict"] == "pass" and document["gate"]["exit_code"] == 0
     exp = document["experiments"][0]
     assert set(exp) >= {"id", "title", "figures", "status", "error", "wall_s", "metrics",
-                        "criteria", "trace"}
+                        "criteria", "trace", "health", "expected_unfit"}
     assert exp["metrics"]["bandwidth_90deg_hz"]["unit"] == "Hz"
+    assert len(exp["metrics"]["bandwidth_90deg_hz"]["per_seed"]) == 3
     criterion = exp["criteria"][0]
     assert set(criterion) >= {"figure", "metric", "kind", "expected", "measured", "verdict",
-                              "reason"}
+                              "reason", "provenance", "seeds", "passed_seeds"}
+    assert [s["seed"] for s in criterion["seeds"]] == [0, 1, 2]
+    assert exp["health"]["verdict"] == "pass"
     assert (out / exp["trace"]).read_text().startswith("time_s,")
     suites = ET.parse(out / "junit.xml").getroot()
-    assert len(suites.findall(".//testcase")) == len(exp["criteria"])
+    n_criteria = sum(len(e["criteria"]) for e in document["experiments"])
+    assert len(suites.findall(".//testcase")) == n_criteria + len(document["experiments"])  # + H1
     history = sqlite3.connect(tmp_path / "reports" / "history.sqlite")
     assert history.execute("SELECT count(*) FROM runs").fetchone()[0] == 1
-    assert history.execute("SELECT count(*) FROM metrics").fetchone()[0] == len(exp["metrics"])
+    n_metrics = sum(len(e["metrics"]) for e in document["experiments"])
+    assert history.execute("SELECT count(*) FROM metrics").fetchone()[0] == 3 * n_metrics
 
 
 def test_exit_1_when_a_required_verdict_fails(run_cli, tmp_path):
     result = run_cli("run-suite", "--catalogue", DATA / "fail", "--out", tmp_path / "run")
     assert result.returncode == 1, result.stdout + result.stderr
-    assert "REQUIRED FAIL Q1-unreachable-pressure Q1:steady_state_error_pct" in result.stdout
-    junit = (tmp_path / "run" / "junit.xml").read_text()
-    assert "<failure" in junit
+    # 2500 psi is beyond the motor: the stair is not holdable (Q1 reports it, counts nothing:
+    # error), and the torque sits at its limit (H1 saturation)
+    assert "REQUIRED ERROR Q1-unreachable-pressure Q1:steady_state_error_pct" in result.stdout
+    assert "REQUIRED FAIL Q1-unreachable-pressure H1:whole_record_health" in result.stdout
+    junit = ET.parse(tmp_path / "run" / "junit.xml").getroot()
+    document = json.loads((tmp_path / "run" / "results.json").read_text())
+    checks = {p["check"] for p in document["experiments"][0]["health"]["problems"]}
+    assert "saturation" in checks
+    # junit agrees with the gate: as many failing cases as verdicts the gate counted
+    assert int(junit.get("failures")) == len(document["gate"]["counted"]) == 2
 
 
 def test_run_command_and_list_and_history(run_cli, tmp_path):
@@ -46,6 +60,7 @@ def test_run_command_and_list_and_history(run_cli, tmp_path):
     assert "S1-speed-chirp" in ids and "B6-boom-stop-inertia" in ids
     ran = run_cli("run", "S3-speed-step", "--out", tmp_path / "one", "--no-report")
     assert ran.returncode == 0, ran.stdout + ran.stderr
+    assert "baseline: none" in ran.stdout
     assert "S4" in ran.stdout and "delay_s" in ran.stdout
     assert not (tmp_path / "reports" / "history.sqlite").exists()  # run does not record
     run_cli("run-suite", "--catalogue", DATA / "ok", "--out", tmp_path / "r", "--no-report")

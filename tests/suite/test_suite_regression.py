@@ -1,32 +1,69 @@
-"""A deliberately worse rig fails the gate against the baseline, naming the regressed metrics."""
+"""A deliberately worse rig fails the gate against the baseline, naming the regressed metrics.
+
+The baseline is the last accepted *full* run with the same catalogue, rig file and seeds: a
+partial run (-k) or a --set run never becomes one, and every run says which baseline it used.
+"""
 
 import json
+import sqlite3
 
 from suite_helpers import DATA
+
+WORSE = ("--set", "amplifier.torque_limit=9.75 N*m")
+
+
+def _run_id(tmp_path, name):
+    return json.loads((tmp_path / name / "results.json").read_text())["run_id"]
 
 
 def test_halved_torque_limit_regresses_against_the_last_accepted_run(run_cli, tmp_path):
     base = run_cli("run-suite", "--catalogue", DATA / "ok", "--out", tmp_path / "base",
                    "--no-report")
     assert base.returncode == 0, base.stdout + base.stderr
+    assert "baseline: none" in base.stdout
     worse = run_cli("run-suite", "--catalogue", DATA / "ok", "--out", tmp_path / "worse",
-                    "--no-report", "--set", "amplifier.torque_limit=9.75 N*m")
+                    "--no-report", *WORSE)
     assert worse.returncode == 1, worse.stdout + worse.stderr
     assert "REGRESSED K3-speed-chirp-short torque_share_at_bandwidth_pct" in worse.stdout
+    assert f"baseline: {_run_id(tmp_path, 'base')}" in worse.stdout
     document = json.loads((tmp_path / "worse" / "results.json").read_text())
-    named = {r["metric"] for r in document["summary"]["regressions"]}
+    named = {r["metric"] for r in document["gate"]["regressions"]}
     assert "torque_share_at_bandwidth_pct" in named
-    assert document["summary"]["baseline"] == json.loads(
-        (tmp_path / "base" / "results.json").read_text())["run_id"]
+    assert document["gate"]["baseline"]["run_id"] == _run_id(tmp_path, "base")
     assert document["rig"]["overrides"] == {"amplifier.torque_limit": "9.75 N*m"}
+
+
+def test_a_partial_run_is_never_the_baseline(run_cli, tmp_path):
+    """Full run, then a partial run (-k S3), then a full run that regresses K3's experiment:
+    the regression is found against the full run, not hidden by the partial one."""
+    common = ("run-suite", "--catalogue", DATA / "ok", "--no-report")
+    assert run_cli(*common, "--out", tmp_path / "full").returncode == 0
+    partial = run_cli(*common, "-k", "S3", "--out", tmp_path / "partial")
+    assert partial.returncode == 0, partial.stdout + partial.stderr
+    assert f"baseline: {_run_id(tmp_path, 'full')}" in partial.stdout
+    worse = run_cli(*common, *WORSE, "--out", tmp_path / "worse")
+    assert worse.returncode == 1, worse.stdout + worse.stderr
+    assert "REGRESSED K3-speed-chirp-short" in worse.stdout
+    assert f"baseline: {_run_id(tmp_path, 'full')}" in worse.stdout
+    history = sqlite3.connect(tmp_path / "reports" / "history.sqlite")
+    partial_flags = dict(history.execute("SELECT run_id, partial FROM runs"))
+    assert partial_flags[_run_id(tmp_path, "partial")] == 1
+    assert partial_flags[_run_id(tmp_path, "full")] == 0
+
+
+def test_other_seeds_have_another_baseline(run_cli, tmp_path):
+    common = ("run-suite", "--catalogue", DATA / "ok", "--no-report")
+    assert run_cli(*common, "--out", tmp_path / "three").returncode == 0
+    other = run_cli(*common, "--seeds", "2", *WORSE, "--out", tmp_path / "two")
+    assert "baseline: none" in other.stdout and "REGRESSED" not in other.stdout
 
 
 def test_baseline_file_and_none(run_cli, tmp_path):
     run_cli("run-suite", "--catalogue", DATA / "ok", "--out", tmp_path / "base", "--no-report")
-    args = ("run-suite", "--catalogue", DATA / "ok", "--no-report",
-            "--set", "amplifier.torque_limit=9.75 N*m")
+    args = ("run-suite", "--catalogue", DATA / "ok", "--no-report", *WORSE)
     against_file = run_cli(*args, "--out", tmp_path / "f", "--baseline",
                            tmp_path / "base" / "results.json")
     assert against_file.returncode == 1 and "REGRESSED" in against_file.stdout
+    assert "baseline: " + _run_id(tmp_path, "base") in against_file.stdout
     unchecked = run_cli(*args, "--out", tmp_path / "n", "--baseline", "none")
     assert "REGRESSED" not in unchecked.stdout

@@ -1,0 +1,152 @@
+"""Approved verdicts: what the project's own CI holds every run to.
+
+The gate may fail honestly (a requirement the twin does not meet stays failed); what must not
+happen unnoticed is a *change*.  ``hilqual approve RUN_DIR`` writes the verdict of every
+criterion and H1 of a full run, at each of its seeds, and its metric values into
+``reference_data/approved/<rig name>.json`` -- one line per verdict, so the diff of an approval
+is read in the commit that makes it.  ``hilqual approve RUN_DIR --check`` compares a run with
+that file and exits 1 when any verdict differs in either direction (an unexpected pass must be
+approved too), when a metric regressed against the approved value (the figures' regression
+rules), or when the file belongs to another catalogue, rig file or set of seeds.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from hilqual.errors import InputError
+from hilqual.qualify.criteria import check_regression
+from hilqual.qualify.figures import REFERENCE_DATA, load_figures
+
+__all__ = ["APPROVED_DIR", "approved_path", "approved_document", "write_approved",
+           "check_approved", "read_run"]
+
+#: where the approved verdicts live
+APPROVED_DIR = REFERENCE_DATA / "approved"
+
+
+def approved_path(rig_name: str, directory: Path | None = None) -> Path:
+    return Path(directory or APPROVED_DIR) / f"{rig_name}.json"
+
+
+def read_run(run_dir: Path) -> dict:
+    """A run folder's results.json (schema 2), or an InputError naming the file."""
+    path = Path(run_dir) / "results.json"
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("no results.json: not a run folder", file=str(path)) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"cannot read results.json: {exc}", file=str(path)) from None
+    if not isinstance(document, dict) or document.get("schema") != 2:
+        raise InputError("results.json of another schema (expected 2)", file=str(path),
+                         key="schema")
+    return document
+
+
+def _verdict_keys(document: dict) -> dict[str, str]:
+    """'<experiment> :: <figure> <metric> #n' -> 'pass fail pass' (one verdict per seed)."""
+    out = {}
+    for exp in document["experiments"]:
+        seen: dict[tuple, int] = {}
+        for c in exp["criteria"]:
+            n = seen.setdefault((c["figure"], c["metric"]), 0)
+            seen[(c["figure"], c["metric"])] += 1
+            out[f"{exp['id']} :: {c['figure']} {c['metric']} #{n}"] = \
+                " ".join(s["verdict"] for s in c["seeds"])
+        runs = exp["health"]["seeds"]
+        out[f"{exp['id']} :: H1 whole_record_health"] = " ".join(
+            r["verdict"] for r in sorted(runs, key=lambda r: (r["seed"], r["point"])))
+    return out
+
+
+def _metric_keys(document: dict) -> dict[str, float | None]:
+    out = {}
+    for exp in document["experiments"]:
+        for name, entry in exp["metrics"].items():
+            for seed, value in zip(document["seeds"], entry["per_seed"]):
+                values = value if isinstance(value, list) else [value]
+                for point, v in enumerate(values):
+                    # 6 significant digits: far below every regression tolerance, and a
+                    # change that small does not show in an approval's diff
+                    out[f"{exp['id']} | {point} | {seed} | {name}"] = (
+                        None if v is None else float(f"{v:.6g}"))
+    return out
+
+
+def approved_document(document: dict) -> dict:
+    """The approved-verdicts file of a full run."""
+    if document["catalogue"].get("partial"):
+        raise InputError("a partial run (-k or ids) cannot be approved: approve a full run",
+                         key="RUN_DIR")
+    if document["rig"].get("overrides"):
+        raise InputError("a run with --set rig overrides cannot be approved", key="RUN_DIR")
+    return {"schema": 1, "run_id": document["run_id"], "started_at": document["started_at"],
+            "hilqual_version": document["hilqual_version"],
+            "catalogue_sha256": document["catalogue"]["sha256"],
+            "rig": {"name": document["rig"]["name"], "file_sha256": document["rig"]["file_sha256"]},
+            "seeds": document["seeds"], "gate": document["gate"]["verdict"],
+            "verdicts": _verdict_keys(document), "metrics": _metric_keys(document)}
+
+
+def write_approved(document: dict, path: Path) -> tuple[Path, list[str]]:
+    """Write the approved file; return it and the verdicts that changed from the previous one."""
+    from hilqual.suite.results import write_atomic
+
+    new = approved_document(document)
+    changed = []
+    if path.is_file():
+        try:
+            old = json.loads(path.read_text(encoding="utf-8")).get("verdicts", {})
+        except (OSError, json.JSONDecodeError):
+            old = {}
+        for key in sorted(set(old) | set(new["verdicts"])):
+            if old.get(key) != new["verdicts"].get(key):
+                changed.append(f"{key}: {old.get(key, '(none)')} -> {new['verdicts'].get(key, '(none)')}")
+    write_atomic(path, json.dumps(new, indent=1, sort_keys=True, ensure_ascii=False) + "\n")
+    return path, changed
+
+
+def _rule(figures, figure: str, metric: str):
+    try:
+        checks = figures[figure].checks_for(metric)
+    except KeyError:
+        return None
+    return checks[0].regression if checks else None
+
+
+def check_approved(document: dict, approved: dict, figures_file: Path | None = None) -> list[str]:
+    """Every difference of a run from the approved file (empty: the run matches)."""
+    problems = []
+    for what, run_value, ok_value in (
+            ("catalogue contents", document["catalogue"]["sha256"], approved["catalogue_sha256"]),
+            ("rig file", document["rig"]["file_sha256"], approved["rig"]["file_sha256"]),
+            ("seeds", document["seeds"], approved["seeds"])):
+        if run_value != ok_value:
+            problems.append(f"the approved verdicts are for other {what} ({ok_value} here "
+                            f"{run_value}): re-approve with `hilqual approve RUN_DIR`")
+    if problems:
+        return problems
+    run_verdicts, ok_verdicts = _verdict_keys(document), approved["verdicts"]
+    for key in sorted(set(run_verdicts) | set(ok_verdicts)):
+        if run_verdicts.get(key) != ok_verdicts.get(key):
+            problems.append(f"verdict changed: {key}: approved {ok_verdicts.get(key, '(none)')}, "
+                            f"now {run_verdicts.get(key, '(none)')}")
+    figures = load_figures(figures_file)
+    rules = {(exp["id"], c["metric"]): _rule(figures, c["figure"], c["metric"])
+             for exp in document["experiments"] for c in exp["criteria"]}
+    ok_metrics = approved["metrics"]
+    for key, value in _metric_keys(document).items():
+        exp_id, _, _, metric = [p.strip() for p in key.split("|")]
+        rule = rules.get((exp_id, metric))
+        if rule is None or key not in ok_metrics:
+            continue
+        baseline = ok_metrics[key]
+        result = check_regression(float("nan") if value is None else value,
+                                  None if baseline is None else float(baseline),
+                                  tolerance=rule.tolerance, direction=rule.direction,
+                                  absolute=rule.absolute)
+        if result.regressed:
+            problems.append(f"regressed against the approved run: {key}: {result.reason}")
+    return problems
