@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "history": ("hilqual.suite.cli_history", "metric values of past runs"),
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
+    "size": ("hilqual.sizing.cli", "size servo and gear motors for an environment (thesis ch. VI)"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
