@@ -76,6 +76,13 @@ def _sourced(unit: str, *, per_revolution: bool = False):
     return Annotated[Sourced, BeforeValidator(parse)]
 
 
+Torque = _sourced("N*m")
+Speed = _sourced("rad/s")
+Inertia = _sourced("kg*m^2")
+Pressure = _sourced("Pa")
+Displacement = _sourced("m^3/rad", per_revolution=True)
+
+
 class _Entry(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -87,19 +94,19 @@ class _Entry(BaseModel):
 class ServoMotor(_Entry):
     """An electric servo motor: SI values (``.si``) with their wording and source."""
 
-    rated_torque: _sourced("N*m")
-    rated_speed: _sourced("rad/s")
-    rotor_inertia: _sourced("kg*m^2")
-    max_torque: Optional[_sourced("N*m")] = None
+    rated_torque: Torque
+    rated_speed: Speed
+    rotor_inertia: Inertia
+    max_torque: Optional[Torque] = None
 
 
 class GearMotor(_Entry):
     """A hydraulic displacement unit; ``inertia`` None: scaled from the reference unit."""
 
-    displacement: _sourced("m^3/rad", per_revolution=True)
-    inertia: Optional[_sourced("kg*m^2")] = None
-    max_pressure: Optional[_sourced("Pa")] = None
-    max_speed: Optional[_sourced("rad/s")] = None
+    displacement: Displacement
+    inertia: Optional[Inertia] = None
+    max_pressure: Optional[Pressure] = None
+    max_speed: Optional[Speed] = None
 
 
 class _ServoMotorFile(BaseModel):

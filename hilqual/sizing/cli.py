@@ -173,9 +173,20 @@ def _experiment_environment(args):
     return rig, environment, np.asarray(command, dtype=float), experiment
 
 
-def _from_experiment(args) -> tuple:
-    """(rig, q_max, p_max, q̇_max, natural frequency, source description)."""
+def _natural_frequency_hz(environment, rig, trace, window) -> float | None:
+    """The oil-column frequency of :func:`~hilqual.environments.feasibility.emulation_figures`;
+    for the boom at the largest moment arm of the window (the highest frequency it meets)."""
     from hilqual.environments.feasibility import emulation_figures
+
+    arm = None
+    if "env_moment_arm_m" in trace:
+        in_window = trace if window is None else trace[trace["time_s"].between(*window)]
+        arm = float(in_window["env_moment_arm_m"].max())
+    return emulation_figures(environment, rig, moment_arm_m=arm).get("oil_column_frequency_hz")
+
+
+def _from_experiment(args) -> tuple:
+    """(rig, q_max, p_max, q̇_max, natural frequency, source description, trace, window)."""
     from hilqual.sizing.ideal import requirements_of, simulate_ideal
 
     rig, environment, command, experiment = _experiment_environment(args)
@@ -186,17 +197,17 @@ def _from_experiment(args) -> tuple:
     trace = simulate_ideal(environment, command, rig, supply_flow_m3_s=experiment.setup.supply_flow,
                            oil_temperature_c=experiment.setup.oil_temperature)
     found = requirements_of(trace, window)
-    natural = emulation_figures(environment, rig).get("oil_column_frequency_hz")
+    natural = _natural_frequency_hz(environment, rig, trace, window)
     source = {
         "kind": "experiment", "experiment": experiment.id, "environment": environment.name,
         "duration_s": experiment.duration, "window_s": list(window) if window else None,
-        "natural_frequency_from": "oil_column_frequency_hz (hilqual.environments.feasibility)",
+        "natural_frequency_from": "oil column on the rig's hoses (hilqual.environments.feasibility)",
         "peaks": {name: {"port": peak.port, "time_s": peak.time_s}
                   for name, peak in (("q_max", found.flow_max), ("p_max", found.pressure_max),
                                      ("qdot_max", found.flow_rate_max))},
     }
     return (rig, found.flow_max.value, found.pressure_max.value, found.flow_rate_max.value,
-            natural, source)
+            natural, source, trace, window)
 
 
 def _check_simulated(q_max: float, p_max: float, experiment: str) -> None:
@@ -219,8 +230,9 @@ def run(args: argparse.Namespace) -> int:
                          f"{args.plot.name!r}", key="--plot")
     servos = load_servo_motors(args.servo_motors)
     gears = load_gear_motors(args.gear_motors)
+    trace = window = None
     if mode == "experiment":
-        rig, q_max, p_max, qdot_max, natural, source = _from_experiment(args)
+        rig, q_max, p_max, qdot_max, natural, source, trace, window = _from_experiment(args)
         _check_simulated(q_max, p_max, args.experiment)
     else:
         rig = load_rig(args.rig)
@@ -241,11 +253,22 @@ def run(args: argparse.Namespace) -> int:
         gear_inertia_per_displacement=rig["gear_motor.inertia"] / rig["gear_motor.displacement"])
     source.update(rig=rig.name, loop_bandwidth_from=loop_from)
     result = size(inputs, servos, gears)
+    along = {} if trace is None else _trace_peaks(result, trace, window)
     if args.plot is not None:
         plot_sizing(result, servos, gears, args.plot)
-    document = sizing_document(result, source)
+    document = sizing_document(result, source, along)
     print(json.dumps(document, indent=2) if args.json else format_table(document))
     return 0 if result.any_passes else 1
+
+
+def _trace_peaks(result: SizingResult, trace, window) -> dict:
+    """(servo, gear) -> the largest torque along the trace (:func:`~hilqual.sizing.ideal.
+    peak_shaft_torque_nm`): how much of ch. VI's worst case the run asks at once."""
+    from hilqual.sizing.ideal import peak_shaft_torque_nm
+
+    return {(c.servo_motor, c.gear_motor): peak_shaft_torque_nm(
+        trace, c.inertia_kg_m2, result.inputs.viscous_friction_n_m_s_rad, c.displacement_m3_rad,
+        window) for c in result.combinations}
 
 
 def _or(value, default):
@@ -259,9 +282,20 @@ def _finite(value):
     return value
 
 
-def sizing_document(result: SizingResult, source: dict) -> dict:
-    """The JSON document of a sizing (SI, names with unit suffixes; inf/nan → null)."""
-    i = result.inputs
+def sizing_document(result: SizingResult, source: dict, along: dict | None = None) -> dict:
+    """The JSON document of a sizing (SI, names with unit suffixes; inf/nan → null).
+
+    ``along``: (servo, gear) -> Peak of the torque along the trace (experiment runs only);
+    each combination then has ``torque_peak_along_run_nm`` and its time, else null.
+    """
+    i, along = result.inputs, along or {}
+
+    def peak_of(c):
+        peak = along.get((c.servo_motor, c.gear_motor))
+        return {"torque_peak_along_run_nm": None if peak is None else peak.value,
+                "torque_peak_along_run_at": None if peak is None else
+                {"port": peak.port, "time_s": peak.time_s}}
+
     return {
         "schema": 1,
         "source": source,
@@ -288,6 +322,7 @@ def sizing_document(result: SizingResult, source: dict) -> dict:
             "torque_from_pressure_nm": c.torque_from_pressure_nm,
             "torque_from_flow_rate_nm": c.torque_from_flow_rate_nm,
             "torque_required_nm": c.torque_required_nm, "torque_available_nm": c.torque_available_nm,
+            **peak_of(c),
             "speed_required_rad_s": c.speed_required_rad_s,
             "speed_available_rad_s": c.speed_available_rad_s,
             "pressure_required_pa": c.pressure_required_pa,
@@ -362,7 +397,13 @@ def format_table(document: dict) -> str:
                      f"{_fmt(c['bandwidth_required_hz'], digits=3)} / "
                      f"{_fmt(c['bandwidth_available_hz'], digits=3)}",
                      c["verdict"]))
-        notes += [f"  {c['servo_motor']} + {c['gear_motor']}: {r}" for r in c["reasons"]]
+        name = f"  {c['servo_motor']} + {c['gear_motor']}: "
+        if c["torque_peak_along_run_nm"] is not None:
+            at_peak = c["torque_peak_along_run_at"]
+            notes.append(f"{name}the run asks at most {_fmt(c['torque_peak_along_run_nm'], digits=3)} "
+                         f"N·m at once (port {at_peak['port']}, t = {at_peak['time_s']:.3f} s) of "
+                         f"the {_fmt(c['torque_required_nm'], digits=3)} N·m worst case")
+        notes += [name + r for r in c["reasons"]]
     lines += _align(rows)
     if notes:
         lines += ["", "notes:", *notes]

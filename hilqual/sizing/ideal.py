@@ -58,6 +58,7 @@ from hilqual.environments import (
 from hilqual.errors import InputError, SimulationError
 from hilqual.rig.physics import effective_bulk_modulus, smooth_positive, viscosity_ratio
 from hilqual.rig.plant import RELIEF_WIDTH_PA, PlantParams, _compensator_rate, _port_flow, plant_params
+from hilqual.sizing.equations import shaft_torque_history_nm
 
 __all__ = [
     "IDEAL_COLUMNS",
@@ -66,6 +67,8 @@ __all__ = [
     "Peak",
     "Requirements",
     "requirements_of",
+    "flow_rates_m3_s2",
+    "peak_shaft_torque_nm",
 ]
 
 #: Columns of :func:`simulate_ideal`'s trace (then the environment's signals, ``env_``).
@@ -183,11 +186,14 @@ def _run(kind, env_params, env_state, displacement, valve_command, x, P, mu, sup
         environment_step(kind, env_params, env_state, measured, out, dt)
         omega_a, omega_b = out[0], out[1]  # the ideal actuator follows its references exactly
         q_act_a, q_act_b = displacement * omega_a, displacement * omega_b
-        for j in range(n_sub):
+        for i in (4, 5, 8, 9):
+            records[k, i] = 0.0
+        for j in range(n_sub):  # valve and relief flows: means over the step's sub-steps
             _valve_step(x, q_act_a, q_act_b, valve_command[k], P, mu, supply_flow, h, flows)
-            if j == 0:
-                records[k, 4], records[k, 5] = flows[2], flows[3]
-                records[k, 8], records[k, 9] = flows[0], flows[1]
+            records[k, 4] += flows[2] / n_sub
+            records[k, 5] += flows[3] / n_sub
+            records[k, 8] += flows[0] / n_sub
+            records[k, 9] += flows[1] / n_sub
         records[k, 6], records[k, 7] = q_act_a, q_act_b
         for i in range(n_signals):
             signals[k, i] = out[2 + i]
@@ -218,8 +224,9 @@ def simulate_ideal(environment: Environment, valve_command, rig, *,
     Returns
     -------
     pandas.DataFrame
-        :data:`IDEAL_COLUMNS` (SI) at the controller step (values at the start of each step;
-        the actuator flows those the environment asks for over it), then the environment's
+        :data:`IDEAL_COLUMNS` (SI) at the controller step: command, spool and pressures at
+        the start of each step, the valve and relief flows their means over its sub-steps,
+        the actuator flows those the environment asks for over it; then the environment's
         signals as ``env_<name>``.
 
     Raises
@@ -279,41 +286,75 @@ class Requirements:
     flow_rate_max: Peak
 
 
-def _peak(trace: pd.DataFrame, columns: tuple[str, str], values=None) -> Peak:
-    best = None
-    for port, column in zip("ab", columns, strict=True):
-        series = np.abs(trace[column].to_numpy()) if values is None else np.abs(values[port])
-        k = int(np.argmax(series))
-        if best is None or series[k] > best.value:
-            best = Peak(float(series[k]), port, float(trace["time_s"].iloc[k]))
-    return best
+def _windowed(trace: pd.DataFrame, window: tuple[float, float] | None) -> pd.DataFrame:
+    if window is None:
+        return trace
+    trace = trace[(trace["time_s"] >= window[0]) & (trace["time_s"] <= window[1])]
+    if len(trace) < 2:
+        raise InputError(f"window {list(window)} s holds fewer than two samples", key="--window")
+    return trace
+
+
+def flow_rates_m3_s2(trace: pd.DataFrame) -> dict[str, np.ndarray]:
+    """d(actuator flow)/dt per port [m³/s²]: the backward difference over one step (0 at the
+    first sample); for the pressure-to-flow cylinder the exact mean of A·ẍ over the step."""
+    dt = float(trace["time_s"].iloc[1] - trace["time_s"].iloc[0])
+    return {port: np.diff(trace[f"flow_actuator_{port}_m3_s"].to_numpy(), prepend=np.nan) / dt
+            for port in "ab"}
 
 
 def requirements_of(trace: pd.DataFrame, window: tuple[float, float] | None = None) -> Requirements:
     """q_max, p_max and q̇_max of an ideal-actuator trace (:func:`simulate_ideal`).
 
-    q̇ is the backward difference of the actuator flow over one step; for the pressure-to-
-    flow cylinder it is the exact mean of A·ẍ over the step.  Pressures are gauge [Pa]; p_max
-    is the largest one (a negative gauge pressure needs no holding torque of that size).
+    q_max and q̇_max are the largest magnitudes over both ports (:func:`flow_rates_m3_s2`);
+    p_max is the largest gauge pressure (a negative one asks for no holding torque of
+    that size).
 
     Parameters
     ----------
     trace : DataFrame  of :func:`simulate_ideal`
     window : (start, stop), optional  time window [s]; default the whole trace
     """
-    if window is not None:
-        trace = trace[(trace["time_s"] >= window[0]) & (trace["time_s"] <= window[1])]
-        if len(trace) < 2:
-            raise InputError(f"window {list(window)} s holds fewer than two samples", key="--window")
-    dt = float(trace["time_s"].iloc[1] - trace["time_s"].iloc[0])
-    rates = {port: np.diff(trace[f"flow_actuator_{port}_m3_s"].to_numpy(), prepend=np.nan) / dt
-             for port in "ab"}
-    rates = {port: np.nan_to_num(r, nan=0.0) for port, r in rates.items()}
-    pressure = max((Peak(float(trace[f"pressure_{p}_pa"].max()), p,
-                         float(trace["time_s"].iloc[int(trace[f"pressure_{p}_pa"].to_numpy().argmax())]))
-                    for p in "ab"), key=lambda peak: peak.value)
-    return Requirements(
-        flow_max=_peak(trace, ("flow_actuator_a_m3_s", "flow_actuator_b_m3_s")),
-        pressure_max=pressure,
-        flow_rate_max=_peak(trace, ("flow_actuator_a_m3_s", "flow_actuator_b_m3_s"), rates),
-    )
+    rates = {port: np.nan_to_num(rate, nan=0.0) for port, rate in flow_rates_m3_s2(trace).items()}
+    trace = _windowed(trace, window)
+    rates = {port: rate[trace.index.to_numpy()] for port, rate in rates.items()}
+    time = trace["time_s"].to_numpy()
+
+    def peak(values: dict, signed: bool = False) -> Peak:
+        best = None
+        for port in "ab":
+            series = values[port] if signed else np.abs(values[port])
+            k = int(np.argmax(series))
+            if best is None or series[k] > best.value:
+                best = Peak(float(series[k]), port, float(time[k]))
+        return best
+
+    flows = {p: trace[f"flow_actuator_{p}_m3_s"].to_numpy() for p in "ab"}
+    pressures = {p: trace[f"pressure_{p}_pa"].to_numpy() for p in "ab"}
+    return Requirements(flow_max=peak(flows), pressure_max=peak(pressures, signed=True),
+                        flow_rate_max=peak(rates))
+
+
+def peak_shaft_torque_nm(trace: pd.DataFrame, inertia_kg_m2: float,
+                         viscous_friction_n_m_s_rad: float, displacement_m3_rad: float,
+                         window: tuple[float, float] | None = None) -> Peak:
+    """Largest |torque| an ideal unit of this J, b, k_d needs along the trace [N·m].
+
+    :func:`hilqual.sizing.equations.shaft_torque_history_nm` on each port's pressure, flow
+    and flow rate: what the trace asks at once, where ch. VI's sum assumes the three maxima
+    coincide.  Parameters [kg·m²], [N·m·s/rad], [m³/rad]; ``window`` [s] as
+    :func:`requirements_of`.
+    """
+    rates = {port: np.nan_to_num(rate, nan=0.0) for port, rate in flow_rates_m3_s2(trace).items()}
+    trace = _windowed(trace, window)
+    time = trace["time_s"].to_numpy()
+    best = None
+    for port in "ab":
+        torque = np.abs(shaft_torque_history_nm(
+            trace[f"pressure_{port}_pa"].to_numpy(), trace[f"flow_actuator_{port}_m3_s"].to_numpy(),
+            rates[port][trace.index.to_numpy()], inertia_kg_m2, viscous_friction_n_m_s_rad,
+            displacement_m3_rad))
+        k = int(np.argmax(torque))
+        if best is None or torque[k] > best.value:
+            best = Peak(float(torque[k]), port, float(time[k]))
+    return best

@@ -54,7 +54,7 @@ def plot_sizing(result: SizingResult, servo_motors, gear_motors, path: str | Pat
     inputs = result.inputs
     k = _displacement_grid(result, [g.displacement.si for g in gear_motors])
     x = convert(k, "m^3/rad", _IN3_REV)
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    fig, ax = plt.subplots(figsize=(10.0, 5.0))
     ax.loglog(x, eq.torque_from_pressure_nm(inputs.pressure_max_pa, k), "k--", lw=1,
               label="p_max·k_d (pressure)")
     for n, (servo, optimum) in enumerate(zip(servo_motors, result.optima, strict=True)):
@@ -81,7 +81,7 @@ def plot_sizing(result: SizingResult, servo_motors, gear_motors, path: str | Pat
     ax.set_ylabel("torque [N·m]")
     ax.set_title("Required torque against displacement (thesis ch. VI)", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     fig.tight_layout()
     partial = path.with_name(f".{path.name}.partial")
     try:  # written aside and renamed: no half-written plot
