@@ -194,14 +194,15 @@ def _from_experiment(args) -> tuple:
     if window is not None and not 0.0 <= window[0] < window[1] <= experiment.duration:
         raise InputError(f"needs 0 <= START < STOP <= {experiment.duration:g} s (the "
                          f"experiment's duration), got {list(window)}", key="--window")
-    trace = simulate_ideal(environment, command, rig, supply_flow_m3_s=experiment.setup.supply_flow,
+    supply = 0.0 if experiment.setup.supply == "off" else experiment.setup.supply_flow
+    trace = simulate_ideal(environment, command, rig, supply_flow_m3_s=supply,
                            oil_temperature_c=experiment.setup.oil_temperature)
     found = requirements_of(trace, window)
     natural = _natural_frequency_hz(environment, rig, trace, window)
     source = {
         "kind": "experiment", "experiment": experiment.id, "environment": environment.name,
         "duration_s": experiment.duration, "window_s": list(window) if window else None,
-        "natural_frequency_from": "oil column on the rig's hoses (hilqual.environments.feasibility)",
+        "natural_frequency_from": "oil column on the rig's hoses, hilqual.environments.feasibility",
         "peaks": {name: {"port": peak.port, "time_s": peak.time_s}
                   for name, peak in (("q_max", found.flow_max), ("p_max", found.pressure_max),
                                      ("qdot_max", found.flow_rate_max))},
@@ -369,8 +370,8 @@ def format_table(document: dict) -> str:
         f"  q_max     {_fmt(i['q_max_m3_s'], 'm^3/s', _GPM)} GPM{at('q_max')}",
         f"  p_max     {_fmt(i['p_max_pa'], 'Pa', 'psi')} psi{at('p_max')}",
         f"  qdot_max  {_fmt(i['qdot_max_m3_s2'], 'm^3/s^2', 'gpm/s')} GPM/s{at('qdot_max')}",
-        f"  natural frequency {_fmt(natural, digits=3)} Hz"
-        + (f" ({source['natural_frequency_from']})" if natural is not None else " (not known)"),
+        (f"  natural frequency {_fmt(natural, digits=3)} Hz ({source['natural_frequency_from']})"
+         if natural is not None else "  natural frequency not known (--natural-frequency)"),
         f"  required bandwidth {_fmt(document['required_bandwidth_hz'], digits=3)} Hz; "
         f"loop bandwidth {_fmt(i['loop_bandwidth_hz'], digits=3)} Hz ({source['loop_bandwidth_from']})",
         f"  J = rotor + coupling {_fmt(i['coupling_inertia_kg_m2'], digits=3)} kg·m² + gear motor; "
