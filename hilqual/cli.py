@@ -29,6 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
                 "approved/), or --check a run against them"),
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
+    "size": ("hilqual.sizing.cli", "size servo and gear motors for an environment (thesis ch. VI)"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
