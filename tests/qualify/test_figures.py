@@ -83,7 +83,7 @@ def test_kinds(table):
 
 def test_quantitative_rows_have_checks_with_reasons(table):
     for row in table.rows:
-        if row.kind != "context":
+        if row.kind != "context" and not row.health:  # H1 is checked on whole records
             assert row.check, row.id
         for check in row.check:
             assert check.reason.strip(), (row.id, check.metric)
@@ -101,11 +101,14 @@ def test_about_is_never_an_equality(table):
 
 
 def test_failures_are_checked_as_reproduced(table):
-    """C1, C2: the thesis's flow-to-pressure scheme failed; the check is the failure."""
-    for row_id, floor in (("C1", 15.0), ("C2", 60.0)):
-        noise = [c for c in table[row_id].checks_for("torque_noise_share_pct")]
-        assert any(getattr(c.band, "low", None) == floor for c in noise)
-        assert "failure reproduced" in noise[0].reason
+    """C1, C2: the thesis's flow-to-pressure scheme failed; the check is the failure, and where
+    the thesis gives a number (C1: "nearly 25%") the band is two-sided around it."""
+    c1 = table["C1"].checks_for("torque_noise_share_pct")[0]
+    assert c1.band.interval() == pytest.approx((17.5, 32.5))
+    c2 = [c for c in table["C2"].checks_for("torque_noise_share_pct")]
+    assert any(getattr(c.band, "low", None) == 60.0 for c in c2)
+    assert "failure reproduced" in c2[0].reason
+    for row_id in ("C1", "C2"):
         assert "not qualified" in table[row_id].note or "failure" in table[row_id].note
 
 
