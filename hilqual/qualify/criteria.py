@@ -299,7 +299,12 @@ def evaluate(band: Band, measured: float | None, *, figure: str, metric: str,
 
 
 def _describe(measured: float, low: float, high: float) -> str:
-    """'11.3 within [8.25, 13.75]' or '15.5 outside [8, 14] by 1.5'."""
+    """'11.3 within [8.25, 13.75]', '15.5 outside [8, 14] by 1.5', '21.2 above 10 by 11.2'."""
+    if math.isinf(low) or math.isinf(high):
+        bound, side = (high, "above") if math.isinf(low) else (low, "below")
+        if low <= measured <= high:
+            return f"{measured:.4g} {'at most' if side == 'above' else 'at least'} {bound:.4g}"
+        return f"{measured:.4g} {side} {bound:.4g} by {abs(measured - bound):.4g}"
     if low <= measured <= high:
         return f"{measured:.4g} within [{low:.4g}, {high:.4g}]"
     edge = low if measured < low else high
