@@ -52,7 +52,8 @@ __all__ = ["Measurement", "measure", "measure_one", "KIND_FUNCTIONS", "columns_r
 NAN = float("nan")
 #: time before a step that its analysis window starts [s]
 STEP_LEAD_S = 0.5
-#: centred moving average that gives "the highest pressure reached" (Q1's holdable stairs) [s]
+#: centred moving average that gives "the highest pressure reached" on the settled parts of
+#: the stairs (Q1's holdable stairs) [s]
 REACHED_SMOOTH_S = 0.05
 
 
@@ -284,7 +285,9 @@ def _holdable(runs, y, t) -> tuple[list, str]:
     """Plateaus whose level the output reached (Q1: a stair above the highest pressure
     reached at that flow is reported, not counted), and a note naming the others."""
     dt = float(t[1] - t[0])
-    reached = float(np.max(levels.moving_average(y, max(1, int(round(REACHED_SMOOTH_S / dt))))))
+    smooth = levels.moving_average(y, max(1, int(round(REACHED_SMOOTH_S / dt))))
+    # over the settled parts only: a port that starts at its first set point has not reached it
+    reached = float(np.max(smooth[np.concatenate([r.settled for r in runs])]))
     kept = [r for r in runs if r.level <= reached]
     left = [r for r in runs if r.level > reached]
     note = ""

@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Sequence
 
-from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
+from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome, required_verdicts
 
 __all__ = ["experiment_entry", "build_results", "write_atomic", "write_results", "write_junit",
            "SCHEMA"]
@@ -124,24 +124,6 @@ def _fidelity(outcomes: Sequence[Outcome]) -> dict:
     return score
 
 
-def _required(outcomes: Sequence[Outcome]) -> list[dict]:
-    found = []
-    for o in outcomes:
-        for c in o.criteria:
-            if c.required:
-                found.append({"experiment": o.experiment.id, "figure": c.verdict.figure,
-                              "metric": c.verdict.metric, "outcome": c.outcome,
-                              "measured": c.verdict.measured, "expected": c.verdict.expected,
-                              "passed_seeds": c.passed_seeds, "reason": c.verdict.reason})
-        found.append({"experiment": o.experiment.id, "figure": HEALTH_FIGURE,
-                      "metric": "whole_record_health", "outcome": o.health.outcome,
-                      "measured": None, "expected": {"health": "all hold"},
-                      "passed_seeds": f"{sum(v == 'pass' for _, _, v in o.health.runs)}/"
-                                      f"{len(o.health.runs)}",
-                      "reason": o.health.reason})
-    return found
-
-
 def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
                   finished_at: str, seeds: Sequence[int], rig: dict, catalogue: dict,
                   version: str, run_dir: Path, regressions: list[dict], counted: list[dict],
@@ -162,7 +144,7 @@ def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
         "started_at": started_at, "finished_at": finished_at, "seeds": list(seeds),
         "seed": seeds[0], "rig": rig, "catalogue": catalogue,
         "gate": {"verdict": summary["gate"], "exit_code": exit_code, "strict": strict,
-                 "required": _required(outcomes), "counted": counted,
+                 "required": required_verdicts(outcomes), "counted": counted,
                  "regressions": regressions, "baseline": baseline},
         "fidelity": _fidelity(outcomes),
         "summary": summary,

@@ -52,7 +52,7 @@ from hilqual.suite.runner import TaskResult
 from hilqual.units import parse_any_quantity
 
 __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",
-           "find_regressions", "gate_failures", "HEALTH_LABELS", "HEALTH_FIGURE"]
+           "find_regressions", "gate_failures", "required_verdicts", "HEALTH_LABELS", "HEALTH_FIGURE"]
 
 _ORDER = {"pass": 0, "fail": 1, "error": 2}
 #: the figure id of the whole-record health requirement (REQUIREMENTS.md)
@@ -312,22 +312,29 @@ def is_required(verdict: Verdict | Mapping[str, Any], strict: bool = False) -> b
     return kind == "requirement" or (strict and kind == "fidelity")
 
 
-def gate_failures(outcomes: Sequence[Outcome]) -> list[dict]:
-    """Every verdict the gate counts: required criteria and H1 that fail, err or pass unexpectedly."""
+def required_verdicts(outcomes: Sequence[Outcome]) -> list[dict]:
+    """Every verdict the gate depends on (required criteria and H1 of every experiment), with
+    ``counted``: it fails the gate (fails, errs or passes unexpectedly)."""
     found = []
     for o in outcomes:
-        for c in o.criteria:
-            if c.counted:
-                found.append({"experiment": o.experiment.id, "figure": c.verdict.figure,
-                              "metric": c.verdict.metric, "outcome": c.outcome,
-                              "measured": c.verdict.measured, "expected": c.verdict.expected,
-                              "reason": c.verdict.reason})
-        if o.health is not None and o.health.counted:
-            found.append({"experiment": o.experiment.id, "figure": HEALTH_FIGURE,
-                          "metric": "whole_record_health", "outcome": o.health.outcome,
-                          "measured": None, "expected": {"health": "all hold"},
-                          "reason": o.health.reason})
+        items = [(c.verdict.figure, c.verdict.metric, c.outcome, c.counted, c.verdict.measured,
+                  c.verdict.expected, c.passed_seeds, c.verdict.reason)
+                 for c in o.criteria if c.required]
+        h = o.health
+        if h is not None:
+            healthy = sum(v == "pass" for _, _, v in h.runs)
+            items.append((HEALTH_FIGURE, "whole_record_health", h.outcome, h.counted, None,
+                          {"health": "all hold"}, f"{healthy}/{len(h.runs)}", h.reason))
+        for figure, metric, outcome, counted, measured, expected, seeds, reason in items:
+            found.append({"experiment": o.experiment.id, "figure": figure, "metric": metric,
+                          "outcome": outcome, "counted": counted, "measured": measured,
+                          "expected": expected, "passed_seeds": seeds, "reason": reason})
     return found
+
+
+def gate_failures(outcomes: Sequence[Outcome]) -> list[dict]:
+    """The verdicts the gate counts: required criteria and H1 that fail, err or pass unexpectedly."""
+    return [item for item in required_verdicts(outcomes) if item["counted"]]
 
 
 def _rules(outcome: Outcome, figures: FigureTable) -> dict[str, Any]:
