@@ -23,8 +23,9 @@ import time
 import numpy as np
 
 from hilqual.rig import PortSetup, Scenario, calibrated_tables, load_rig, simulate
+from hilqual.units import PSI_PA
 
-PSI = 6894.757293168361
+PSI = PSI_PA  # [Pa]
 
 
 def chirp_scenario(rig, duration=10.0):

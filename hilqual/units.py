@@ -60,6 +60,9 @@ __all__ = [
     "metric_unit",
     "metric_si_unit",
     "PSI_PA",
+    "STANDARD_GRAVITY_M_S2",
+    "per_normalized_to_cylinder",
+    "cylinder_to_per_normalized",
 ]
 
 #: The package's unit registry (not pint's application registry).
@@ -72,6 +75,8 @@ ureg.define("@alias revolution = rev")
 NORMALIZED_SPEED_RAD_S = 3000.0 * 2.0 * math.pi / 60.0
 #: One psi in Pa (lbf/in², exact from the international pound and inch).
 PSI_PA = 4.4482216152605 / 0.0254**2
+#: Standard gravity [m/s²] (exact, CGPM 1901): the boom's weight (thesis p. 80).
+STANDARD_GRAVITY_M_S2 = 9.80665
 
 #: Metric-name suffix -> unit of the value (DESIGN §9: a metric's unit is its name's suffix).
 METRIC_UNITS = {
@@ -331,3 +336,29 @@ def motor_friction_to_cylinder(friction_n_s_per_rad, *, area_m2, displacement_m3
 def cylinder_friction_to_motor(friction_n_s_m, *, area_m2, displacement_m3_rad):
     """Inverse of :func:`motor_friction_to_cylinder`: [N·s/m] → [N·s/rad]."""
     return friction_n_s_m * displacement_m3_rad / area_m2
+
+
+def per_normalized_to_cylinder(value, *, area_m2, displacement_m3_rad,
+                               nominal_speed_rad_s=NORMALIZED_SPEED_RAD_S):
+    """A quantity per normalized rod-motor speed → per cylinder velocity [.../(m/s)].
+
+    The thesis writes its infinite cylinder's friction as "600 lbs/(unit speed)" and its mass
+    in the same model units (p. 69): per normalized speed of the rod-side motor.  The cylinder
+    velocity at which that motor turns at normalized speed 1.0 is
+    ``v_ref = k_d · ω_nom / A`` (continuity, p. 68), so ``k_SI = k_norm / v_ref``.
+
+    Parameters
+    ----------
+    value : float
+        Per normalized speed, e.g. [N/normalized] (friction) or [N·s/normalized] (mass).
+    area_m2 : float  the chamber's piston area A [m²]
+    displacement_m3_rad : float  motor displacement k_d [m³/rad]
+    nominal_speed_rad_s : float  speed of normalized 1.0 [rad/s] (the rig's)
+    """
+    return value / (displacement_m3_rad * nominal_speed_rad_s / area_m2)
+
+
+def cylinder_to_per_normalized(value, *, area_m2, displacement_m3_rad,
+                               nominal_speed_rad_s=NORMALIZED_SPEED_RAD_S):
+    """The inverse of :func:`per_normalized_to_cylinder` (for reports in the thesis's units)."""
+    return value * (displacement_m3_rad * nominal_speed_rad_s / area_m2)

@@ -44,7 +44,7 @@ import math
 import numba
 import numpy as np
 
-from hilqual.environments._units import STANDARD_GRAVITY_M_S2
+from hilqual.units import STANDARD_GRAVITY_M_S2
 from hilqual.environments.base import Environment, ParameterModel, PortModes, quantity
 from hilqual.environments.cylinder import cylinder_force, motor_speed_cap, motor_speed_rod
 

@@ -29,7 +29,7 @@ from typing import Annotated, Any, ClassVar, Mapping, NamedTuple
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, ValidationInfo
 
-from hilqual.environments._units import friction_per_normalized_to_si, parse_quantity
+from hilqual.units import per_normalized_to_cylinder, quantity_problem, ureg
 from hilqual.errors import InputError
 
 __all__ = [
@@ -54,6 +54,45 @@ class PortModes(NamedTuple):
     b: str
 
 
+#: parameter kind -> the dimension of its value (hilqual.units); the thesis's model quantities
+#: per normalized motor speed (friction "600 lbs/(unit speed)", p. 69, and the mass in the same
+#: units) have a second form, with the unit they are read in
+KIND_DIMENSIONS: dict[str, str] = {
+    "mass": "[mass]", "force": "[force]", "length": "[length]", "area": "[area]",
+    "angle": "radian", "inertia": "[mass] * [length] ** 2", "velocity": "[velocity]",
+    "frequency": "[frequency]", "pressure": "[pressure]", "force_per_pressure": "[area]",
+    "viscous_friction": "[force] * [time] / [length]", "dimensionless": "dimensionless",
+}
+PER_NORMALIZED: dict[str, tuple[str, str, str]] = {
+    "viscous_friction": ("[force] * [time]", "N/normalized", "600 lbf/normalized"),
+    "mass": ("[force] * [time] ** 2", "N*s/normalized", "30000 lbf*s/normalized"),
+}
+
+
+def parse_kind(value: Any, kind: str) -> tuple[float, bool]:
+    """``(value, per_normalized)`` of a parameter of ``kind``: SI, or [N/normalized] (resp.
+    [N·s/normalized]) when written per normalized speed.  Raises ValueError with an example."""
+    if kind != "dimensionless" and not isinstance(value, str):
+        raise ValueError(f"needs a unit, e.g. '1.0 {_EXAMPLE_UNITS[kind]}'; got {value!r}")
+    if kind in PER_NORMALIZED:
+        dimension, unit, _ = PER_NORMALIZED[kind]
+        per_normalized, problem = quantity_problem(value, dimension)
+        if problem is None:
+            return ureg.Quantity(value).m_as(unit), True
+    si, problem = quantity_problem(value, KIND_DIMENSIONS[kind])
+    if problem is not None:
+        alternative = (f" or per normalized speed, e.g. {PER_NORMALIZED[kind][2]!r}"
+                       if kind in PER_NORMALIZED else "")
+        raise ValueError(f"{problem}{alternative}")
+    return si, False
+
+
+_EXAMPLE_UNITS = {"mass": "lb", "force": "lbf", "length": "m", "area": "in^2", "angle": "rad",
+                  "inertia": "kg*m^2", "velocity": "m/s", "frequency": "Hz", "pressure": "psi",
+                  "force_per_pressure": "N/MPa", "viscous_friction": "N*s/m",
+                  "dimensionless": ""}
+
+
 def quantity(kind: str, *, minimum: float | None = None, strict: bool = True,
              integer: bool = False):
     """A pydantic float field parsed from a unit string of ``kind`` into SI.
@@ -61,30 +100,32 @@ def quantity(kind: str, *, minimum: float | None = None, strict: bool = True,
     Parameters
     ----------
     kind : str
-        A key of :data:`hilqual.environments._units.UNITS`.
+        A key of :data:`KIND_DIMENSIONS`.
     minimum : float, optional
         Lower bound in SI; ``strict`` makes it exclusive.
     integer : bool
         The value must be a whole number (e.g. a sample count).
 
-    ``viscous_friction`` given per normalized speed is converted with the rod area
-    (``area_cap`` / ``area_ratio``, validated before it) and the validation context's
-    ``displacement_m3_rad`` and ``nominal_speed_rad_s``.
+    A ``viscous_friction`` or ``mass`` given per normalized speed is converted with the rod
+    area (``area_cap`` / ``area_ratio``, validated before it) and the validation context's
+    ``displacement_m3_rad`` and ``nominal_speed_rad_s``
+    (:func:`hilqual.units.per_normalized_to_cylinder`).
     """
 
     def parse(value: Any, info: ValidationInfo) -> float:
-        si, family = parse_quantity(value, kind)
-        if family in ("viscous_friction_normalized", "mass_normalized"):
+        si, per_normalized = parse_kind(value, kind)
+        if per_normalized:
             # both per normalized rod-motor speed: divide by the rod velocity at speed 1.0
             if not info.context or "displacement_m3_rad" not in info.context:
                 raise ValueError("needs the rig's displacement and nominal speed to convert "
-                                 "a friction per normalized speed")
+                                 "a value per normalized speed")
             if "area_cap" not in info.data or "area_ratio" not in info.data:
                 raise ValueError("needs valid 'area_cap' and 'area_ratio' to convert "
-                                 "a friction per normalized speed")
-            area_rod = info.data["area_cap"] / info.data["area_ratio"]
-            si = friction_per_normalized_to_si(si, area_rod, info.context["displacement_m3_rad"],
-                                               info.context["nominal_speed_rad_s"])
+                                 "a value per normalized speed")
+            si = per_normalized_to_cylinder(
+                si, area_m2=info.data["area_cap"] / info.data["area_ratio"],
+                displacement_m3_rad=info.context["displacement_m3_rad"],
+                nominal_speed_rad_s=info.context["nominal_speed_rad_s"])
         if integer and si != round(si):
             raise ValueError(f"must be a whole number, got {value!r}")
         if minimum is not None and (si <= minimum if strict else si < minimum):

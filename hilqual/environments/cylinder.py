@@ -45,7 +45,7 @@ import math
 import numba
 import numpy as np
 
-from hilqual.environments._units import friction_si_to_per_normalized
+from hilqual.units import cylinder_to_per_normalized
 from hilqual.environments.base import Environment, ParameterModel, PortModes, quantity
 
 __all__ = [
@@ -332,8 +332,9 @@ class _InfiniteCylinder(Environment):
     @property
     def viscous_friction_per_normalized_n(self) -> float:
         """k_f expressed per normalized rod-motor speed [N/normalized] (for the report)."""
-        return friction_si_to_per_normalized(self.values["viscous_friction"], self.area_rod_m2,
-                                             self.displacement_m3_rad, self.nominal_speed_rad_s)
+        return cylinder_to_per_normalized(self.values["viscous_friction"], area_m2=self.area_rod_m2,
+                                          displacement_m3_rad=self.displacement_m3_rad,
+                                          nominal_speed_rad_s=self.nominal_speed_rad_s)
 
     def params_array(self) -> np.ndarray:
         v = self.values

@@ -31,11 +31,12 @@ from hilqual._jit_cache import cache_root, source_hash
 from hilqual.rig.controllers import Tables
 from hilqual.rig.params import RigParameters
 from hilqual.rig.simulate import PortSetup, Scenario, nominal_tables, simulate
+from hilqual.units import PSI_PA
 
 __all__ = ["calibrated_tables", "calibrate"]
 
 CALIBRATION_SEED = 12345
-PSI = 6894.757293168361  # [Pa] per psi: the grids below are written as the thesis wrote them
+PSI = PSI_PA  # [Pa] per psi: the grids below are written as the thesis wrote them
 
 #: desired pressures of the torque map and the low-speed table [psi] (Fig. 24 range and beyond)
 PRESSURE_GRID_PSI = (0.0, 100.0, 200.0, 300.0, 450.0, 600.0, 900.0, 1200.0, 1500.0, 1800.0, 2100.0)

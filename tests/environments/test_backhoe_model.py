@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hilqual.environments import make_environment
-from hilqual.environments._units import PSI_TO_PA, STANDARD_GRAVITY_M_S2
+from hilqual.units import PSI_PA as PSI_TO_PA, STANDARD_GRAVITY_M_S2
 from hilqual.environments.backhoe import (
     apply_end_stops,
     backhoe_boom_step,

@@ -18,15 +18,20 @@ from hilqual.environments import (
     environment_step,
     make_environment,
 )
-from hilqual.environments._units import (
-    LBF_TO_N,
-    friction_per_normalized_to_si,
-    friction_si_to_per_normalized,
-    mass_kg_to_lb,
-    mass_lb_to_kg,
-    parse_quantity,
+from hilqual.environments.base import REFERENCE_DIR, parse_kind
+from hilqual.units import (
+    cylinder_to_per_normalized,
+    kg_to_lb as mass_kg_to_lb,
+    lb_to_kg as mass_lb_to_kg,
+    lbf_to_n,
+    per_normalized_to_cylinder,
 )
-from hilqual.environments.base import REFERENCE_DIR
+
+LBF_TO_N = lbf_to_n(1.0)
+
+
+def parse_quantity(text, kind):
+    return parse_kind(text, kind)
 from hilqual.errors import InputError
 
 K_D = 0.58 * 0.0254**3 / (2 * math.pi)  # 0.58 in³/rev [m³/rad]
@@ -114,8 +119,10 @@ def test_mass_round_trip(mass_lb):
 
 @given(st.floats(min_value=-1e5, max_value=1e5), st.floats(min_value=1e-4, max_value=1e-2))
 def test_friction_per_normalized_round_trip(friction_lbf, area_rod):
-    si = friction_per_normalized_to_si(friction_lbf * LBF_TO_N, area_rod, K_D, OMEGA_NOM)
-    back = friction_si_to_per_normalized(si, area_rod, K_D, OMEGA_NOM) / LBF_TO_N
+    si = per_normalized_to_cylinder(friction_lbf * LBF_TO_N, area_m2=area_rod,
+                                    displacement_m3_rad=K_D, nominal_speed_rad_s=OMEGA_NOM)
+    back = cylinder_to_per_normalized(si, area_m2=area_rod, displacement_m3_rad=K_D,
+                                      nominal_speed_rad_s=OMEGA_NOM) / LBF_TO_N
     np.testing.assert_allclose(back, friction_lbf, rtol=1e-12, atol=1e-9)
 
 
@@ -143,9 +150,9 @@ def test_parse_quantity_accepts_units(text, kind, si):
 
 @pytest.mark.parametrize("text, kind, message", [
     (30000, "mass", "needs a unit"),
-    ("30000 m", "mass", "not a unit of mass"),
-    ("heavy", "mass", "cannot read"),
-    (True, "mass", "expected a mass value"),
+    ("30000 m", "mass", r"has dimension \[length\], expected \[mass\]; write e.g. \"30000 lb\""),
+    ("heavy", "mass", "cannot parse 'heavy'"),
+    (True, "mass", "needs a unit"),
 ])
 def test_parse_quantity_rejects_with_example(text, kind, message):
     with pytest.raises(ValueError, match=message):
@@ -180,7 +187,7 @@ def test_negative_or_zero_values_rejected(name, key, value):
 
 
 def test_missing_unit_rejected_by_message():
-    with pytest.raises(InputError, match=r"key 'mass': needs a unit, e\.g\. '1\.0 kg'"):
+    with pytest.raises(InputError, match=r"key 'mass': needs a unit, e\.g\. '1\.0 lb'"):
         build("infinite_cylinder_pressure_to_flow", {"mass": 30000})
 
 

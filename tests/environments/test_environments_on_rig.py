@@ -11,8 +11,9 @@ import pytest
 from hilqual.environments.dispatch import make_environment_on_rig
 from hilqual.metrics import oscillation_metrics
 from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+from hilqual.units import PSI_PA
 
-PSI = 6894.757293168361  # [Pa]
+PSI = PSI_PA  # [Pa]
 
 
 @pytest.fixture(scope="module")

@@ -12,10 +12,11 @@ from hilqual.qualify.measure import Measurement, measure_one
 from hilqual.qualify.rigview import twin_view
 from hilqual.units import metric_unit
 from hilqual.rig import load_rig
+from hilqual.units import PSI_PA
 
 from suite_helpers import DATA
 
-PSI = 6894.757293168361  # [Pa]
+PSI = PSI_PA  # [Pa]
 T = np.arange(0, 4.0, 0.001)
 
 
