@@ -1,0 +1,53 @@
+"""Fixtures of the adapter tests: known-answer FMUs (built once per session), the thesis
+rig and catalogue experiments."""
+
+from pathlib import Path
+
+import pytest
+
+from fmu_models import build_fmu
+from hilqual.catalogue.loader import load_experiment
+from hilqual.rig import load_rig
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+
+
+@pytest.fixture(scope="session")
+def rig():
+    return load_rig()
+
+
+@pytest.fixture(scope="session")
+def fmu_folder(tmp_path_factory):
+    return tmp_path_factory.mktemp("fmus")
+
+
+# pythonfmu imports each model's script as a module named after it, once per process:
+# every variant needs its own class name.
+@pytest.fixture(scope="session")
+def fmu2(fmu_folder):
+    return build_fmu(fmu_folder / "fmi2", version="2.0", class_name="KnownRig2")
+
+
+@pytest.fixture(scope="session")
+def fmu3(fmu_folder):
+    return build_fmu(fmu_folder / "fmi3", version="3.0", class_name="KnownRig3")
+
+
+@pytest.fixture(scope="session")
+def fmu_speed_only(fmu_folder):
+    """An FMU without pressure outputs: their columns are absent from its traces."""
+    return build_fmu(fmu_folder / "speed_only", version="2.0", class_name="SpeedOnlyRig",
+                     outputs=("speed_meas_a_rad_s", "speed_meas_b_rad_s", "torque_cmd_a_nm"))
+
+
+@pytest.fixture(scope="session")
+def experiment():
+    cache = {}
+
+    def load(experiment_id: str):
+        if experiment_id not in cache:
+            cache[experiment_id] = load_experiment(EXPERIMENTS / f"{experiment_id}.toml")
+        return cache[experiment_id]
+
+    return load
