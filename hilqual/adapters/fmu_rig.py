@@ -244,6 +244,10 @@ def _model_description(fmu_path: Path):
         names = set(archive.namelist())
     if "modelDescription.xml" not in names:
         raise FmuError("not an FMU: no modelDescription.xml in the archive", file=where)
+    version = _fmi_version(fmu_path)
+    if version not in ("2.0", "3.0"):
+        raise FmuError(f"FMI version {version} is not supported: export FMI 2.0 or 3.0 "
+                       "co-simulation", file=where)
     try:
         md = fmpy.read_model_description(str(fmu_path), validate=True)
     except FmpyValidationError as exc:
@@ -261,6 +265,20 @@ def _model_description(fmu_path: Path):
     if library not in names:
         raise FmuError(f"no binary for this platform ({library} missing from the archive)", file=where)
     return md
+
+
+def _fmi_version(fmu_path: Path) -> str:
+    """The ``fmiVersion`` attribute of the archive's modelDescription.xml (read before the
+    schema check, so an FMI 1.0 FMU is told so rather than shown schema errors)."""
+    from lxml import etree
+
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
+    try:
+        with zipfile.ZipFile(fmu_path) as archive, archive.open("modelDescription.xml") as handle:
+            root = etree.parse(handle, parser).getroot()
+    except (etree.XMLSyntaxError, OSError, zipfile.BadZipFile) as exc:
+        raise FmuError(f"modelDescription.xml is not readable XML ({exc})", file=str(fmu_path)) from None
+    return str(root.get("fmiVersion", "(none)"))
 
 
 def _declared_conversion(variable, column: str, where: str) -> Conversion:
@@ -362,6 +380,10 @@ def _resolve(fmu_path: Path, *, rig_file, name, description, inputs, outputs, st
         if variable is None or variable.causality not in ("parameter", "input"):
             raise FmuError("no parameter or input of that name in the FMU", file=where,
                            key=f"fmu.start.{variable_name}")
+        harness = {v.name for v in (*resolved_inputs.values(), *resolved_parameters.values())}
+        if variable_name in harness:
+            raise FmuError("set by the harness from each experiment (docs/FMU.md); it cannot "
+                           "be a start value", file=where, key=f"fmu.start.{variable_name}")
         resolved_start[variable_name] = (FmuVariable(variable_name, variable.name,
                                                      variable.valueReference, variable.type), value)
     guid = md.guid if md.fmiVersion == "2.0" else md.instantiationToken

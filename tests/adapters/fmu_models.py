@@ -11,6 +11,8 @@ communication step for an input held constant over the step (zero-order hold, th
 discretisation of ``control.c2d(G, dt, "zoh")``).  A port follows its speed reference in
 mode 2 and its pressure reference in mode 3; in the other modes that channel's input is 0.
 ``torque_cmd_x_nm = inertia * d(speed)/dt``: a torque that the effort metric can read.
+Parameters: ``initial_pressure_x_pa`` (the contract's optional start pressures) and
+``speed_gain`` (DC gain of the speed channels, default 1; for ``[fmu.start]``).
 The FMU has no ``pressure_true_*``, flow or supply outputs, so those columns are absent.
 """
 
@@ -101,6 +103,7 @@ class {class_name}({base}):
         self.ref_b = 0.0
         self.initial_pressure_a_pa = 0.0
         self.initial_pressure_b_pa = 0.0
+        self.speed_gain = 1.0
         for name in ("speed_meas_a_rad_s", "speed_meas_b_rad_s", "pressure_a_pa",
                      "pressure_b_pa", "torque_cmd_a_nm", "torque_cmd_b_nm"):
             setattr(self, name, 0.0)
@@ -111,7 +114,7 @@ class {class_name}({base}):
                                             variability={variability}.discrete{start}))
         for name in ("ref_a", "ref_b"):
             self.register_variable({real}(name, causality={causality}.input{start}))
-        for name in ("initial_pressure_a_pa", "initial_pressure_b_pa"):
+        for name in ("initial_pressure_a_pa", "initial_pressure_b_pa", "speed_gain"):
             self.register_variable({real}(name, causality={causality}.parameter,
                                           variability={variability}.tunable{start}))
         for name in {outputs!r}:
@@ -123,17 +126,26 @@ class {class_name}({base}):
             p0 = getattr(self, "initial_pressure_%s_pa" % port)
             self._ports[port] = (_Channel(*CHANNELS["speed"], 0.0), _Channel(*CHANNELS["pressure"], p0))
 
+    def exit_initialization_mode(self):
+        self._make_ports()
+        self._publish()
+
+    def _publish(self):
+        for port in ("a", "b"):
+            speed, pressure = self._ports[port]
+            setattr(self, "speed_meas_%s_rad_s" % port, float(speed.x[0]))
+            setattr(self, "pressure_%s_pa" % port, float(pressure.x[0]))
+            setattr(self, "torque_cmd_%s_nm" % port, float(INERTIA * speed.x[1]))
+
     def do_step(self, current_time, step_size):
         if self._ports is None:
             self._make_ports()
         for port in ("a", "b"):
             mode, ref = getattr(self, "mode_" + port), getattr(self, "ref_" + port)
             speed, pressure = self._ports[port]
-            speed.step(ref if mode == 2 else 0.0, step_size)
+            speed.step(self.speed_gain * ref if mode == 2 else 0.0, step_size)
             pressure.step(ref if mode == 3 else 0.0, step_size)
-            setattr(self, "speed_meas_%s_rad_s" % port, float(speed.x[0]))
-            setattr(self, "pressure_%s_pa" % port, float(pressure.x[0]))
-            setattr(self, "torque_cmd_%s_nm" % port, float(INERTIA * speed.x[1]))
+        self._publish()
         self.time = current_time + step_size
         return True
 '''
