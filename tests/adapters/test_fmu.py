@@ -139,7 +139,10 @@ def test_environment_runs_on_the_harness_side(adapter, rig):
     np.testing.assert_array_equal(refs[:, 0], trace["ref_speed_a_rad_s"])
     np.testing.assert_array_equal(refs[:, 1], trace["ref_speed_b_rad_s"])
     # the boom starts held by the pressures the FMU began with, then moves
-    np.testing.assert_allclose(trace["pressure_b_pa"].iloc[0], env.initial_port_pressures()[1])
+    # (the weight is held on the rod side, port A: docs/ENVIRONMENTS.md)
+    held = env.initial_port_pressures()[0]
+    assert held > 1e6
+    np.testing.assert_allclose(trace["pressure_a_pa"].iloc[0], held, rtol=1e-12)
     assert np.ptp(trace["ref_speed_b_rad_s"]) > 0
 
 
