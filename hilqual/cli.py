@@ -27,7 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "history": ("hilqual.suite.cli_history", "metric values of past runs"),
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
-    "stimuli": ("hilqual.adapters.cli", "export command profiles and a recording manifest for a real rig"),
+    "stimuli": ("hilqual.adapters.cli", "command profiles and a recording manifest for a real rig"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2

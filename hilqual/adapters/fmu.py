@@ -28,8 +28,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hilqual.adapters.base import MODE_CODES, command_profile, file_sha256, reference_columns
+from hilqual.adapters.base import command_profile, file_sha256, reference_columns
 from hilqual.adapters.fmu_rig import FmuError, FmuRig, fmu_rig_from_fmu, load_fmu_rig
+from hilqual.environments.dispatch import MAX_SIGNALS, environment_step
 from hilqual.errors import SimulationError
 from hilqual.rig import TRACE_COLUMNS
 
@@ -255,10 +256,42 @@ def _reader(slave, variables):
     return read
 
 
-def _co_simulate(rig: FmuRig, slave, profile, env, dt: float):
-    """The step loop of the module docstring: (raw outputs, references [SI], env signals)."""
-    from hilqual.environments.dispatch import MAX_SIGNALS, environment_step
+def _input_plan(rig: FmuRig, profile, references) -> list[tuple]:
+    """(variable, per-step series [SI], SI -> FMU conversion) of every input set each step."""
+    valve = rig.inputs["valve_cmd_v"]
+    plan = [(valve, profile.valve_cmd_v, valve.to_si.inverse())]
+    for role, series in (("pulse_compensation", profile.pulse_compensation),
+                         ("supply_flow_m3_s", profile.supply_flow_m3_s)):
+        if role in rig.inputs:
+            plan.append((rig.inputs[role], series, rig.inputs[role].to_si.inverse()))
+    for port in ("a", "b"):
+        variable = rig.inputs[f"ref_{port}"]
+        plan.append((variable, references[port], variable.mode_units[profile.modes[port]].inverse()))
+    return plan
 
+
+class _HarnessEnvironment:
+    """The environment stepped between FMU steps (docs/CONTRACTS.md "Environment step")."""
+
+    def __init__(self, env, columns: list[str], scale, offset, n: int):
+        self.kind, self.params = int(env.kind), np.asarray(env.params_array(), float)
+        self.state = np.asarray(env.initial_state(), float).copy()
+        index = [columns.index(c) for c in ENVIRONMENT_MEASURED]
+        self.index, self.scale, self.offset = index, scale[index], offset[index]
+        self.out, self.measured = np.zeros(MAX_SIGNALS), np.zeros(5)
+        self.signals = np.empty((n, len(env.signal_names)))
+
+    def step(self, k: int, y: np.ndarray, valve_cmd_v: float, dt: float) -> np.ndarray:
+        """Step k from the raw outputs ``y``; returns ``out`` (references first)."""
+        self.measured[:4] = self.scale * y[self.index] + self.offset
+        self.measured[4] = valve_cmd_v
+        environment_step(self.kind, self.params, self.state, self.measured, self.out, dt)
+        self.signals[k] = self.out[2:2 + self.signals.shape[1]]
+        return self.out
+
+
+def _co_simulate(rig: FmuRig, slave, profile, env, dt: float):
+    """The step loop of the module docstring: (outputs [SI], references [SI], env signals)."""
     columns = list(rig.outputs)
     read = _reader(slave, [rig.outputs[c] for c in columns])
     scale = np.array([rig.outputs[c].to_si.scale for c in columns])
@@ -266,48 +299,33 @@ def _co_simulate(rig: FmuRig, slave, profile, env, dt: float):
     n = profile.samples
     raw = np.empty((n, len(columns)))
     references = {port: profile.references[port].copy() for port in ("a", "b")}
-    per_step = [(rig.inputs["valve_cmd_v"], profile.valve_cmd_v, rig.inputs["valve_cmd_v"].to_si.inverse())]
-    for role, series in (("pulse_compensation", profile.pulse_compensation),
-                         ("supply_flow_m3_s", profile.supply_flow_m3_s)):
-        if role in rig.inputs:
-            per_step.append((rig.inputs[role], series, rig.inputs[role].to_si.inverse()))
-    for port in ("a", "b"):
-        variable = rig.inputs[f"ref_{port}"]
-        per_step.append((variable, references[port], variable.mode_units[profile.modes[port]].inverse()))
-    float_inputs = [item for item in per_step if item[0].type in _FLOATS]
-    other_inputs = [item for item in per_step if item[0].type not in _FLOATS]
-    setter = getattr(slave, "setReal" if rig.fmi_version == "2.0" else "setFloat64")
-    float_refs = [item[0].value_reference for item in float_inputs]
+    plan = _input_plan(rig, profile, references)
+    floats = [item for item in plan if item[0].type in _FLOATS]
+    others = [item for item in plan if item[0].type not in _FLOATS]
+    set_floats = getattr(slave, "setReal" if rig.fmi_version == "2.0" else "setFloat64")
+    float_refs = [variable.value_reference for variable, _, _ in floats]
+    harness = None if env is None else _HarnessEnvironment(env, columns, scale, offset, n)
     env_ports = [(0 if port == "a" else 1, references[port]) for port in profile.environment_ports]
-    if env is not None:
-        kind, params = int(env.kind), np.asarray(env.params_array(), float)
-        state = np.asarray(env.initial_state(), float).copy()
-        measured_index = [columns.index(c) for c in ENVIRONMENT_MEASURED]
-        env_out, measured = np.zeros(MAX_SIGNALS), np.zeros(5)
-        env_signals = np.empty((n, len(env.signal_names)))
-    else:
-        env_signals = None
     for k in range(n):
-        y = read()
-        raw[k] = y
-        if env is not None:
-            measured[:4] = scale[measured_index] * y[measured_index] + offset[measured_index]
-            measured[4] = profile.valve_cmd_v[k]
-            environment_step(kind, params, state, measured, env_out, dt)
+        raw[k] = y = read()
+        if harness is not None:
+            out = harness.step(k, y, profile.valve_cmd_v[k], dt)
             for index, series in env_ports:
-                series[k] = env_out[index]
-            env_signals[k] = env_out[2:2 + env_signals.shape[1]]
-        values = [_finite(conv.apply(series[k])) for _, series, conv in float_inputs]
-        setter(float_refs, values)
-        for variable, series, conv in other_inputs:
+                series[k] = out[index]
+        set_floats(float_refs, [_finite(conv.apply(series[k])) for _, series, conv in floats])
+        for variable, series, conv in others:
             _set(slave, variable, _finite(conv.apply(series[k])))
         slave.doStep(k * dt, dt)
     outputs = {c: scale[j] * raw[:, j] + offset[j] for j, c in enumerate(columns)}
+    _check_outputs(outputs, dt)
+    return outputs, references, None if harness is None else harness.signals
+
+
+def _check_outputs(outputs: dict, dt: float) -> None:
     bad = [c for c, v in outputs.items() if not np.all(np.isfinite(v))]
     if bad:
         first = min(int(np.flatnonzero(~np.isfinite(outputs[c]))[0]) for c in bad)
         raise SimulationError(f"output {bad[0]} is not finite from t = {first * dt:.3f} s")
-    return outputs, references, env_signals
 
 
 def _finite(value: float) -> float:

@@ -38,7 +38,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from hilqual._toml import read_toml
 from hilqual.adapters.base import column_unit
-from hilqual.errors import InputError
+from hilqual.errors import InputError, RigFileError
 from hilqual.rig import TRACE_COLUMNS, load_rig
 from hilqual.units import ureg
 
@@ -184,7 +184,7 @@ def is_fmu_rig_file(path: str | Path) -> bool:
     path = Path(path)
     if path.suffix.lower() != ".toml" or not path.is_file():
         return False
-    return "fmu" in read_toml(path, what="rig file", error=FmuError)
+    return "fmu" in read_toml(path, what="rig file", error=RigFileError)
 
 
 def load_fmu_rig(path: str | Path) -> FmuRig:
@@ -307,90 +307,123 @@ def _mapped(entry) -> tuple[str, str | None, dict | None]:
     return entry.variable, entry.unit, entry.units
 
 
-def _resolve(fmu_path: Path, *, rig_file, name, description, inputs, outputs, start, full_scale,
-             parameters_file) -> FmuRig:
-    md = _model_description(fmu_path)
-    where = str(rig_file or fmu_path)
-    by_name = {v.name: v for v in md.modelVariables}
+@dataclass(frozen=True)
+class _Lookup:
+    """The FMU's variables by name, the mapping tables, and where errors point."""
+
+    by_name: Mapping[str, Any]
+    inputs: Mapping[str, Any]
+    outputs: Mapping[str, Any]
+    where: str
+    has_rig_file: bool
+
+    def find(self, role: str, table: Mapping, causalities: tuple[str, ...]):
+        """(variable or None, unit, units, the FMU name looked for)."""
+        variable_name, unit, units = _mapped(table.get(role, role))
+        variable = self.by_name.get(variable_name)
+        if variable is None or variable.causality not in causalities:
+            variable = None
+        return variable, unit, units, variable_name
+
+
+def _check_tables(look: _Lookup) -> None:
     known = set(REQUIRED_INPUTS) | set(OPTIONAL_INPUTS) | set(OPTIONAL_PARAMETERS)
-    for role in inputs:
+    for role in look.inputs:
         if role not in known:
             raise FmuError(f"unknown harness input (known: {', '.join(sorted(known))})",
-                           file=where, key=f"fmu.inputs.{role}")
-    for column in outputs:
+                           file=look.where, key=f"fmu.inputs.{role}")
+    for column in look.outputs:
         if column not in TRACE_COLUMNS or column in HARNESS_COLUMNS:
             raise FmuError("not a trace column the FMU can provide (docs/CONTRACTS.md; the "
                            "harness writes time_s, valve_cmd_v and the ref_ columns itself)",
-                           file=where, key=f"fmu.outputs.{column}")
+                           file=look.where, key=f"fmu.outputs.{column}")
 
-    def lookup(role: str, table: Mapping, causalities: tuple[str, ...]):
-        variable_name, unit, units = _mapped(table.get(role, role))
-        variable = by_name.get(variable_name)
-        if variable is None or variable.causality not in causalities:
-            return None, unit, units, variable_name
-        return variable, unit, units, variable_name
 
-    resolved_inputs = {}
+def _variable(role: str, variable, conversion: Conversion = Conversion(), modes=None) -> FmuVariable:
+    return FmuVariable(role, variable.name, variable.valueReference, variable.type, conversion,
+                       modes or {})
+
+
+def _resolve_inputs(look: _Lookup) -> dict[str, FmuVariable]:
+    """Required and optional inputs; ``ref_x`` gets one conversion per port mode."""
+    resolved = {}
     for role in (*REQUIRED_INPUTS, *OPTIONAL_INPUTS):
-        variable, unit, units, variable_name = lookup(role, inputs, ("input",))
+        variable, unit, units, variable_name = look.find(role, look.inputs, ("input",))
+        key = f"fmu.inputs.{role}"
         if variable is None:
             if role in REQUIRED_INPUTS:
                 raise FmuError(f"missing required input variable {variable_name!r} ({role}; "
-                               f"docs/FMU.md)", file=where, key=f"fmu.inputs.{role}" if rig_file else role)
+                               "docs/FMU.md)", file=look.where, key=key if look.has_rig_file else role)
             continue
-        key = f"fmu.inputs.{role}"
         if role in ("ref_a", "ref_b"):
-            modes = {mode: _conversion((units or {}).get(mode, si), si, where, f"{key}.units.{mode}")
+            modes = {mode: _conversion((units or {}).get(mode, si), si, look.where, f"{key}.units.{mode}")
                      for mode, si in _REFERENCE_UNITS.items()}
-            resolved_inputs[role] = FmuVariable(role, variable.name, variable.valueReference,
-                                                variable.type, mode_units=modes)
+            resolved[role] = _variable(role, variable, modes=modes)
             continue
         si = "V" if role == "valve_cmd_v" else OPTIONAL_INPUTS.get(role, "dimensionless")
-        conversion = _conversion(unit, si, where, key) if unit else Conversion()
-        resolved_inputs[role] = FmuVariable(role, variable.name, variable.valueReference,
-                                            variable.type, conversion)
-    resolved_parameters = {}
+        resolved[role] = _variable(role, variable,
+                                   _conversion(unit, si, look.where, key) if unit else Conversion())
+    return resolved
+
+
+def _resolve_parameters(look: _Lookup) -> dict[str, FmuVariable]:
+    resolved = {}
     for role, si in OPTIONAL_PARAMETERS.items():
-        variable, unit, _, _ = lookup(role, inputs, ("parameter", "input"))
+        variable, unit, _, _ = look.find(role, look.inputs, ("parameter", "input"))
         if variable is not None:
-            conversion = _conversion(unit, si, where, f"fmu.inputs.{role}") if unit else Conversion()
-            resolved_parameters[role] = FmuVariable(role, variable.name, variable.valueReference,
-                                                    variable.type, conversion)
-    resolved_outputs = {}
+            conversion = _conversion(unit, si, look.where, f"fmu.inputs.{role}") if unit else Conversion()
+            resolved[role] = _variable(role, variable, conversion)
+    return resolved
+
+
+def _resolve_outputs(look: _Lookup) -> dict[str, FmuVariable]:
+    resolved = {}
     for column in TRACE_COLUMNS:
         if column in HARNESS_COLUMNS:
             continue
-        variable, unit, _, variable_name = lookup(column, outputs, ("output",))
+        variable, unit, _, variable_name = look.find(column, look.outputs, ("output",))
         if variable is None:
-            if column in outputs:
+            if column in look.outputs:
                 raise FmuError(f"no output variable {variable_name!r} in the FMU",
-                               file=where, key=f"fmu.outputs.{column}")
+                               file=look.where, key=f"fmu.outputs.{column}")
             continue
-        conversion = (_conversion(unit, column_unit(column), where, f"fmu.outputs.{column}")
-                      if unit else _declared_conversion(variable, column, where))
-        resolved_outputs[column] = FmuVariable(column, variable.name, variable.valueReference,
-                                               variable.type, conversion)
-    if not resolved_outputs:
+        conversion = (_conversion(unit, column_unit(column), look.where, f"fmu.outputs.{column}")
+                      if unit else _declared_conversion(variable, column, look.where))
+        resolved[column] = _variable(column, variable, conversion)
+    if not resolved:
         raise FmuError("the FMU has none of the trace outputs of docs/CONTRACTS.md "
                        "(speed_meas_a_rad_s, pressure_a_pa, ...): map its names in [fmu.outputs]",
-                       file=where)
-    resolved_start = {}
+                       file=look.where)
+    return resolved
+
+
+def _resolve_start(look: _Lookup, start: Mapping, harness: set[str]) -> dict[str, tuple]:
+    resolved = {}
     for variable_name, value in start.items():
-        variable = by_name.get(variable_name)
+        variable = look.by_name.get(variable_name)
+        key = f"fmu.start.{variable_name}"
         if variable is None or variable.causality not in ("parameter", "input"):
-            raise FmuError("no parameter or input of that name in the FMU", file=where,
-                           key=f"fmu.start.{variable_name}")
-        harness = {v.name for v in (*resolved_inputs.values(), *resolved_parameters.values())}
+            raise FmuError("no parameter or input of that name in the FMU", file=look.where, key=key)
         if variable_name in harness:
             raise FmuError("set by the harness from each experiment (docs/FMU.md); it cannot "
-                           "be a start value", file=where, key=f"fmu.start.{variable_name}")
-        resolved_start[variable_name] = (FmuVariable(variable_name, variable.name,
-                                                     variable.valueReference, variable.type), value)
+                           "be a start value", file=look.where, key=key)
+        resolved[variable_name] = (_variable(variable_name, variable), value)
+    return resolved
+
+
+def _resolve(fmu_path: Path, *, rig_file, name, description, inputs, outputs, start, full_scale,
+             parameters_file) -> FmuRig:
+    md = _model_description(fmu_path)
+    look = _Lookup({v.name: v for v in md.modelVariables}, inputs, outputs,
+                   str(rig_file or fmu_path), rig_file is not None)
+    _check_tables(look)
+    resolved_inputs, resolved_parameters = _resolve_inputs(look), _resolve_parameters(look)
+    harness = {v.name for v in (*resolved_inputs.values(), *resolved_parameters.values())}
     guid = md.guid if md.fmiVersion == "2.0" else md.instantiationToken
     return FmuRig(fmu_path=fmu_path, rig_file=None if rig_file is None else Path(rig_file),
                   name=name or md.modelName, description=description or (md.description or ""),
                   fmi_version=md.fmiVersion, guid=guid,
                   model_identifier=md.coSimulation.modelIdentifier, inputs=resolved_inputs,
-                  parameters_in_fmu=resolved_parameters, outputs=resolved_outputs,
-                  start=resolved_start, sensor_full_scale=full_scale,
+                  parameters_in_fmu=resolved_parameters, outputs=_resolve_outputs(look),
+                  start=_resolve_start(look, start, harness), sensor_full_scale=full_scale,
                   parameters_file=parameters_file)
