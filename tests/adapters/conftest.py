@@ -13,6 +13,12 @@ EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 
 
 @pytest.fixture(scope="session")
+def experiments_dir():
+    """The bundled catalogue folder."""
+    return EXPERIMENTS
+
+
+@pytest.fixture(scope="session")
 def rig():
     return load_rig()
 

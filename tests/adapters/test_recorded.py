@@ -57,12 +57,10 @@ def _save(frame: pd.DataFrame, path) -> None:
 
 
 @pytest.fixture(scope="module")
-def catalogue(tmp_path_factory):
-    from conftest import EXPERIMENTS
-
+def catalogue(tmp_path_factory, experiments_dir):
     folder = tmp_path_factory.mktemp("catalogue")
     for experiment_id in IDS:
-        shutil.copy(EXPERIMENTS / f"{experiment_id}.toml", folder)
+        shutil.copy(experiments_dir / f"{experiment_id}.toml", folder)
     return folder
 
 

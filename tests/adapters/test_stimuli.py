@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import scipy.io
 
-from conftest import EXPERIMENTS
 from hilqual.adapters import export_stimuli, recorded_columns
 from hilqual.cli import main
 from hilqual.traceio import read_trace
@@ -17,9 +16,9 @@ NORMALIZED = 3000 * 2 * math.pi / 60  # [rad/s] normalized speed 1.0 (thesis Fig
 
 
 @pytest.fixture(scope="module")
-def exported(tmp_path_factory):
+def exported(tmp_path_factory, experiments_dir):
     folder = tmp_path_factory.mktemp("stimuli")
-    manifest = export_stimuli(folder, catalogue_dir=EXPERIMENTS, pattern="S3*")
+    manifest = export_stimuli(folder, catalogue_dir=experiments_dir, pattern="S3*")
     return folder, json.loads(manifest.read_text())
 
 
@@ -67,8 +66,9 @@ def test_manifest_says_what_to_record(exported):
         assert entry["stimulus"][f"{suffix}_sha256"] == hashlib.sha256(data).hexdigest()
 
 
-def test_environment_runs_on_the_target(tmp_path):
-    manifest = json.loads(export_stimuli(tmp_path, catalogue_dir=EXPERIMENTS, pattern="B6*").read_text())
+def test_environment_runs_on_the_target(tmp_path, experiments_dir):
+    manifest = json.loads(export_stimuli(tmp_path, catalogue_dir=experiments_dir,
+                                         pattern="B6*").read_text())
     names = [e["name"] for e in manifest["experiments"]]
     assert names == [f"B6-boom-stop-inertia_p{k}" for k in range(4)]  # one per sweep point
     entry = manifest["experiments"][0]
