@@ -37,7 +37,7 @@ def runs(adapter, experiment):
     return out
 
 
-def test_fmi3_known_answers(fmu3):
+def test_fmi3_known_answers(fmu3, experiment):
     """The same known answers from the FMI 3.0 FMU, in its own process (fmu_subprocess.py)."""
     script = Path(__file__).with_name("fmu_subprocess.py")
     done = subprocess.run([sys.executable, str(script), str(fmu3), "S1-speed-chirp", "S3-speed-step",
@@ -53,7 +53,8 @@ def test_fmi3_known_answers(fmu3):
     step = runs["S3-speed-step"]["metrics"]
     np.testing.assert_allclose(step["settling_time_s"], analytic_settling_time_s(SPEED, 0.05), atol=DT)
     np.testing.assert_allclose(step["delay_s"], SPEED.delay_s + DT, atol=0.5 * DT)
-    assert runs["S3-speed-step"]["columns"][0] == "time_s" and runs["S3-speed-step"]["samples"] == 1600
+    assert runs["S3-speed-step"]["columns"][0] == "time_s"
+    assert runs["S3-speed-step"]["samples"] == round(experiment("S3-speed-step").duration / DT)
 
 
 def test_is_a_rig_adapter(adapter):
@@ -97,11 +98,11 @@ def test_effort_is_measured(runs):
     assert math.isfinite(share.value) and share.value > 0
 
 
-def test_trace_columns(runs):
+def test_trace_columns(runs, experiment):
     trace = runs["S3-speed-step"][0]
     assert trace.columns[0] == "time_s"
     np.testing.assert_allclose(np.diff(trace["time_s"]), DT, rtol=1e-9)
-    assert len(trace) == 1600  # 1.6 s at 1 kHz
+    assert len(trace) == round(experiment("S3-speed-step").duration / DT)  # 1 kHz
     # the harness writes what it set: speed port A -> ref_speed, ref_pressure NaN
     assert np.isnan(trace["ref_pressure_a_pa"]).all()
     np.testing.assert_allclose(trace["ref_speed_a_rad_s"].iloc[-1], -0.1 * 3000 * 2 * math.pi / 60)

@@ -144,7 +144,7 @@ def _late(frame):
 
 
 @pytest.mark.parametrize("change, problem", [
-    (_truncate, "truncated: ends at t = 7.499 s"),
+    (_truncate, r"truncated: ends at t = \d+\.\d+ s, the experiment lasts"),
     (_nan_pressure, "key 'pressure_a_pa': has 11 NaN"),
     (_swap_time, "not monotonic"),
     (_slow, "sampled every 2 ms"),

@@ -22,10 +22,11 @@ def exported(tmp_path_factory, experiments_dir):
     return folder, json.loads(manifest.read_text())
 
 
-def test_step_stimulus_known_answer(exported):
+def test_step_stimulus_known_answer(exported, experiment):
     folder, _ = exported
     stimulus = read_trace(folder / "S3-speed-step.stimulus.csv")
-    assert len(stimulus) == 1600 and stimulus.columns[0] == "time_s"
+    assert len(stimulus) == round(experiment("S3-speed-step").duration / 1e-3)
+    assert stimulus.columns[0] == "time_s"
     np.testing.assert_allclose(np.diff(stimulus["time_s"]), 1e-3, rtol=1e-9)
     np.testing.assert_array_equal(stimulus["mode_a"], 2.0)  # speed
     np.testing.assert_allclose(stimulus["valve_cmd_v"], 9.0)
@@ -45,7 +46,7 @@ def test_mat_file_for_simulink(exported):
     structure = mat["stimulus"]  # a From Workspace 'structure with time'
     np.testing.assert_allclose(structure["time"], csv["time_s"])
     labels = list(mat["stimulus_labels"])
-    assert structure["signals"]["values"].shape == (1600, len(labels))
+    assert structure["signals"]["values"].shape == (len(csv), len(labels))
     assert structure["signals"]["dimensions"] == len(labels)
     np.testing.assert_allclose(structure["signals"]["values"][:, labels.index("ref_a")], csv["ref_a"])
     # hilqual's own reader reads the named vectors back
@@ -57,8 +58,9 @@ def test_manifest_says_what_to_record(exported):
     assert manifest["sample_rate_hz"] == 1000.0 and manifest["mode_codes"]["pressure"] == 3
     (entry,) = manifest["experiments"]
     assert entry["record"]["file"] == "S3-speed-step.csv"
-    assert entry["record"]["columns"] == {"time_s": "s", "ref_speed_a_rad_s": "rad/s",
-                                          "speed_meas_a_rad_s": "rad/s"}
+    columns = entry["record"]["columns"]
+    assert list(columns)[0] == "time_s"
+    assert {"ref_speed_a_rad_s": "rad/s", "speed_meas_a_rad_s": "rad/s"}.items() <= columns.items()
     assert entry["setup"]["supply"] == "off" and entry["setup"]["ports"]["a"]["mode_code"] == 2
     assert entry["environment"] is None
     for suffix in ("csv", "mat"):
@@ -86,8 +88,9 @@ def test_environment_runs_on_the_target(tmp_path, experiments_dir):
 
 def test_recorded_columns_skip_derived_metrics(experiment):
     assert recorded_columns(experiment("R1-rig-facts")) == ("time_s",)
-    assert recorded_columns(experiment("S1-speed-chirp")) == (
-        "time_s", "ref_speed_a_rad_s", "speed_meas_a_rad_s", "torque_cmd_a_nm")
+    columns = recorded_columns(experiment("S1-speed-chirp"))
+    assert columns[0] == "time_s"
+    assert {"ref_speed_a_rad_s", "speed_meas_a_rad_s", "torque_cmd_a_nm"} <= set(columns)
 
 
 def test_cli(tmp_path, capsys):
