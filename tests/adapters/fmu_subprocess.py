@@ -15,7 +15,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 
 
 def main(argv: list[str]) -> None:
-    from hilqual.adapters import FmuAdapter
+    from hilqual.adapters import FmuAdapter, rig_view
     from hilqual.catalogue.loader import load_experiment
     from hilqual.qualify.measure import measure
     from hilqual.suite.runner import build_scenario
@@ -27,7 +27,7 @@ def main(argv: list[str]) -> None:
         trace = adapter.run(experiment_id, build_scenario(spec, adapter.parameters), seed=0)
         out["runs"][experiment_id] = {
             "columns": list(trace.columns), "samples": len(trace),
-            "metrics": {name: m.value for name, m in measure(spec, trace, adapter.parameters).items()}}
+            "metrics": {name: m.value for name, m in measure(spec, trace, rig_view(adapter)).items()}}
     print(json.dumps(out))
 
 

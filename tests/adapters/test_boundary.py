@@ -103,3 +103,18 @@ def test_every_trace_column_has_a_unit():
         column_unit(name)
     with pytest.raises(ValueError, match="no unit suffix"):
         column_unit("colour")
+
+
+def test_rig_views(rig, fmu2, tmp_path):
+    from hilqual.adapters import rig_view
+    from hilqual.qualify.rigview import twin_view
+
+    assert rig_view(TwinAdapter(rig)) == twin_view(rig)
+    path = tmp_path / "rig.toml"
+    path.write_text(f'[fmu]\nfile = "{fmu2}"\nsensor_full_scale = {{ pressure_a_pa = "3000 psi" }}\n')
+    view = rig_view(make_adapter(str(path)))
+    assert view.rig is None and view.torque_limit == rig["amplifier.torque_limit"]
+    np.testing.assert_allclose(view.full_scale["pressure_a_pa"],
+                               (psi_to_pa(3000.0), rig["sensors.adc_resolution"]))
+    assert {"pressure_a_pa", "ref_speed_a_rad_s", "env_boom_angle_rad"} <= view.provided
+    assert "flow_a_m3_s" not in view.provided

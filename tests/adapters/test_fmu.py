@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fmu_models import PRESSURE, SPEED, analytic_bandwidth_hz, analytic_settling_time_s
-from hilqual.adapters import FmuAdapter, RigAdapter
+from hilqual.adapters import FmuAdapter, RigAdapter, rig_view
 from hilqual.environments.dispatch import MAX_SIGNALS, environment_step, make_environment_on_rig
 from hilqual.qualify.measure import measure
 from hilqual.rig import PortSetup, Scenario
@@ -33,7 +33,7 @@ def runs(adapter, experiment):
     for experiment_id in ("S1-speed-chirp", "S3-speed-step", "P4-pressure-chirp-flow"):
         spec = experiment(experiment_id)
         trace = adapter.run(experiment_id, build_scenario(spec, adapter.parameters), seed=0)
-        out[experiment_id] = (trace, measure(spec, trace, adapter.parameters))
+        out[experiment_id] = (trace, measure(spec, trace, rig_view(adapter)))
     return out
 
 
@@ -178,3 +178,14 @@ def test_pickles_for_worker_processes(fmu2):
     scenario = Scenario(0.05, port_a=PortSetup("speed", 10.0))
     np.testing.assert_array_equal(adapter.run("x", scenario, 0).to_numpy(),
                                   copy.run("x", scenario, 0).to_numpy())
+
+
+def test_absent_column_is_not_provided(fmu_speed_only, experiment):
+    """P4 against an FMU without pressure outputs: its metrics say so, nothing crashes."""
+    adapter = FmuAdapter(fmu_speed_only)
+    spec = experiment("P4-pressure-chirp-flow")
+    trace = adapter.run("P4", build_scenario(spec, adapter.parameters), seed=0)
+    view = rig_view(adapter)
+    assert "pressure_a_pa" not in view.provided and "speed_meas_a_rad_s" in view.provided
+    bandwidth = measure(spec, trace, view)["bandwidth_90deg_hz"]
+    assert math.isnan(bandwidth.value) and "not provided by this rig" in bandwidth.reason

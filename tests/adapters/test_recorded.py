@@ -11,7 +11,8 @@ import pytest
 import scipy.io
 
 from fmu_models import INERTIA, PRESSURE, SPEED, analytic_bandwidth_hz, analytic_settling_time_s
-from hilqual.adapters import RecordedAdapter, RigAdapter, TraceFolderError, export_stimuli, make_adapter
+from hilqual.adapters import (RecordedAdapter, RigAdapter, TraceFolderError, export_stimuli,
+                              make_adapter, rig_view)
 from hilqual.errors import TraceError
 from hilqual.qualify.measure import measure
 from hilqual.suite.runner import build_scenario
@@ -80,7 +81,7 @@ def recorded(tmp_path, catalogue):
 def _run(adapter, experiment, experiment_id):
     spec = experiment(experiment_id)
     trace = adapter.run(experiment_id, build_scenario(spec, adapter.parameters), seed=0)
-    return trace, measure(spec, trace, adapter.parameters)
+    return trace, measure(spec, trace, rig_view(adapter))
 
 
 def test_recorded_metrics_are_the_models(recorded, experiment):
@@ -89,7 +90,7 @@ def test_recorded_metrics_are_the_models(recorded, experiment):
     assert isinstance(adapter, RigAdapter) and adapter.kind == "recorded"
     for experiment_id in IDS:
         trace, metrics = _run(adapter, experiment, experiment_id)
-        direct = measure(experiment(experiment_id), recordings[experiment_id], adapter.parameters)
+        direct = measure(experiment(experiment_id), recordings[experiment_id], rig_view(adapter))
         for name, value in direct.items():
             # the CSV keeps 12 significant digits: the same metrics to far below any band
             np.testing.assert_allclose(metrics[name].value, value.value, rtol=1e-6, err_msg=name)
