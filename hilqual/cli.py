@@ -30,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
     "size": ("hilqual.sizing.cli", "size servo and gear motors for an environment (thesis ch. VI)"),
+    "stimuli": ("hilqual.adapters.cli", "command profiles and a recording manifest for a real rig"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
