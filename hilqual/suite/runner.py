@@ -37,7 +37,7 @@ from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
-from hilqual.qualify.rigview import RigView, twin_view
+from hilqual.qualify.rigview import RigView
 from hilqual.rig import PortSetup, Scenario, load_rig, simulate
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment", "build_scenario",
@@ -49,8 +49,10 @@ __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment", "build_scena
 class Task:
     """One experiment at one sweep point and one seed, as plain values a worker can receive.
 
-    ``seed`` is the noise seed the run uses (the experiment's own ``seed`` plus the run's seed
-    ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first).
+    ``rig_path`` is a ``--rig`` value (a twin rig file, an FMU, ``traces:DIR``); ``seed`` is
+    the noise seed the run uses (the experiment's own ``seed`` plus the run's seed
+    ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first);
+    ``name`` is the run's name (``<id>`` or ``<id>_p<k>``, a recording's file name).
     """
 
     experiment_id: str
@@ -63,6 +65,7 @@ class Task:
     seed: int
     trace_path: str | None
     run_seed: int = 0
+    name: str = ""
 
 
 @dataclass
@@ -166,23 +169,29 @@ def build_scenario(experiment: Experiment, rig) -> Scenario:
 
 
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
-                   view: RigView | None = None) -> ExperimentRun:
-    """Run ``experiment`` on the twin ``rig`` at noise ``seed``: trace, metrics, health.
+                   view: RigView | None = None, name: str | None = None) -> ExperimentRun:
+    """Run ``experiment`` on a rig at noise ``seed``: its trace, metrics and health.
 
     Parameters
     ----------
     experiment : Experiment
-    rig : RigParameters
+    rig : RigParameters or a rig adapter (:mod:`hilqual.adapters`: the twin, an FMU,
+        recorded runs); a RigParameters runs on the twin with ``tables``
     seed : int  the noise seed (bit-identical results for the same seed)
-    tables : Tables, optional  controller tables (default: calibrated on ``rig``)
-    view : RigView, optional  what the qualification knows of the rig (default: the twin's)
+    tables : Tables, optional  the twin's controller tables (default: calibrated on ``rig``)
+    view : RigView, optional  what the qualification knows of the rig (default: the adapter's)
+    name : str, optional  the run's name for a recorded rig (``<id>_p<k>`` at a sweep point)
 
     Raises
     ------
-    SimulationError, InputError
+    SimulationError, InputError (a TraceError for a recording that cannot be used)
     """
-    view = twin_view(rig) if view is None else view
-    trace = simulate(rig, build_scenario(experiment, rig), seed=seed, tables=tables)
+    from hilqual.adapters import TwinAdapter, rig_view
+
+    adapter = rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
+    view = rig_view(adapter) if view is None else view
+    scenario = build_scenario(experiment, adapter.parameters)
+    trace = adapter.run(name or experiment.id, scenario, seed)
     return ExperimentRun(trace, measure(experiment, trace, view),
                          experiment_health(experiment, trace, view))
 
@@ -211,7 +220,7 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
                     str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
                     int(spec.seed) + int(run_seed),
                     None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv"),
-                    int(run_seed)))
+                    int(run_seed), name))
     return tasks
 
 
@@ -246,9 +255,11 @@ def run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
     result = TaskResult(task.experiment_id, task.point, task.run_seed)
     try:
+        from hilqual.adapters import make_adapter
+
         experiment = load_experiment(task.source, overrides=task.experiment_overrides)
-        rig = load_rig(task.rig_path, dict(task.rig_overrides) or None)
-        run = run_experiment(experiment, rig, seed=task.seed)
+        adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
+        run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)

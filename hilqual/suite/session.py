@@ -29,6 +29,7 @@ from hilqual.errors import InputError
 from hilqual.qualify.figures import FIGURES_FILE, REFERENCE_DATA, load_figures
 from hilqual.suite import results as results_io
 from hilqual.suite import store
+from hilqual.adapters import make_adapter
 from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks, split_overrides
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 
@@ -153,7 +154,7 @@ def _select(catalogue, options: SessionOptions):
     return chosen
 
 
-def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str):
+def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, seeds):
     if options.baseline == "none":
         return None, {}
     if options.baseline:
@@ -168,14 +169,21 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str):
     if options.history is None:
         return None, {}
     return store.baseline_from_history(options.history, rig_file_sha256=rig_file_sha,
-                                       catalogue_sha256=catalogue_sha, seeds=options.seeds)
+                                       catalogue_sha256=catalogue_sha, seeds=seeds)
 
 
 def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
-    """experiment id -> {figure: rig and environment keys chosen with it}."""
+    """experiment id -> {figure: rig and environment keys chosen with it}.
+
+    ``rig``: the twin's rig file, or an adapter (only the twin's values were chosen with
+    figures; an FMU or a real rig's recordings predict or measure every figure)."""
     from hilqual.environments.base import REFERENCE_DIR, fitted_figures
     from hilqual.environments.dispatch import ENVIRONMENTS
 
+    if hasattr(rig, "kind"):
+        if rig.kind != "twin":
+            return {exp.id: {} for exp in experiments}
+        rig = rig.parameters
     rig_fitted = rig.fitted_figures()
     out = {}
     for exp in experiments:
@@ -188,6 +196,40 @@ def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
                 merged[figure] = merged.get(figure, ()) + keys
         out[exp.id] = merged
     return out
+
+
+def _run_dir(options: SessionOptions, run_id: str) -> Path:
+    return Path(options.out) if options.out else Path("reports") / run_id
+
+
+def _rig_file_sha256(adapter) -> str:
+    """What a baseline must share: the twin's rig file as written, an FMU (its file), or the
+    recordings of a trace folder (every file's hash)."""
+    described = adapter.describe()
+    if adapter.kind == "twin":
+        return file_sha256(adapter.parameters.file)
+    if adapter.kind == "recorded":
+        digest = hashlib.sha256(described.get("sha256", "").encode())
+        for name, entry in sorted(described.get("traces", {}).items()):
+            digest.update(f"{name}:{entry['sha256']}".encode())
+        return digest.hexdigest()
+    return described.get("sha256", "")
+
+
+def _rig_info(adapter, rig_file_sha: str, overrides: dict) -> dict:
+    """results.json's ``rig``: what ran, its hashes, and (the twin) every parameter."""
+    described = adapter.describe()
+    rig = adapter.parameters
+    info = {"name": described.get("name", rig.name), "sha256": rig.sha256,
+            "file": described.get("file", str(rig.file)), "file_sha256": rig_file_sha,
+            "overrides": overrides, "adapter": adapter.kind,
+            "description": described.get("description") or "",
+            "parameters": _rig_parameters(rig) if adapter.kind == "twin" else []}
+    if adapter.kind == "twin":
+        info["description"] = f"the simulated rig of {Path(rig.file).name}"
+    if "traces" in described:
+        info["traces"] = described["traces"]
+    return info
 
 
 def _rig_parameters(rig) -> list[dict]:
@@ -225,26 +267,26 @@ def run_session(options: SessionOptions,
     catalogue = load_catalogue(options.catalogue, figures=figures)
     experiments = _select(catalogue, options)
     partial = len(experiments) != len(catalogue)
-    rig_path = options.rig or str(experiments[0].rig_path)
-    from hilqual.rig import load_rig
-
-    base_rig = load_rig(rig_path)
-    rig_overrides, exp_overrides = split_overrides(options.sets, base_rig)
-    rig = load_rig(rig_path, rig_overrides or None)
+    rig_spec = options.rig or str(experiments[0].rig_path)
+    base = make_adapter(rig_spec)
+    rig_overrides, exp_overrides = split_overrides(options.sets, base.parameters)
+    adapter = make_adapter(rig_spec, overrides=rig_overrides) if rig_overrides else base
+    seeds = options.seeds if adapter.kind != "recorded" else options.seeds[:1]
     run_id = _run_id()
-    run_dir = Path(options.out) if options.out else Path("reports") / run_id
+    run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
-                       experiment_overrides=exp_overrides, seeds=options.seeds,
+                       experiment_overrides=exp_overrides, seeds=seeds,
                        traces_dir=run_dir / "traces", figures=figures)
-    rig_file_sha = file_sha256(base_rig.file)
+    rig_file_sha = _rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
-    baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha)
+    baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha, seeds)
     started_at = _now()
     previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     try:
-        for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                       for t in tasks}):
-            prepare_rig(path, dict(overrides))
+        if adapter.kind == "twin":
+            for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
+                                           for t in tasks}):
+                prepare_rig(path, dict(overrides))
         done = [0]
 
         def _tick(task, result):
@@ -253,15 +295,12 @@ def run_session(options: SessionOptions,
                 progress(task, result, done[0], len(tasks))
 
         task_results = run_tasks(tasks, jobs=max(1, options.jobs), progress=_tick)
-        outcomes = evaluate_experiments(experiments, task_results, figures, seeds=options.seeds,
-                                        fitted=_fitted(experiments, rig), strict=options.strict)
+        outcomes = evaluate_experiments(experiments, task_results, figures, seeds=seeds,
+                                        fitted=_fitted(experiments, adapter), strict=options.strict)
         regressions = find_regressions(outcomes, baseline_values, figures)
         counted = gate_failures(outcomes)
         exit_code = EXIT_FAIL if counted or regressions else EXIT_OK
-        rig_info = {"name": rig.name, "sha256": rig.sha256, "file": str(rig.file),
-                    "file_sha256": rig_file_sha, "overrides": rig_overrides, "adapter": "twin",
-                    "description": f"the simulated rig of {Path(rig.file).name}",
-                    "parameters": _rig_parameters(rig)}
+        rig_info = _rig_info(adapter, rig_file_sha, rig_overrides)
         catalogue_info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
                           "figures": str(figures_file),
                           "partial": partial, "selection": options.pattern or
@@ -269,7 +308,7 @@ def run_session(options: SessionOptions,
                           "experiments": [e.id for e in experiments]}
         document = results_io.build_results(
             outcomes, run_id=run_id, started_at=started_at, finished_at=_now(),
-            seeds=options.seeds, rig=rig_info, catalogue=catalogue_info, version=__version__,
+            seeds=seeds, rig=rig_info, catalogue=catalogue_info, version=__version__,
             run_dir=run_dir, regressions=regressions, counted=counted, baseline=baseline,
             strict=options.strict, exit_code=exit_code)
         with _signals_blocked():
