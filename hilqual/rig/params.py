@@ -28,7 +28,8 @@ from hilqual._toml import read_toml
 from hilqual.errors import RigFileError
 from hilqual.units import quantity_problem
 
-__all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path"]
+__all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path",
+           "split_overrides"]
 
 _POS = (0.0, None)  # strictly positive
 _NONNEG = ("0", None)  # zero allowed
@@ -220,10 +221,30 @@ class RigParameters:
         return self.values[name]
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> "RigParameters":
-        """A new rig with some values replaced (``{"motor.rotor_inertia": "0.02 kg*m^2"}``)."""
-        raw = _raw_from(self)
-        _apply_overrides(raw, overrides, self.file)
-        return rig_from_mapping(raw, file=self.file)
+        """A new rig with some values replaced (``{"motor.rotor_inertia": "0.02 kg*m^2"}``).
+
+        Only the replaced values are parsed and checked (unit, dimension, bounds), then the
+        cross-parameter checks run on the whole rig: the result equals loading the file with
+        those values (tested), without parsing ~90 values again (a sweep or an
+        identification does this once per sample).  An overridden value loses its
+        ``fitted_to`` (it is no longer the value chosen with those figures).
+        """
+        if not overrides:
+            return self
+        values = {section: dict(table) for section, table in self.values.items()}
+        texts, sources, fitted = dict(self.texts), dict(self.sources), dict(self.fitted_to)
+        for dotted, text in overrides.items():
+            section, _, key = dotted.partition(".")
+            if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
+                raise RigFileError(_unknown_parameter(dotted), file=self.file, key=dotted)
+            values[section][key] = _parse(text, RIG_SCHEMA[section][key], self.file, dotted)
+            texts[dotted] = str(text)
+            was = self.sources.get(dotted, "")
+            sources[dotted] = f"override (was: {was})" if was else "override"
+            fitted.pop(dotted, None)
+        _check_consistency(values, self.file)
+        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta,
+                           name=self.name)
 
 
 def default_rig_path() -> Path:
@@ -269,7 +290,7 @@ def _apply_overrides(raw: dict, overrides: Mapping[str, Any], file: str) -> None
     for dotted, value in overrides.items():
         section, _, key = dotted.partition(".")
         if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
-            raise RigFileError("unknown rig parameter in override", file=file, key=dotted)
+            raise RigFileError(_unknown_parameter(dotted), file=file, key=dotted)
         entry = raw.setdefault(section, {}).get(key)
         source = entry.get("source", "") if isinstance(entry, dict) else ""
         # an overridden value is no longer the one chosen with a figure: no fitted_to
@@ -308,13 +329,46 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
             if figures:
                 fitted[dotted] = figures
     _check_consistency(values, file)
+    return _frozen_rig(values, sources, texts, fitted, file=file, meta=meta,
+                       name=meta.get("name", Path(file).stem))
+
+
+def _frozen_rig(values, sources, texts, fitted, *, file, meta, name) -> RigParameters:
+    """A RigParameters of validated values; its hash is of the canonical SI values."""
     frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
     digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
-    return RigParameters(
-        name=meta.get("name", Path(file).stem), values=frozen, sources=MappingProxyType(sources),
-        texts=MappingProxyType(texts), file=file, meta=MappingProxyType(meta), sha256=digest,
-        fitted_to=MappingProxyType(fitted),
-    )
+    return RigParameters(name=name, values=frozen, sources=MappingProxyType(sources),
+                         texts=MappingProxyType(texts), file=file, meta=MappingProxyType(dict(meta)),
+                         sha256=digest, fitted_to=MappingProxyType(fitted))
+
+
+def _unknown_parameter(dotted: str) -> str:
+    """'unknown rig parameter' with a "did you mean" and where the list of keys is."""
+    import difflib
+
+    keys = [f"{section}.{key}" for section, specs in RIG_SCHEMA.items() for key in specs]
+    guess = difflib.get_close_matches(dotted, keys, n=1)
+    hint = f"; did you mean {guess[0]!r}?" if guess else ""
+    return (f"unknown rig parameter{hint} (the rig's keys: the sections and keys of "
+            "reference_data/rigs/gatech-2005.toml, or hilqual.rig.RIG_SCHEMA)")
+
+
+def split_overrides(pairs: Mapping[str, Any]) -> tuple[dict, dict]:
+    """``--set`` pairs, sweep and identification values -> (rig overrides, experiment overrides).
+
+    The one override rule: a key is a rig key when it starts with ``rig.`` (the prefix is
+    dropped) or names a rig parameter (``amplifier.torque_limit``); otherwise it addresses
+    the experiment by its dotted key (``environment.mass``, ``valve.command``).
+    """
+    rig_part, experiment_part = {}, {}
+    for key, value in pairs.items():
+        bare = key[4:] if key.startswith("rig.") else key
+        section, _, name = bare.partition(".")
+        if key.startswith("rig.") or name in RIG_SCHEMA.get(section, {}):
+            rig_part[bare] = value
+        else:
+            experiment_part[key] = value
+    return rig_part, experiment_part
 
 
 _ENTRY_FIELDS = ("value", "source", "fitted_to")
@@ -375,16 +429,3 @@ def _check_consistency(values: dict, file: str) -> None:
         raise RigFileError("neutral_command - full_command_offset must be > 0 V", file=file, key="valve.neutral_command")
     if not math.isfinite(step) or step > 0.1:
         raise RigFileError("controller step must be finite and <= 0.1 s", file=file, key="timing.controller_step")
-
-
-def _raw_from(rig: RigParameters) -> dict:
-    raw: dict[str, Any] = {"meta": dict(rig.meta)}
-    for section, specs in RIG_SCHEMA.items():
-        raw[section] = {}
-        for key in specs:
-            dotted = f"{section}.{key}"
-            entry = {"value": rig.texts[dotted], "source": rig.sources[dotted]}
-            if dotted in rig.fitted_to:
-                entry["fitted_to"] = list(rig.fitted_to[dotted])
-            raw[section][key] = entry
-    return raw

@@ -143,7 +143,7 @@ def _experiment_environment(args):
     from hilqual.catalogue.loader import load_catalogue, load_experiment
     from hilqual.rig import load_rig
     from hilqual.sizing.ideal import physical_environment
-    from hilqual.suite.runner import split_overrides
+    from hilqual.rig.params import split_overrides
     from hilqual.suite.session import DEFAULT_CATALOGUE, parse_set_pairs
 
     catalogue = load_catalogue(args.catalogue or DEFAULT_CATALOGUE)
@@ -160,7 +160,7 @@ def _experiment_environment(args):
     pairs = parse_set_pairs(args.set)
     rig_path = args.rig or experiment.rig_path
     rig = load_rig(rig_path)
-    rig_overrides, experiment_overrides = split_overrides(pairs, rig)
+    rig_overrides, experiment_overrides = split_overrides(pairs)
     if experiment_overrides:
         experiment = load_experiment(experiment.source, overrides=experiment_overrides)
     if rig_overrides:

@@ -47,6 +47,8 @@ def add_common(parser: argparse.ArgumentParser) -> None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_common(parser)
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--scheduler", default=None, metavar="URL",
+                        help="run on a Dask cluster (tcp://host:port; or $HILQUAL_DASK_SCHEDULER)")
     parser.add_argument("-k", dest="pattern", help="only experiments whose id contains or "
                         "glob-matches PATTERN")
     parser.add_argument("--baseline", help="results.json to compare with, or 'none' "
@@ -95,6 +97,6 @@ def report_and_summarise(options: SessionOptions, no_report: bool) -> int:
 
 
 def run(args) -> int:
-    options = options_from(args, jobs=args.jobs, pattern=args.pattern,
+    options = options_from(args, jobs=args.jobs, scheduler=args.scheduler, pattern=args.pattern,
                            baseline=args.baseline, strict=args.strict)
     return report_and_summarise(options, args.no_report)

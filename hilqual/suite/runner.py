@@ -19,15 +19,11 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import signal
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import multiprocessing
 import numpy as np
 
 from hilqual.catalogue.loader import load_experiment, sweep_points
@@ -41,8 +37,7 @@ from hilqual.qualify.rigview import RigView
 from hilqual.rig import PortSetup, Scenario, load_rig, simulate
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment", "build_scenario",
-           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "split_overrides",
-           "file_sha256", "write_trace"]
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
 
 
 @dataclass(frozen=True)
@@ -95,24 +90,6 @@ class ExperimentRun:
 def file_sha256(path: str | Path) -> str:
     """SHA-256 of a file's bytes (the rig file as written, before ``--set``)."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def split_overrides(pairs: Mapping[str, Any], rig) -> tuple[dict, dict]:
-    """``--set`` pairs → (rig overrides, experiment overrides).
-
-    A key is a rig key when it starts with ``rig.`` or names a value of the rig file
-    (``amplifier.torque_limit``); otherwise it addresses the experiment
-    (``environment.mass``, ``valve.command``).
-    """
-    rig_part, exp_part = {}, {}
-    for key, value in pairs.items():
-        bare = key[4:] if key.startswith("rig.") else key
-        section, _, name = bare.partition(".")
-        if key.startswith("rig.") or (name and name in (rig.values.get(section) or {})):
-            rig_part[bare] = value
-        else:
-            exp_part[key] = value
-    return rig_part, exp_part
 
 
 def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
@@ -289,43 +266,35 @@ def write_trace(trace, path: str | Path) -> None:
                header=",".join(trace.columns), comments="")
 
 
-def _worker_init() -> None:
-    """Workers leave SIGINT/SIGTERM to the parent, which shuts the pool down."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _run_task_item(context, task: Task) -> TaskResult:
+    """The executors' calling form (a shared context, an item): the suite has no context."""
+    return run_task(task)
 
 
-def run_tasks(tasks: list[Task], jobs: int = 1, progress=None) -> list[TaskResult]:
-    """Run every task, ``jobs`` at a time; results in task order.
+def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
+              scheduler: str | None = None) -> list[TaskResult]:
+    """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
+    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
 
-    ``progress(task, result)`` is called as each task ends (in completion order).
+    ``progress(task, result)`` is called as each task ends (in completion order).  The
+    longest tasks go first, which keeps the workers busy to the end.
     """
-    if jobs <= 1 or len(tasks) <= 1:
-        results = []
-        for task in tasks:
-            results.append(run_task(task))
-            if progress:
-                progress(task, results[-1])
-        return results
-    order = sorted(range(len(tasks)), key=lambda i: -_cost(tasks[i]))
-    results: list[TaskResult | None] = [None] * len(tasks)
-    context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
-    try:
-        futures = {pool.submit(run_task, tasks[i]): i for i in order}
-        from concurrent.futures import as_completed
+    from hilqual.executors import make_executor
 
-        for future in as_completed(futures):
-            i = futures[future]
-            results[i] = future.result()
+    executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
+    index = {(t.experiment_id, t.point, t.run_seed): i for i, t in enumerate(tasks)}
+    order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
+    results: list[TaskResult | None] = [None] * len(tasks)
+    try:
+        for result in executor.imap_unordered(_run_task_item, None, order):
+            i = index[(result.experiment_id, result.point, result.run_seed)]
+            results[i] = result
             if progress:
-                progress(tasks[i], results[i])
+                progress(tasks[i], result)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
-            proc.terminate()
+        getattr(executor, "abort", executor.close)()
         raise
-    pool.shutdown(wait=True)
+    executor.close()
     return results  # type: ignore[return-value]
 
 

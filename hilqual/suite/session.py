@@ -30,7 +30,8 @@ from hilqual.qualify.figures import FIGURES_FILE, REFERENCE_DATA, load_figures
 from hilqual.suite import results as results_io
 from hilqual.suite import store
 from hilqual.adapters import make_adapter
-from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks, split_overrides
+from hilqual.rig.params import split_overrides
+from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 
 __all__ = ["SessionOptions", "SessionResult", "run_session", "DEFAULT_CATALOGUE",
@@ -50,6 +51,7 @@ class SessionOptions:
     pattern: str | None = None
     out: Path | None = None
     jobs: int = 1
+    scheduler: str | None = None     # a Dask scheduler address (hilqual.executors)
     seeds: tuple[int, ...] = DEFAULT_SEEDS
     rig: str | None = None
     sets: dict[str, Any] = field(default_factory=dict)
@@ -269,7 +271,7 @@ def run_session(options: SessionOptions,
     partial = len(experiments) != len(catalogue)
     rig_spec = options.rig or str(experiments[0].rig_path)
     base = make_adapter(rig_spec)
-    rig_overrides, exp_overrides = split_overrides(options.sets, base.parameters)
+    rig_overrides, exp_overrides = split_overrides(options.sets)
     adapter = make_adapter(rig_spec, overrides=rig_overrides) if rig_overrides else base
     seeds = options.seeds if adapter.kind != "recorded" else options.seeds[:1]
     run_id = _run_id()
@@ -294,7 +296,8 @@ def run_session(options: SessionOptions,
             if progress:
                 progress(task, result, done[0], len(tasks))
 
-        task_results = run_tasks(tasks, jobs=max(1, options.jobs), progress=_tick)
+        task_results = run_tasks(tasks, jobs=max(1, options.jobs), progress=_tick,
+                                 scheduler=options.scheduler)
         outcomes = evaluate_experiments(experiments, task_results, figures, seeds=seeds,
                                         fitted=_fitted(experiments, adapter), strict=options.strict)
         regressions = find_regressions(outcomes, baseline_values, figures)

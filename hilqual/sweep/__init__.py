@@ -4,7 +4,7 @@ A sweep spec (``experiments/sweeps/*.toml``, :mod:`hilqual.sweep.spec`) names a 
 experiment and gives parameters as distributions (uniform, normal, log-normal, with bounds)
 or grids.  :func:`run_sweep` draws each sample deterministically from (seed, index)
 (:mod:`~hilqual.sweep.sampling`), runs it in this process, a local process pool or a Dask
-cluster (:mod:`~hilqual.sweep.executors`), streams one SQLite row per sample
+cluster (:mod:`~hilqual.executors`), streams one SQLite row per sample
 (:mod:`~hilqual.sweep.store`), and summarises: metric distributions, the probability of
 passing each criterion with a Clopper-Pearson interval, a Spearman sensitivity ranking
 (:mod:`~hilqual.sweep.analysis`) and plots (:mod:`~hilqual.sweep.plots`).

@@ -23,7 +23,8 @@ from hilqual.qualify.figures import REFERENCE_DATA
 from hilqual.sweep import store
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
-from hilqual.sweep.task import SweepContext, SweepCriterion, run_sample, split_keys
+from hilqual.rig.params import split_overrides
+from hilqual.sweep.task import SweepContext, SweepCriterion, run_sample
 
 __all__ = ["PreparedSweep", "SweepRun", "prepare_sweep", "run_sweep", "resolve_experiment"]
 
@@ -105,16 +106,10 @@ def _edge_overrides(spec: SweepSpec) -> list[tuple[str, dict]]:
     return edges
 
 
-def _checked_rig_keys(spec: SweepSpec) -> frozenset:
-    """Rig keys drawn between two bounds that :func:`prepare_sweep` validated."""
-    return frozenset(k[4:] for k, d in spec.parameters.items() if k.startswith("rig.")
-                     and not isinstance(d, Grid) and d.low is not None and d.high is not None)
-
-
 def _validate_overrides(spec, source: Path, figures, rig, overrides: dict, key: str) -> None:
     from hilqual.catalogue.loader import load_experiment
 
-    rig_part, experiment_part = split_keys(overrides)
+    rig_part, experiment_part = split_overrides(overrides)
     try:
         if rig_part:
             rig.with_overrides(rig_part)
@@ -199,7 +194,7 @@ def prepare_sweep(spec: SweepSpec, *, figures_path: str | None = None,
         experiment_source=str(source), figures_path=figures_path, rig_path=str(rig_path),
         tables=calibrated_tables(rig), criteria=criteria,
         traces_dir=None if keep_traces_in is None else str(keep_traces_in),
-        fingerprint=fingerprint, checked_rig_keys=_checked_rig_keys(spec),
+        fingerprint=fingerprint,
         tables_per_sample=spec.tables == "per_sample")
     return PreparedSweep(spec, experiment.id, context, fingerprint, int(experiment.seed))
 
@@ -246,7 +241,7 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     ``progress(done, total)`` is called after each finished sample.
     """
     from hilqual.sweep.analysis import summarise, write_summary
-    from hilqual.sweep.executors import make_executor
+    from hilqual.executors import make_executor
 
     start = time.perf_counter()
     out = Path(out) if out is not None else default_out(spec)

@@ -22,11 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hilqual.errors import HilqualError, InputError, SimulationError
+from hilqual.errors import InputError, SimulationError
 from hilqual.sweep.sampling import Sample
 
-__all__ = ["SweepCriterion", "SweepContext", "SampleResult", "run_sample", "split_keys",
-           "perturbed_rig"]
+__all__ = ["SweepCriterion", "SweepContext", "SampleResult", "run_sample"]
 
 
 @dataclass(frozen=True)
@@ -61,9 +60,6 @@ class SweepContext:
         Identifies the sweep; workers key their per-process caches by it.
     tables_per_sample : bool
         Calibrate each sample's own rig instead of using ``tables`` (a design sweep).
-    checked_rig_keys : frozenset of str
-        Rig keys (no ``rig.`` prefix) whose distribution is bounded on both sides and was
-        validated at both bounds by the full rig loader (see :func:`perturbed_rig`).
     """
 
     experiment_source: str
@@ -73,7 +69,6 @@ class SweepContext:
     criteria: tuple[SweepCriterion, ...]
     traces_dir: str | None
     fingerprint: str
-    checked_rig_keys: frozenset = frozenset()
     tables_per_sample: bool = False
 
 
@@ -92,55 +87,6 @@ class SampleResult:
     error: str | None = None
     wall_s: float = 0.0
     trace: str | None = None
-
-
-def split_keys(overrides: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Sample overrides → (rig overrides without the ``rig.`` prefix, experiment overrides)."""
-    rig = {k[4:]: v for k, v in overrides.items() if k.startswith("rig.")}
-    experiment = {k: v for k, v in overrides.items() if not k.startswith("rig.")}
-    return rig, experiment
-
-
-#: sections with cross-parameter checks (timing tiles the controller step, valve commands):
-#: always through the full loader
-_CROSS_CHECKED = {"timing", "amplifier", "valve"}
-
-
-def perturbed_rig(nominal, overrides: dict[str, Any], checked: frozenset = frozenset()):
-    """The nominal rig with some values replaced, as ``nominal.with_overrides(overrides)``.
-
-    ``with_overrides`` re-parses all ~90 values of the rig file with pint (~25 ms, as much
-    as the 10 s simulation).  When every key is in ``checked`` — its distribution has both
-    bounds and the full loader accepted the rig at both, so (the rig schema's bounds being
-    intervals) it accepts every value between — only the changed values are parsed and the
-    rig's hash is recomputed the same way; the result equals ``with_overrides``'s (tested).
-    Any other key takes the full path.
-    """
-    if not overrides:
-        return nominal
-    if not set(overrides) <= checked or any(k.partition(".")[0] in _CROSS_CHECKED
-                                            for k in overrides):
-        return nominal.with_overrides(overrides)
-    import dataclasses
-    import hashlib
-    import json
-    from types import MappingProxyType
-
-    from hilqual.rig import RIG_SCHEMA
-    from hilqual.units import parse_quantity
-
-    values = {section: dict(table) for section, table in nominal.values.items()}
-    texts, sources = dict(nominal.texts), dict(nominal.sources)
-    for dotted, text in overrides.items():
-        section, _, key = dotted.partition(".")
-        values[section][key] = parse_quantity(text, RIG_SCHEMA[section][key].unit, key=dotted)
-        texts[dotted] = str(text)
-        was = nominal.sources.get(dotted, "")
-        sources[dotted] = f"override (was: {was})" if was else "override"
-    digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
-    frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
-    return dataclasses.replace(nominal, values=frozen, texts=MappingProxyType(texts),
-                               sources=MappingProxyType(sources), sha256=digest)
 
 
 #: per-process cache: fingerprint → (figures, nominal rig, unmodified experiment)
@@ -174,18 +120,16 @@ def _evaluate(context: SweepContext, result: SampleResult) -> None:
 def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
     """Run one sample.  A simulation or input problem of this sample is recorded, not raised."""
     from hilqual.catalogue.loader import load_experiment
-    from hilqual.qualify.measure import measure
-    from hilqual.qualify.rigview import twin_view
-    from hilqual.rig import simulate
-    from hilqual.suite.runner import build_scenario, write_trace
+    from hilqual.rig.params import split_overrides
+    from hilqual.suite.runner import run_experiment, write_trace
 
     start = time.perf_counter()
     result = SampleResult(sample.index, sample.grid_point, sample.noise_seed,
                           dict(sample.overrides), dict(sample.values))
     try:
         figures, nominal_rig, nominal_experiment = _shared(context)
-        rig_overrides, experiment_overrides = split_keys(sample.overrides)
-        rig = perturbed_rig(nominal_rig, rig_overrides, context.checked_rig_keys)
+        rig_overrides, experiment_overrides = split_overrides(sample.overrides)
+        rig = nominal_rig.with_overrides(rig_overrides)
         experiment = (load_experiment(context.experiment_source, figures=figures,
                                       overrides=experiment_overrides)
                       if experiment_overrides else nominal_experiment)
@@ -194,14 +138,13 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
             from hilqual.rig import calibrated_tables
 
             tables = calibrated_tables(rig)
-        trace = simulate(rig, build_scenario(experiment, rig), seed=sample.noise_seed,
-                         tables=tables)
+        run = run_experiment(experiment, rig, seed=sample.noise_seed, tables=tables)
         if context.traces_dir is not None:
             path = Path(context.traces_dir) / f"sample_{sample.index:06d}.csv"
             path.parent.mkdir(parents=True, exist_ok=True)
-            write_trace(trace, path)  # the suite's CSV form: time_s first, 7 digits
+            write_trace(run.trace, path)  # the suite's CSV form: time_s first, 7 digits
             result.trace = str(path)
-        for name, measurement in measure(experiment, trace, twin_view(rig)).items():
+        for name, measurement in run.metrics.items():
             finite = math.isfinite(measurement.value)
             result.metrics[name] = float(measurement.value) if finite else None
             if measurement.reason:
@@ -210,11 +153,9 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
         result.error = f"simulation error: {exc}"
     except InputError as exc:
         result.error = f"input error: {exc}"
-    except HilqualError as exc:  # pragma: no cover - defensive
-        result.error = f"{type(exc).__name__}: {exc}"
-    except (ArithmeticError, LookupError, RuntimeError, ValueError) as exc:
-        # one odd sample (a failed fit, a singular matrix) must not end a 1000-sample sweep;
-        # it is recorded, counted in the summary's errors and fails every criterion
+    except Exception as exc:  # noqa: BLE001 - one odd sample must not end a 1000-sample sweep
+        # a failed fit, a singular matrix: recorded, counted in the summary's errors, and it
+        # fails every criterion
         result.error = f"unexpected {type(exc).__name__}: {exc}"
     _evaluate(context, result)
     result.wall_s = time.perf_counter() - start

@@ -13,7 +13,6 @@ from scipy import stats
 from hilqual.cli import main
 from hilqual.rig import load_rig
 from hilqual.sweep.analysis import pass_probability, spearman_ranking
-from hilqual.sweep.task import perturbed_rig
 
 
 @pytest.fixture(scope="module")
@@ -60,15 +59,17 @@ def test_traces_only_when_asked(finished, tmp_path, spec_text):
     assert not (tmp_path / "o" / "plots").exists()
 
 
-def test_perturbed_rig_equals_with_overrides():
+def test_a_rig_with_overrides_equals_the_file_loaded_with_them():
+    """RigParameters.with_overrides parses only the changed values: it must give what the full
+    loader gives (values, hash, texts, sources)."""
     rig = load_rig()
     overrides = {"hose.bulk_modulus": "712345678.9 Pa", "sensors.pressure_noise": "0.003 dimensionless"}
-    fast = perturbed_rig(rig, overrides, frozenset(overrides))
-    full = rig.with_overrides(overrides)
+    fast = rig.with_overrides(overrides)
+    full = load_rig(None, overrides)
     assert fast.sha256 == full.sha256
     assert {s: dict(v) for s, v in fast.values.items()} == {s: dict(v) for s, v in full.values.items()}
     assert dict(fast.texts) == dict(full.texts) and dict(fast.sources) == dict(full.sources)
-    assert perturbed_rig(rig, {}) is rig
+    assert rig.with_overrides({}) is rig
 
 
 def test_clopper_pearson_known_values():

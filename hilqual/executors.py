@@ -1,10 +1,11 @@
-"""Where the samples run: in this process, a local process pool, or a Dask cluster.
+"""Where runs happen: in this process, a local process pool, or a Dask cluster.
 
-Every executor is used the same way: :meth:`imap_unordered` takes the shared context and an
-iterator of samples and yields results as they finish, with at most ``window`` samples in
-flight, so a 100 000-sample sweep holds ~``window`` futures, never all of them.  Results
-do not depend on the executor: each sample carries its own seeds
-(:mod:`hilqual.sweep.sampling`) and the workers run the same :func:`run_sample`.
+The one executor layer of the suite (an experiment at a sweep point and a seed), sweeps (a
+sample) and identification (an evaluation).  Every executor is used the same way:
+:meth:`imap_unordered` takes the shared context and an iterator of items and yields results
+as they finish, with at most ``window`` items in flight, so a 100 000-sample sweep holds
+~``window`` futures, never all of them.  Results do not depend on the executor: each item
+carries its own seeds and the workers run the same function.
 
 - :class:`InlineExecutor` — ``--jobs 1``: no pool, no pickling.
 - :class:`LocalPoolExecutor` — ``--jobs N``: :class:`concurrent.futures.ProcessPoolExecutor`
