@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 
 from hilqual.errors import InputError
-from hilqual.suite import store
+from hilqual import store
 from hilqual.suite.approve import approved_path, check_approved, read_run, write_approved
 
 __all__ = ["add_arguments", "run"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hilqual.suite.store import metric_history
+from hilqual.store import metric_history
 
 __all__ = ["add_arguments", "run"]
 

@@ -28,7 +28,7 @@ from hilqual.catalogue.loader import load_catalogue
 from hilqual.errors import InputError
 from hilqual.qualify.figures import FIGURES_FILE, REFERENCE_DATA, load_figures
 from hilqual.suite import results as results_io
-from hilqual.suite import store
+from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
 from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks

@@ -5,7 +5,7 @@ experiment and gives parameters as distributions (uniform, normal, log-normal, w
 or grids.  :func:`run_sweep` draws each sample deterministically from (seed, index)
 (:mod:`~hilqual.sweep.sampling`), runs it in this process, a local process pool or a Dask
 cluster (:mod:`~hilqual.executors`), streams one SQLite row per sample
-(:mod:`~hilqual.sweep.store`), and summarises: metric distributions, the probability of
+(:mod:`~hilqual.store`), and summarises: metric distributions, the probability of
 passing each criterion with a Clopper-Pearson interval, a Spearman sensitivity ranking
 (:mod:`~hilqual.sweep.analysis`) and plots (:mod:`~hilqual.sweep.plots`).
 """

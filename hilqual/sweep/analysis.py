@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from hilqual.sweep import store
+from hilqual import store
 
 __all__ = ["columns", "summarise", "write_summary", "pass_probability", "spearman_ranking",
            "CONFIDENCE", "SUMMARY_NAME"]

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hilqual.sweep import store
+from hilqual import store
 from hilqual.sweep.analysis import columns
 
 __all__ = ["plot_summary", "PLOT_NAMES"]

@@ -20,7 +20,7 @@ from typing import Callable
 from hilqual import __version__
 from hilqual.errors import InputError
 from hilqual.qualify.figures import REFERENCE_DATA
-from hilqual.sweep import store
+from hilqual import store
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
 from hilqual.rig.params import split_overrides

@@ -7,7 +7,7 @@ from hilqual.report import build_reports
 from hilqual.report.content import build_content
 from hilqual.report.demo import write_demo_run
 from hilqual.report.run import read_history
-from hilqual.suite.store import record_run
+from hilqual.store import record_run
 
 
 def _history(run_dir, runs=3):
