@@ -27,7 +27,7 @@ from hilqual.adapters import FmuAdapter, RecordedAdapter, export_stimuli  # noqa
 from hilqual.catalogue.loader import load_experiment  # noqa: E402
 from hilqual.environments.dispatch import make_environment_on_rig  # noqa: E402
 from hilqual.rig import PortSetup, Scenario  # noqa: E402
-from hilqual.suite.runner import build_scenario  # noqa: E402
+from hilqual.catalogue.scenario import build_scenario  # noqa: E402
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 

@@ -89,7 +89,7 @@ def plan_stimuli(catalogue_dir: str | Path, *, pattern: str | None = None,
     InputError
         A bad catalogue, rig or experiment; no experiment matching ``pattern``.
     """
-    from hilqual.suite.runner import build_scenario
+    from hilqual.catalogue.scenario import build_scenario
 
     catalogue = load_catalogue(catalogue_dir)
     chosen = catalogue.select(pattern)

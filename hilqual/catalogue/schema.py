@@ -304,6 +304,14 @@ class MetricSpec(_Model):
         """The options as their typed model (SI values, defaults filled in)."""
         return self._typed
 
+    def columns(self) -> tuple[str, ...]:
+        """Every trace column the metric reads (input, output, columns, minus, pairs)."""
+        opts = self._typed
+        names = [self.input, self.output, *(getattr(opts, "columns", None) or ()),
+                 getattr(opts, "minus", None),
+                 *(c for pair in getattr(opts, "pairs", ()) for c in pair)]
+        return tuple(dict.fromkeys(n for n in names if n))
+
     @field_validator("name")
     @classmethod
     def _name(cls, value: str) -> str:
@@ -465,7 +473,6 @@ def _reference_problems(n: int, spec: MetricSpec, earlier: list[str]) -> Iterato
 
 
 def _metric_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
-    from hilqual.qualify.measure import columns_read
     from hilqual.rig.params import RIG_SCHEMA
 
     names = [m.name for m in experiment.metrics]
@@ -477,7 +484,7 @@ def _metric_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
         if spec.window is not None and spec.window[1] > experiment.duration:
             yield f"metrics[{n}].window", (f"window ends at {spec.window[1]:g} s, after the "
                                            f"duration {experiment.duration:g} s")
-        for column in columns_read(spec):
+        for column in spec.columns():
             if column not in known:
                 where = "input" if column == spec.input else "output" if column == spec.output else "options"
                 yield f"metrics[{n}].{where}", _column_problem(column, known)

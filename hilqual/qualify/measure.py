@@ -47,7 +47,7 @@ from hilqual.qualify.reference import BACKHOE_DATA, load_reference_trace
 from hilqual.qualify.rigview import RigView
 from hilqual.units import convert, metric_si_unit, metric_unit, pa_to_psi
 
-__all__ = ["Measurement", "measure", "measure_one", "KIND_FUNCTIONS", "columns_read"]
+__all__ = ["Measurement", "measure", "measure_one", "KIND_FUNCTIONS"]
 
 NAN = float("nan")
 #: time before a step that its analysis window starts [s]
@@ -415,14 +415,6 @@ _NO_CONVERSION = ("rig_parameter", "emulation")
 
 
 # ----------------------------------------------------------------------- the mapping
-def columns_read(spec: MetricSpec) -> tuple[str, ...]:
-    """Every trace column a metric spec reads (input, output, columns, minus, pairs)."""
-    opts = spec.typed_options
-    names = [spec.input, spec.output, *(getattr(opts, "columns", None) or ()),
-             getattr(opts, "minus", None), *(c for pair in getattr(opts, "pairs", ()) for c in pair)]
-    return tuple(dict.fromkeys(n for n in names if n))
-
-
 def _windows_read(spec: MetricSpec, ctx: _Context) -> list[tuple[float, float]]:
     """The time ranges a metric reads (for the clipping check)."""
     opts = spec.typed_options
@@ -441,7 +433,7 @@ def _windows_read(spec: MetricSpec, ctx: _Context) -> list[tuple[float, float]]:
 def _clipping(spec: MetricSpec, ctx: _Context) -> str | None:
     """Why the metric reads a clipped sensor, or None."""
     t = ctx.t
-    for column in columns_read(spec):
+    for column in spec.columns():
         if column not in ctx.rig.full_scale or column not in ctx.trace.columns:
             continue
         scale, tolerance = ctx.rig.full_scale[column]

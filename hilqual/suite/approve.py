@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from hilqual.errors import InputError
+from hilqual.fileio import write_atomic
 from hilqual.qualify.criteria import check_regression
 from hilqual.qualify.figures import REFERENCE_DATA, load_figures
 
@@ -92,8 +93,6 @@ def approved_document(document: dict) -> dict:
 
 def write_approved(document: dict, path: Path) -> tuple[Path, list[str]]:
     """Write the approved file; return it and the verdicts that changed from the previous one."""
-    from hilqual.suite.results import write_atomic
-
     new = approved_document(document)
     changed = []
     if path.is_file():

@@ -14,15 +14,14 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Sequence
 
+from hilqual.fileio import write_atomic
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome, required_verdicts
 
-__all__ = ["experiment_entry", "build_results", "write_atomic", "write_results", "write_junit",
+__all__ = ["experiment_entry", "build_results", "write_results", "write_junit",
            "SCHEMA"]
 
 SCHEMA = 2
@@ -153,28 +152,6 @@ def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
         "experiments": [experiment_entry(o, run_dir) for o in outcomes],
     }
     return _clean(document)
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a unique temporary file next to ``path``, fsync it, rename it into place.
-
-    The temporary name is made by ``mkstemp`` (``O_EXCL``: never a file or link that was
-    there before) and the rename replaces ``path`` itself, so a symlink placed at ``path``
-    is replaced, not followed.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write_results(document: dict, run_dir: Path) -> Path:

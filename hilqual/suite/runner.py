@@ -29,14 +29,16 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import InputError, SimulationError
+from hilqual.fileio import write_atomic
 from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
-from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+from hilqual.catalogue.scenario import build_scenario
+from hilqual.rig import Scenario, load_rig, simulate
 
-__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment", "build_scenario",
+__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
            "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
 
 
@@ -107,42 +109,6 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
     # reading the numba cache again
     simulate(rig, Scenario(0.01), seed=0)
     return rig
-
-
-def _samples(spec, n: int, dt: float) -> np.ndarray:
-    return np.asarray(spec.sample(np.arange(n) * dt), dtype=float)
-
-
-def _port(experiment: Experiment, name: str, n: int, dt: float) -> PortSetup:
-    port = getattr(experiment.ports, name)
-    if port.mode == "environment":
-        return PortSetup("environment")
-    reference = _samples(port.reference, n, dt)
-    initial = float(reference[0]) if port.mode == "pressure" else 0.0
-    return PortSetup(port.mode, reference, initial_pressure=initial)
-
-
-def build_scenario(experiment: Experiment, rig) -> Scenario:
-    """The rig Scenario an experiment spec describes (references sampled per 1 ms step)."""
-    dt = rig["timing.controller_step"]
-    n = int(round(experiment.duration / dt))
-    setup = experiment.setup
-    pulse = setup.pulse_compensation
-    pulse = bool(pulse) if isinstance(pulse, bool) else _samples(pulse, n, dt)
-    environment = None
-    if experiment.environment is not None:
-        from hilqual.environments.dispatch import make_environment_on_rig
-
-        environment = make_environment_on_rig(experiment.environment.kind,
-                                              experiment.environment.parameters, rig,
-                                              file=experiment.source)
-    return Scenario(
-        experiment.duration, port_a=_port(experiment, "a", n, dt),
-        port_b=_port(experiment, "b", n, dt),
-        valve_command=_samples(experiment.valve.command, n, dt),
-        pressure_design=setup.pressure_controller, pulse_compensation=pulse,
-        supply=setup.supply, supply_flow=setup.supply_flow, environment=environment,
-        initial_temperature_c=setup.oil_temperature)
 
 
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
@@ -217,8 +183,6 @@ def _frequency_response_file(trace_path: str, spec, measurement: Measurement) ->
         "bandwidth_90deg_hz": _finite(getattr(result, "bandwidth_90deg_hz", None)),
         "bandwidth_3db_hz": _finite(getattr(result, "bandwidth_3db_hz", None)),
     }
-    from hilqual.suite.results import write_atomic
-
     write_atomic(path, json.dumps(document))
     return {"metric": spec.name, "input": spec.input, "output": spec.output, "file": str(path)}
 

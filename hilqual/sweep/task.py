@@ -3,7 +3,7 @@
 :func:`run_sample` is a plain function of two picklable values (a :class:`SweepContext`
 shared by every sample and a :class:`~hilqual.sweep.sampling.Sample`), so a local process
 pool and a Dask worker run the very same code.  It uses the suite's own pieces
-(:func:`hilqual.suite.runner.build_scenario`, :func:`hilqual.qualify.measure.measure`,
+(:func:`hilqual.catalogue.scenario.build_scenario`, :func:`hilqual.qualify.measure.measure`,
 :func:`hilqual.qualify.criteria.evaluate`), so a sweep can run any catalogue experiment.
 
 **Controller tables are those of the nominal rig.**  Every sample runs with the lookup

@@ -18,7 +18,7 @@ def main(argv: list[str]) -> None:
     from hilqual.adapters import FmuAdapter, rig_view
     from hilqual.catalogue.loader import load_experiment
     from hilqual.qualify.measure import measure
-    from hilqual.suite.runner import build_scenario
+    from hilqual.catalogue.scenario import build_scenario
 
     adapter = FmuAdapter(argv[0])
     out = {"describe": adapter.describe(), "runs": {}}

@@ -15,7 +15,7 @@ from hilqual.adapters import FmuAdapter, RigAdapter, rig_view
 from hilqual.environments.dispatch import MAX_SIGNALS, environment_step, make_environment_on_rig
 from hilqual.qualify.measure import measure
 from hilqual.rig import PortSetup, Scenario
-from hilqual.suite.runner import build_scenario
+from hilqual.catalogue.scenario import build_scenario
 
 DT = 1e-3  # [s] controller and communication step (thesis p. 57)
 

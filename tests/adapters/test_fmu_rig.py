@@ -10,7 +10,7 @@ from hilqual.adapters import FmuAdapter, FmuError, is_fmu_rig_file, make_adapter
 from hilqual.adapters.fmu_rig import fmu_rig_from_fmu, load_fmu_rig
 from hilqual.errors import InputError
 from hilqual.rig import PortSetup, Scenario
-from hilqual.suite.runner import build_scenario
+from hilqual.catalogue.scenario import build_scenario
 from hilqual.units import psi_to_pa
 
 

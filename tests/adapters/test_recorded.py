@@ -15,7 +15,7 @@ from hilqual.adapters import (RecordedAdapter, RigAdapter, TraceFolderError, exp
                               make_adapter, rig_view)
 from hilqual.errors import TraceError
 from hilqual.qualify.measure import measure
-from hilqual.suite.runner import build_scenario
+from hilqual.catalogue.scenario import build_scenario
 from hilqual.traceio import read_trace
 
 DT = 1e-3  # [s] 1 kHz recordings (thesis p. 57)
