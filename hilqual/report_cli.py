@@ -1,13 +1,16 @@
 """``hilqual report RUN_DIR``: re-render report.html and report.pdf from a run folder.
 
-Reads ``results.json`` and the traces (DESIGN.md §9); nothing is simulated.  A sweep folder
+Reads ``results.json``, the traces and the files the run wrote; nothing is simulated.  A sweep folder
 (``summary.json``, no ``results.json``) gets its ``sweep.html`` re-rendered instead.  Exit 0
-when the reports were written, 2 when the folder or its results cannot be used.
+when the reports were written, 1 when report.pdf could not be written (WeasyPrint or its
+system libraries missing; report.html is written), 2 when the folder or its results cannot
+be used.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from hilqual.report import build_reports
@@ -31,6 +34,15 @@ def run(args: argparse.Namespace) -> int:
 
         print(render_sweep_html(folder))
         return 0
-    for path in build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf):
+    from hilqual.report.pdf import PdfUnavailable
+
+    try:
+        paths = build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf)
+    except PdfUnavailable as exc:
+        if not args.no_html:
+            print(Path(args.run_dir) / "report.html")
+        print(f"hilqual: error: {exc}", file=sys.stderr)
+        return 1
+    for path in paths:
         print(path)
     return 0

@@ -3,26 +3,44 @@
 Every plot is an ``<img>`` whose source is a base64 ``data:image/svg+xml`` URI: vector (sharp
 on screen and in print), nothing fetched, and an SVG inside ``<img>`` cannot run script.
 All text from results.json (titles, notes, reasons, metadata) goes through jinja2's
-autoescaping (``select_autoescape``), so markup in it shows as text.
+autoescaping (``select_autoescape``), so markup in it shows as text.  The same page, with its
+print style sheet, is what :mod:`hilqual.report.pdf` lays out as report.pdf.
 """
 
 from __future__ import annotations
 
 import base64
 import io
+import os
+import tempfile
 from pathlib import Path
 
 import jinja2
+import markupsafe
 import matplotlib
 from matplotlib.figure import Figure
 
-from hilqual.report.content import ReportContent
 from hilqual.report.plots import RC_PARAMS, Plot
 
-__all__ = ["render_html", "plot_svg", "svg_data_uri", "write_page", "PLOT_WIDTH_IN"]
+__all__ = ["render_page", "render_html", "plot_svg", "plot_svgs", "svg_data_uri", "write_page",
+           "write_text", "PLOT_WIDTH_IN"]
 
 #: width of a plot on screen [in] (at 96 px/in about 830 px)
 PLOT_WIDTH_IN = 8.6
+
+
+def breakable(text) -> markupsafe.Markup:
+    """``text`` escaped, with line-break opportunities after ``_`` and ``.`` (``<wbr>``), so
+    a long metric or parameter name wraps at its parts, never inside a word."""
+    escaped = str(markupsafe.escape(text))
+    return markupsafe.Markup(escaped.replace("_", "_<wbr>").replace(".", ".<wbr>"))
+
+
+def _anchor(exp_id) -> str:
+    from hilqual.report.sections import anchor
+
+    return anchor(str(exp_id))
+
 
 _ENV = jinja2.Environment(
     loader=jinja2.FileSystemLoader(str(Path(__file__).with_name("templates"))),
@@ -30,6 +48,8 @@ _ENV = jinja2.Environment(
                                         default_for_string=True, default=True),
     undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
 )
+_ENV.filters["breakable"] = breakable
+_ENV.filters["anchor"] = _anchor
 
 
 def plot_svg(plot: Plot) -> bytes:
@@ -42,28 +62,70 @@ def plot_svg(plot: Plot) -> bytes:
     return buf.getvalue()
 
 
+_PENDING: list[Plot] = []  # the plots a forked worker draws (set before the fork)
+
+
+def _draw_pending(indices: list[int]) -> list[bytes]:
+    return [plot_svg(_PENDING[i]) for i in indices]
+
+
+def plot_svgs(plots: list[Plot], *, parallel: bool = True) -> dict[str, bytes]:
+    """The SVG of every plot, by key; with ``parallel``, every other plot in a forked process.
+
+    The plots hold closures (not picklable), so the child inherits them by ``fork``; where
+    that is not available, or on one core, everything is drawn here.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    forkable = "fork" in multiprocessing.get_all_start_methods()
+    if not parallel or len(plots) < 4 or (os.cpu_count() or 1) < 2 or not forkable:
+        return {p.key: plot_svg(p) for p in plots}
+    _PENDING[:] = plots
+    child = list(range(1, len(plots), 2))
+    try:
+        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+            future = pool.submit(_draw_pending, child)
+            mine = {i: plot_svg(plots[i]) for i in range(0, len(plots), 2)}
+            theirs = dict(zip(child, future.result()))
+    finally:
+        _PENDING.clear()
+    return {plots[i].key: (mine.get(i) if i in mine else theirs[i]) for i in range(len(plots))}
+
+
 def svg_data_uri(svg: bytes) -> str:
     """An SVG as the ``data:`` URI of an ``<img>`` (no fetch, no script)."""
     return "data:image/svg+xml;base64," + base64.b64encode(svg).decode("ascii")
 
 
-def write_page(template: str, path: Path, **context) -> Path:
-    """Render ``templates/<template>`` (autoescaped) into ``path``: written beside it, then
-    renamed into place, so a reader never sees half a page."""
-    html = _ENV.get_template(template).render(**context)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(html, encoding="utf-8")
-    tmp.replace(path)
+def write_text(path: Path, text: str) -> Path:
+    """Write ``text`` to a new temporary file beside ``path`` (never following a link there),
+    then rename it into place, so a reader never sees half a file."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     return path
 
 
-def render_html(content: ReportContent, path: Path, svgs: dict[str, bytes] | None = None) -> Path:
-    """Write ``report.html`` for ``content``; ``svgs`` (plot key -> SVG) may be pre-rendered."""
+def write_page(template: str, path: Path, **context) -> Path:
+    """Render ``templates/<template>`` (autoescaped) into ``path`` atomically."""
+    return write_text(path, _ENV.get_template(template).render(**context))
+
+
+def render_page(content, svgs: dict[str, bytes] | None = None) -> str:
+    """The report page of ``content`` (a :class:`~hilqual.report.content.ReportContent`)."""
     svgs = dict(svgs or {})
-    images = {}
-    for plot in content.all_plots():
-        svg = svgs.get(plot.key)
-        if svg is None:
-            svg = plot_svg(plot)
-        images[plot.key] = svg_data_uri(svg)
-    return write_page("report.html.j2", path, c=content, images=images)
+    images = {p.key: svg_data_uri(svgs[p.key] if p.key in svgs else plot_svg(p))
+              for p in content.all_plots()}
+    return _ENV.get_template("report.html.j2").render(c=content, images=images)
+
+
+def render_html(content, path: Path, svgs: dict[str, bytes] | None = None) -> Path:
+    """Write ``report.html`` for ``content``; ``svgs`` (plot key -> SVG) may be pre-rendered."""
+    return write_text(path, render_page(content, svgs))

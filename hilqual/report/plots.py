@@ -1,12 +1,14 @@
-"""The report's plots, as drawing functions usable for the HTML (a figure of its own, SVG)
-and for the PDF (a sub-figure of an A4 page, vector).
+"""The report's plots: drawing functions that fill a matplotlib ``Figure`` (one SVG each).
 
-Every plot is a :class:`Plot`: a title, a caption and ``draw(fig)`` that fills a matplotlib
-``Figure`` or ``SubFigure``.  Signals are shown in the units a fluid-power engineer reads
-(psi, normalized speed 1 = 3000 rpm, V, N·m); the traces are SI (docs/CONTRACTS.md).
-Long traces are reduced to a min/max envelope of a few thousand points per line, which
-keeps every peak visible and the files small.  User text (titles, notes) never enters a
-plot: plots carry ids and column names only, and mathtext is off.
+Every plot is a :class:`Plot`: a title, a caption and ``draw(fig)``.  Signals are shown in the
+units a fluid-power engineer reads (psi, normalized speed 1 = 3000 rpm, gpm, V, N·m), with
+the quantity and the unit on every axis ("pressure [psi]"); the traces are SI
+(docs/CONTRACTS.md) and are converted here with :mod:`hilqual.units`.  Legends stand to the
+right of the axes, never over the data.  Long traces are reduced to a min/max envelope of a
+few hundred points per line, which keeps every peak visible and the files small.  User text
+(titles, notes) never enters a plot: plots carry ids and column names only, and mathtext is
+off.  Nothing here computes a metric: frequency responses, settling times, bands and health
+ranges are read from what the run wrote (:mod:`hilqual.report.run`).
 """
 
 from __future__ import annotations
@@ -15,36 +17,48 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
+import matplotlib
 import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
-from hilqual.metrics import frequency_response
-from hilqual.metrics.frequency import bandwidth_db, bandwidth_phase
+from hilqual.units import convert
 
-__all__ = ["Plot", "display_signal", "envelope", "experiment_plots", "sweep_plot",
-           "sweep_trace_plot", "reference_plot", "trend_plots", "PSI_PA",
-           "NORMALIZED_SPEED_RAD_S", "RC_PARAMS"]
+__all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", "envelope",
+           "controlled_signals", "time_trace", "bode_plot", "message_plot", "sweep_plot",
+           "sweep_trace_plot", "reference_plot", "trend_plots", "RC_PARAMS",
+           "TRACE_COLUMNS_USED", "LEGEND_IN"]
 
-PSI_PA = 6894.757293168          # [Pa/psi]
-NORMALIZED_SPEED_RAD_S = 314.159  # [rad/s] per normalized speed 1.0 = 3000 rpm (Fig. 25)
-MAX_POINTS = 2400                 # points per plotted line (min/max envelope)
-SETTLING_BAND = 0.02              # settling band drawn on steps [fraction of the step]
-SMOOTH_SAMPLES = 20              # moving mean before the settling mark [samples at 1 kHz]
+MAX_POINTS = 1000                 # points per plotted line (min/max envelope of 500 buckets)
 MAX_STEPS_MARKED = 6              # steps whose settling band is drawn
+LEGEND_IN = 2.3                   # room for the legends right of the axes [in]
+HEALTH_COLOR = "#d62728"
 
 RC_PARAMS = {
     "svg.fonttype": "none", "pdf.fonttype": 42, "ps.fonttype": 42, "text.parse_math": False,
-    "font.size": 8.0, "axes.titlesize": 8.5, "axes.labelsize": 8.0, "legend.fontsize": 7.0,
-    "xtick.labelsize": 7.0, "ytick.labelsize": 7.0, "lines.linewidth": 0.9,
-    "axes.grid": True, "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
-    "svg.hashsalt": "hilqual", "path.simplify": True,
+    "font.family": "DejaVu Sans", "font.size": 8.0, "axes.titlesize": 8.5,
+    "axes.labelsize": 8.0, "legend.fontsize": 7.0, "xtick.labelsize": 7.0,
+    "ytick.labelsize": 7.0, "lines.linewidth": 0.9, "axes.grid": True, "grid.alpha": 0.3,
+    "axes.spines.top": False, "axes.spines.right": False, "svg.hashsalt": "hilqual",
+    "path.simplify": True,
 }
 COLORS = {"reference": "#444444", "a": "#1f5fa8", "b": "#c0392b", "cmd": "#7d3c98",
           "band": "#2e8b57", "ref_trace": "#111111", "emu": "#e67e22"}
-
-
 _PLAIN = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+
+#: column suffix -> (quantity, display unit, SI unit for hilqual.units.convert or None)
+_QUANTITIES = {"_pa": ("pressure", "psi", "Pa"), "_rad_s": ("speed", "normalized", "rad/s"),
+               "_m3_s": ("flow", "gpm", "m^3/s"), "_nm": ("torque", "N·m", None),
+               "_v": ("valve command", "V", None), "_c": ("temperature", "°C", None),
+               "_m_s": ("velocity", "m/s", None), "_m": ("position", "m", None),
+               "_rad": ("angle", "rad", None), "_n": ("force", "N", None)}
+_SUFFIXES = sorted(_QUANTITIES, key=len, reverse=True)
+_KINDS = {"ref_pressure": "pressure reference", "ref_speed": "speed reference",
+          "pressure_true": "pressure (true)", "pressure_hose": "pressure (hose)",
+          "pressure": "pressure (sensor)", "speed_meas": "speed (amplifier)",
+          "speed": "speed (true shaft)", "torque_cmd": "torque command",
+          "torque_amp": "torque (amplifier)", "torque": "torque (applied)", "flow": "flow"}
+_PORT_NAMES = {"a": "A (rod)", "b": "B (cap)"}
 
 
 @dataclass
@@ -58,38 +72,58 @@ class Plot:
     height_in: float = 3.0
 
 
-def margins(fig, *, left_in: float = 0.75, right_in: float = 0.2, top_in: float = 0.3,
-            bottom_in: float = 0.42, hspace_in: float = 0.45, rows: int = 1,
-            wspace: float = 0.25) -> dict:
-    """``gridspec_kw`` placing the axes with fixed margins [in] in a figure or sub-figure.
+@dataclass
+class StepMarks:
+    """What a step metric used, to draw on the trace.
 
-    Fixed margins instead of constrained layout: the layout pass costs as much as the
-    drawing, and the report draws many plots of the same shapes.
+    ``band``: the settling band [fraction of the step] (None: not recorded, not drawn);
+    ``settled``: ``(t_step [s], settling time [s], metric name)`` from results.json;
+    ``columns``: the output columns the step metrics used (empty: not recorded, then the
+    band is drawn on every controlled signal); ``note``: what the caption adds.
     """
-    width = fig.bbox.width / fig.dpi
-    height = fig.bbox.height / fig.dpi
-    usable = max(height - top_in - bottom_in, 0.5)
-    axes_h = max((usable - hspace_in * (rows - 1)) / rows, 0.2)
-    return {"left": left_in / width, "right": 1 - right_in / width, "top": 1 - top_in / height,
-            "bottom": bottom_in / height, "hspace": hspace_in / axes_h if rows > 1 else 0.0,
-            "wspace": wspace}
+
+    band: float | None = None
+    settled: list[tuple[float, float, str]] = field(default_factory=list)
+    columns: frozenset = frozenset()
+    note: str = ""
 
 
-def display_signal(column: str, values: np.ndarray) -> tuple[np.ndarray, str]:
-    """SI trace values in display units, and the axis label."""
-    if column.endswith("_pa"):
-        return values / PSI_PA, "psi"
-    if column.endswith("_rad_s"):
-        return values / NORMALIZED_SPEED_RAD_S, "normalized speed (1 = 3000 rpm)"
-    if column.endswith("_m3_s"):
-        return values / 6.309019640e-5, "gpm"
-    if column.endswith("_nm"):
-        return values, "N·m"
-    if column.endswith("_v"):
-        return values, "V"
-    if column.endswith("_c"):
-        return values, "°C"
-    return values, ""
+def _quantity(column: str):
+    for suffix in _SUFFIXES:
+        if column.endswith(suffix):
+            return _QUANTITIES[suffix]
+    return None
+
+
+def display_signal(column: str, values: np.ndarray) -> np.ndarray:
+    """SI trace values of ``column`` in the unit the report shows (psi, normalized, gpm)."""
+    found = _quantity(column)
+    if found is None or found[2] is None:
+        return values
+    return np.asarray(convert(values, found[2], found[1]))
+
+
+def axis_label(column: str) -> str:
+    """The axis label of a column: quantity and display unit ("pressure [psi]")."""
+    found = _quantity(column)
+    if found is None:
+        return column
+    quantity, unit, _ = found
+    return f"{quantity} [{unit}]"
+
+
+def signal_label(column: str) -> str:
+    """A legend label for a trace column ("A (rod) pressure reference")."""
+    parts = column.split("_")
+    for n in range(1, len(parts) - 1):
+        kind, port = "_".join(parts[:n]), parts[n]
+        if port in _PORT_NAMES and kind in _KINDS:
+            return f"{_PORT_NAMES[port]} {_KINDS[kind]}"
+    if column == "valve_cmd_v":
+        return "valve command"
+    found = _quantity(column)
+    name = column[:-len(next(s for s in _SUFFIXES if column.endswith(s)))] if found else column
+    return name.replace("env_", "environment ").replace("_", " ")
 
 
 def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS):
@@ -106,23 +140,54 @@ def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS):
         i_lo = np.nanargmin(np.where(np.isnan(yy), np.inf, yy), axis=1)
         i_hi = np.nanargmax(np.where(np.isnan(yy), -np.inf, yy), axis=1)
     rows = np.arange(buckets)
-    first = np.minimum(i_lo, i_hi)
-    second = np.maximum(i_lo, i_hi)
+    first, second = np.minimum(i_lo, i_hi), np.maximum(i_lo, i_hi)
     t_out = np.column_stack([tt[rows, first], tt[rows, second]]).ravel()
     y_out = np.column_stack([yy[rows, first], yy[rows, second]]).ravel()
     return t_out, y_out
+
+
+def margins(fig, *, left_in: float = 0.75, right_in: float = LEGEND_IN, top_in: float = 0.3,
+            bottom_in: float = 0.42, hspace_in: float = 0.45, rows: int = 1,
+            wspace: float = 0.25, height_ratios=None) -> dict:
+    """``gridspec_kw`` placing the axes with fixed margins [in] (legends in the right one).
+
+    Fixed margins instead of constrained layout: the layout pass costs as much as the
+    drawing, and the report draws many plots of the same shapes.
+    """
+    width, height = fig.bbox.width / fig.dpi, fig.bbox.height / fig.dpi
+    usable = max(height - top_in - bottom_in, 0.5)
+    axes_h = max((usable - hspace_in * (rows - 1)) / rows, 0.2)
+    out = {"left": left_in / width, "right": 1 - right_in / width, "top": 1 - top_in / height,
+           "bottom": bottom_in / height, "hspace": hspace_in / axes_h if rows > 1 else 0.0,
+           "wspace": wspace}
+    if height_ratios is not None:
+        out["height_ratios"] = height_ratios
+    return out
+
+
+def _legend_outside(ax, **kwargs) -> None:
+    """The axes' legend right of it, top-aligned (nothing drawn over the data)."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                  borderaxespad=0.0, frameon=False, **kwargs)
 
 
 def _has_data(frame: pd.DataFrame, column: str) -> bool:
     return column in frame.columns and bool(np.isfinite(frame[column].to_numpy(float)).any())
 
 
+def _varies(frame, column: str) -> bool:
+    if not _has_data(frame, column):
+        return False
+    values = frame[column].to_numpy(float)
+    return bool(np.nanmax(values) > np.nanmin(values))
+
+
 #: port -> (reference column, achieved column) by control mode
-_PORT_SIGNALS = {
-    port: [(f"ref_pressure_{port}_pa", f"pressure_{port}_pa"),
-           (f"ref_speed_{port}_rad_s", f"speed_meas_{port}_rad_s")]
-    for port in ("a", "b")
-}
+_PORT_SIGNALS = {port: [(f"ref_pressure_{port}_pa", f"pressure_{port}_pa"),
+                        (f"ref_speed_{port}_rad_s", f"speed_meas_{port}_rad_s")]
+                 for port in ("a", "b")}
 TRACE_COLUMNS_USED = sorted({c for pairs in _PORT_SIGNALS.values() for p in pairs for c in p}
                             | {"valve_cmd_v", "torque_cmd_a_nm", "torque_cmd_b_nm",
                                "pressure_a_pa", "pressure_b_pa", "env_*"})
@@ -130,12 +195,8 @@ TRACE_COLUMNS_USED = sorted({c for pairs in _PORT_SIGNALS.values() for p in pair
 
 def controlled_signals(frame: pd.DataFrame) -> list[tuple[str, str, str]]:
     """``(port, reference column, achieved column)`` of every port that has a reference."""
-    out = []
-    for port, pairs in _PORT_SIGNALS.items():
-        for ref, ach in pairs:
-            if _has_data(frame, ref) and ach in frame.columns:
-                out.append((port, ref, ach))
-    return out
+    return [(port, ref, ach) for port, pairs in _PORT_SIGNALS.items() for ref, ach in pairs
+            if _has_data(frame, ref) and ach in frame.columns]
 
 
 def step_times(t: np.ndarray, ref: np.ndarray) -> list[int]:
@@ -151,86 +212,40 @@ def step_times(t: np.ndarray, ref: np.ndarray) -> list[int]:
 
 
 def _panels(frame, signals) -> list[tuple[str, list]]:
-    """Signals grouped by display unit, and the port pressures when no port controls them."""
+    """Signals grouped by axis, and the port pressures when no port controls them."""
     groups: dict[str, list] = {}
     for port, ref_col, ach_col in signals:
-        groups.setdefault(display_signal(ach_col, np.zeros(1))[1], []).append(
-            (port, ref_col, ach_col))
-    if "psi" not in groups:
+        groups.setdefault(axis_label(ach_col), []).append((port, ref_col, ach_col))
+    if axis_label("x_pa") not in groups:
         pressures = [(p, "", f"pressure_{p}_pa") for p in ("a", "b")
                      if _has_data(frame, f"pressure_{p}_pa")]
         if pressures:
-            groups["psi"] = pressures
+            groups[axis_label("x_pa")] = pressures
     return list(groups.items())
 
 
-def _varies(frame, column: str) -> bool:
-    if not _has_data(frame, column):
-        return False
-    values = frame[column].to_numpy(float)
-    return bool(np.nanmax(values) > np.nanmin(values))
-
-
-def _time_trace(frame, signals, exp_id: str, band: float = SETTLING_BAND) -> Plot:
-    t = frame["time_s"].to_numpy(float)
-    has_cmd = _varies(frame, "valve_cmd_v")
+def _command_panels(frame) -> list[tuple[str, list[str]]]:
+    panels = []
+    if _varies(frame, "valve_cmd_v"):
+        panels.append((axis_label("valve_cmd_v"), ["valve_cmd_v"]))
     torques = [c for c in ("torque_cmd_a_nm", "torque_cmd_b_nm") if _varies(frame, c)]
-    panels = _panels(frame, signals)
-    n = len(panels) + bool(has_cmd or torques)
-
-    def draw(fig):
-        right = 0.7 if (has_cmd and torques) else 0.2
-        axes = fig.subplots(n, 1, sharex=True, squeeze=False,
-                            gridspec_kw=margins(fig, rows=n, right_in=right))[:, 0]
-        for ax, (unit, group) in zip(axes, panels):
-            for port, ref_col, ach_col in group:
-                ach_d, _ = display_signal(ach_col, frame[ach_col].to_numpy(float))
-                ax.plot(*envelope(t, ach_d), color=COLORS[port],
-                        label=f"{'achieved ' if ref_col else ''}{ach_col}")
-                if ref_col:
-                    ref_d, _ = display_signal(ref_col, frame[ref_col].to_numpy(float))
-                    ax.plot(*envelope(t, ref_d), color=COLORS[port], ls="--", lw=1.1,
-                            alpha=0.8, label=f"reference {ref_col}")
-                    _settling_bands(ax, t, ref_d, ach_d, color=COLORS[port], band=band)
-            ax.set_ylabel(unit.replace(" (1 = 3000 rpm)", "\n(1 = 3000 rpm)"))
-            ax.legend(loc="upper right", ncols=2 if len(group) > 1 else 1, frameon=True,
-                      framealpha=0.7, edgecolor="none")
-        axes[0].set_title(f"{exp_id}: reference and achieved" if signals else
-                          f"{exp_id}: measured signals")
-        if has_cmd or torques:
-            cx = axes[-1]
-            if has_cmd:
-                cx.plot(*envelope(t, frame["valve_cmd_v"].to_numpy(float)), color=COLORS["cmd"],
-                        label="valve command valve_cmd_v [V]")
-                cx.set_ylabel("V")
-            handles = cx.get_legend_handles_labels()
-            if torques:
-                tx = cx.twinx() if has_cmd else cx
-                for col in torques:
-                    port = col.split("_")[2]
-                    tx.plot(*envelope(t, frame[col].to_numpy(float)), color=COLORS[port],
-                            lw=0.6, alpha=0.7, label=f"torque command {col} [N·m]")
-                tx.set_ylabel("N·m")
-                extra = tx.get_legend_handles_labels() if tx is not cx else ([], [])
-                handles = cx.get_legend_handles_labels()
-                handles = (handles[0] + extra[0], handles[1] + extra[1])
-            cx.legend(*handles, loc="upper right", frameon=True, framealpha=0.7,
-                      edgecolor="none", ncols=3)
-            cx.set_title("commands")
-        axes[-1].set_xlabel("time [s]")
-
-    caption = ("Dashed: the reference the controller was given; solid: the achieved "
-               f"(measured) signal. Shaded: the ±{100 * band:g} % settling band after each "
-               "step; dotted: where the achieved signal enters it for good (for reading, "
-               "the verdicts use the metrics of results.json).")
-    return Plot(f"{exp_id}-trace", "Time traces", caption, draw, 0.7 + 1.75 * n)
+    if torques:
+        panels.append((axis_label("torque_cmd_a_nm"), torques))
+    return panels
 
 
-def _settling_bands(ax, t, ref_d, ach_d, color, band: float = SETTLING_BAND) -> None:
-    """Shade the settling band after each step of the reference; mark where it settles."""
+def _shade_health(axes, spans) -> None:
+    """Shade the health problems' time ranges on every panel; label them on the first."""
+    for n, ax in enumerate(axes):
+        for k, (t0, t1, label) in enumerate(spans):
+            ax.axvspan(t0, t1, color=HEALTH_COLOR, alpha=0.13, lw=0,
+                       label=label if n == 0 and k == [s[2] for s in spans].index(label)
+                       else None)
+
+
+def _settling_bands(ax, t, ref_d, color, band: float) -> None:
+    """Shade ±band·step around the level after each step of the reference."""
     steps = step_times(t, ref_d)
-    if not steps:
-        return
     bounds = steps + [t.size]
     for k, (i0, i1) in enumerate(zip(bounds[:-1], bounds[1:])):
         if k >= MAX_STEPS_MARKED:
@@ -239,162 +254,180 @@ def _settling_bands(ax, t, ref_d, ach_d, color, band: float = SETTLING_BAND) -> 
         size = abs(level - ref_d[i0 - 1]) if i0 > 0 else abs(level)
         if not np.isfinite(size) or size == 0:
             continue
-        half = band * size
-        ax.fill_between([t[i0], t[min(i1, t.size) - 1]], level - half, level + half,
-                        color=color, alpha=0.18, lw=0,
+        ax.fill_between([t[i0], t[min(i1, t.size) - 1]], level - band * size,
+                        level + band * size, color=color, alpha=0.18, lw=0,
                         label=f"±{100 * band:g} % settling band" if k == 0 else None)
-        # a 20 ms moving mean: sensor noise alone must not keep a step "unsettled"
-        smooth = np.convolve(ach_d[i0:i1], np.ones(SMOOTH_SAMPLES) / SMOOTH_SAMPLES, "same")
-        outside = np.flatnonzero(np.abs(smooth - level) > half)
-        if outside.size and outside[-1] + 1 < i1 - i0 - 1:
-            t_settle = t[i0 + outside[-1] + 1]
-            ax.axvline(t_settle, color=color, ls=":", lw=0.8)
-            ax.annotate(f"{1000 * (t_settle - t[i0]):.0f} ms", (t_settle, level),
-                        xytext=(3, 3), textcoords="offset points", fontsize=6.5, color=color)
 
 
-def _chirp_signal(frame, signals, metrics: dict):
-    """The (port, ref, achieved) pair a chirp drove: the most oscillatory reference."""
-    if not any("bandwidth" in name for name in metrics):
-        return None
-    best, best_score = None, 0
-    for port, ref, ach in signals:
-        r = frame[ref].to_numpy(float)
-        r = r[np.isfinite(r)]
-        if r.size < 100 or np.ptp(r) == 0:
+def _draw_signals(ax, t, frame, group, marks: StepMarks) -> None:
+    marked = False
+    for port, ref_col, ach_col in group:
+        ax.plot(*envelope(t, display_signal(ach_col, frame[ach_col].to_numpy(float))),
+                color=COLORS[port], label=signal_label(ach_col))
+        if not ref_col:
             continue
-        score = int(np.count_nonzero(np.diff(np.sign(r - np.median(r)))))
-        if score > best_score:
-            best, best_score = (port, ref, ach), score
-    return best if best_score >= 10 else None
+        ref_d = display_signal(ref_col, frame[ref_col].to_numpy(float))
+        ax.plot(*envelope(t, ref_d), color=COLORS[port], ls="--", lw=1.1, alpha=0.8,
+                label=signal_label(ref_col))
+        if not marks.columns or ach_col in marks.columns:
+            marked = True
+            if marks.band is not None:
+                _settling_bands(ax, t, ref_d, COLORS[port], marks.band)
+    for t_step, settle, name in marks.settled if marked else ():
+        ax.axvline(t_step + settle, color=COLORS["band"], ls=":", lw=0.9,
+                   label=f"{name} = {1000 * settle:.0f} ms" if len(marks.settled) < 4 else None)
 
 
-def _bode(frame, chirp, exp_id: str, metrics: dict) -> Plot | None:
-    port, ref_col, ach_col = chirp
+def time_trace(frame: pd.DataFrame, exp_id: str, marks: StepMarks | None = None,
+               health_spans=()) -> Plot:
+    """Reference and achieved signals, then the commands, one panel per quantity.
+
+    ``health_spans``: ``(t_start [s], t_end [s], label)`` of the health problems, shaded.
+    """
+    marks = marks or StepMarks()
+    signals = controlled_signals(frame)
+    panels, commands = _panels(frame, signals), _command_panels(frame)
+    n = max(len(panels) + len(commands), 1)
     t = frame["time_s"].to_numpy(float)
-    r = frame[ref_col].to_numpy(float)
-    y = frame[ach_col].to_numpy(float)
-    keep = np.isfinite(r) & np.isfinite(y)
-    moving = np.flatnonzero(np.abs(np.diff(r[keep])) > 0)
-    if moving.size < 10:
-        return None
-    sel = slice(moving[0], moving[-1] + 2)
-    try:
-        fr = frequency_response(t[keep][sel], r[keep][sel], y[keep][sel],
-                                input_name=ref_col, output_name=ach_col)
-    except Exception as exc:  # noqa: BLE001 - the report shows why there is no Bode plot
-        why = str(exc)  # ``exc`` is unbound after the except block; the lambda runs later
-        return Plot(f"{exp_id}-bode", "Frequency response", f"not computed: {why}",
-                    lambda fig: _message(fig, f"no frequency response: {why}"), 1.0)
-    f90, f3 = bandwidth_phase(fr), bandwidth_db(fr)
-    f_all, coh = fr.frequency_hz, fr.coherence
-    f, mag, ph = fr.valid_frequency_hz, fr.magnitude_db, fr.phase_deg
-    gain0 = mag[0] if mag.size else 0.0
 
     def draw(fig):
-        axes = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [3, 3, 1.4],
-                                                            **margins(fig, rows=3, hspace_in=0.3)})
-        top = f[-1] * 1.5 if f.size else f_all[-1]
-        m_all = 20 * np.log10(np.maximum(np.abs(fr.response), 1e-12))
-        axes[0].semilogx(f_all, m_all, color="#bbbbbb", lw=0.6, label="all bins")
-        axes[0].semilogx(f, mag, color=COLORS[port], label="valid bins (coherence >= 0.8)")
-        axes[0].axhline(gain0 - 3.0, color=COLORS["band"], ls=":", lw=0.8, label="-3 dB")
-        axes[1].semilogx(f, ph, color=COLORS[port])
-        axes[1].axhline(-90.0, color=COLORS["band"], ls=":", lw=0.8, label="-90°")
-        for value, name, ax in ((f3, "-3 dB", axes[0]), (f90, "-90°", axes[1])):
-            if np.isfinite(value):
-                for a in axes:
-                    a.axvline(value, color=COLORS["band"], lw=0.7, alpha=0.7)
-                ax.annotate(f"{name}: {value:.2f} Hz", (value, 0.92), xycoords=("data",
-                            "axes fraction"), xytext=(4, 0), textcoords="offset points",
-                            fontsize=7, color=COLORS["band"])
-        axes[2].semilogx(f_all, coh, color="#555555")
-        axes[2].axhline(0.8, color="#999999", ls=":", lw=0.7)
-        axes[2].set_ylim(0, 1.05)
-        axes[0].set_ylabel("magnitude [dB]")
-        axes[1].set_ylabel("phase [deg]")
-        axes[2].set_ylabel("coherence")
-        axes[2].set_xlabel("frequency [Hz]")
-        axes[0].set_xlim(f_all[0], min(top, f_all[-1]))
-        axes[2].xaxis.set_major_formatter(_PLAIN)
-        axes[2].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        axes[0].legend(loc="lower left", frameon=False)
-        axes[1].legend(loc="lower left", frameon=False)
-        axes[0].set_title(f"{exp_id}: {ach_col} / {ref_col} (H1 estimate)")
+        axes = fig.subplots(n, 1, sharex=True, squeeze=False,
+                            gridspec_kw=margins(fig, rows=n))[:, 0]
+        for ax, (label, group) in zip(axes, panels):
+            _draw_signals(ax, t, frame, group, marks)
+            ax.set_ylabel(label)
+        for ax, (label, columns) in zip(axes[len(panels):], commands):
+            for col in columns:
+                port = col.split("_")[2] if col.startswith("torque") else "cmd"
+                ax.plot(*envelope(t, frame[col].to_numpy(float)), color=COLORS[port],
+                        lw=0.7, label=signal_label(col))
+            ax.set_ylabel(label)
+        _shade_health(axes, list(health_spans))
+        for ax in axes:
+            _legend_outside(ax)
+        axes[0].set_title(f"{exp_id}: reference and achieved" if signals else
+                          f"{exp_id}: measured signals")
+        axes[-1].set_xlabel("time [s]")
 
-    caption = (f"Frequency response from the trace ({ach_col} over {ref_col}, Welch H1, "
-               f"hilqual.metrics.frequency_response): -90° at "
-               f"{_fmt(f90)} Hz, -3 dB at {_fmt(f3)} Hz (recomputed here; the verdicts use "
-               "the metrics of results.json).")
-    return Plot(f"{exp_id}-bode", "Frequency response", caption, draw, 4.4)
+    return Plot(f"{exp_id}-trace", "Time traces", _trace_caption(marks, health_spans), draw,
+                0.75 + 1.6 * n)
+
+
+def _trace_caption(marks: StepMarks, health_spans) -> str:
+    text = ("Dashed: the reference the controller was given; solid: the achieved (measured) "
+            "signal; speeds in normalized units (1 = 3000 rpm).")
+    if marks.band is not None:
+        text += (f" Shaded: the ±{100 * marks.band:g} % settling band the step metric "
+                 "used (options.band of results.json), around the level after each step.")
+    if marks.settled:
+        text += " Dotted: the step plus the settling time the metric measured."
+    if marks.note:
+        text += " " + marks.note
+    if health_spans:
+        text += " Red shading: the time ranges of the health problems (H1) listed above."
+    return text
+
+
+def message_plot(key: str, title: str, text: str) -> Plot:
+    """A panel that says why a plot is not there."""
+
+    def draw(fig):
+        ax = fig.subplots(gridspec_kw=margins(fig, top_in=0.05, bottom_in=0.05, right_in=0.2))
+        ax.axis("off")
+        ax.text(0.0, 0.5, text, fontsize=8, va="center", wrap=True)
+
+    return Plot(key, title, text, draw, 0.6)
 
 
 def _fmt(value: float) -> str:
-    return f"{value:.3g}" if np.isfinite(value) else "not reached"
+    return f"{value:.3g} Hz" if np.isfinite(value) else "not reached"
 
 
-def _message(fig, text: str) -> None:
-    ax = fig.subplots(gridspec_kw=margins(fig, top_in=0.05, bottom_in=0.05))
-    ax.axis("off")
-    ax.text(0.0, 0.5, text, fontsize=8, va="center", wrap=True)
+def bode_plot(frf: dict, exp_id: str, input_column: str, output_column: str) -> Plot:
+    """Magnitude, phase and coherence of a frequency-response file the runner wrote."""
+    f, mag, ph = frf["frequency_hz"], frf["magnitude_db"], frf["phase_deg"]
+    ok = frf["coherent"]
+    f90, f3 = frf["bandwidth_90deg_hz"], frf["bandwidth_3db_hz"]
+    name = f"{signal_label(output_column)} / {signal_label(input_column)}"
+
+    def draw(fig):
+        axes = fig.subplots(3, 1, sharex=True, gridspec_kw=margins(
+            fig, rows=3, hspace_in=0.3, height_ratios=[3, 3, 1.4]))
+        axes[0].semilogx(f, mag, color="#bbbbbb", lw=0.6, label="every bin")
+        axes[0].semilogx(f[ok], mag[ok], ".-", ms=2, color=COLORS["a"], label="coherent bins")
+        axes[1].semilogx(f, ph, color="#bbbbbb", lw=0.6)
+        axes[1].semilogx(f[ok], ph[ok], ".-", ms=2, color=COLORS["a"])
+        axes[1].axhline(-90.0, color=COLORS["band"], ls=":", lw=0.8, label="−90°")
+        for value, label in ((f3, "−3 dB"), (f90, "−90°")):
+            if np.isfinite(value):
+                for ax in axes:
+                    ax.axvline(value, color=COLORS["band"], lw=0.7, alpha=0.7)
+                axes[0].plot([], [], color=COLORS["band"], lw=0.7,
+                             label=f"{label} bandwidth {value:.3g} Hz")
+        axes[2].semilogx(f, frf["coherence"], color="#555555")
+        axes[2].set_ylim(0, 1.05)
+        axes[0].set_ylabel("magnitude [dB]")
+        axes[1].set_ylabel("phase [deg]")
+        axes[2].set_ylabel("coherence [1]")
+        axes[2].set_xlabel("frequency [Hz]")
+        axes[2].xaxis.set_major_formatter(_PLAIN)
+        axes[2].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        for ax in axes[:2]:
+            _legend_outside(ax)
+        axes[0].set_title(f"{exp_id}: {name} (H1 estimate)")
+
+    caption = (f"Frequency response as the run recorded it ({output_column} over "
+               f"{input_column}): −90° bandwidth {_fmt(f90)}, −3 dB bandwidth {_fmt(f3)}. "
+               "Coloured: the bins coherent enough to count; grey: every bin.")
+    return Plot(f"{exp_id}-bode-{output_column}", "Frequency response", caption, draw, 4.2)
 
 
-def experiment_plots(exp: dict, frame: pd.DataFrame | None) -> list[Plot]:
-    """Time traces, and the Bode plot of a chirp, of one experiment's trace."""
-    if frame is None or frame.empty:
-        return []
-    plots = []
-    signals = controlled_signals(frame)
-    band = 0.05 if any("5pct" in name for name in exp.get("metrics") or {}) else SETTLING_BAND
-    if signals or _panels(frame, signals):
-        plots.append(_time_trace(frame, signals, exp["id"], band))
-    chirp = _chirp_signal(frame, signals, exp.get("metrics") or {})
-    if chirp is not None:
-        bode = _bode(frame, chirp, exp["id"], exp.get("metrics") or {})
-        if bode is not None:
-            plots.append(bode)
-    return plots
+def _band_interval(band: dict) -> tuple[float, float] | None:
+    if "between" in band:
+        return tuple(band["between"])
+    if "approx" in band:
+        half = band.get("absolute", abs(band["approx"]) * band.get("tolerance", 0.0))
+        return (band["approx"] - half, band["approx"] + half)
+    return None
 
 
 def sweep_plot(base_id: str, key: str, points: list[tuple[float, str, float]], metric: str,
-               unit: str, real_point: dict | None = None) -> Plot:
+               unit: str, real: dict | None = None) -> Plot:
     """A metric against the swept value; ``points`` = ``(x, x as written, metric value)``.
 
-    ``real_point``: ``{"x": 250, "x_range": (200, 300), "y": 4.7, "label": ...}`` draws the
-    real-backhoe value (B6: 4.7 Hz at the expected inertia 200-300 kg·m²).
+    ``real``: ``{"x", "y", "band", "label"}`` draws the real-backhoe value the thesis gives
+    at ``x`` (B6: 4.7 Hz at J = 250 kg·m²) with its band as an error bar.
     """
     pts = sorted(points)
 
     def draw(fig):
         ax = fig.subplots(gridspec_kw=margins(fig))
-        xs = [p[0] for p in pts]
-        ys = [p[2] for p in pts]
+        xs, ys = [p[0] for p in pts], [p[2] for p in pts]
         ax.plot(xs, ys, "o-", color=COLORS["a"], label=f"emulation {metric}")
-        for x, text, y in pts:
+        for x, _, y in pts:
             if np.isfinite(y):
                 ax.annotate(f"{y:.3g}", (x, y), xytext=(4, 4), textcoords="offset points",
                             fontsize=7)
-        if real_point:
-            lo, hi = real_point.get("x_range", (real_point["x"],) * 2)
-            ax.errorbar([real_point["x"]], [real_point["y"]],
-                        xerr=[[real_point["x"] - lo], [hi - real_point["x"]]], fmt="*",
-                        ms=11, color=COLORS["b"], capsize=3, label=real_point["label"])
-        finite_x = [x for x in xs if x and x > 0]
-        if finite_x and max(finite_x) / min(finite_x) >= 5:
+        if real:
+            interval = _band_interval(real.get("band") or {})
+            yerr = None if interval is None else [[real["y"] - interval[0]],
+                                                  [interval[1] - real["y"]]]
+            ax.errorbar([real["x"]], [real["y"]], yerr=yerr, fmt="*", ms=11,
+                        color=COLORS["b"], capsize=3, label=real["label"])
+        positive = [x for x in xs if x and x > 0]
+        if positive and max(positive) / min(positive) >= 5:
             ax.set_xscale("log")
             ax.xaxis.set_major_formatter(_PLAIN)
             ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-            ax.set_xticks(sorted(set(finite_x)))
+            ax.set_xticks(sorted(set(positive)))
         ax.set_xlabel(key)
-        ax.set_ylabel(f"{metric} [{unit}]")
-        ax.legend(frameon=False, loc="best")
+        ax.set_ylabel(f"{metric} [{unit}]" if unit else metric)
+        _legend_outside(ax)
         ax.set_title(f"{base_id}: {metric} across the sweep of {key}")
 
     caption = f"{metric} at each point of the sweep of {key}."
-    if real_point:
-        caption += (f" Star: {real_point['label']} (thesis {real_point.get('where', '')}), "
-                    "the bar spanning the inertia the thesis expects from the mass "
-                    "distribution.")
+    if real:
+        caption += f" Star: {real['label']}, the bar its band (reference_features)."
     return Plot(f"{base_id}-sweep-{metric}", f"Sweep: {metric}", caption, draw, 2.8)
 
 
@@ -404,47 +437,67 @@ def sweep_trace_plot(base_id: str, key: str, traces: list[tuple[str, pd.DataFram
 
     def draw(fig):
         ax = fig.subplots(gridspec_kw=margins(fig))
-        cmap = __import__("matplotlib").colormaps["viridis"]
+        cmap = matplotlib.colormaps["viridis"]
         for n, (label, frame) in enumerate(traces):
             t = frame["time_s"].to_numpy(float)
-            y, unit = display_signal(column, frame[column].to_numpy(float))
-            ax.plot(*envelope(t, y), color=cmap(n / max(len(traces) - 1, 1)), lw=0.8,
-                    label=f"{key} = {label}")
-        ax.set_ylabel(display_signal(column, np.zeros(1))[1])
+            ax.plot(*envelope(t, display_signal(column, frame[column].to_numpy(float))),
+                    color=cmap(n / max(len(traces) - 1, 1)), lw=0.8, label=f"{key} = {label}")
+        ax.set_ylabel(axis_label(column))
         ax.set_xlabel("time [s]")
-        ax.legend(frameon=False, loc="best", ncols=2)
-        ax.set_title(f"{base_id}: {column} at every sweep point")
+        _legend_outside(ax)
+        ax.set_title(f"{base_id}: {signal_label(column)} at every sweep point")
 
     return Plot(f"{base_id}-sweep-trace", f"Sweep traces: {column}",
                 f"{column} of every sweep point.", draw, 2.8)
 
 
-def reference_plot(name: str, exp_id: str, comparisons) -> Plot:
-    """Reference trace(s) against the aligned emulation, with the tolerance funnel."""
-    good = [c for c in comparisons if c.t_emu.size]
+def reference_plot(name: str, exp_id: str, lines: list[dict]) -> Plot:
+    """Reference columns against the emulation shifted by the recorded alignment.
+
+    ``lines``: ``{"reference_column", "emulation_column", "t_ref", "y_ref", "t_emu",
+    "y_emu", "shift_s", "nrmse", "correlation"}`` (SI arrays; ``t_emu`` already shifted).
+    """
 
     def draw(fig):
-        rows = max(len(good), 1)
+        rows = max(len(lines), 1)
         axes = fig.subplots(rows, 1, sharex=True, squeeze=False,
                             gridspec_kw=margins(fig, rows=rows))[:, 0]
-        for ax, c in zip(axes, good):
-            ax.plot(*envelope(c.t_ref, c.y_ref / PSI_PA), color=COLORS["ref_trace"], lw=1.0,
-                    label=f"reference {c.reference_column}")
-            ax.plot(*envelope(c.t_emu, c.y_emu / PSI_PA), color=COLORS["emu"],
-                    label=f"emulation {c.emulation_column} (shifted {c.shift_s:+.3f} s)")
-            if c.funnel_t is not None:
-                ax.fill_between(c.funnel_t, c.funnel_lower / PSI_PA, c.funnel_upper / PSI_PA,
-                                color="#888888", alpha=0.2, lw=0, label="tolerance funnel")
-            ax.set_ylabel("psi")
-            ax.legend(frameon=False, loc="best", fontsize=6.5)
-            ax.set_title(f"{name} vs {exp_id}: {c.reference_column} — NRMSE "
-                         f"{_fmt(c.nrmse)}, r = {_fmt(c.correlation)}")
+        for ax, c in zip(axes, lines):
+            ax.plot(*envelope(c["t_ref"], display_signal(c["reference_column"], c["y_ref"])),
+                    color=COLORS["ref_trace"], lw=1.0,
+                    label=f"reference {c['reference_column']}")
+            ax.plot(*envelope(c["t_emu"], display_signal(c["emulation_column"], c["y_emu"])),
+                    color=COLORS["emu"], label=f"emulation {c['emulation_column']}\n"
+                                               f"(shifted {c['shift_s']:+.3f} s)")
+            ax.set_ylabel(axis_label(c["reference_column"]))
+            _legend_outside(ax)
+            ax.set_title(f"{name} vs {exp_id}: {c['reference_column']}, NRMSE "
+                         f"{c['nrmse']:.3g}, r = {c['correlation']:.3g}")
         axes[-1].set_xlabel("time [s] (reference time base)")
 
     return Plot(f"{exp_id}-vs-{name}", f"Against {name}",
-                "The emulated trace aligned on the reference by cross-correlation "
-                "(hilqual.metrics.compare_traces), with the tolerance funnel of the "
-                "reference's sidecar.", draw, 1.0 + 1.9 * max(len(good), 1))
+                "The emulated trace shifted by the alignment the run recorded "
+                "(reference_comparisons of results.json).", draw, 1.0 + 1.9 * max(len(lines), 1))
+
+
+def _trend_axes(ax, history, exp_id, metric, unit, rank, n_runs, current_run) -> None:
+    sel = history[(history["experiment"] == exp_id) & (history["metric"] == metric)]
+    points = sorted(sel["point"].unique())
+    for k, point in enumerate(points):
+        one = sel[sel["point"] == point]
+        x, y = one["run"].map(rank).to_numpy(float), one["value"].to_numpy(float)
+        order = np.argsort(x)
+        ax.plot(x[order], y[order], "o-", ms=3, lw=0.8, alpha=1.0 if k == 0 else 0.6,
+                label=f"point {point}" if len(points) > 1 else None)
+        current = (one["run"] == current_run).to_numpy()
+        if current.any():
+            ax.plot(x[current], y[current], "o", ms=5, color=COLORS["b"])
+    if len(points) > 1:
+        ax.legend(fontsize=5.5, frameon=False)
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    ax.set_xlim(-0.5, n_runs - 0.5)
+    ax.set_title(f"{exp_id}\n{metric} [{unit}]", fontsize=7)
+    ax.set_xlabel("run #", fontsize=6.5)
 
 
 def trend_plots(history: pd.DataFrame, series: list[tuple[str, str, str]],
@@ -456,38 +509,18 @@ def trend_plots(history: pd.DataFrame, series: list[tuple[str, str, str]],
              .tolist())
     rank = {run: n for n, run in enumerate(order)}
     plots = []
-    per_fig = 6
-    for start in range(0, len(series), per_fig):
-        chunk = series[start:start + per_fig]
+    for start in range(0, len(series), 6):
+        chunk = series[start:start + 6]
+        rows = int(math.ceil(len(chunk) / 3))
 
-        def draw(fig, chunk=chunk):
-            cols = 3
-            rows = int(math.ceil(len(chunk) / cols))
-            axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False, gridspec_kw=margins(
-                fig, rows=rows, top_in=0.4, hspace_in=0.75, wspace=0.35)).ravel())
+        def draw(fig, chunk=chunk, rows=rows):
+            axes = np.atleast_1d(fig.subplots(rows, 3, squeeze=False, gridspec_kw=margins(
+                fig, rows=rows, top_in=0.4, hspace_in=0.75, wspace=0.35, right_in=0.2)).ravel())
             for ax, (exp_id, metric, unit) in zip(axes, chunk):
-                sel = history[(history["experiment"] == exp_id) & (history["metric"] == metric)]
-                points = sorted(sel["point"].unique())
-                for k, point in enumerate(points):
-                    one = sel[sel["point"] == point]
-                    x = one["run"].map(rank).to_numpy(float)
-                    y = one["value"].to_numpy(float)
-                    o = np.argsort(x)
-                    ax.plot(x[o], y[o], "o-", ms=3, lw=0.8, alpha=1.0 if k == 0 else 0.6,
-                            label=f"point {point}" if len(points) > 1 else None)
-                    cur = (one["run"] == current_run).to_numpy()
-                    if cur.any():
-                        ax.plot(x[cur], y[cur], "o", ms=5, color=COLORS["b"])
-                if len(points) > 1:
-                    ax.legend(fontsize=5.5, frameon=False)
-                ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-                ax.set_xlim(-0.5, len(order) - 0.5)
-                ax.set_title(f"{exp_id}\n{metric} [{unit}]", fontsize=7)
-                ax.set_xlabel("run #", fontsize=6.5)
+                _trend_axes(ax, history, exp_id, metric, unit, rank, len(order), current_run)
             for ax in axes[len(chunk):]:
                 ax.axis("off")
 
-        rows = int(math.ceil(len(chunk) / 3))
         plots.append(Plot(f"trend-{start}", "Trends over the runs",
                           "Each point is a run in history.sqlite, oldest first; red: this run.",
                           draw, 1.9 * rows + 0.3))

@@ -1,11 +1,12 @@
 """Read a run folder (DESIGN.md §9) for the reports: results.json, traces, history.
 
-Reports only read: nothing here simulates.  ``results.json`` must be schema 1; fields the
-report does not need may be missing (shown as "unknown").  Fields beyond the contract that
-the suite runner writes (hilqual/suite/results.py) and the report uses: per experiment
-``sweep`` ({dotted key: [values as written]}, metric values then lists, one per point) and
-``traces`` (one per point), ``notes``; per run ``summary.experiments`` (counts of
-experiment statuses); optional ``git_commit``, ``wall_s``.
+Reports only read: nothing here simulates or evaluates.  ``results.json`` is schema 2 (the
+contract between the runner and the report) or schema 1 (older run folders: what schema 2
+added is then shown as "not recorded").  Every optional key may be missing.  Fields the
+report reads beyond the written contract, when present: per experiment ``notes``; per metric
+``input`` and ``output`` (the columns a step metric used); per run ``git_commit``,
+``wall_s`` and ``reference_comparisons`` (:func:`hilqual.qualify.comparison.
+reference_comparisons`).
 """
 
 from __future__ import annotations
@@ -16,14 +17,18 @@ import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from hilqual.errors import InputError, TraceError
-from hilqual.qualify.text import finite  # noqa: F401  (re-exported for the report modules)
+from hilqual.qualify.text import finite
 from hilqual.traceio import TIME_COLUMN
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
-           "git_commit"]
+           "git_commit", "read_frequency_response", "inside", "finite", "RESULTS_SCHEMAS"]
+
+#: results.json schemas the report reads
+RESULTS_SCHEMAS = (1, 2)
 
 
 @dataclass
@@ -34,6 +39,11 @@ class RunData:
     results: dict
     experiments: list[dict]
     git_commit: str = ""
+
+    @property
+    def schema(self) -> int:
+        """The results.json schema (1 or 2)."""
+        return int(self.results.get("schema", 1))
 
     @property
     def summary(self) -> dict:
@@ -56,13 +66,12 @@ class RunData:
         return float(sum(walls)) if walls else None
 
     def trace_path(self, exp: dict) -> Path | None:
-        rel = exp.get("trace")
-        return None if not rel else (self.run_dir / rel)
+        return inside(self.run_dir, exp.get("trace"))
 
 
 def read_document(folder: Path, name: str, *, folder_kind: str, how: str,
-                  schema_note: str = "") -> dict:
-    """``folder/name`` as a JSON object of schema 1, or InputError naming the file."""
+                  schema_note: str = "", schemas: tuple[int, ...] = (1,)) -> dict:
+    """``folder/name`` as a JSON object of one of ``schemas``, or InputError naming the file."""
     path = folder / name
     if not folder.is_dir():
         raise InputError(f"no such {folder_kind} folder", file=str(folder))
@@ -72,8 +81,10 @@ def read_document(folder: Path, name: str, *, folder_kind: str, how: str,
         document = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
-    if not isinstance(document, dict) or document.get("schema") != 1:
-        raise InputError(f"{name} schema must be 1{schema_note}", file=str(path), key="schema")
+    if not isinstance(document, dict) or document.get("schema") not in schemas:
+        allowed = " or ".join(str(s) for s in schemas)
+        raise InputError(f"{name} schema must be {allowed}{schema_note}", file=str(path),
+                         key="schema")
     return document
 
 
@@ -83,12 +94,14 @@ def load_run(run_dir: str | Path) -> RunData:
     Raises
     ------
     InputError
-        No folder, no results.json, invalid JSON, schema other than 1, no experiments list.
+        No folder, no results.json, invalid JSON, schema other than 1 or 2, no experiments
+        list, an experiment without a string id.
     """
     run_dir = Path(run_dir)
     path = run_dir / "results.json"
     results = read_document(run_dir, "results.json", folder_kind="run",
-                            how="run hilqual run-suite first", schema_note=" (DESIGN.md §9)")
+                            how="run hilqual run-suite first", schemas=RESULTS_SCHEMAS,
+                            schema_note=" (docs: results.json schema 2)")
     experiments = results.get("experiments")
     if not isinstance(experiments, list) or not all(isinstance(e, dict) for e in experiments):
         raise InputError("'experiments' must be a list of objects", file=str(path),
@@ -105,6 +118,11 @@ def load_run(run_dir: str | Path) -> RunData:
         commit = (f"{here} (of the checkout rendering this report; results.json records none)"
                   if here else "")
     return RunData(run_dir, results, experiments, commit)
+
+
+def inside(run_dir: Path, relative) -> Path | None:
+    """``run_dir / relative`` for a path results.json names, or None when none is named."""
+    return None if not relative else run_dir / str(relative)
 
 
 def git_commit(where: Path) -> str:
@@ -144,6 +162,44 @@ def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
     if TIME_COLUMN not in frame.columns:
         raise TraceError(f"no '{TIME_COLUMN}' column", file=str(path), key=TIME_COLUMN)
     return frame
+
+
+_FRF_ARRAYS = ("frequency_hz", "magnitude_db", "phase_deg", "coherence", "coherent")
+
+
+def read_frequency_response(path: Path) -> dict:
+    """A frequency-response file the runner wrote (results.json schema 2).
+
+    Returns the document with its arrays as numpy arrays (``frequency_hz`` [Hz],
+    ``magnitude_db`` [dB], ``phase_deg`` [deg], ``coherence`` [1], ``coherent`` [bool]) and
+    ``bandwidth_90deg_hz``, ``bandwidth_3db_hz`` [Hz] as floats (NaN when null).
+
+    Raises
+    ------
+    TraceError
+        Missing or unreadable file, a missing array, arrays of different lengths.
+    """
+    if not path.is_file():
+        raise TraceError("frequency-response file missing", file=str(path))
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise TraceError(f"cannot read the frequency response ({exc})", file=str(path)) from None
+    if not isinstance(document, dict):
+        raise TraceError("not a JSON object", file=str(path))
+    out = dict(document)
+    for key in _FRF_ARRAYS:
+        values = document.get(key)
+        if not isinstance(values, list):
+            raise TraceError(f"no '{key}' list", file=str(path), key=key)
+        dtype = bool if key == "coherent" else float
+        out[key] = np.array([np.nan if v is None else v for v in values], dtype=dtype)
+    if len({out[key].size for key in _FRF_ARRAYS}) != 1:
+        raise TraceError("the arrays have different lengths", file=str(path))
+    for key in ("bandwidth_90deg_hz", "bandwidth_3db_hz"):
+        value = document.get(key)
+        out[key] = float(value) if finite(value) else float("nan")
+    return out
 
 
 @dataclass

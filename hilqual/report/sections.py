@@ -1,0 +1,263 @@
+"""One experiment of results.json as a section of the report, and the sweep groups.
+
+Everything shown is read from the experiment entry (schema 2; missing keys read "—" or "not
+recorded"), its trace and its frequency-response files; nothing is evaluated here.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hilqual.errors import HilqualError, InputError
+from hilqual.qualify.features import first_number
+from hilqual.qualify.text import format_value
+from hilqual.report import plots
+from hilqual.report.run import RunData, finite, inside, read_frequency_response, read_trace_columns
+from hilqual.report.verdicts import DASH, OUTCOME_LABELS, criterion_row, text_or_dash
+from hilqual.units import parse_quantity
+
+__all__ = ["anchor", "experiment_section", "sweep_points", "sweep_groups", "load_frame"]
+
+#: default settling band of a step metric [fraction of the step] (results.json schema 2)
+DEFAULT_BAND = 0.02
+_HEALTH_MISSING = "health not recorded by this run"
+
+
+def anchor(exp_id: str) -> str:
+    """An HTML id for an experiment id."""
+    return "exp-" + "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in exp_id)
+
+
+def load_frame(run: RunData, exp: dict):
+    """``(trace frame or None, error text)`` of an experiment's first trace."""
+    path = run.trace_path(exp)
+    if path is None:
+        return None, ""
+    try:
+        return read_trace_columns(path, plots.TRACE_COLUMNS_USED), ""
+    except HilqualError as exc:
+        return None, str(exc)
+
+
+def _seconds(text) -> float | None:
+    try:
+        return parse_quantity(text, "s")
+    except (InputError, TypeError, ValueError):
+        return None
+
+
+def step_marks(exp: dict) -> plots.StepMarks:
+    """The settling band and settling times the experiment's step metrics recorded."""
+    metrics = exp.get("metrics") or {}
+    steps = {name: m for name, m in metrics.items()
+             if isinstance(m, dict) and m.get("kind") == "step"}
+    if not steps:
+        named = any("settling" in name for name in metrics)
+        return plots.StepMarks(note="The settling band is not drawn: results.json records no "
+                                    "step metric options." if named else "")
+    bands, settled, columns = [], [], set()
+    for name, m in steps.items():
+        options = m.get("options") if isinstance(m.get("options"), dict) else {}
+        band = options.get("band", DEFAULT_BAND)
+        if finite(band) and band not in bands:
+            bands.append(float(band))
+        if m.get("output"):
+            columns.add(str(m["output"]))
+        t_step = _seconds(options.get("t_step"))
+        field = str(options.get("field", "settling_time_s"))
+        if "settling" in name and "settling" in field and t_step is not None \
+                and finite(m.get("value")):
+            settled.append((t_step, float(m["value"]), name))
+    note = ("" if len(bands) <= 1 else "The step metrics used different bands (" +
+            ", ".join(f"±{100 * b:g} %" for b in bands) + "); the first is drawn.")
+    return plots.StepMarks(bands[0] if bands else None, settled, frozenset(columns), note)
+
+
+def _health(exp: dict, first_seed) -> dict:
+    health = exp.get("health")
+    if not isinstance(health, dict):
+        return {"recorded": False, "verdict": "unknown", "outcome": "unknown",
+                "outcome_label": _HEALTH_MISSING, "reason": "", "problems": [], "seeds": DASH,
+                "spans": []}
+    outcome = health.get("outcome") or health.get("verdict") or "error"
+    problems, spans = [], []
+    for p in health.get("problems") or []:
+        if not isinstance(p, dict):
+            continue
+        t0, t1 = p.get("t_start_s"), p.get("t_end_s")
+        problems.append({"check": text_or_dash(p.get("check")),
+                         "signal": text_or_dash(p.get("signal")),
+                         "range": f"{format_value(t0, 's')} … {format_value(t1, 's')}",
+                         "seed": text_or_dash(p.get("seed")),
+                         "point": text_or_dash(p.get("point")),
+                         "reason": str(p.get("reason") or "")})
+        on_trace = p.get("point") in (None, 0) and (first_seed is None or
+                                                    p.get("seed") in (None, first_seed))
+        if on_trace and finite(t0):
+            spans.append((float(t0), float(t1) if finite(t1) else float(t0),
+                          f"health: {p.get('check', 'problem')}"))
+    seeds = [s for s in health.get("seeds") or [] if isinstance(s, dict)]
+    healthy = sum(s.get("verdict") == "pass" for s in seeds)
+    return {"recorded": True, "verdict": text_or_dash(health.get("verdict")),
+            "outcome": outcome, "outcome_label": OUTCOME_LABELS.get(outcome, outcome),
+            "reason": str(health.get("reason") or ""), "problems": problems,
+            "seeds": f"{healthy}/{len(seeds)} seeds healthy" if seeds else DASH,
+            "spans": spans}
+
+
+def _frequency_plots(run: RunData, exp: dict) -> list[plots.Plot]:
+    """Bode plots of the files the run wrote, or a panel saying why there is none."""
+    entries = exp.get("frequency_responses")
+    if not isinstance(entries, list):
+        if any(name.startswith("bandwidth_") for name in exp.get("metrics") or {}):
+            return [plots.message_plot(f"{exp['id']}-bode", "Frequency response",
+                                       "No frequency response recorded by this run "
+                                       "(results.json has no frequency_responses): the "
+                                       "report does not compute one.")]
+        return []
+    out = []
+    for n, entry in enumerate(e for e in entries if isinstance(e, dict)):
+        path = inside(run.run_dir, entry.get("file"))
+        key = f"{exp['id']}-bode-{n}"
+        if path is None:
+            out.append(plots.message_plot(key, "Frequency response", "The frequency response "
+                                          f"of {entry.get('metric', '?')} names no file."))
+            continue
+        try:
+            frf = read_frequency_response(path)
+        except HilqualError as exc:
+            out.append(plots.message_plot(key, "Frequency response",
+                                          f"No frequency response: {exc}"))
+            continue
+        out.append(plots.bode_plot(frf, exp["id"], str(entry.get("input") or "input"),
+                                   str(entry.get("output") or "output")))
+    return out
+
+
+def _metric_rows(exp: dict, unit_of) -> list[dict]:
+    rows = []
+    for name, m in (exp.get("metrics") or {}).items():
+        m = m if isinstance(m, dict) else {"value": m}
+        unit = unit_of(exp["id"], name)
+        per_seed = m.get("per_seed")
+        rows.append({"name": name, "value": format_value(m.get("value"), unit),
+                     "per_seed": ", ".join(format_value(v, unit) for v in per_seed)
+                     if isinstance(per_seed, list) and per_seed else DASH,
+                     "kind": text_or_dash(m.get("kind")), "reason": str(m.get("reason") or "")})
+    return rows
+
+
+def _figure_info(figure_table, figure_id: str) -> dict:
+    try:
+        row = figure_table[figure_id]
+    except (KeyError, TypeError):
+        return {"id": figure_id, "figure": "", "page": "", "quotes": [], "kind": "",
+                "summary": "not in reference_data/thesis/figures.toml"}
+    page = f"p. {row.page}" + (f"–{row.page_end}" if row.page_end else "") if row.page else ""
+    return {"id": row.id, "figure": row.figure, "page": page, "quotes": list(row.quote),
+            "summary": row.summary, "kind": row.kind}
+
+
+def _plots(run: RunData, exp: dict, frame, health: dict) -> tuple[list, str]:
+    try:
+        out = [plots.time_trace(frame, exp["id"], step_marks(exp), health["spans"])] \
+            if frame is not None and not frame.empty else []
+    except Exception as exc:  # noqa: BLE001 - one bad trace must not stop the report
+        return [], f"plots not drawn: {type(exc).__name__}: {exc}"
+    return out + _frequency_plots(run, exp), ""
+
+
+def experiment_section(run: RunData, exp: dict, frame, trace_error: str, figure_table,
+                       unit_of) -> dict:
+    """What the report shows of one experiment entry (see the module docstring)."""
+    seeds = [s for s in (exp.get("health") or {}).get("seeds") or [] if isinstance(s, dict)]
+    health = _health(exp, seeds[0].get("seed") if seeds else None)
+    exp_plots, plot_error = _plots(run, exp, frame, health)
+    swept = sweep_points(exp)
+    rows = [criterion_row(exp, c, unit_of(exp["id"], c.get("metric", "")), anchor(exp["id"]))
+            for c in exp.get("criteria") or [] if isinstance(c, dict)]
+    return {
+        "id": exp["id"], "anchor": anchor(exp["id"]), "title": str(exp.get("title", "")),
+        "status": str(exp.get("status") or "error"), "error": exp.get("error"),
+        "notes": str(exp.get("notes") or ""), "wall_s": exp.get("wall_s"),
+        "expected_unfit": exp.get("expected_unfit"), "health": health,
+        "sweep": {swept[0]: ", ".join(swept[1])} if swept else {},
+        "figures": [_figure_info(figure_table, f) for f in exp.get("figures") or []],
+        "metrics": _metric_rows(exp, unit_of), "criteria": rows,
+        "trace": exp.get("trace"), "trace_error": trace_error or plot_error, "plots": exp_plots}
+
+
+def sweep_points(exp: dict) -> tuple[str, list[str]] | None:
+    """``(key, values as written)`` of a sweep entry (results.json: ``sweep = {key: [...]}``).
+
+    With several keys the runner's points are their cartesian product in file order; the
+    report plots against the first key, labelled with every key's value.
+    """
+    sweep = exp.get("sweep")
+    if not isinstance(sweep, dict) or not sweep:
+        return None
+    keys = list(sweep)
+    values = [list(v) if isinstance(v, list) else [v] for v in sweep.values()]
+    labels = [[str(v)] for v in values[0]]
+    for more in values[1:]:
+        labels = [a + [str(b)] for a in labels for b in more]
+    if len(keys) == 1:
+        return keys[0], [a[0] for a in labels]
+    return keys[0], [", ".join(f"{k} = {v}" for k, v in zip(keys, a)) for a in labels]
+
+
+def _real_point(features: list, exp_id: str, key: str, metric: str) -> dict | None:
+    """The real-backhoe value of a reference_features record at a point of this sweep."""
+    for r in features:
+        at = r.get("at") if isinstance(r, dict) else None
+        if (isinstance(at, dict) and r.get("experiment") == exp_id and r.get("metric") == metric
+                and at.get("key") == key and finite(r.get("value"))):
+            x = first_number(at.get("value"))
+            if x is not None:
+                return {"x": x, "y": float(r["value"]), "band": r.get("band"),
+                        "label": f"real backhoe {r['value']:g} {r.get('unit', '')} "
+                                 f"({r.get('source', '')})"}
+    return None
+
+
+def sweep_groups(run: RunData, unit_of) -> list[dict]:
+    """The sweeps of the run: each metric across the points, and the traces overlaid."""
+    features = run.results.get("reference_features")
+    features = features if isinstance(features, list) else []
+    out = []
+    for exp in run.experiments:
+        found = sweep_points(exp)
+        if found is None:
+            continue
+        key, labels = found
+        xs = [first_number(label) for label in labels]
+        group = []
+        for metric, entry in (exp.get("metrics") or {}).items():
+            values = entry.get("value") if isinstance(entry, dict) else None
+            if not isinstance(values, list) or len(values) != len(xs) or None in xs:
+                continue
+            pts = [(x, label, float(v) if finite(v) else float("nan"))
+                   for x, label, v in zip(xs, labels, values)]
+            if len(group) < 4:
+                group.append(plots.sweep_plot(exp["id"], key, pts, metric,
+                                              unit_of(exp["id"], metric),
+                                              _real_point(features, exp["id"], key, metric)))
+        group += _sweep_trace_plots(run, exp, key, labels)
+        out.append({"base_id": exp["id"], "key": key, "anchor": anchor("sweep-" + exp["id"]),
+                    "points": labels, "plots": group})
+    return out
+
+
+def _sweep_trace_plots(run: RunData, exp: dict, key: str, labels: list[str]) -> list:
+    traced = []
+    rels = exp.get("traces") if isinstance(exp.get("traces"), list) else []
+    for label, rel in zip(labels, rels):
+        path = inside(run.run_dir, rel)
+        try:
+            traced.append((label, read_trace_columns(Path(path), plots.TRACE_COLUMNS_USED)))
+        except (HilqualError, TypeError):
+            continue
+    for column in ("pressure_b_pa", "pressure_a_pa"):
+        if len(traced) > 1 and all(column in frame.columns for _, frame in traced):
+            return [plots.sweep_trace_plot(exp["id"], key, traced, column)]
+    return []
