@@ -19,13 +19,18 @@ from typing import Any, Sequence
 
 from hilqual._toml import read_toml
 from hilqual.errors import CatalogueError
-from hilqual.qualify.reference import BACKHOE_DATA
 
-__all__ = ["Feature", "FEATURES_FILE", "load_features", "in_band", "band_text",
+__all__ = ["Feature", "features_file", "load_features", "in_band", "band_text",
            "evaluate_features", "id_matches", "first_number", "sweep_index"]
 
-#: The repository's feature file.
-FEATURES_FILE = BACKHOE_DATA / "features.toml"
+
+def features_file() -> Path:
+    """The repository's feature file, ``reference_data/backhoe/features.toml``."""
+    # imported here: hilqual.qualify.reference reads traces (pandas, scipy), which the
+    # report, a user of band_text and first_number, need not load
+    from hilqual.qualify.reference import BACKHOE_DATA
+
+    return BACKHOE_DATA / "features.toml"
 
 _FEATURE_KEYS = {"id", "figure", "page", "page_note", "quote", "summary", "value", "unit",
                  "band", "reason", "metric", "experiments", "at", "kind"}
@@ -66,7 +71,7 @@ class Feature:
 
 
 def load_features(path: str | Path | None = None) -> tuple[Feature, ...]:
-    """Load ``features.toml`` (default: :data:`FEATURES_FILE`); unknown keys are errors.
+    """Load ``features.toml`` (default: :func:`features_file`); unknown keys are errors.
 
     Raises
     ------
@@ -74,7 +79,7 @@ def load_features(path: str | Path | None = None) -> tuple[Feature, ...]:
         Syntax error, unknown or missing key, duplicate id, unknown band or kind; the
         message names the file and the key.
     """
-    path = Path(FEATURES_FILE if path is None else path)
+    path = Path(features_file() if path is None else path)
     data = read_toml(path, what="backhoe features", error=CatalogueError)
     if data.get("schema") != 1 or set(data) - {"schema", "feature"}:
         raise CatalogueError("expected schema = 1 and [[feature]] tables only", file=str(path))

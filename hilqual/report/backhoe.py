@@ -21,9 +21,8 @@ from hilqual.errors import HilqualError
 from hilqual.qualify.features import band_text
 from hilqual.qualify.text import format_value
 from hilqual.report import plots
-from hilqual.report.run import finite, read_trace_columns
+from hilqual.report.run import TIME_COLUMN, finite, read_trace_columns
 from hilqual.report.verdicts import DASH, text_or_dash
-from hilqual.traceio import TIME_COLUMN
 from hilqual.units import pa_to_psi
 
 __all__ = ["feature_rows", "reference_part"]

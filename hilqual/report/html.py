@@ -29,10 +29,16 @@ __all__ = ["render_page", "render_html", "plot_svg", "plot_svgs", "svg_data_uri"
 PLOT_WIDTH_IN = 8.6
 
 
+#: names at least this long get line-break opportunities [characters]
+BREAKABLE_CHARS = 16
+
+
 def breakable(text) -> markupsafe.Markup:
-    """``text`` escaped, with line-break opportunities after ``_`` and ``.`` (``<wbr>``), so
-    a long metric or parameter name wraps at its parts, never inside a word."""
+    """``text`` escaped; a long metric or parameter name gets line-break opportunities after
+    its ``_`` and ``.`` (``<wbr>``), so it wraps at its parts, never inside a word."""
     escaped = str(markupsafe.escape(text))
+    if len(str(text)) < BREAKABLE_CHARS:
+        return markupsafe.Markup(escaped)
     return markupsafe.Markup(escaped.replace("_", "_<wbr>").replace(".", ".<wbr>"))
 
 

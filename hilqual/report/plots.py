@@ -29,7 +29,7 @@ __all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", 
            "sweep_trace_plot", "reference_plot", "trend_plots", "RC_PARAMS",
            "TRACE_COLUMNS_USED", "LEGEND_IN"]
 
-MAX_POINTS = 1000                 # points per plotted line (min/max envelope of 500 buckets)
+MAX_POINTS = 600                  # points per plotted line (min/max envelope of 300 buckets)
 MAX_STEPS_MARKED = 6              # steps whose settling band is drawn
 LEGEND_IN = 2.3                   # room for the legends right of the axes [in]
 HEALTH_COLOR = "#d62728"

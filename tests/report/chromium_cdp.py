@@ -2,8 +2,8 @@
 
 ``--remote-debugging-pipe`` makes Chromium read CDP commands from fd 3 and write replies to
 fd 4, NUL-separated JSON: no websocket client, no port, nothing from PyPI.  Used by the
-end-to-end test of report.html: console errors, the rendered size of every plot, and a
-screenshot of the first screen.
+end-to-end test of report.html: console errors, the rendered size of every plot, a
+screenshot of the first screen and the text shown in it.
 """
 
 from __future__ import annotations
@@ -153,6 +153,9 @@ def render_report(html: Path, screenshot: Path, binary: str, width: int = 1280,
         dialogs = browser.send("Runtime.evaluate", {
             "expression": "document.querySelectorAll('script').length", "returnByValue": True},
             session=session)["result"]["value"]
+        first_screen = browser.send("Runtime.evaluate", {
+            "expression": _FIRST_SCREEN_JS, "returnByValue": True},
+            session=session)["result"]["value"]
         shot = browser.send("Page.captureScreenshot", {"format": "png"}, session=session)
         screenshot.write_bytes(base64.b64decode(shot["data"]))
         errors = []
@@ -167,4 +170,21 @@ def render_report(html: Path, screenshot: Path, binary: str, width: int = 1280,
             elif method == "Page.javascriptDialogOpening":
                 errors.append("dialog: " + params.get("message", ""))
     return {"errors": errors, "images": json.loads(sizes), "title": title,
-            "script_elements": dialogs}
+            "script_elements": dialogs, **json.loads(first_screen)}
+
+
+#: the text nodes wholly inside the first viewport, and the font size of the gate verdict
+_FIRST_SCREEN_JS = """JSON.stringify((() => {
+  const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  const out = [];
+  for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+    const range = document.createRange();
+    range.selectNodeContents(node);
+    const box = range.getBoundingClientRect();
+    if (node.textContent.trim() && box.height > 0 && box.top >= 0 && box.bottom <= innerHeight)
+      out.push(node.textContent.trim());
+  }
+  const gate = document.querySelector('.gate-word');
+  return {first_screen_text: out.join(' '),
+          gate_font_px: gate ? parseFloat(getComputedStyle(gate).fontSize) : 0};
+})())"""

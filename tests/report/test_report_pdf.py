@@ -1,56 +1,170 @@
-"""report.pdf: real text (pdftotext) with every experiment and verdict; every page renders."""
+"""report.pdf, laid out by WeasyPrint from the same page: the gate on page 1, real text with
+≤ ≈ − intact in an embedded font, no word broken inside a cell, every page rendering."""
 
-import json
+import base64
 import re
 import subprocess
 
 import pytest
 from report_helpers import need
 
+#: words of the page footer and the PDF's own text that the HTML body does not hold
+_FOOTER = {"hilqual", "qualification", "report", "run", "page", "of"}
 
-def _text(pdf):
-    return subprocess.run([need("pdftotext"), "-layout", str(pdf), "-"], capture_output=True,
+
+def _pdftotext(pdf, *args):
+    return subprocess.run([need("pdftotext"), *args, str(pdf), "-"], capture_output=True,
                           text=True, check=True, timeout=60).stdout
 
 
-def test_every_experiment_and_verdict_in_text(rendered_run):
-    text = _text(rendered_run / "report.pdf")
+def _words(text: str) -> set[str]:
+    """Letters-and-digits tokens, lower case (``settling_time_s`` gives three: names may wrap
+    at ``_``; headings are upper case by their style)."""
+    return set(re.findall(r"[^\W_]+", text.lower()))
+
+
+def _html_words(html: str) -> set[str]:
+    """The words of the page's text and of its plots (their SVG text)."""
+    words = _words(re.sub(r"<[^>]+>", " ", html.replace("<wbr>", "")))
+    for uri in re.findall(r'src="data:image/svg\+xml;base64,([^"]+)"', html):
+        svg = base64.b64decode(uri).decode("utf-8")
+        words |= _words(" ".join(re.findall(r">([^<>]+)</text>", svg)))
+    return {w for w in words}
+
+
+def test_page_one_states_the_gate(rendered_run, tmp_path):
+    page1 = _pdftotext(rendered_run / "report.pdf", "-f", "1", "-l", "1", "-layout")
+    assert "GATE FAIL" in page1
+    assert re.search(r"exit code\s+1\b", page1)
+    for figure, exp in (("K3", "S1-speed-chirp"), ("Q1", "P3-pressure-steps"),
+                        ("Q2", "C3-infinite-cylinder")):
+        assert re.search(rf"{figure}\s+{exp}", page1), figure
+    assert "H1 whole-record health" in page1 and "xfail" in page1
+    assert "12.4 → 11.6" in page1
+    assert "synthetic-baseline-0001" in page1
+    need("pdftoppm")
+    subprocess.run([need("pdftoppm"), "-f", "1", "-l", "1", "-r", "50", "-png",
+                    str(rendered_run / "report.pdf"), str(tmp_path / "p")], check=True,
+                   timeout=60)
+    assert (tmp_path / "p-01.png").stat().st_size > 5000
+
+
+def test_no_word_broken(rendered_run):
+    """Every word of the PDF is a word of the page: a cell that broke "requirement" into
+    "requireme" / "nt" would give two words the page does not have."""
+    pdf_words = _words(_pdftotext(rendered_run / "report.pdf", "-raw"))
+    html = (rendered_run / "report.html").read_text(encoding="utf-8")
+    strange = pdf_words - _html_words(html) - _FOOTER
+    assert not strange, sorted(strange)[:40]
+
+
+def test_non_ascii_survives(rendered_run):
+    text = _pdftotext(rendered_run / "report.pdf")
+    for char in ("≤", "≈", "−", "≥", "…", "→", "·", "°"):
+        assert char in text, char
+    fonts = subprocess.run([need("pdffonts"), str(rendered_run / "report.pdf")],
+                           capture_output=True, text=True, check=True).stdout
+    assert "DejaVu" in fonts
+    for line in fonts.splitlines()[2:]:
+        assert re.search(r"\byes\s+yes\b", line), line   # embedded, subset
+
+
+def test_every_experiment_and_section(rendered_run):
+    import json
+
+    text = _pdftotext(rendered_run / "report.pdf")
+    flat = re.sub(r"\s+", " ", text)
     results = json.loads((rendered_run / "results.json").read_text())
     for exp in results["experiments"]:
-        # the heading of each experiment: "<id> — <status>"
-        assert f"{exp['id']} — {exp['status']}" in text, exp["id"]
-        for criterion in exp["criteria"]:
-            assert criterion["metric"] in text
-    words = set(re.findall(r"\b(pass|fail|error)\b", text))
-    assert words == {"pass", "fail", "error"}
-    for section in ("Verdicts", "Rig parameters", "Citations", "Emulation against the real backhoe",
-                    "Trends over the runs", "SYNTHETIC"):
-        assert section in text
+        assert exp["id"] in flat, exp["id"]
+    for section in ("Verdicts", "Configuration read back", "Rig parameters", "Citations",
+                    "Emulation against the real backhoe", "Trends over the runs", "SYNTHETIC",
+                    "Fig. 34", "p. 55", "Driscoll 2005"):
+        assert section in flat, section
 
 
 def test_every_page_renders(rendered_run, tmp_path):
-    need("pdftoppm")
     info = subprocess.run([need("pdfinfo"), str(rendered_run / "report.pdf")],
                           capture_output=True, text=True, check=True).stdout
     pages = int(re.search(r"^Pages:\s+(\d+)", info, re.M).group(1))
-    assert pages >= 3
-    subprocess.run([need("pdftoppm"), "-r", "40", "-png", str(rendered_run / "report.pdf"),
+    assert pages >= 5
+    assert "A4" in info or re.search(r"595\.\d* x 841\.\d*", info)
+    subprocess.run([need("pdftoppm"), "-r", "30", "-png", str(rendered_run / "report.pdf"),
                     str(tmp_path / "page")], check=True, timeout=120, capture_output=True)
     rendered = sorted(tmp_path.glob("page-*.png"))
     assert len(rendered) == pages
     assert all(p.stat().st_size > 1000 for p in rendered)
 
 
-def test_vector_plots_and_embedded_text(rendered_run):
-    """Plots are vector paths, not images; text is in the PDF standard fonts (Helvetica)."""
-    fonts = subprocess.run([need("pdffonts"), str(rendered_run / "report.pdf")],
-                           capture_output=True, text=True, check=True).stdout
-    assert "Helvetica" in fonts
+def test_page_numbers(rendered_run):
+    pages = _pdftotext(rendered_run / "report.pdf", "-layout").split("\f")[:-1]
+    for n, page in enumerate(pages, start=1):
+        assert f"page {n} of {len(pages)}" in page
+
+
+def test_long_table_repeats_its_header_and_cuts_no_row(rendered_run, tmp_path):
+    """A verdict table over three pages: each page starts with the column names, then a
+    whole row (its figure id first), never the rest of a row cut by the page break."""
+    import json
+
+    from hilqual.report import build_reports
+
+    doc = json.loads((rendered_run / "results.json").read_text())
+    exp = doc["experiments"][0]
+    exp["criteria"] = [dict(c, figure=f"P{n}") for n in range(90) for c in exp["criteria"][:1]]
+    doc["experiments"] = [dict(exp, trace=None, frequency_responses=[])]
+    (tmp_path / "results.json").write_text(json.dumps(doc))
+    build_reports(tmp_path)
+    pages = _pdftotext(tmp_path / "report.pdf", "-layout").split("\f")[:-1]
+    header = re.compile(r"^\s*figure\s+experiment\s+metric\s+measured\s+expected\s+kind", re.M)
+    spanned = [p for p in pages if re.search(r"^\s*P\d+\s+P3-pressure-", p, re.M)]
+    assert len(spanned) >= 3
+    for page in spanned:
+        found = header.search(page)
+        assert found, page[:400]
+        first_row = next(line for line in page[found.end():].splitlines()[1:] if line.strip())
+        assert re.match(r"^\s*P\d+\s+P3-pressure-", first_row), first_row
+
+
+def test_broken_words_would_be_found(tmp_path):
+    """The check of test_no_word_broken finds a word a narrow cell breaks."""
+    import weasyprint
+
+    html = ('<table style="width: 14mm"><tr><td style="word-break: break-all">'
+            "requirement configuration</td></tr></table>")
+    weasyprint.HTML(string=html).write_pdf(tmp_path / "narrow.pdf")
+    pdf_words = _words(_pdftotext(tmp_path / "narrow.pdf", "-raw"))
+    assert pdf_words - _html_words(html)
+
+
+def test_plots_are_vector(rendered_run):
     images = subprocess.run([need("pdfimages"), "-list", str(rendered_run / "report.pdf")],
                             capture_output=True, text=True, check=True).stdout
     assert len(images.strip().splitlines()) <= 2  # header lines only: no raster images
 
 
-@pytest.mark.parametrize("word", ["Fig. 34", "p. 55", "Driscoll 2005"])
-def test_quotes_and_pages(rendered_run, word):
-    assert word in _text(rendered_run / "report.pdf")
+def test_hostile_text_in_pdf_is_text(hostile_run):
+    text = re.sub(r"\s+", " ", _pdftotext(hostile_run / "report.pdf"))
+    assert '<script>alert("x")</script>' in text
+    assert "{{ 7*7 }}" in text
+
+
+@pytest.mark.parametrize("missing", ["weasyprint"])
+def test_missing_weasyprint_is_said(rendered_run, monkeypatch, missing, tmp_path):
+    import builtins
+    import shutil
+
+    from hilqual.report.pdf import PdfUnavailable, render_pdf
+
+    real_import = builtins.__import__
+
+    def refuse(name, *args, **kwargs):
+        if name == missing:
+            raise OSError("cannot load library 'pango-1.0-0'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", refuse)
+    with pytest.raises(PdfUnavailable, match="install-system-deps.*libpango"):
+        render_pdf("<p>x</p>", tmp_path / "report.pdf")
+    assert not list(tmp_path.iterdir())
+    shutil.rmtree(tmp_path, ignore_errors=True)
