@@ -6,9 +6,9 @@ import subprocess
 import sys
 
 import pytest
+from demo_run import write_demo_run
 
 from hilqual import cli
-from hilqual.report.demo import write_demo_run
 
 
 def test_rerender_without_simulating(tmp_path, monkeypatch, capsys):
@@ -28,6 +28,7 @@ def test_rerender_without_simulating(tmp_path, monkeypatch, capsys):
     assert cli.main(["report", str(run_dir), "--no-pdf"]) == 0
     assert (run_dir / "report.html").stat().st_mtime_ns >= first
     assert (run_dir / "report.pdf").stat().st_size > 10_000
+    assert not [p for p in run_dir.iterdir() if p.name.endswith(".tmp")]
 
 
 def test_subprocess_end_to_end(tmp_path):
@@ -43,7 +44,10 @@ def test_subprocess_end_to_end(tmp_path):
     (lambda d: None, "no such run folder"),
     (lambda d: d.mkdir(), "no results.json"),
     (lambda d: (d.mkdir(), (d / "results.json").write_text("{not json")), "not valid JSON"),
-    (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": 2}')), "schema must be 1"),
+    (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": 3}')),
+     "schema must be 1 or 2"),
+    (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": 2, "experiments": {}}')),
+     "'experiments' must be a list"),
 ])
 def test_bad_run_folder_exits_2(tmp_path, capsys, make, message):
     run_dir = tmp_path / "run"
@@ -51,6 +55,7 @@ def test_bad_run_folder_exits_2(tmp_path, capsys, make, message):
     assert cli.main(["report", str(run_dir)]) == 2
     err = capsys.readouterr().err
     assert message in err and str(run_dir) in err
+    assert not run_dir.is_dir() or not (run_dir / "report.html").exists()
 
 
 def test_missing_trace_shown_rest_renders(tmp_path):
@@ -62,3 +67,18 @@ def test_missing_trace_shown_rest_renders(tmp_path):
     html = (run_dir / "report.html").read_text(encoding="utf-8")
     assert "trace file missing" in html and "S1-speed-chirp.csv" in html
     assert "B6-boom-stop-inertia" in html
+
+
+def test_pdf_unavailable_exits_1_with_the_html_written(tmp_path, monkeypatch, capsys):
+    from hilqual.report import pdf
+
+    def unavailable():
+        raise pdf.PdfUnavailable("report.pdf needs WeasyPrint and Pango (no pango); install "
+                                 "the system packages with .ci/install-system-deps")
+
+    monkeypatch.setattr(pdf, "_weasyprint", unavailable)
+    run_dir = write_demo_run(tmp_path / "run")
+    assert cli.main(["report", str(run_dir)]) == 1
+    captured = capsys.readouterr()
+    assert "install-system-deps" in captured.err and "report.html" in captured.out
+    assert (run_dir / "report.html").is_file() and not (run_dir / "report.pdf").exists()

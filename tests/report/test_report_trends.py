@@ -3,9 +3,10 @@
 import json
 import sqlite3
 
+from demo_run import write_demo_run
+
 from hilqual.report import build_reports
 from hilqual.report.content import build_content
-from hilqual.report.demo import write_demo_run
 from hilqual.report.run import read_history
 from hilqual.suite.store import record_run
 
