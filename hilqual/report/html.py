@@ -15,6 +15,8 @@ import os
 import tempfile
 from pathlib import Path
 
+import re
+
 import jinja2
 import markupsafe
 import matplotlib
@@ -22,7 +24,7 @@ from matplotlib.figure import Figure
 
 from hilqual.report.plots import RC_PARAMS, Plot
 
-__all__ = ["render_page", "render_html", "plot_svg", "plot_svgs", "svg_data_uri", "write_page",
+__all__ = ["render_page", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
            "write_text", "PLOT_WIDTH_IN"]
 
 #: width of a plot on screen [in] (at 96 px/in about 830 px)
@@ -58,14 +60,46 @@ _ENV.filters["breakable"] = breakable
 _ENV.filters["anchor"] = _anchor
 
 
+_NAME_ONLY_GROUP = re.compile(r'^\s*<g id="[^"]*">\s*$')
+
+
+def slim_svg(svg: bytes) -> bytes:
+    """matplotlib's SVG without its ``<metadata>`` and the ``<g id=...>`` wrappers that only
+    name an artist (about half the elements): the same drawing, which WeasyPrint lays out in
+    about three quarters of the time.
+
+    matplotlib writes one tag per line; the lines of a name-only group's start and end tags
+    are dropped (a stack matches them).  Anything unexpected returns ``svg`` unchanged.
+    """
+    out, stack, in_metadata = [], [], False
+    for line in svg.decode("utf-8").split("\n"):
+        stripped = line.strip()
+        if stripped == "<metadata>":
+            in_metadata = True
+        if in_metadata:
+            in_metadata = stripped != "</metadata>"
+            continue
+        if stripped.startswith("<g") and not stripped.endswith("/>"):
+            stack.append(bool(_NAME_ONLY_GROUP.match(line)))
+            if stack[-1]:
+                continue
+        elif stripped == "</g>":
+            if not stack:
+                return svg
+            if stack.pop():
+                continue
+        out.append(line)
+    return svg if stack or in_metadata else "\n".join(out).encode("utf-8")
+
+
 def plot_svg(plot: Plot) -> bytes:
-    """Draw one plot on a figure of its own and return the SVG."""
+    """Draw one plot on a figure of its own and return the (slimmed) SVG."""
     with matplotlib.rc_context(RC_PARAMS):
         fig = Figure(figsize=(PLOT_WIDTH_IN, plot.height_in))
         plot.draw(fig)
         buf = io.BytesIO()
         fig.savefig(buf, format="svg", metadata={"Date": None})
-    return buf.getvalue()
+    return slim_svg(buf.getvalue())
 
 
 _PENDING: list[Plot] = []  # the plots a forked worker draws (set before the fork)

@@ -6,8 +6,8 @@ page numbers, repeated table headers, no row or plot cut by a page break, no wor
 inside a cell), so both files say the same thing.  Text is real text in an embedded subset of
 DejaVu Sans (≤, ≈, − and the other non-ASCII characters survive); plots stay vector (SVG).
 WeasyPrint needs Pango (with HarfBuzz and fontconfig) from the system: on Debian
-``libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b fontconfig fonts-dejavu-core``
-(``.ci/install-system-deps``).
+``libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libharfbuzz-subset0 libfontconfig1
+libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def _weasyprint():
         raise PdfUnavailable(
             f"report.pdf needs WeasyPrint and Pango ({exc}); install the system packages "
             "with .ci/install-system-deps (Debian: libpango-1.0-0 libpangoft2-1.0-0 "
-            "libharfbuzz0b fontconfig fonts-dejavu-core)") from None
+            "libharfbuzz0b libharfbuzz-subset0 fonts-dejavu-core)") from None
     return weasyprint
 
 

@@ -29,7 +29,7 @@ __all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", 
            "sweep_trace_plot", "reference_plot", "trend_plots", "RC_PARAMS",
            "TRACE_COLUMNS_USED", "LEGEND_IN"]
 
-MAX_POINTS = 600                  # points per plotted line (min/max envelope of 300 buckets)
+MAX_POINTS = 400                  # points per plotted line (min/max envelope of 200 buckets)
 MAX_STEPS_MARKED = 6              # steps whose settling band is drawn
 LEGEND_IN = 2.3                   # room for the legends right of the axes [in]
 HEALTH_COLOR = "#d62728"
@@ -41,6 +41,9 @@ RC_PARAMS = {
     "ytick.labelsize": 7.0, "lines.linewidth": 0.9, "axes.grid": True, "grid.alpha": 0.3,
     "axes.spines.top": False, "axes.spines.right": False, "svg.hashsalt": "hilqual",
     "path.simplify": True,
+    # no tick marks (the grid shows where the ticks are): each mark is an SVG <use> element
+    # (xtick.major.bottom would hide the labels too)
+    "xtick.bottom": False, "ytick.left": False,
 }
 COLORS = {"reference": "#444444", "a": "#1f5fa8", "b": "#c0392b", "cmd": "#7d3c98",
           "band": "#2e8b57", "ref_trace": "#111111", "emu": "#e67e22"}

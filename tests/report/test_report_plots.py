@@ -144,3 +144,32 @@ def test_axis_label(column, label):
     ("torque_cmd_b_nm", "B (cap) torque command"), ("env_velocity_m_s", "environment velocity")])
 def test_signal_label(column, label):
     assert plots.signal_label(column) == label
+
+
+def test_tick_labels_without_tick_marks(trace_fig):
+    """The grid shows the ticks; their labels are drawn, their marks (SVG <use>) are not."""
+    for ax in trace_fig.axes:
+        assert [t for t in ax.get_yticklabels() if t.get_visible() and t.get_text()]
+    assert [t for t in trace_fig.axes[-1].get_xticklabels() if t.get_text()]
+
+
+def test_slim_svg_keeps_the_drawing():
+    import io
+    import xml.etree.ElementTree as ET
+
+    from hilqual.report.html import plot_svg, slim_svg
+
+    svg = plot_svg(plots.time_trace(_step_frame(), "P3-demo"))
+    root = ET.fromstring(svg)                            # well-formed
+    tags = [el.tag.split("}")[1] for el in root.iter()]
+    assert "metadata" not in tags and tags.count("text") > 20 and "use" not in tags
+    assert not [el for el in root.iter() if el.tag.endswith("}g") and set(el.attrib) == {"id"}]
+    fig = Figure()
+    fig.subplots().plot([1, 2])
+    buf = io.BytesIO()
+    fig.savefig(buf, format="svg")
+    full = buf.getvalue()
+    paths = ET.fromstring(full).iter("{http://www.w3.org/2000/svg}path")
+    slim_paths = ET.fromstring(slim_svg(full)).iter("{http://www.w3.org/2000/svg}path")
+    assert [p.attrib for p in paths] == [p.attrib for p in slim_paths]
+    assert slim_svg(b"<svg>\n<g id='x'>\n</svg>") == b"<svg>\n<g id='x'>\n</svg>"  # unbalanced
