@@ -9,8 +9,8 @@ and writes one HTML page and its PDF (the same page laid out by WeasyPrint).
 Modules: :mod:`.run` (reading the run folder), :mod:`.verdicts` (the gate, the fidelity
 score, criterion rows and margins), :mod:`.sections` (experiments and sweeps),
 :mod:`.backhoe` (the real-backhoe records), :mod:`.content` (everything the report says),
-:mod:`.plots` (drawing), :mod:`.html` and :mod:`.pdf` (the writers), :mod:`.sweep` (a sweep
-folder's page).
+:mod:`.plots` and :mod:`.series` (drawing), :mod:`.html` and :mod:`.pdf` (the writers),
+:mod:`.sweep` (a sweep folder's page).
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ import numpy as np
 from hilqual.errors import HilqualError
 from hilqual.qualify.features import band_text
 from hilqual.qualify.text import format_value
-from hilqual.report import plots
+from hilqual.report import series
 from hilqual.report.run import TIME_COLUMN, finite, read_trace_columns
 from hilqual.report.verdicts import DASH, text_or_dash
 from hilqual.units import pa_to_psi
@@ -112,7 +112,7 @@ def _comparison(record: dict, cmp: dict, frames: dict) -> dict:
     name = str(record.get("reference") or "")
     return {"reference": name, "kind": str(record.get("kind") or ""), "experiment": exp_id,
             "error": str(cmp.get("error") or ""), "rows": [_column_row(c) for c in columns],
-            "plots": [plots.reference_plot(name, exp_id, lines)] if lines else []}
+            "plots": [series.reference_plot(name, exp_id, lines)] if lines else []}
 
 
 def reference_part(results: dict, frames: dict) -> dict:

@@ -21,7 +21,7 @@ import numpy as np
 import hilqual
 from hilqual.errors import HilqualError
 from hilqual.qualify.figures import load_figures, metric_unit
-from hilqual.report import backhoe, plots, sections
+from hilqual.report import backhoe, plots, sections, series
 from hilqual.report.run import RunData, finite, load_run, read_history
 from hilqual.report.verdicts import (DASH, MARGIN_LEGEND, criterion_row, fidelity_view,
                                      gate_view, text_or_dash)
@@ -150,17 +150,17 @@ def _trends(run: RunData, unit_of) -> dict:
     if history.frame.empty:
         return trends
     trends["runs"] = int(history.frame["run"].nunique())
-    series = _trend_series(history.frame, wanted)
+    chosen = _trend_series(history.frame, wanted)
     if trends["runs"] < 2:
         trends["message"] = "only one run in the history so far: trends appear from the second"
-    elif not series:
+    elif not chosen:
         trends["message"] = "the history holds none of this run's metrics in two runs yet"
     else:
-        trends["message"] = (f"{len(series)} of {len(wanted)} checked metrics, those that "
+        trends["message"] = (f"{len(chosen)} of {len(wanted)} checked metrics, those that "
                              f"moved most across the runs first (at most {MAX_TREND_SERIES}); "
                              "every value is in the history.")
-        trends["plots"] = plots.trend_plots(history.frame, series,
-                                            str(run.results.get("run_id", "")))
+        trends["plots"] = series.trend_plots(history.frame, chosen,
+                                             str(run.results.get("run_id", "")))
     return trends
 
 

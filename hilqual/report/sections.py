@@ -11,7 +11,7 @@ from pathlib import Path
 from hilqual.errors import HilqualError, InputError
 from hilqual.qualify.features import first_number
 from hilqual.qualify.text import format_value
-from hilqual.report import plots
+from hilqual.report import plots, series
 from hilqual.report.run import RunData, finite, inside, read_frequency_response, read_trace_columns
 from hilqual.report.verdicts import DASH, OUTCOME_LABELS, criterion_row, text_or_dash
 from hilqual.units import parse_quantity
@@ -239,7 +239,7 @@ def sweep_groups(run: RunData, unit_of) -> list[dict]:
             pts = [(x, label, float(v) if finite(v) else float("nan"))
                    for x, label, v in zip(xs, labels, values)]
             if len(group) < 4:
-                group.append(plots.sweep_plot(exp["id"], key, pts, metric,
+                group.append(series.sweep_plot(exp["id"], key, pts, metric,
                                               unit_of(exp["id"], metric),
                                               _real_point(features, exp["id"], key, metric)))
         group += _sweep_trace_plots(run, exp, key, labels)
@@ -259,5 +259,5 @@ def _sweep_trace_plots(run: RunData, exp: dict, key: str, labels: list[str]) -> 
             continue
     for column in ("pressure_b_pa", "pressure_a_pa"):
         if len(traced) > 1 and all(column in frame.columns for _, frame in traced):
-            return [plots.sweep_trace_plot(exp["id"], key, traced, column)]
+            return [series.sweep_trace_plot(exp["id"], key, traced, column)]
     return []
