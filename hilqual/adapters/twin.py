@@ -53,6 +53,10 @@ class TwinAdapter:
 
     def run(self, experiment_id: str, scenario, seed: int) -> pd.DataFrame:
         """Simulate ``scenario`` (seeded sensor noise); see :func:`hilqual.rig.simulate`."""
+        from hilqual import citations
+
+        for key in ("Driscoll2005", "Manring2002", "Karnopp1985"):  # the rig, its gear ripple
+            citations.register(key)                                  # and its stick-slip friction
         trace = simulate(self._rig, scenario, seed=seed, tables=self._tables)
         trace.attrs["experiment"] = experiment_id
         return trace

@@ -293,6 +293,9 @@ class BackhoeBoom(Environment):
         return None
 
     def params_array(self) -> np.ndarray:
+        from hilqual import citations
+
+        citations.register("Kontz2005")  # the boom model (thesis Fig. 52)
         v = self.values
         params = np.zeros(N_PARAMS)
         params[P_INERTIA], params[P_MASS] = v["inertia"], v["boom_mass"]

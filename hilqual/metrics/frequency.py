@@ -164,6 +164,7 @@ def frequency_response(
     TraceError
         The record is too short for ``f_min_hz`` or for any estimate.
     """
+    _cite()
     t = as_time(t)
     u = as_signal(u, t, input_name)
     y = as_signal(y, t, output_name)
@@ -171,22 +172,34 @@ def frequency_response(
     dt = sample_period(t)
     nperseg = _segment_samples(t.size, dt, segment_s, f_min_hz, output_name)
     u, y = _pad(u, nperseg), _pad(y, nperseg)
-    kw = dict(fs=1.0 / dt, window=window, nperseg=nperseg,
-              noverlap=int(round(OVERLAP * nperseg)))
-    f, p_uu = scipy.signal.welch(u, **kw)
-    _, p_yy = scipy.signal.welch(y, **kw)
-    _, p_uy = scipy.signal.csd(u, y, **kw)
-    f, p_uu, p_yy, p_uy = f[1:], p_uu[1:], p_yy[1:], p_uy[1:]
+    f, h, coh, p_uu = _h1(u, y, dict(fs=1.0 / dt, window=window, nperseg=nperseg,
+                                     noverlap=int(round(OVERLAP * nperseg))))
     power = p_uu > 0
-    h = np.divide(p_uy, p_uu, out=np.zeros_like(p_uy), where=power)
-    denom = p_uu * p_yy
-    coh = np.divide(np.abs(p_uy) ** 2, denom, out=np.zeros_like(p_uu), where=denom > 0)
     f_lo = MIN_PERIODS / (nperseg * dt) if f_min_hz is None else f_min_hz
     f_hi = np.inf if f_max_hz is None else f_max_hz
     floor = p_uu.max() * 10 ** (input_floor_db / 10)
     valid = (f >= f_lo * (1 - 1e-9)) & (f <= f_hi) & (coh >= coherence_min) & (p_uu >= floor)
     valid &= power
     return FrequencyResponse(f, h, coh, valid, 1.0 / dt, nperseg * dt)
+
+
+def _cite() -> None:
+    from hilqual import citations
+
+    citations.register("Welch1967")  # Welch-averaged H1 estimate (Bendat & Piersol)
+    citations.register("Bendat2010")
+
+
+def _h1(u: np.ndarray, y: np.ndarray, welch: dict):
+    """Bins (DC dropped), H1 = P_uy / P_uu, coherence |P_uy|² / (P_uu P_yy), and P_uu."""
+    f, p_uu = scipy.signal.welch(u, **welch)
+    _, p_yy = scipy.signal.welch(y, **welch)
+    _, p_uy = scipy.signal.csd(u, y, **welch)
+    f, p_uu, p_yy, p_uy = f[1:], p_uu[1:], p_yy[1:], p_uy[1:]
+    h = np.divide(p_uy, p_uu, out=np.zeros_like(p_uy), where=p_uu > 0)
+    denom = p_uu * p_yy
+    coh = np.divide(np.abs(p_uy) ** 2, denom, out=np.zeros_like(p_uu), where=denom > 0)
+    return f, h, coh, p_uu
 
 
 def _pad(x: np.ndarray, nperseg: int) -> np.ndarray:

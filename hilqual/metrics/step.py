@@ -134,22 +134,11 @@ def detect_step_time(t, u, *, name: str = "input") -> float:
     return float(t[int(np.argmax(du)) + 1])
 
 
-def step_metrics(
-    t,
-    y,
-    *,
-    u=None,
-    t_step: float | None = None,
-    band: float = 0.02,
-    rise_limits: tuple[float, float] = (0.1, 0.9),
-    initial_window_s: float | None = None,
-    final_window_s: float | None = None,
-    noise_sigmas: float = 5.0,
-    delay_fraction: float = 0.01,
-    unit: str = "",
-    name: str = "output",
-    input_name: str = "input",
-) -> StepMetrics:
+def step_metrics(t, y, *, u=None, t_step: float | None = None, band: float = 0.02,
+                 rise_limits: tuple[float, float] = (0.1, 0.9),
+                 initial_window_s: float | None = None, final_window_s: float | None = None,
+                 noise_sigmas: float = 5.0, delay_fraction: float = 0.01, unit: str = "",
+                 name: str = "output", input_name: str = "input") -> StepMetrics:
     """Step-response metrics of ``y`` (optionally with its command ``u``).
 
     Parameters
@@ -187,11 +176,7 @@ def step_metrics(
     t = as_time(t)
     y = as_signal(y, t, name)
     _check_options(band, rise_limits)
-    if u is not None:
-        u = as_signal(u, t, input_name)
-        if t_step is None:
-            t_step = detect_step_time(t, u, name=input_name)
-    t_step = float(t[0]) if t_step is None else float(t_step)
+    u, t_step = _command_and_step(t, u, t_step, input_name)
     post = t >= t_step
     if np.count_nonzero(post) < 3 or t_step > t[-1]:
         raise TraceError(f"step time {t_step:g} s leaves fewer than 3 samples after it", key=name)
@@ -207,6 +192,16 @@ def step_metrics(
         t_step_s=t_step, initial_value=y0, final_value=y1, step_size=y1 - y0, band=band,
         steady_state_error=sse, noise_std=noise, reasons=reasons, unit=unit, **values,
     )
+
+
+def _command_and_step(t, u, t_step, input_name: str):
+    """The checked command (or None) and the step time: given, the command's largest jump, or
+    the first sample."""
+    if u is not None:
+        u = as_signal(u, t, input_name)
+        if t_step is None:
+            t_step = detect_step_time(t, u, name=input_name)
+    return u, float(t[0]) if t_step is None else float(t_step)
 
 
 def _check_options(band: float, rise_limits) -> None:

@@ -246,6 +246,9 @@ def funnel_check(t_ref, y_ref, t_test, y_test, *, atol_t: float = 0.0, atol_y: f
     atol_y, rtol_y : float, default 0
         Half-height: ``max(atol_y, rtol_y * (max(y_ref) - min(y_ref)))`` [signal units].
     """
+    from hilqual import citations
+
+    citations.register("LBNLFunnel")
     if min(atol_t, atol_y, rtol_y) < 0:
         raise ValueError("funnel tolerances must be >= 0")
     t_r = as_time(t_ref, f"{ref_name} time")

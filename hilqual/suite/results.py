@@ -21,18 +21,18 @@ from typing import Any, Sequence
 from hilqual.fileio import write_atomic
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome, required_verdicts
 
-__all__ = ["experiment_entry", "build_results", "write_results", "write_junit",
+__all__ = ["experiment_entry", "build_results", "clean", "write_results", "write_junit",
            "SCHEMA"]
 
 SCHEMA = 2
 
 
-def _clean(value: Any) -> Any:
+def clean(value: Any) -> Any:
     """JSON-safe: NaN/inf → None, numpy scalars → float, recursively."""
     if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
+        return {k: clean(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
+        return [clean(v) for v in value]
     if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
         return value
     if isinstance(value, float) or hasattr(value, "dtype"):
@@ -60,6 +60,7 @@ def _metric_entry(spec, outcome: Outcome) -> dict:
         notes += [m.note for m in points if m and m.note]
         unit = next((m.unit for m in points if m), unit)
     entry = {"value": per_seed[0] if per_seed else None, "unit": unit, "kind": spec.kind,
+             "input": spec.input, "output": spec.output,
              "window": list(spec.window) if spec.window else None,
              "options": dict(spec.options), "per_seed": per_seed}
     if reasons:
@@ -99,7 +100,7 @@ def experiment_entry(outcome: Outcome, run_dir: Path) -> dict:
         "expected_unfit": exp.expected_unfit, "health": _health_entry(outcome),
         "metrics": {spec.name: _metric_entry(spec, outcome) for spec in exp.metrics},
         "criteria": [_criterion_entry(c) for c in outcome.criteria],
-        "trace": traces[0] if traces else None,
+        "trace": traces[0] if traces else None, "trace_seed": outcome.seeds[0],
         "frequency_responses": [{**f, "file": _relative(f["file"], run_dir)}
                                 for p in first for f in p.frequency_responses],
     }
@@ -151,7 +152,7 @@ def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
         "reference_features": reference_features or [],
         "experiments": [experiment_entry(o, run_dir) for o in outcomes],
     }
-    return _clean(document)
+    return clean(document)
 
 
 def write_results(document: dict, run_dir: Path) -> Path:

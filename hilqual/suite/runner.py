@@ -78,6 +78,7 @@ class TaskResult:
     wall_s: float = 0.0
     trace: str | None = None
     frequency_responses: list[dict] = field(default_factory=list)
+    citations: list[str] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -196,11 +197,14 @@ def run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
     result = TaskResult(task.experiment_id, task.point, task.run_seed)
     try:
+        from hilqual import citations
         from hilqual.adapters import make_adapter
 
         experiment = load_experiment(task.source, overrides=task.experiment_overrides)
         adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
-        run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+        with citations.collecting() as used:  # the models and metrics that ran say who they follow
+            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+        result.citations = list(used)
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)

@@ -234,6 +234,41 @@ def _rig_info(adapter, rig_file_sha: str, overrides: dict) -> dict:
     return info
 
 
+def _citations(task_results) -> list[dict]:
+    """The sources the models and metrics that ran registered (hilqual.citations)."""
+    from hilqual import citations
+
+    return citations.entries(key for r in task_results for key in r.citations)
+
+
+def _add_references(document: dict, run_dir: Path) -> None:
+    """The real-backhoe features and reference-trace comparisons of the run (the report only
+    reads them)."""
+    import pandas as pd
+
+    from hilqual import citations
+    from hilqual.qualify.comparison import reference_comparisons
+    from hilqual.qualify.features import evaluate_features
+    from hilqual.suite.results import clean
+
+    def trace_of(experiment_id: str):
+        entry = next((e for e in document["experiments"] if e["id"] == experiment_id), None)
+        path = run_dir / entry["trace"] if entry and entry.get("trace") else None
+        return pd.read_csv(path) if path is not None and path.is_file() else None
+
+    features = evaluate_features(document["experiments"])
+    health = {e["id"]: e for e in document["experiments"]}
+    for record in features:  # a feature read off an unhealthy run is an error, as a criterion
+        exp = health.get(record["experiment"])
+        if exp and not exp.get("expected_unfit") and exp["health"]["verdict"] != "pass":
+            record["verdict"], record["note"] = "error", exp["health"]["reason"]
+    document["reference_features"] = clean(features)
+    document["reference_comparisons"] = clean(reference_comparisons(document["experiments"], trace_of))
+    if document["reference_features"]:
+        document["citations"] += [e for e in citations.entries(["DeereBackhoe2005"])
+                                  if e not in document["citations"]]
+
+
 def _rig_parameters(rig) -> list[dict]:
     from hilqual.rig.params import RIG_SCHEMA
 
@@ -261,14 +296,32 @@ def _sigterm_as_interrupt(signum, frame):
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-def run_session(options: SessionOptions,
-                progress: Callable[[Any, Any, int, int], None] | None = None) -> SessionResult:
-    """Validate, run, evaluate and write one run; returns the exit code and the document."""
+@dataclass
+class _Plan:
+    """Everything a run needs, validated before anything runs."""
+
+    options: SessionOptions
+    figures: Any
+    figures_file: Path
+    experiments: tuple
+    catalogue: dict
+    adapter: Any
+    rig_overrides: dict
+    seeds: tuple[int, ...]
+    run_id: str
+    run_dir: Path
+    tasks: list
+    rig_file_sha: str
+    baseline: dict | None
+    baseline_values: dict
+
+
+def _plan(options: SessionOptions) -> _Plan:
+    """Load and check the figures, the catalogue, the rig, the overrides and the baseline."""
     figures_file = Path(options.figures) if options.figures else FIGURES_FILE
     figures = load_figures(figures_file)
     catalogue = load_catalogue(options.catalogue, figures=figures)
     experiments = _select(catalogue, options)
-    partial = len(experiments) != len(catalogue)
     rig_spec = options.rig or str(experiments[0].rig_path)
     base = make_adapter(rig_spec)
     rig_overrides, exp_overrides = split_overrides(options.sets)
@@ -282,47 +335,68 @@ def run_session(options: SessionOptions,
     rig_file_sha = _rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
     baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha, seeds)
+    info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
+            "figures": str(figures_file), "partial": len(experiments) != len(catalogue),
+            "selection": options.pattern or (" ".join(options.ids) if options.ids else None),
+            "experiments": [e.id for e in experiments]}
+    return _Plan(options, figures, figures_file, experiments, info, adapter, rig_overrides,
+                 seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values)
+
+
+def _execute(plan: _Plan, progress) -> list:
+    """Calibrate the twin once, then run every task on the executor."""
+    if plan.adapter.kind == "twin":
+        for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
+                                       for t in plan.tasks}):
+            prepare_rig(path, dict(overrides))
+    done = [0]
+
+    def _tick(task, result):
+        done[0] += 1
+        if progress:
+            progress(task, result, done[0], len(plan.tasks))
+
+    return run_tasks(plan.tasks, jobs=max(1, plan.options.jobs), progress=_tick,
+                     scheduler=plan.options.scheduler)
+
+
+def _document(plan: _Plan, task_results, started_at: str):
+    """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document."""
+    options = plan.options
+    outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
+                                    fitted=_fitted(plan.experiments, plan.adapter),
+                                    strict=options.strict)
+    regressions = find_regressions(outcomes, plan.baseline_values, plan.figures)
+    counted = gate_failures(outcomes)
+    exit_code = EXIT_FAIL if counted or regressions else EXIT_OK
+    document = results_io.build_results(
+        outcomes, run_id=plan.run_id, started_at=started_at, finished_at=_now(),
+        seeds=plan.seeds, rig=_rig_info(plan.adapter, plan.rig_file_sha, plan.rig_overrides),
+        catalogue=plan.catalogue, version=__version__, run_dir=plan.run_dir,
+        regressions=regressions, counted=counted, baseline=plan.baseline,
+        strict=options.strict, exit_code=exit_code, citations=_citations(task_results))
+    _add_references(document, plan.run_dir)
+    return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
+                         plan.baseline)
+
+
+def run_session(options: SessionOptions,
+                progress: Callable[[Any, Any, int, int], None] | None = None) -> SessionResult:
+    """Validate, run, evaluate and write one run; returns the exit code and the document."""
+    plan = _plan(options)
     started_at = _now()
     previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     try:
-        if adapter.kind == "twin":
-            for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                           for t in tasks}):
-                prepare_rig(path, dict(overrides))
-        done = [0]
-
-        def _tick(task, result):
-            done[0] += 1
-            if progress:
-                progress(task, result, done[0], len(tasks))
-
-        task_results = run_tasks(tasks, jobs=max(1, options.jobs), progress=_tick,
-                                 scheduler=options.scheduler)
-        outcomes = evaluate_experiments(experiments, task_results, figures, seeds=seeds,
-                                        fitted=_fitted(experiments, adapter), strict=options.strict)
-        regressions = find_regressions(outcomes, baseline_values, figures)
-        counted = gate_failures(outcomes)
-        exit_code = EXIT_FAIL if counted or regressions else EXIT_OK
-        rig_info = _rig_info(adapter, rig_file_sha, rig_overrides)
-        catalogue_info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
-                          "figures": str(figures_file),
-                          "partial": partial, "selection": options.pattern or
-                          (" ".join(options.ids) if options.ids else None),
-                          "experiments": [e.id for e in experiments]}
-        document = results_io.build_results(
-            outcomes, run_id=run_id, started_at=started_at, finished_at=_now(),
-            seeds=seeds, rig=rig_info, catalogue=catalogue_info, version=__version__,
-            run_dir=run_dir, regressions=regressions, counted=counted, baseline=baseline,
-            strict=options.strict, exit_code=exit_code)
+        result = _document(plan, _execute(plan, progress), started_at)
         with _signals_blocked():
-            results_io.write_junit(document, run_dir)
-            results_io.write_results(document, run_dir)
+            results_io.write_junit(result.document, plan.run_dir)
+            results_io.write_results(result.document, plan.run_dir)
             if options.record and options.history is not None:
-                store.record_run(options.history, document, finished_at=_now(),
-                                 exit_code=exit_code)
+                store.record_run(options.history, result.document, finished_at=_now(),
+                                 exit_code=result.exit_code)
     finally:
         signal.signal(signal.SIGTERM, previous)
-    return SessionResult(exit_code, run_dir, document, outcomes, regressions, counted, baseline)
+    return result
 
 
 def environment_is_ci() -> bool:

@@ -20,10 +20,12 @@ def _history(run_dir, runs=3):
         doc["started_at"] = f"2026-12-1{n}T00:00:00+00:00"
         for exp in doc["experiments"]:
             for entry in exp["metrics"].values():
+                scale = 1 + 0.05 * n
                 if isinstance(entry["value"], float):
-                    entry["value"] *= 1 + 0.05 * n
-        record_run(path, doc, rig_file_sha256="x", overrides={}, finished_at=doc["started_at"],
-                   exit_code=1)
+                    entry["value"] *= scale
+                entry["per_seed"] = [v * scale if isinstance(v, float) else v
+                                     for v in entry.get("per_seed", [entry["value"]])]
+        record_run(path, doc, finished_at=doc["started_at"], exit_code=1)
     return path
 
 
