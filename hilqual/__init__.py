@@ -5,11 +5,7 @@ The simulated rig is a digital twin of the 2005 Georgia Tech motor-pair HIL rig
 Simulator*, M.S. thesis, Georgia Tech, 2005).
 """
 
-from hilqual._jit_cache import configure_jit_cache
-
-configure_jit_cache()
-
-from hilqual.errors import (  # noqa: E402
+from hilqual.errors import (
     CatalogueError,
     HilqualError,
     InputError,

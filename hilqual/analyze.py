@@ -1,4 +1,4 @@
-"""``hilqual analyze``: metrics of a recorded or simulated trace (DESIGN.md §9).
+"""Metrics of a recorded or simulated trace, as ``hilqual analyze`` gives them (DESIGN.md §9).
 
 ::
 
@@ -19,59 +19,21 @@ where a nan value is ``null`` and carries ``"reason"``.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 
 import numpy as np
 
-from hilqual.errors import InputError, TraceError
+from hilqual.errors import InputError
 from hilqual.metrics import chirp_metrics, oscillation_metrics, step_metrics
 from hilqual.metrics.step import detect_step_time
-from hilqual.traceio import TIME_COLUMN, read_trace
 
-__all__ = [
-    "add_arguments", "run", "analyze_trace", "metrics_document", "format_table", "unit_of",
-]
+__all__ = ["analyze_trace", "metrics_document", "format_table", "unit_of", "KINDS"]
 
 KINDS = ("step", "chirp", "oscillation")
 
 #: unit suffixes of trace columns (docs/CONTRACTS.md) -> unit shown for signal-valued metrics
 _SUFFIX_UNITS = {"_pa": "Pa", "_psi": "psi", "_rad_s": "rad/s", "_nm": "N·m", "_v": "V",
                  "_m3_s": "m³/s", "_m_s": "m/s", "_m": "m", "_c": "°C"}
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``analyze`` options to ``parser``."""
-    parser.add_argument("trace", help="trace file (.csv or .mat)")
-    parser.add_argument("--input", required=True, metavar="COL", help="input (command) column")
-    parser.add_argument("--output", required=True, metavar="COL", help="output (response) column")
-    parser.add_argument("--kind", required=True, choices=KINDS, help="what the trace holds")
-    parser.add_argument("--band", type=float, default=0.02, metavar="FRACTION",
-                        help="settling band as a fraction of the step (default 0.02)")
-    parser.add_argument("--t-step", type=float, default=None, metavar="SECONDS",
-                        help="step (or oscillation start) time; default from the input")
-    parser.add_argument("--time", default=TIME_COLUMN, metavar="COL",
-                        help=f"time column [s] (default {TIME_COLUMN})")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``hilqual analyze``; returns the exit code (0)."""
-    if not 0.0 < args.band < 1.0:
-        raise InputError(f"must be a fraction in (0, 1), got {args.band}", key="--band")
-    frame = read_trace(args.trace, time=args.time, columns=[args.input, args.output])
-    t = frame[args.time].to_numpy(dtype=float)
-    u = frame[args.input].to_numpy(dtype=float)
-    y = frame[args.output].to_numpy(dtype=float)
-    try:
-        result = analyze_trace(t, u, y, kind=args.kind, band=args.band, t_step=args.t_step,
-                               input_name=args.input, output_name=args.output)
-    except TraceError as exc:
-        raise TraceError(exc.problem, file=args.trace, key=exc.key) from None
-    document = metrics_document(result)
-    print(json.dumps(document, indent=2) if args.json else format_table(document))
-    return 0
 
 
 def analyze_trace(t, u, y, *, kind: str, band: float = 0.02, t_step: float | None = None,

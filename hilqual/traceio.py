@@ -35,13 +35,13 @@ import numpy as np
 import pandas as pd
 import scipy.io
 
+from hilqual.columns import TIME_COLUMN
 from hilqual.errors import TraceError
 from hilqual.metrics._validate import as_time
 
 __all__ = ["read_trace", "check_trace", "TIME_COLUMN"]
 
 #: default name of the time column [s]
-TIME_COLUMN = "time_s"
 
 
 def read_trace(path, *, time: str = TIME_COLUMN, columns: Iterable[str] = ()) -> pd.DataFrame:

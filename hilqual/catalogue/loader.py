@@ -25,8 +25,9 @@ from hilqual.catalogue.schema import SECTION_EXAMPLES, Experiment, consistency_p
 from hilqual.catalogue.signals import SIGNAL_EXAMPLES, catalogue_error_from_validation
 from hilqual.errors import CatalogueError
 from hilqual.qualify.criteria import Approx, AtLeast, AtMost, Between, Trend
-from hilqual.qualify.figures import REFERENCE_DATA, Check, FigureTable, load_figures
+from hilqual.qualify.figures import Check, FigureTable, load_figures
 from hilqual.units import parse_any_quantity
+from hilqual.paths import RIGS_DIR
 
 __all__ = [
     "RIGS_DIR",
@@ -41,7 +42,6 @@ __all__ = [
 ]
 
 #: Where rig names resolve: ``rig = "gatech-2005"`` → ``reference_data/rigs/gatech-2005.toml``.
-RIGS_DIR = REFERENCE_DATA / "rigs"
 
 
 def _fail(problem: str, file, experiment: str | None, key: str | None,

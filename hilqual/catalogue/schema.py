@@ -51,6 +51,9 @@ Top level
 ``[sweep]``
     ``"dotted.key" = [value, ...]``: run the experiment once per combination; the key must
     exist in the file (``environment.inertia``) or address the rig (``rig.…``)
+
+The module is longer than 450 lines because the experiment schema is one model: its
+sections, their validators and the cross-key checks read together.
 """
 
 from __future__ import annotations

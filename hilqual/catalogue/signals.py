@@ -24,6 +24,10 @@ chirp      ``offset``, ``amplitude``, ``f0``, ``f1``, ``start``, ``stop``,
            ``sweep = "linear" | "logarithmic"``; ``offset`` outside [start, stop]
 sequence   ``points = [[time, level], ...]``, ``interpolation = "previous" | "linear"``
 ========== ===================================================================================
+
+The module is longer than 450 lines because it is one concept -- the seven signal kinds
+of the catalogue, their shared unit and range validation, and the error messages that
+name the key -- and a kind is read most easily next to the others.
 """
 
 from __future__ import annotations

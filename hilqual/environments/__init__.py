@@ -15,13 +15,17 @@ Building one::
     environment_step(env.kind, params, state, measured, out, 1e-3)
 """
 
-from hilqual.environments.backhoe import BackhoeBoom
-from hilqual.environments.base import Environment, PortModes
-from hilqual.environments.cylinder import (
+from hilqual._jit_cache import configure_jit_cache
+
+configure_jit_cache()  # before any compiled step function is defined
+
+from hilqual.environments.backhoe import BackhoeBoom  # noqa: E402
+from hilqual.environments.base import Environment, PortModes  # noqa: E402
+from hilqual.environments.cylinder import (  # noqa: E402
     InfiniteCylinderFlowToPressure,
     InfiniteCylinderPressureToFlow,
 )
-from hilqual.environments.dispatch import (
+from hilqual.environments.dispatch import (  # noqa: E402
     ENVIRONMENTS,
     KIND_BACKHOE_BOOM,
     KIND_CYLINDER_FLOW_TO_PRESSURE,

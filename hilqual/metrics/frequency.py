@@ -27,6 +27,10 @@ Non-uniformly sampled records are resampled onto their median sample period
 signal loses its mean and is padded with half a segment of zeros at both ends
 (see :func:`_pad`): on a 10 s chirp this takes the error of the lowest bins
 from about 20 % to below 1 %.
+
+The module is longer than 450 lines because the frequency-response estimate, its
+bandwidths, slope and second-order fit share their validity mask and are one metric family
+(scipy.signal's spectral module is of the same size).
 """
 
 from __future__ import annotations

@@ -32,6 +32,7 @@ from hilqual.qualify.criteria import (
     Trend,
 )
 from hilqual.units import METRIC_UNITS, metric_unit, parse_any_quantity
+from hilqual.paths import FIGURES_FILE, REFERENCE_DATA
 
 __all__ = [
     "REFERENCE_DATA",
@@ -48,10 +49,6 @@ __all__ = [
     "parse_band",
 ]
 
-#: ``reference_data/`` of the repository (next to the ``hilqual`` package).
-REFERENCE_DATA = Path(__file__).resolve().parents[2] / "reference_data"
-#: The default reference-figure file.
-FIGURES_FILE = REFERENCE_DATA / "thesis" / "figures.toml"
 
 _ID_RE = re.compile(r"^[A-Z][0-9]{1,2}$")
 

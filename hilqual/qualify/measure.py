@@ -17,6 +17,9 @@ reason (its criterion becomes an ``error``):
 Kinds (options in :mod:`hilqual.qualify.options`): ``step``, ``chirp``, ``effort``, ``delay``,
 ``noise``, ``tracking``, ``peak``, ``min``, ``mean``, ``slope``, ``steady_state``,
 ``oscillation``, ``rig_parameter``, ``compare_reference``, ``emulation``.
+
+The module is longer than 450 lines because it maps every one of the fifteen metric kinds
+to its metric call in one place (one function per kind, as the table of kinds reads).
 """
 
 from __future__ import annotations

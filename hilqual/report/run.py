@@ -20,12 +20,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hilqual.columns import TIME_COLUMN
 from hilqual.errors import InputError, TraceError
 from hilqual.qualify.text import finite
 
-#: the time column of every trace (hilqual.traceio.TIME_COLUMN; not imported from there, which
-#: loads scipy through hilqual.metrics, a second of the report's start-up)
-TIME_COLUMN = "time_s"
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
            "git_commit", "read_frequency_response", "inside", "finite", "RESULTS_SCHEMAS",

@@ -11,9 +11,13 @@ Layers (STYLE.md example 1): :mod:`~hilqual.rig.physics` (pure functions),
 :mod:`~hilqual.rig.calibration` (lookup tables from calibration runs).
 """
 
-from hilqual.rig.engine import TRACE_COLUMNS
-from hilqual.rig.params import RIG_SCHEMA, RigParameters, default_rig_path, load_rig
-from hilqual.rig.simulate import PortSetup, Scenario, simulate
+from hilqual._jit_cache import configure_jit_cache
+
+configure_jit_cache()  # before any compiled function of the rig is defined
+
+from hilqual.rig.engine import TRACE_COLUMNS  # noqa: E402
+from hilqual.rig.params import RIG_SCHEMA, RigParameters, default_rig_path, load_rig  # noqa: E402
+from hilqual.rig.simulate import PortSetup, Scenario, simulate  # noqa: E402
 
 __all__ = ["load_rig", "RigParameters", "RIG_SCHEMA", "default_rig_path", "simulate", "Scenario", "PortSetup",
            "TRACE_COLUMNS", "calibrated_tables"]

@@ -18,13 +18,11 @@ from pathlib import Path
 from hilqual.errors import InputError
 from hilqual.fileio import write_atomic
 from hilqual.qualify.criteria import check_regression
-from hilqual.qualify.figures import REFERENCE_DATA, load_figures
+from hilqual.qualify.figures import load_figures
+from hilqual.paths import APPROVED_DIR
 
 __all__ = ["APPROVED_DIR", "approved_path", "approved_document", "write_approved",
            "check_approved", "read_run"]
-
-#: where the approved verdicts live
-APPROVED_DIR = REFERENCE_DATA / "approved"
 
 
 def approved_path(rig_name: str, directory: Path | None = None) -> Path:

@@ -26,19 +26,18 @@ from typing import Any, Callable, Sequence
 from hilqual import __version__
 from hilqual.catalogue.loader import load_catalogue
 from hilqual.errors import InputError
-from hilqual.qualify.figures import FIGURES_FILE, REFERENCE_DATA, load_figures
+from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
 from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
+from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["SessionOptions", "SessionResult", "run_session", "DEFAULT_CATALOGUE",
            "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256"]
 
-#: The bundled catalogue (next to the package), used when ``--catalogue`` is not given.
-DEFAULT_CATALOGUE = REFERENCE_DATA.parent / "experiments"
 #: The seeds of a run unless ``--seeds`` says otherwise.
 DEFAULT_SEEDS = (0, 1, 2)
 EXIT_OK, EXIT_FAIL = 0, 1

@@ -19,17 +19,14 @@ from typing import Callable
 
 from hilqual import __version__
 from hilqual.errors import InputError
-from hilqual.qualify.figures import REFERENCE_DATA
 from hilqual import store
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
 from hilqual.rig.params import split_overrides
 from hilqual.sweep.task import SweepContext, SweepCriterion, run_sample
+from hilqual.paths import DEFAULT_CATALOGUE as CATALOGUE_DIR
 
 __all__ = ["PreparedSweep", "SweepRun", "prepare_sweep", "run_sweep", "resolve_experiment"]
-
-#: The bundled catalogue, where an experiment id resolves (next to reference_data/).
-CATALOGUE_DIR = REFERENCE_DATA.parent / "experiments"
 
 
 @dataclass(frozen=True)

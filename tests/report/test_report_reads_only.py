@@ -93,11 +93,3 @@ def test_citations_are_the_run_record(run_dir):
     content = build_content(run_dir)
     assert [r["key"] for r in content.citations["rows"]] == [
         "Driscoll2005", "Manring2002", "Welch1967", "Kontz2005", "LBNLFunnel"]
-
-
-def test_time_column_is_the_trace_contract():
-    """report/run.py names the time column itself (importing traceio loads scipy)."""
-    from hilqual.report.run import TIME_COLUMN
-    from hilqual.traceio import TIME_COLUMN as CONTRACT
-
-    assert TIME_COLUMN == CONTRACT

@@ -6,7 +6,7 @@ the history (a partial run is no baseline) and no regression check is made.
 
 from __future__ import annotations
 
-from hilqual.suite.cli_run_suite import add_common, options_from, report_and_summarise
+from hilqual.cli.run_suite import add_common, options_from, report_and_summarise
 
 __all__ = ["add_arguments", "run"]
 

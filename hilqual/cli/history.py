@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hilqual.store import metric_history
 
 __all__ = ["add_arguments", "run"]
 
@@ -19,6 +18,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from hilqual.store import metric_history
+
     rows = metric_history(args.history, args.experiment, args.metric)
     if args.json:
         print(json.dumps(rows, indent=2))

@@ -16,7 +16,7 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from hilqual.suite.session import DEFAULT_CATALOGUE
+    from hilqual.paths import DEFAULT_CATALOGUE
 
     sub = parser.add_subparsers(dest="stimuli_command", required=True,
                                 parser_class=type(parser))

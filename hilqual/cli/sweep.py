@@ -15,7 +15,6 @@ import sys
 import time
 from pathlib import Path
 
-from hilqual.errors import InputError
 
 __all__ = ["add_arguments", "run"]
 
@@ -78,6 +77,7 @@ def _print_summary(run) -> None:
 
 
 def run(args) -> int:
+    from hilqual.errors import InputError
     from hilqual.sweep.runner import run_sweep
     from hilqual.sweep.spec import load_sweep_spec
 

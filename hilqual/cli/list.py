@@ -5,8 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hilqual.catalogue.loader import load_catalogue
-from hilqual.suite.session import DEFAULT_CATALOGUE
+from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["add_arguments", "run"]
 
@@ -17,6 +16,8 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from hilqual.catalogue.loader import load_catalogue
+
     catalogue = load_catalogue(args.catalogue)
     entries = [{"id": e.id, "title": e.title, "figures": list(e.figures)} for e in catalogue]
     if args.json:

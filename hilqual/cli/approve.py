@@ -11,9 +11,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hilqual.errors import InputError
-from hilqual import store
-from hilqual.suite.approve import approved_path, check_approved, read_run, write_approved
 
 __all__ = ["add_arguments", "run"]
 
@@ -29,6 +26,10 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from hilqual import store
+    from hilqual.errors import InputError
+    from hilqual.suite.approve import approved_path, check_approved, read_run, write_approved
+
     document = read_run(args.run_dir)
     path = approved_path(document["rig"]["name"], args.approved)
     if args.check:

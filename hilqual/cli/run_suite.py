@@ -10,16 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from hilqual.qualify.figures import load_figures
-from hilqual.suite.display import Progress, print_summary
-from hilqual.suite.session import (
-    DEFAULT_CATALOGUE,
-    SessionOptions,
-    environment_is_ci,
-    parse_seeds,
-    parse_set_pairs,
-    run_session,
-)
+from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["add_arguments", "run", "add_common", "options_from", "report_and_summarise"]
 
@@ -59,7 +50,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-report", action="store_true", help="skip report.html/report.pdf")
 
 
-def options_from(args, **extra) -> SessionOptions:
+def options_from(args, **extra):
+    """The session options of the parsed arguments (``extra``: run-suite's own)."""
+    from hilqual.suite.session import SessionOptions, parse_seeds, parse_set_pairs
+
     if getattr(args, "jobs", 1) < 1:
         from hilqual.errors import InputError
 
@@ -83,7 +77,12 @@ def _build_reports(run_dir: Path) -> None:
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
 
 
-def report_and_summarise(options: SessionOptions, no_report: bool) -> int:
+def report_and_summarise(options, no_report: bool) -> int:
+    """Run the session, print the summary, render the reports; the gate's exit code."""
+    from hilqual.qualify.figures import load_figures
+    from hilqual.suite.display import Progress, print_summary
+    from hilqual.suite.session import environment_is_ci, run_session
+
     plain = environment_is_ci()
     with Progress(plain) as progress:
         result = run_session(options, progress)

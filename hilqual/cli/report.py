@@ -13,7 +13,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from hilqual.report import build_reports
 
 __all__ = ["add_arguments", "run"]
 
@@ -34,6 +33,7 @@ def run(args: argparse.Namespace) -> int:
 
         print(render_sweep_html(folder))
         return 0
+    from hilqual.report import build_reports
     from hilqual.report.pdf import PdfUnavailable
 
     try:

@@ -1,4 +1,4 @@
-"""``hilqual size``: which servo motor on which gear motor for this environment (thesis ch. VI).
+"""What ``hilqual size`` computes and prints (the command line is :mod:`hilqual.cli.size`).
 
 ::
 
@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -37,7 +36,7 @@ from hilqual.sizing.check import SizingInputs, SizingResult, size
 from hilqual.sizing.plot import PLOT_SUFFIXES, plot_sizing
 from hilqual.units import convert, quantity_problem
 
-__all__ = ["add_arguments", "run", "sizing_document", "format_table"]
+__all__ = ["run", "sizing_document", "format_table"]
 
 _DIRECT = ("q_max", "p_max", "qdot_max")
 _OPTION = {"q_max": "--q-max", "p_max": "--p-max", "qdot_max": "--qdot-max"}
@@ -52,43 +51,6 @@ _QUANTITIES = {
     "loop_bandwidth": ("Hz", 0.0, False, '"11 Hz"'),
 }
 _RPM, _IN3_REV, _GPM = "rpm", "in^3/rev", "gpm"
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``size`` options to ``parser``."""
-    given = parser.add_argument_group("the environment given directly")
-    given.add_argument("--q-max", metavar="FLOW", help='largest flow, e.g. "7.5 gpm"')
-    given.add_argument("--p-max", metavar="PRESSURE", help='largest pressure, e.g. "1700 psi"')
-    given.add_argument("--qdot-max", metavar="FLOW/TIME",
-                       help='largest rate of change of flow, e.g. "20 gpm/s"')
-    given.add_argument("--natural-frequency", metavar="FREQ",
-                       help='natural frequency of the environment (K3), e.g. "4.7 Hz"')
-    sim = parser.add_argument_group("the environment of a catalogue experiment, ideal actuator")
-    sim.add_argument("--experiment", metavar="ID", help="experiment id (hilqual list)")
-    sim.add_argument("--catalogue", type=Path, default=None,
-                     help="experiment catalogue folder (default experiments/)")
-    sim.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override an experiment or rig value (as hilqual run --set)")
-    sim.add_argument("--window", nargs=2, type=float, metavar=("START", "STOP"),
-                     help="time window [s] of the run to take the maxima from")
-    design = parser.add_argument_group("the emulator")
-    design.add_argument("--rig", default=None, help="rig file (default: the experiment's, or "
-                        "gatech-2005): coupling, friction, valve, hoses")
-    design.add_argument("--servo-motors", type=Path, default=None, metavar="FILE",
-                        help="servo motor file (default reference_data/actuators/servo_motors.toml)")
-    design.add_argument("--gear-motors", type=Path, default=None, metavar="FILE",
-                        help="gear motor file (default reference_data/actuators/gear_motors.toml)")
-    design.add_argument("--coupling-inertia", metavar="INERTIA",
-                        help="shaft coupling inertia (default the rig's motor.coupling_inertia)")
-    design.add_argument("--viscous-friction", metavar="N*m*s/rad",
-                        help="viscous friction of a unit (default the rig's gear_motor.viscous_friction)")
-    design.add_argument("--loop-bandwidth", metavar="FREQ",
-                        help="small-signal speed-loop bandwidth (default the thesis's 11 Hz, "
-                             "figures.toml S1)")
-    out = parser.add_argument_group("output")
-    out.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    out.add_argument("--plot", type=Path, default=None, metavar="PATH",
-                     help="write required torque against displacement (.png or .svg)")
 
 
 def _quantity(args, name: str) -> float | None:

@@ -1,0 +1,102 @@
+"""The ``hilqual`` command line (DESIGN.md §9): every command is a module of this package.
+
+Each command module provides ``add_arguments(parser)`` and ``run(args) -> int`` and imports
+what it needs inside ``run``, so ``hilqual --help`` and ``hilqual CMD --help`` load nothing
+heavy.  Only the command being run is imported.  Exit codes: 0 every required verdict passes,
+1 a verdict fails or regresses, 2 usage or input error, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import importlib
+import sys
+
+from hilqual import __version__
+
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+#: sub-command name -> (module implementing it, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "list": ("hilqual.cli.list", "list the experiments of the catalogue"),
+    "run": ("hilqual.cli.run", "run chosen experiments and write their results"),
+    "run-suite": ("hilqual.cli.run_suite",
+                  "run the qualification suite; exit 0/1/2 for CI (the gate)"),
+    "approve": ("hilqual.cli.approve", "approve a full run's verdicts (reference_data/"
+                "approved/), or --check a run against them"),
+    "history": ("hilqual.cli.history", "metric values of past runs"),
+    "report": ("hilqual.cli.report", "re-render report.html and report.pdf of a run folder"),
+    "analyze": ("hilqual.cli.analyze", "compute metrics of a recorded trace (CSV or .mat)"),
+    "sweep": ("hilqual.cli.sweep", "sweep or Monte Carlo over uncertain parameters: "
+              "distributions, pass probabilities, sensitivity"),
+    "size": ("hilqual.cli.size", "size servo and gear motors for an environment (thesis ch. VI)"),
+    "stimuli": ("hilqual.cli.stimuli", "command profiles and a recording manifest for a real rig"),
+}
+
+EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that exits with code 2 and our message style on usage errors."""
+
+    def error(self, message: str) -> None:  # pragma: no cover - exercised end to end
+        self.print_usage(sys.stderr)
+        print(f"hilqual: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _chosen(argv: list[str]) -> str | None:
+    """The command named on the command line (the first word that is not an option)."""
+    return next((word for word in argv if not word.startswith("-")), None)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only ``command``'s module is imported and given its arguments."""
+    parser = _Parser(prog="hilqual", description="Hydraulic HIL emulator qualification harness.")
+    parser.add_argument("--version", action="version", version=f"hilqual {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                                metavar="COMMAND")
+    for name, (module_name, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if name == command:
+            module = importlib.import_module(module_name)
+            module.add_arguments(p)
+            p.set_defaults(_module=module)
+    return parser
+
+
+def _unknown_command(word: str) -> int:
+    guess = difflib.get_close_matches(word, COMMANDS, n=1)
+    hint = f" (did you mean {guess[0]!r}?)" if guess else ""
+    print(f"hilqual: error: unknown command {word!r}{hint}; commands: {', '.join(COMMANDS)}",
+          file=sys.stderr)
+    return EXIT_USAGE
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``hilqual`` console script; returns the exit code."""
+    from hilqual.errors import InputError
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = _chosen(argv)
+    if command is not None and command not in COMMANDS:
+        return _unknown_command(command)
+    args = build_parser(command).parse_args(argv)
+    try:
+        return int(args._module.run(args))
+    except InputError as exc:
+        print(f"hilqual: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("hilqual: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `hilqual history | head`: the reader has gone, quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

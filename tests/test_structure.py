@@ -1,0 +1,140 @@
+"""The package's shape (issue "One pipeline"): no import cycle, modules and functions of a
+readable size, every command in hilqual/cli/, and a command line that starts fast.
+
+The import graph is grimp's (module-level and function-level imports alike: a cycle through
+a lazy import is still a cycle of the design).  Sizes: no module over 450 lines without a
+reason in its docstring, no function over 60 lines except the compiled engine loop.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "hilqual"
+#: functions allowed to be longer (with the reason)
+LONG_FUNCTIONS = {
+    "run_compiled": "the compiled engine loop: one numba function per run, every step inline",
+}
+MAX_MODULE_LINES, MAX_FUNCTION_LINES = 450, 60
+
+
+def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, found, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in edges[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 10000))
+    for module in sorted(edges):
+        if module not in index:
+            visit(module)
+    return found
+
+
+def test_no_import_cycle():
+    grimp = pytest.importorskip("grimp")
+    graph = grimp.build_graph("hilqual", cache_dir=None)
+    edges = {m: set(graph.find_modules_directly_imported_by(m)) for m in graph.modules}
+    assert _cycles(edges) == []
+
+
+def test_every_module_imports_on_its_own():
+    """Each hilqual module imported alone (an import that only works after another hilqual
+    module happens to be loaded is an import-order bug).  A child process is forked per module
+    from a parent that has loaded only the third-party libraries, so each child starts with no
+    hilqual module loaded."""
+    modules = sorted(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts)
+                     .removesuffix(".__init__") for p in PACKAGE.rglob("*.py")
+                     if p.name != "__main__.py")
+    script = ("import os, sys, importlib\n"
+              "import numpy, scipy.signal, scipy.io, pandas, numba, pint, pydantic, matplotlib\n"
+              "bad = []\n"
+              "for m in sys.argv[1:]:\n"
+              "    pid = os.fork()\n"
+              "    if pid == 0:\n"
+              "        try:\n"
+              "            importlib.import_module(m)\n"
+              "        except BaseException as exc:\n"
+              "            print(m, type(exc).__name__, exc, file=sys.stderr)\n"
+              "            os._exit(1)\n"
+              "        os._exit(0)\n"
+              "    if os.waitpid(pid, 0)[1] != 0:\n"
+              "        bad.append(m)\n"
+              "print(bad)\n")
+    result = subprocess.run([sys.executable, "-c", script, *modules], capture_output=True,
+                            text=True, timeout=600)
+    assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout + result.stderr
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        yield path, path.read_text(encoding="utf-8")
+
+
+def test_no_module_over_450_lines_without_a_reason():
+    long = []
+    for path, text in _modules():
+        n = len(text.splitlines())
+        docstring = ast.get_docstring(ast.parse(text)) or ""
+        if n > MAX_MODULE_LINES and "longer than 450 lines because" not in docstring:
+            long.append((str(path.relative_to(PACKAGE)), n))
+    assert long == [], "a longer module says why in its docstring ('longer than 450 lines because')"
+
+
+def test_no_function_over_60_lines_but_the_engine_loop():
+    long = []
+    for path, text in _modules():
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES and node.name not in LONG_FUNCTIONS:
+                    long.append((f"{path.relative_to(PACKAGE)}:{node.lineno} {node.name}", n))
+    assert long == []
+
+
+def test_every_command_lives_in_hilqual_cli():
+    from hilqual.cli import COMMANDS
+
+    assert all(module.startswith("hilqual.cli.") for module, _ in COMMANDS.values())
+    stray = [str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*cli*.py")
+             if p.parent.name != "cli"]
+    assert stray == []
+
+
+def test_help_loads_nothing_heavy():
+    """`hilqual --help` and `hilqual CMD --help` import no numba, pandas, scipy or pint (the
+    time itself is a benchmark line: benchmarks/bench_cli.py)."""
+    from hilqual.cli import COMMANDS
+
+    for command in ("", *COMMANDS):
+        code = ("import sys\nfrom hilqual.cli import main\n"
+                f"try:\n    main([{command!r}, '--help'] if {command!r} else ['--help'])\n"
+                "except SystemExit:\n    pass\n"
+                "heavy = [m for m in ('numba', 'pandas', 'scipy', 'pint', 'matplotlib') if m in sys.modules]\n"
+                "print(heavy)")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             timeout=60).stdout.strip().splitlines()[-1]
+        assert out == "[]", (command, out)
