@@ -9,7 +9,11 @@ carries its own seeds and the workers run the same function.
 
 - :class:`InlineExecutor` — ``--jobs 1``: no pool, no pickling.
 - :class:`LocalPoolExecutor` — ``--jobs N``: :class:`concurrent.futures.ProcessPoolExecutor`
-  (fork on POSIX: the workers inherit the compiled engine).
+  (fork on POSIX: the workers inherit the compiled engine).  Its workers die with their
+  parent: on Linux each asks the kernel for SIGKILL when the parent goes
+  (``prctl(PR_SET_PDEATHSIG)``), so ``kill -9`` of a ``--jobs 2`` run or sweep leaves no
+  worker computing on for minutes; elsewhere a watchdog thread in each worker ends it when
+  its parent process has gone.
 - :class:`DaskExecutor` — ``--scheduler tcp://host:port`` or ``$HILQUAL_DASK_SCHEDULER``:
   a running ``distributed`` scheduler (``dask scheduler`` / ``dask worker``, a
   ``LocalCluster``, a cluster manager).  Workers need hilqual installed and the catalogue
@@ -23,6 +27,8 @@ import multiprocessing
 import os
 import signal
 import socket
+import sys
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Callable, Iterable, Iterator
 
@@ -49,9 +55,34 @@ class InlineExecutor:
         pass
 
 
-def _worker_init() -> None:
-    """Pool workers leave SIGINT to the parent, which shuts the pool down."""
+#: prctl option: the signal a process gets when its parent dies (linux/prctl.h)
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """End this worker when ``parent_pid`` ends (Linux: PR_SET_PDEATHSIG; else a watchdog)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+            if os.getppid() != parent_pid:  # the parent died before prctl took effect
+                os._exit(1)
+            return
+    import threading
+
+    def _watch() -> None:  # pragma: no cover - non-Linux
+        while os.getppid() == parent_pid:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=_watch, name="hilqual-parent-watchdog", daemon=True).start()
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Pool workers leave SIGINT to the parent, which shuts the pool down, and die with it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent_pid)
 
 
 class LocalPoolExecutor:
@@ -64,7 +95,7 @@ class LocalPoolExecutor:
         self.window = window or 4 * jobs
         context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
         self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context,
-                                        initializer=_worker_init)
+                                        initializer=_worker_init, initargs=(os.getpid(),))
 
     def imap_unordered(self, fn: Callable, context, items: Iterable) -> Iterator:
         items = iter(items)

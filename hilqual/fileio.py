@@ -1,38 +1,139 @@
-"""Writing files so that no reader ever sees half of one.
+"""Writing files so that no reader ever sees half of one, and reading only regular files.
 
-Every output file of hilqual (results.json, junit.xml, traces, reports, approved verdicts,
-caches) is written to a unique temporary file in the same folder, flushed and fsynced, then
-renamed over the destination: an interruption, a kill or a full disk leaves the old file or
-none, never a truncated one, and a symlink placed at the destination is replaced, not
-followed.
+Every output file of hilqual (results.json, junit.xml, traces, frequency responses, reports,
+approved verdicts, sweep summaries and plots) is written to a unique temporary file in the
+same folder (``mkstemp``: ``O_CREAT | O_EXCL``, so never a file or a link that was there
+before), flushed and fsynced, then renamed over the destination (``os.replace``) and the
+folder fsynced: an interruption, a kill or a full disk leaves the old file or none, never a
+truncated one, and a symlink placed at the destination is replaced, not followed.  A
+temporary file is removed when the write fails.
+
+Inputs are read with :func:`read_regular`: a FIFO, a device or a folder named like an input
+file is refused at once (opened non-blocking, checked with ``fstat``), never waited on.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
+import stat
 import tempfile
 from pathlib import Path
+from typing import IO, Iterator
 
-__all__ = ["write_atomic"]
+__all__ = ["write_atomic", "atomic_file", "read_regular", "read_regular_text",
+           "NotARegularFile", "first_existing_parent", "output_folder_problem"]
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a unique temporary file next to ``path``, fsync it, rename it into place.
+class NotARegularFile(OSError):
+    """An input path that is a FIFO, a device, a socket or a folder, not a file."""
 
-    The temporary name is made by ``mkstemp`` (``O_EXCL``: never a file or link that was
-    there before) and the rename replaces ``path`` itself, so a symlink placed at ``path``
-    is replaced, not followed.
+
+def _fsync_folder(folder: Path) -> None:
+    """Make a rename in ``folder`` durable (POSIX; a no-op where folders cannot be opened)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:  # pragma: no cover - non-POSIX
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover - file systems without folder fsync
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_file(path: str | Path, mode: str = "w") -> Iterator[IO]:
+    """An open temporary file beside ``path`` that becomes ``path`` when the block ends.
+
+    ``mode`` is ``"w"`` (UTF-8 text) or ``"wb"``.  On success the file is flushed, fsynced,
+    made world-readable (``mkstemp`` creates 0600) and renamed over ``path``; on any exception
+    (a full disk, an interrupt) the temporary file is removed and ``path`` is untouched.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as handle:
+            yield handle
             handle.flush()
             os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are for everyone to read
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    _fsync_folder(path.parent)
+
+
+def write_atomic(path: str | Path, data: str | bytes) -> Path:
+    """Write ``data`` (text as UTF-8, or bytes) to ``path`` through :func:`atomic_file`."""
+    with atomic_file(path, "wb" if isinstance(data, bytes) else "w") as handle:
+        handle.write(data)
+    return Path(path)
+
+
+def read_regular(path: str | Path) -> bytes:
+    """The bytes of the regular file at ``path``.
+
+    Raises
+    ------
+    FileNotFoundError, PermissionError, OSError
+        As ``open`` does.
+    NotARegularFile
+        ``path`` is a FIFO, a device, a socket or a folder: refused without waiting for a
+        writer (the file is opened with ``O_NONBLOCK`` and checked with ``fstat``).
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
+    fd = os.open(path, flags)
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else
+                    "a folder" if stat.S_ISDIR(mode) else
+                    "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+                    "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+            raise NotARegularFile(errno.EINVAL, f"not a regular file: it is {kind}", str(path))
+        chunks = []
+        while chunk := os.read(fd, 1 << 20):
+            chunks.append(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+def read_regular_text(path: str | Path) -> str:
+    """The UTF-8 text of the regular file at ``path`` (see :func:`read_regular`).
+
+    Raises UnicodeDecodeError (a ``ValueError``) for bytes that are not UTF-8.
+    """
+    return read_regular(path).decode("utf-8")
+
+
+def first_existing_parent(path: Path) -> Path:
+    """``path`` itself or its nearest ancestor that exists."""
+    path = Path(os.path.abspath(path))
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def output_folder_problem(folder: str | Path) -> str | None:
+    """Why hilqual could not write into ``folder`` (creating it), or None; writes nothing.
+
+    A folder that exists must be a folder and writable; one that does not must have a
+    writable folder as its nearest existing ancestor.
+    """
+    folder = Path(folder)
+    if folder.exists() or folder.is_symlink():
+        if not folder.is_dir():
+            return "exists and is not a folder"
+        return None if os.access(folder, os.W_OK | os.X_OK) else "folder is not writable"
+    ancestor = first_existing_parent(folder)
+    if not ancestor.is_dir():
+        return f"cannot be created: {ancestor} is not a folder"
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        return f"cannot be created: {ancestor} is not writable"
+    return None

@@ -1,8 +1,9 @@
 """hilqual's results on disk: one SQLite store for the run history and for sweep samples.
 
-Both go through :func:`open_database`: the file's parent is created, a busy database is waited
-for, a file that is not a database or holds another schema is an input error naming it, and
-the schema is created in one transaction.
+Both go through :func:`open_database` (:mod:`hilqual._sqlite`): the file's parent is created,
+a database another process holds locked is waited for with a message saying which file and for
+how long (``--history-wait``), a file that is not a database or holds another schema is an
+input error naming it, and the schema is created in one transaction.
 
 **The run history** (``reports/history.sqlite``, ``PRAGMA user_version = 2``)::
 
@@ -44,46 +45,15 @@ import time
 from pathlib import Path
 from typing import Any, Iterator
 
+from hilqual._sqlite import (DEFAULT_WAIT_S, HistoryLocked, LockWait, _stderr,
+                             database_problem, is_locked, open_database, while_locked)
 from hilqual.errors import InputError
 
-__all__ = ["open_database", "SCHEMA", "SCHEMA_VERSION", "connect", "record_run",
+__all__ = ["open_database", "database_problem", "while_locked", "is_locked", "HistoryLocked",
+           "DEFAULT_WAIT_S", "SCHEMA", "SCHEMA_VERSION", "connect", "record_run",
            "baseline_from_history", "baseline_from_results", "metric_history", "mark_approved",
            "DB_NAME", "open_store", "read_meta", "check_fingerprint", "write_meta",
            "done_indices", "SampleWriter", "iter_rows"]
-
-
-def open_database(path: str | Path, *, schema: str, version: int, what: str, key: str,
-                  timeout_s: float = 30.0, legacy_version: int | None = None) -> sqlite3.Connection:
-    """Open (and create) a hilqual SQLite file of ``schema`` at ``version``.
-
-    ``legacy_version``: a ``user_version`` also accepted (a file written before versions were
-    recorded).
-
-    Raises
-    ------
-    InputError
-        Not a database, or a database of another schema (names the file and ``key``).
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        connection = sqlite3.connect(path, timeout=timeout_s)
-        found = connection.execute("PRAGMA user_version").fetchone()[0]
-        tables = {r[0] for r in connection.execute(
-            "SELECT name FROM sqlite_master WHERE type = 'table'")}
-    except sqlite3.DatabaseError as exc:
-        raise InputError(f"not a hilqual {what} database ({exc})", file=str(path),
-                         key=key) from None
-    if tables and found not in (version, legacy_version):
-        connection.close()
-        raise InputError(f"{what} database of schema {found or 1}, this hilqual writes schema "
-                         f"{version}: move the file aside or give {key} another", file=str(path),
-                         key=key)
-    if not tables:
-        with connection:
-            connection.executescript(schema)
-            connection.execute(f"PRAGMA user_version = {version}")
-    return connection
 
 
 # ------------------------------------------------------------------------- the run history
@@ -107,10 +77,11 @@ CREATE INDEX IF NOT EXISTS runs_by_rig ON runs (rig_name, rig_file_sha256, start
 """
 
 
-def connect(path: str | Path, *, timeout_s: float = 30.0) -> sqlite3.Connection:
-    """Open (and create) the run history; refuse another schema."""
+def connect(path: str | Path, *, timeout_s: float = DEFAULT_WAIT_S, notify=_stderr,
+            wait: LockWait | None = None) -> sqlite3.Connection:
+    """Open (and create) the run history; refuse another schema; wait for a lock."""
     connection = open_database(path, schema=SCHEMA, version=SCHEMA_VERSION, what="history",
-                               key="--history", timeout_s=timeout_s)
+                               key="--history", timeout_s=timeout_s, notify=notify, wait=wait)
     connection.execute("PRAGMA foreign_keys = ON")
     return connection
 
@@ -124,27 +95,70 @@ def _metric_rows(document: dict) -> Iterator[tuple]:
                     yield (document["run_id"], exp["id"], point, seed, name, v, entry["unit"])
 
 
-def record_run(path: str | Path, document: dict, *, finished_at: str, exit_code: int) -> None:
-    """Append one run (a results.json document) to the history, in one transaction."""
+def _run_rows(document: dict, finished_at: str, exit_code: int):
     rig, catalogue = document["rig"], document["catalogue"]
-    connection = connect(path)
+    run = (document["run_id"], document["started_at"], finished_at,
+           document["hilqual_version"], rig["name"], rig["sha256"], rig["file_sha256"],
+           catalogue["sha256"], json.dumps(document["seeds"]),
+           int(bool(catalogue["partial"])), json.dumps(rig["overrides"], sort_keys=True),
+           document["gate"]["verdict"], exit_code)
+    verdicts = [(document["run_id"], exp["id"], c["figure"], c["metric"], c["kind"],
+                 c["verdict"], json.dumps(c["measured"]), c["reason"], c["provenance"],
+                 json.dumps([s["verdict"] for s in c["seeds"]]))
+                for exp in document["experiments"] for c in exp["criteria"]]
+    return run, list(_metric_rows(document)), verdicts
+
+
+def record_run(path: str | Path, document: dict, *, finished_at: str, exit_code: int,
+               timeout_s: float = DEFAULT_WAIT_S, notify=_stderr) -> None:
+    """Append one run (a results.json document) to the history, in one transaction.
+
+    The transaction takes the write lock first (``BEGIN IMMEDIATE``); a history locked by
+    another process is waited for up to ``timeout_s`` with a message (:func:`while_locked`).
+    Any failure (locked, disk full, I/O error) rolls the whole run back: the history holds
+    whole runs only.
+
+    Raises
+    ------
+    HistoryLocked, InputError, sqlite3.Error, OSError
+    """
+    run, metrics, verdicts = _run_rows(document, finished_at, exit_code)
+    wait = LockWait(path, timeout_s, notify=notify)
+    connection = connect(path, timeout_s=timeout_s, wait=wait)
+    connection.isolation_level = None  # explicit BEGIN / COMMIT below
+
+    def _insert(left: float) -> None:
+        connection.execute(f"PRAGMA busy_timeout = {int(left * 1000)}")
+        connection.execute("BEGIN IMMEDIATE")
+        try:
+            connection.execute("INSERT INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,0)", run)
+            connection.executemany("INSERT INTO metrics VALUES (?,?,?,?,?,?,?)", metrics)
+            connection.executemany("INSERT INTO verdicts VALUES (?,?,?,?,?,?,?,?,?,?)",
+                                   verdicts)
+            connection.execute("COMMIT")
+        except BaseException:
+            if connection.in_transaction:
+                connection.execute("ROLLBACK")
+            raise
+
     try:
-        with connection:
-            connection.execute(
-                "INSERT INTO runs VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,0)",
-                (document["run_id"], document["started_at"], finished_at,
-                 document["hilqual_version"], rig["name"], rig["sha256"], rig["file_sha256"],
-                 catalogue["sha256"], json.dumps(document["seeds"]),
-                 int(bool(catalogue["partial"])), json.dumps(rig["overrides"], sort_keys=True),
-                 document["gate"]["verdict"], exit_code))
-            connection.executemany("INSERT INTO metrics VALUES (?,?,?,?,?,?,?)",
-                                   list(_metric_rows(document)))
-            connection.executemany(
-                "INSERT INTO verdicts VALUES (?,?,?,?,?,?,?,?,?,?)",
-                [(document["run_id"], exp["id"], c["figure"], c["metric"], c["kind"],
-                  c["verdict"], json.dumps(c["measured"]), c["reason"], c["provenance"],
-                  json.dumps([s["verdict"] for s in c["seeds"]]))
-                 for exp in document["experiments"] for c in exp["criteria"]])
+        wait.run(_insert)
+    finally:
+        connection.close()
+
+
+def _query(path: str | Path, read, timeout_s: float = DEFAULT_WAIT_S):
+    """``read(connection)`` on the history, the whole of it waiting for a lock
+    (:class:`LockWait`: one message, one deadline)."""
+    wait = LockWait(path, timeout_s)
+    connection = connect(path, timeout_s=timeout_s, wait=wait)
+
+    def _attempt(left: float):
+        connection.execute(f"PRAGMA busy_timeout = {int(left * 1000)}")
+        return read(connection)
+
+    try:
+        return wait.run(_attempt)
     finally:
         connection.close()
 
@@ -153,14 +167,13 @@ def mark_approved(path: str | Path, run_id: str) -> bool:
     """Mark a run of the history approved (it may become the baseline); False if absent."""
     if not Path(path).is_file():
         return False
-    connection = connect(path)
-    try:
+
+    def _mark(connection) -> bool:
         with connection:
-            changed = connection.execute("UPDATE runs SET approved = 1 WHERE run_id = ?",
-                                         (run_id,)).rowcount
-        return bool(changed)
-    finally:
-        connection.close()
+            return bool(connection.execute("UPDATE runs SET approved = 1 WHERE run_id = ?",
+                                           (run_id,)).rowcount)
+
+    return _query(path, _mark)
 
 
 def _as_baseline(rows) -> dict[tuple, float]:
@@ -169,13 +182,14 @@ def _as_baseline(rows) -> dict[tuple, float]:
 
 
 def baseline_from_history(path: str | Path, *, rig_file_sha256: str, catalogue_sha256: str,
-                          seeds) -> tuple[dict | None, dict[tuple, float]]:
+                          seeds, timeout_s: float = DEFAULT_WAIT_S
+                          ) -> tuple[dict | None, dict[tuple, float]]:
     """({run_id, started_at, source}, {(experiment, point, seed, metric): value}) of the last
     accepted full run with this rig file, catalogue and seeds, or (None, {})."""
     if not Path(path).is_file():
         return None, {}
-    connection = connect(path)
-    try:
+
+    def _read(connection):
         row = connection.execute(
             "SELECT run_id, started_at FROM runs WHERE rig_file_sha256 = ? AND "
             "catalogue_sha256 = ? AND seeds = ? AND partial = 0 AND overrides = '{}' AND "
@@ -185,10 +199,10 @@ def baseline_from_history(path: str | Path, *, rig_file_sha256: str, catalogue_s
             return None, {}
         rows = connection.execute(
             "SELECT experiment, point, seed, metric, value FROM metrics WHERE run_id = ?",
-            (row[0],))
+            (row[0],)).fetchall()
         return {"run_id": row[0], "started_at": row[1], "source": "history"}, _as_baseline(rows)
-    finally:
-        connection.close()
+
+    return _query(path, _read, timeout_s)
 
 
 def baseline_from_results(path: str | Path) -> tuple[dict, dict[tuple, float]]:
@@ -217,16 +231,12 @@ def metric_history(path: str | Path, experiment: str | None = None,
 
     if not Path(path).is_file():
         return []
-    connection = connect(path)
-    try:
-        sql = ("SELECT r.run_id, r.started_at, r.rig_name, r.gate, m.experiment, m.point, "
-               "m.seed, m.metric, m.value, m.unit FROM metrics m JOIN runs r USING (run_id) "
-               "ORDER BY r.started_at, r.rowid, m.experiment, m.point, m.seed, m.metric")
-        keys = ("run_id", "started_at", "rig", "gate", "experiment", "point", "seed",
-                "metric", "value", "unit")
-        rows = [dict(zip(keys, row)) for row in connection.execute(sql)]
-    finally:
-        connection.close()
+    sql = ("SELECT r.run_id, r.started_at, r.rig_name, r.gate, m.experiment, m.point, "
+           "m.seed, m.metric, m.value, m.unit FROM metrics m JOIN runs r USING (run_id) "
+           "ORDER BY r.started_at, r.rowid, m.experiment, m.point, m.seed, m.metric")
+    keys = ("run_id", "started_at", "rig", "gate", "experiment", "point", "seed",
+            "metric", "value", "unit")
+    rows = _query(path, lambda c: [dict(zip(keys, row)) for row in c.execute(sql)])
 
     def matches(value: str, pattern: str | None) -> bool:
         return not pattern or pattern in value or fnmatch.fnmatchcase(value, pattern)

@@ -24,6 +24,7 @@ from pydantic import ValidationError
 from hilqual.catalogue.schema import SECTION_EXAMPLES, Experiment, consistency_problems
 from hilqual.catalogue.signals import SIGNAL_EXAMPLES, catalogue_error_from_validation
 from hilqual.errors import CatalogueError
+from hilqual.fileio import read_regular
 from hilqual.qualify.criteria import Approx, AtLeast, AtMost, Between, Trend
 from hilqual.qualify.figures import Check, FigureTable, load_figures
 from hilqual.units import parse_any_quantity
@@ -33,6 +34,7 @@ __all__ = [
     "RIGS_DIR",
     "Catalogue",
     "ResolvedCriterion",
+    "UserCheck",
     "load_catalogue",
     "load_experiment",
     "resolve_rig",
@@ -61,14 +63,21 @@ def _example_for_key(key: str | None) -> str | None:
 
 
 def _read_toml(path: Path) -> dict:
+    """The TOML of one experiment file: a regular UTF-8 file (a FIFO is refused, not read)."""
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = read_regular(path)
     except OSError as exc:
-        raise _fail(f"cannot read the file: {exc}", path, None, None) from None
+        raise _fail(f"cannot read the file: {exc.strerror or exc}", path, None, None) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise _fail(f"not UTF-8 text: byte 0x{raw[exc.start]:02x} at line {line} (save the "
+                    "file as UTF-8)", path, None, f"line {line}") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        match = re.search(r'^\s*id\s*=\s*"([^"]*)"', text, re.MULTILINE)
+        match = re.search(r'^[ \t]*id[ \t]*=[ \t]*"([^"\n]*)"', text, re.MULTILINE)
         line = re.search(r"line (\d+)", str(exc))
         key = None
         if line:
@@ -150,8 +159,31 @@ def resolve_rig(rig: str, experiment_file: Path, rigs_dir: Path | None = None) -
 
 
 @dataclass(frozen=True)
+class UserCheck:
+    """The check of a user's own criterion (``[[criteria]]`` with ``name``, no figure): its
+    band, written in the experiment; no sweep point and no regression rule (the regression
+    check compares only metrics with a figure check's rule)."""
+
+    metric: str
+    band: Any
+    reason: str
+    regression: None = None
+    at: None = None
+
+    @property
+    def unit(self) -> str:
+        from hilqual.units import metric_unit
+
+        return metric_unit(self.metric)
+
+    def expected(self) -> dict:
+        return self.band.expected()
+
+
+@dataclass(frozen=True)
 class ResolvedCriterion:
-    """A criterion with its figure's check: what the runner evaluates into a Verdict."""
+    """A criterion with its figure's check (or a :class:`UserCheck`; ``figure`` is then the
+    criterion's name and ``kind`` is ``user``): what the runner evaluates into a Verdict."""
 
     figure: str
     metric: str
@@ -177,6 +209,12 @@ def resolve_criteria(experiment: Experiment, figures: FigureTable) -> tuple[Reso
     """
     resolved = []
     for n, criterion in enumerate(experiment.criteria):
+        if criterion.is_user:
+            reason = criterion.reason or f"the user's own criterion ({experiment.id})"
+            resolved.append(ResolvedCriterion(criterion.name, criterion.metric, "user",
+                                              UserCheck(criterion.metric, criterion.band,
+                                                        reason), criterion.band))
+            continue
         row = figures[criterion.figure]
         checks = row.checks_for(criterion.metric)
         if not checks:
@@ -221,7 +259,28 @@ def _validate(data: dict, path: Path) -> Experiment:
         if any(str(p).startswith("kind=") for p in loc) or (loc and loc[-1] == "reference"):
             example = _signal_example(data, loc) or example
         raise catalogue_error_from_validation(exc, file=str(path), experiment=exp_id,
-                                              example=example or "") from None
+                                              example=example or "",
+                                              known_keys=_known_keys) from None
+
+
+def _known_keys(loc: tuple) -> list[str]:
+    """The keys of the schema section at ``loc`` (``()``: the top level), [] when the section
+    is not a plain model (a port's or a signal's union: their examples say it)."""
+    import typing
+
+    from pydantic import BaseModel
+
+    model: Any = Experiment
+    for part in loc:
+        field = model.model_fields.get(str(part))
+        if field is None:
+            return []
+        options = typing.get_args(field.annotation) or (field.annotation,)
+        model = next((o for o in options if isinstance(o, type) and issubclass(o, BaseModel)),
+                     None)
+        if model is None:
+            return []
+    return list(model.model_fields)
 
 
 def _signal_example(data: dict, loc: tuple) -> str | None:

@@ -8,10 +8,11 @@ Top level
     ``id``        str, begins with a figure id it reproduces: ``"S1-speed-chirp"`` (DESIGN §9)
     ``title``     str
     ``figures``   list of figure ids of ``reference_data/thesis/figures.toml``; contains the
-                  id's prefix
+                  id's prefix.  Optional: a lab's own experiment (``figures`` absent or
+                  ``[]``) claims no thesis figure and carries its own ``[[criteria]]``
     ``rig``       rig name in ``reference_data/rigs/`` (``"gatech-2005"``) or a path to a rig
                   file (relative to the experiment file); default ``"gatech-2005"``
-    ``duration``  time > 0, e.g. ``"12 s"``
+    ``duration``  time > 0 and at most :data:`MAX_DURATION_S` (20 min), e.g. ``"12 s"``
     ``seed``      int ≥ 0 (noise generators), default 0
     ``notes``     free text
     ``expected_unfit``  the thesis's words and page where the 2005 rig itself failed this
@@ -44,10 +45,16 @@ Top level
     ``output``     trace column measured
     ``window``     ``["1 s", "11 s"]``, inside [0, duration] (optional)
     ``options``    table of keyword arguments for the metric (optional, passed through)
-``[[criteria]]``
+``[[criteria]]``, a thesis figure's check
     ``figure``     a figure id of this experiment's ``figures``
     ``metric``     one of this experiment's ``metrics`` names, with a check in figures.toml
     ``band``       optional narrower band (same forms as figures.toml); never wider
+``[[criteria]]``, the user's own (no ``figure``): kind ``user``, provenance ``user``, required
+by the gate (a lab writes it as its acceptance test; see README)
+    ``name``       the criterion's name, unique in the experiment: ``"leak-at-1500-psi"``
+    ``metric``     one of this experiment's ``metrics`` names
+    ``band``       required: ``{ at_most = 5.0 }`` and the other figures.toml forms
+    ``reason``     optional: why the band is what it is (shown in the report)
 ``[sweep]``
     ``"dotted.key" = [value, ...]``: run the experiment once per combination; the key must
     exist in the file (``environment.inertia``) or address the rig (``rig.…``)
@@ -59,6 +66,7 @@ sections, their validators and the cross-key checks read together.
 from __future__ import annotations
 
 import difflib
+import math
 import re
 from typing import Annotated, Any, Iterator, Literal, Mapping, Union
 
@@ -83,6 +91,8 @@ __all__ = [
     "ENVIRONMENT_KINDS",
     "METRIC_KINDS",
     "SECTION_EXAMPLES",
+    "MAX_DURATION_S",
+    "finite_band",
     "Setup",
     "SpeedPort",
     "PressurePort",
@@ -108,8 +118,12 @@ METRIC_KINDS = (
     "mean", "slope", "spectrum", "steady_state", "compare_reference", "rig_parameter",
     "emulation",
 )
-_ID_RE = re.compile(r"^([A-Z][0-9]{1,2})-[a-z0-9]+(?:-[a-z0-9]+)*$")
-_COLUMN_RE = re.compile(r"^[a-z][a-z0-9_]*$")
+_ID_RE = re.compile(r"([A-Z][0-9]{1,2})-[a-z0-9]+(?:-[a-z0-9]+)*")   # always fullmatch
+_COLUMN_RE = re.compile(r"[a-z][a-z0-9_]*")
+_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+#: The longest experiment [s]: twice the thesis's 10-minute run (p. 60, R15).  A trace is
+#: 1 kHz × ~35 float columns, so 1200 s is ≈ 340 MB in memory per run (and per worker).
+MAX_DURATION_S = 1200.0
 
 #: One valid entry per top-level key, shown in parse errors.
 SECTION_EXAMPLES = {
@@ -131,7 +145,9 @@ SECTION_EXAMPLES = {
     "metrics": '[[metrics]] name = "bandwidth_90deg_hz", kind = "chirp", '
                'input = "ref_speed_a_rad_s", output = "speed_meas_a_rad_s", '
                'window = ["1 s", "11 s"]',
-    "criteria": '[[criteria]] figure = "S1", metric = "bandwidth_90deg_hz"',
+    "criteria": '[[criteria]] figure = "S1", metric = "bandwidth_90deg_hz"  or, your own: '
+                '[[criteria]] name = "leak-at-1500-psi", metric = "leak_speed_normalized", '
+                'band = { at_most = 0.005 }',
     "sweep": '[sweep] "environment.inertia" = ["1000 kg*m^2", "250 kg*m^2"]',
 }
 
@@ -151,6 +167,10 @@ def _positive_time(value: Any) -> float:
     seconds = _si(value, "[time]")
     if seconds <= 0:
         raise ValueError(f"duration {value!r} must be positive")
+    if seconds > MAX_DURATION_S:
+        raise ValueError(f"duration {value!r} is longer than {MAX_DURATION_S:g} s (20 min, "
+                         "twice the thesis's 10-minute run, p. 60): a 1 kHz trace that long "
+                         "does not fit in memory")
     return seconds
 
 
@@ -324,7 +344,7 @@ class MetricSpec(_Model):
     @field_validator("input", "output")
     @classmethod
     def _column(cls, value: str | None) -> str | None:
-        if value is not None and not _COLUMN_RE.match(value):
+        if value is not None and not _COLUMN_RE.fullmatch(value):
             raise ValueError(f"trace column {value!r} must be snake_case (docs/CONTRACTS.md)")
         return value
 
@@ -335,17 +355,54 @@ class MetricSpec(_Model):
         return metric_unit(self.name)
 
 
-class CriterionSpec(_Model):
-    """A figure check to apply to one of the experiment's metrics."""
+def finite_band(value: Any):
+    """A band table (figures.toml forms) whose numbers are all finite, parsed."""
+    if isinstance(value, dict):
+        numbers = [v for x in value.values() for v in (x if isinstance(x, list) else [x])]
+        bad = [v for v in numbers if isinstance(v, float) and not math.isfinite(v)]
+        if bad:
+            raise ValueError(f"band {value!r} holds {bad[0]}: every number of a band must be "
+                             "finite")
+    return parse_band(value)
 
-    figure: str
+
+class CriterionSpec(_Model):
+    """A figure check to apply to one of the experiment's metrics, or the user's own
+    criterion (``name`` and ``band``, no ``figure``)."""
+
+    figure: str | None = None
+    name: str | None = None
     metric: str
     band: Any = None
+    reason: str | None = Field(default=None, min_length=1)
 
     @field_validator("band", mode="before")
     @classmethod
     def _band(cls, value: Any):
-        return None if value is None else parse_band(value)
+        return None if value is None else finite_band(value)
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, value: str | None) -> str | None:
+        if value is not None and not _NAME_RE.fullmatch(value):
+            raise ValueError(f"name {value!r}: letters, digits, '-', '_' and '.', e.g. "
+                             "'leak-at-1500-psi'")
+        return value
+
+    @model_validator(mode="after")
+    def _figure_or_own(self):
+        if self.figure is not None and (self.name is not None or self.reason is not None):
+            raise ValueError("a criterion names a thesis figure (figure = ...) or is your own "
+                             "(name = ..., band = ..., reason = ...), not both")
+        if self.figure is None and (self.name is None or self.band is None):
+            raise ValueError("a criterion needs figure = \"S1\" (a thesis figure's check), or "
+                             "name = ... and band = ... (your own)")
+        return self
+
+    @property
+    def is_user(self) -> bool:
+        """The user's own criterion (no thesis figure)."""
+        return self.figure is None
 
 
 class Experiment(_Model):
@@ -353,7 +410,7 @@ class Experiment(_Model):
 
     id: str
     title: str = Field(min_length=1)
-    figures: tuple[str, ...] = Field(min_length=1)
+    figures: tuple[str, ...] = ()
     rig: str = "gatech-2005"
     duration: float
     seed: int = Field(default=0, ge=0)
@@ -373,7 +430,7 @@ class Experiment(_Model):
     @field_validator("id")
     @classmethod
     def _id(cls, value: str) -> str:
-        if not _ID_RE.match(value):
+        if not _ID_RE.fullmatch(value):
             raise ValueError(f"id {value!r} must begin with a figure id and a dash, then "
                              "lower-case words joined by dashes, e.g. 'S1-speed-chirp'")
         return value
@@ -426,8 +483,8 @@ class Experiment(_Model):
 
 def consistency_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
     """Cross-key problems of one experiment, as (dotted key, problem) pairs."""
-    prefix = _ID_RE.match(experiment.id).group(1)
-    if prefix not in experiment.figures:
+    prefix = _ID_RE.fullmatch(experiment.id).group(1)
+    if experiment.figures and prefix not in experiment.figures:
         yield "id", (f"id begins with {prefix!r}, which is not in figures "
                      f"{list(experiment.figures)}")
     env_ports = [p for p in ("a", "b") if getattr(experiment.ports, p).mode == "environment"]
@@ -499,10 +556,15 @@ def _metric_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
                     guess = difflib.get_close_matches(key, rig_keys, n=1)
                     hint = f"; did you mean {guess[0]!r}?" if guess else ""
                     yield f"metrics[{n}].options", f"no rig parameter {key!r}{hint}"
+    own = [c.name for c in experiment.criteria if c.is_user]
     for n, criterion in enumerate(experiment.criteria):
         if criterion.metric not in names:
             yield f"criteria[{n}].metric", (f"metric {criterion.metric!r} is not defined in "
                                             f"[[metrics]] (defined: {names})")
+        if criterion.is_user:
+            if own.count(criterion.name) > 1:
+                yield f"criteria[{n}].name", f"criterion name {criterion.name!r} used twice"
+            continue
         if criterion.figure not in experiment.figures:
             yield f"criteria[{n}].figure", (f"figure {criterion.figure!r} is not in this "
                                             f"experiment's figures {list(experiment.figures)}")

@@ -541,8 +541,11 @@ def dotted_key(loc: tuple, prefix: str = "") -> str:
 
 
 def catalogue_error_from_validation(exc: ValidationError, *, file, experiment: str | None,
-                                    prefix: str = "", example: str = "") -> CatalogueError:
-    """Turn the first pydantic error into a CatalogueError naming file, experiment and key."""
+                                    prefix: str = "", example: str = "",
+                                    known_keys=None) -> CatalogueError:
+    """Turn the first pydantic error into a CatalogueError naming file, experiment and key.
+
+    ``known_keys(loc)``: the valid keys beside an unknown one (for a "did you mean")."""
     error = exc.errors()[0]
     key = dotted_key(error["loc"], prefix) or None
     last = key.rsplit(".", 1)[-1] if key else ""
@@ -552,6 +555,13 @@ def catalogue_error_from_validation(exc: ValidationError, *, file, experiment: s
         key, message = f"{key}.{nested.group(1)}", nested.group(2)
     if error["type"] == "extra_forbidden":
         message = f"unknown key {last!r}"
+        known = list(known_keys(error["loc"][:-1])) if known_keys else []
+        if known:
+            import difflib
+
+            near = difflib.get_close_matches(last, known, n=1)
+            message += (f" (did you mean {near[0]!r}?)" if near else "") + \
+                f"; the keys here are {', '.join(known)}"
     elif error["type"] == "missing":
         message = f"missing required key {last!r}"
     who = f"experiment {experiment!r}" if experiment else "experiment (no id)"

@@ -3,7 +3,8 @@
 Each command module provides ``add_arguments(parser)`` and ``run(args) -> int`` and imports
 what it needs inside ``run``, so ``hilqual --help`` and ``hilqual CMD --help`` load nothing
 heavy.  Only the command being run is imported.  Exit codes: 0 every required verdict passes,
-1 a verdict fails or regresses, 2 usage or input error, 130 interrupted.
+1 a verdict fails or regresses (or the run could not be recorded or written: a message says
+which file and why), 2 usage or input error, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def _unknown_command(word: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``hilqual`` console script; returns the exit code."""
-    from hilqual.errors import InputError
+    from hilqual.errors import HilqualError, InputError
 
     argv = list(sys.argv[1:] if argv is None else argv)
     command = _chosen(argv)
@@ -88,14 +89,22 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"hilqual: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        return _closed_pipe()
+    except (HilqualError, OSError) as exc:  # a run not written (disk full), a report not made
+        print(f"hilqual: error: {exc}", file=sys.stderr)
+        return EXIT_FAIL
     except KeyboardInterrupt:
         print("hilqual: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except BrokenPipeError:  # `hilqual history | head`: the reader has gone, quietly
-        import os
 
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return EXIT_OK
+
+def _closed_pipe() -> int:
+    """`hilqual history | head`: the reader has gone; exit quietly."""
+    import os
+
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return EXIT_OK
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -6,7 +6,7 @@ the history (a partial run is no baseline) and no regression check is made.
 
 from __future__ import annotations
 
-from hilqual.cli.run_suite import add_common, options_from, report_and_summarise
+from hilqual.cli.run_suite import add_common, options_from, report_and_summarise, verbosity_of
 
 __all__ = ["add_arguments", "run"]
 
@@ -19,4 +19,4 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     options = options_from(args, ids=tuple(args.ids), baseline="none", record=False)
-    return report_and_summarise(options, args.no_report)
+    return report_and_summarise(options, args.no_report, verbosity_of(args))

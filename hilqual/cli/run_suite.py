@@ -12,7 +12,8 @@ from pathlib import Path
 
 from hilqual.paths import DEFAULT_CATALOGUE
 
-__all__ = ["add_arguments", "run", "add_common", "options_from", "report_and_summarise"]
+__all__ = ["add_arguments", "run", "add_common", "add_verbosity", "verbosity_of",
+           "options_from", "report_and_summarise"]
 
 
 def add_common(parser: argparse.ArgumentParser) -> None:
@@ -22,7 +23,8 @@ def add_common(parser: argparse.ArgumentParser) -> None:
                              "the default) or a list (0,5,7); each is added to the "
                              "experiment's own seed")
     parser.add_argument("--seed", type=int, default=None,
-                        help="one seed only (the same as --seeds N,)")
+                        help="one seed only (the same as --seeds N,): N is added to each "
+                             "experiment's own seed, as in sweep (0 = the file's own seed)")
     parser.add_argument("--rig", help="another rig file (path or name in reference_data/rigs)")
     parser.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                         help="override a rig value (amplifier.torque_limit='9.75 N*m') or an "
@@ -33,6 +35,24 @@ def add_common(parser: argparse.ArgumentParser) -> None:
                         help="reference figures file (default reference_data/thesis/figures.toml)")
     parser.add_argument("--history", type=Path, default=Path("reports") / "history.sqlite",
                         help="history database (default reports/history.sqlite)")
+    parser.add_argument("--history-wait", type=float, default=None, metavar="SECONDS",
+                        help="how long a history locked by another process is waited for "
+                             "(default 30); a run that cannot be recorded fails the gate")
+    add_verbosity(parser)
+
+
+def add_verbosity(parser: argparse.ArgumentParser) -> None:
+    """``-q/--quiet`` and ``-v/--verbose`` (hilqual.suite.display: what each prints)."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("-q", "--quiet", action="store_true",
+                       help="print only what fails the gate, the gate and the report paths")
+    group.add_argument("-v", "--verbose", action="store_true",
+                       help="also a line per finished task and each stage's time")
+
+
+def verbosity_of(args) -> int:
+    """-1 quiet, 0 default, 1 verbose."""
+    return -1 if getattr(args, "quiet", False) else 1 if getattr(args, "verbose", False) else 0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,48 +74,63 @@ def options_from(args, **extra):
     """The session options of the parsed arguments (``extra``: run-suite's own)."""
     from hilqual.suite.session import SessionOptions, parse_seeds, parse_set_pairs
 
-    if getattr(args, "jobs", 1) < 1:
-        from hilqual.errors import InputError
+    from hilqual.errors import InputError
 
+    if getattr(args, "jobs", 1) < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", key="--jobs")
+    wait = args.history_wait
+    if wait is not None and not 0 <= wait <= 86400:
+        raise InputError(f"--history-wait takes 0 to 86400 seconds, got {wait:g}",
+                         key="--history-wait")
+    if wait is not None:
+        extra["history_wait"] = wait
     return SessionOptions(catalogue=args.catalogue, out=args.out,
                           seeds=parse_seeds(args.seeds, args.seed), rig=args.rig,
                           sets=parse_set_pairs(args.sets), history=args.history,
                           figures=args.figures, **extra)
 
 
-def _build_reports(run_dir: Path) -> None:
+def _build_reports(run_dir: Path, progress) -> list[Path]:
+    """report.html and report.pdf; a failure is a note, never another exit code."""
+    import time
+
+    from hilqual.report import build_reports
+
+    progress.stage(f"rendering {run_dir / 'report.html'} and report.pdf (plots, then "
+                   "WeasyPrint: ~10 s)")
+    start = time.perf_counter()
     try:
-        from hilqual.report import build_reports
-    except (ImportError, AttributeError):
-        print("note: report rendering not available yet (hilqual.report.build_reports); "
-              "results.json and junit.xml are written")
-        return
-    try:
-        build_reports(run_dir)
+        paths = build_reports(run_dir)
     except Exception as exc:  # noqa: BLE001 - a report failure never changes the exit code
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
+        return []
+    progress.stage(f"reports rendered ({time.perf_counter() - start:.1f} s)")
+    return paths
 
 
-def report_and_summarise(options, no_report: bool) -> int:
+def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
     """Run the session, print the summary, render the reports; the gate's exit code."""
     from hilqual.qualify.figures import load_figures
     from hilqual.suite.display import Progress, print_summary
     from hilqual.suite.session import environment_is_ci, run_session
 
     plain = environment_is_ci()
-    with Progress(plain) as progress:
+    with Progress(plain, verbosity=verbosity) as progress:
         result = run_session(options, progress)
     figures = load_figures(options.figures) if options.figures else load_figures()
     print_summary(result.outcomes, figures, plain=plain, document=result.document,
                   regressions=result.regressions, failures=result.failures,
-                  exit_code=result.exit_code, run_dir=result.run_dir, baseline=result.baseline)
+                  exit_code=result.exit_code, run_dir=result.run_dir, baseline=result.baseline,
+                  verbosity=verbosity)
+    written = [result.run_dir / "results.json", result.run_dir / "junit.xml"]
     if not no_report:
-        _build_reports(result.run_dir)
+        with Progress(plain, verbosity=verbosity) as progress:
+            written += _build_reports(result.run_dir, progress)
+    print("written: " + ", ".join(map(str, written)))
     return result.exit_code
 
 
 def run(args) -> int:
     options = options_from(args, jobs=args.jobs, scheduler=args.scheduler, pattern=args.pattern,
                            baseline=args.baseline, strict=args.strict)
-    return report_and_summarise(options, args.no_report)
+    return report_and_summarise(options, args.no_report, verbosity_of(args))

@@ -2,7 +2,17 @@
 
 On a terminal (and not under CI) a rich progress bar and table; otherwise plain lines, one
 per finished task and one per verdict, so CI logs stay readable.  The summary leads with the
-gate, then the fidelity score by provenance, then every verdict with the reason of each miss.
+verdicts (the reason next to every fail and error, long names wrapped, not cut), then the
+fidelity score by provenance, the baseline, the history and the gate.
+
+Three levels (``--quiet``, default, ``--verbose``):
+
+- *quiet*: no progress; only what fails the gate (each with its reason), a run that was not
+  recorded, the gate line and the report paths;
+- *default*: progress (the stages -- engine compilation, calibration, report rendering --
+  and the experiments), the whole verdict table, fidelity, baseline, gate, report paths;
+- *verbose*: also one line per finished task with its wall time, and each stage's time, even
+  on a terminal.
 """
 
 from __future__ import annotations
@@ -14,17 +24,34 @@ from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.text import expected_text, format_value
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
 
-__all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "baseline_line"]
+__all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "baseline_line",
+           "history_line", "QUIET", "NORMAL", "VERBOSE"]
+
+
+QUIET, NORMAL, VERBOSE = -1, 0, 1
 
 
 class Progress:
-    """Called by the runner as each task ends."""
+    """Called by the runner as each task ends; :meth:`stage` for the steps between."""
 
-    def __init__(self, plain: bool, stream=sys.stderr):
+    def __init__(self, plain: bool, stream=sys.stderr, verbosity: int = NORMAL):
         self.plain, self.stream, self._bar = plain, stream, None
+        self.verbosity = verbosity
+
+    def stage(self, text: str) -> None:
+        """A step that is not an experiment (compiling, calibrating, rendering)."""
+        if self.verbosity <= QUIET:
+            return
+        if self._bar is not None:
+            self._bar.update(self._task, description=text if len(text) < 70 else
+                             text[:67] + "...")
+            if self.verbosity >= VERBOSE:
+                self._bar.console.print(text)
+        else:
+            print(text, file=self.stream, flush=True)
 
     def __enter__(self):
-        if not self.plain:
+        if not self.plain and self.verbosity > QUIET:
             from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
             from rich.progress import Progress as RichProgress
 
@@ -40,12 +67,17 @@ class Progress:
             self._bar.__exit__(*exc)
 
     def __call__(self, task, result, done: int, total: int) -> None:
+        if self.verbosity <= QUIET:
+            return
         state = "error" if result.error else "done"
         label = task.experiment_id + (f" [point {task.point}]" if task.point_values else "")
         label += f" seed {task.run_seed}"
         if self._bar is not None:
             self._bar.update(self._task, total=total, completed=done,
                              description=f"{label} {state}")
+            if self.verbosity >= VERBOSE:
+                self._bar.console.print(f"[{done}/{total}] {label}: {state} "
+                                        f"({result.wall_s:.2f} s)")
         else:
             print(f"[{done}/{total}] {label}: {state} ({result.wall_s:.2f} s)",
                   file=self.stream, flush=True)
@@ -120,25 +152,17 @@ def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
     Console(file=stream).print(table)
 
 
-def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
-                  document: dict, regressions: Sequence[dict], failures: Sequence[dict],
-                  exit_code: int, run_dir, baseline: dict | None = None,
-                  stream=sys.stdout) -> None:
-    """The verdict table, the fidelity score, the required verdicts, regressions and the gate."""
-    rows = summary_rows(outcomes)
-    header = ("figure", "experiment", "metric", "measured", "expected", "provenance", "seeds",
-              "required", "verdict", "reason")
-    _table(rows, header, plain, stream)
-    seeds = document["seeds"]
-    print(f"seeds: {', '.join(map(str, seeds))} (a criterion passes only at every seed; "
-          f"k/n = seeds passed)", file=stream)
-    print("fidelity score (how close the twin is to the 2005 rig):", file=stream)
-    for line in fidelity_lines(document):
-        print(line, file=stream)
-    missing = _uncovered(outcomes, figures)
-    if missing:
-        print("figures without an experiment in this run: " + ", ".join(missing), file=stream)
-    print(baseline_line(baseline), file=stream)
+def history_line(document: dict) -> str | None:
+    """Where the run was recorded, or why it was not (None: not a recording command)."""
+    history = document.get("gate", {}).get("history") or {}
+    if history.get("error"):
+        return f"history: NOT RECORDED in {history.get('file')}: {history['error']}"
+    if history.get("recorded"):
+        return f"history: recorded in {history.get('file')}"
+    return None
+
+
+def _misses(regressions: Sequence[dict], failures: Sequence[dict], stream) -> None:
     for r in regressions:
         point = "" if r["point"] == 0 else f" [point {r['point']}]"
         print(f"REGRESSED {r['experiment']} {r['metric']}{point} seed {r['seed']}: "
@@ -146,6 +170,34 @@ def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: b
     for f in failures:
         print(f"REQUIRED {f['outcome'].upper()} {f['experiment']} {f['figure']}:{f['metric']}: "
               f"{f['reason']}", file=stream)
+
+
+def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
+                  document: dict, regressions: Sequence[dict], failures: Sequence[dict],
+                  exit_code: int, run_dir, baseline: dict | None = None,
+                  stream=sys.stdout, verbosity: int = NORMAL) -> None:
+    """The verdict table, the fidelity score, the required verdicts, regressions, the history
+    and the gate (``verbosity`` QUIET: the misses, the history problem and the gate only)."""
+    if verbosity > QUIET:
+        header = ("figure", "experiment", "metric", "measured", "expected", "provenance",
+                  "seeds", "required", "verdict", "reason")
+        _table(summary_rows(outcomes), header, plain, stream)
+        seeds = document["seeds"]
+        print(f"seeds: {', '.join(map(str, seeds))} (a criterion passes only at every seed; "
+              f"k/n = seeds passed)", file=stream)
+        print("fidelity score (how close the twin is to the 2005 rig):", file=stream)
+        for line in fidelity_lines(document):
+            print(line, file=stream)
+        missing = _uncovered(outcomes, figures)
+        if missing:
+            print("figures without an experiment in this run: " + ", ".join(missing),
+                  file=stream)
+        print(baseline_line(baseline), file=stream)
+    _misses(regressions, failures, stream)
+    recorded = history_line(document)
+    if recorded and (verbosity > QUIET or "NOT RECORDED" in recorded):
+        print(recorded, file=stream)
     gate = "PASS" if exit_code == 0 else "FAIL"
+    not_recorded = ", the run was not recorded" if "NOT RECORDED" in (recorded or "") else ""
     print(f"gate: {gate} (exit {exit_code}): {len(failures)} required verdicts counted, "
-          f"{len(regressions)} regressions; results in {run_dir}", file=stream)
+          f"{len(regressions)} regressions{not_recorded}; results in {run_dir}", file=stream)

@@ -29,7 +29,7 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import InputError, SimulationError
-from hilqual.fileio import write_atomic
+from hilqual.fileio import atomic_file, write_atomic
 from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.health import experiment_health
@@ -229,9 +229,12 @@ def write_trace(trace, path: str | Path) -> None:
 
     numpy's writer: about twice as fast as ``DataFrame.to_csv`` on a 35-column trace, and
     the CSV writing is most of a task's time (the simulation itself runs ~400x real time).
+    Written through :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the
+    old file or none, never a truncated trace, and a symlink at ``path`` is replaced.
     """
-    np.savetxt(path, trace.to_numpy(dtype=float), fmt="%.7g", delimiter=",",
-               header=",".join(trace.columns), comments="")
+    with atomic_file(path, "wb") as handle:
+        np.savetxt(handle, trace.to_numpy(dtype=float), fmt="%.7g", delimiter=",",
+                   header=",".join(trace.columns), comments="")
 
 
 def _run_task_item(context, task: Task) -> TaskResult:

@@ -1,42 +1,64 @@
-"""One run of the suite, end to end: validate → run → evaluate → write → record.
+"""One run of the suite, end to end: validate → run → evaluate → record → write.
 
 :func:`run_session` is what ``hilqual run`` and ``hilqual run-suite`` call.  Every input is
-validated before anything runs (a bad catalogue, figure file, rig, ``--set`` or seed raises an
-:class:`~hilqual.errors.InputError`: exit 2, nothing run).  The final writes (results.json,
-junit.xml, the history row) happen with SIGINT/SIGTERM blocked, so an interruption either
-stops the run before any of them or after all of them.
+validated before anything runs or is written (a bad catalogue, figure file, rig, ``--set``,
+seed, output folder, history or baseline raises an :class:`~hilqual.errors.InputError`:
+exit 2, nothing run, nothing written; :mod:`hilqual.suite.checks`).
 
 Each experiment runs at every seed of the run (``seeds``, default 0, 1, 2): its own ``seed``
-plus each.  A criterion passes only when it passes at every seed.
+plus each.  A criterion passes only when it passes at every seed.  The twin's rigs are
+calibrated once in this process before the tasks run; a rig whose calibration raises makes
+each of its experiments an error verdict with the exception's type and message, and the
+rest of the suite runs.
+
+**The order of the final writes** (all inside :func:`hilqual.interrupts.deferred_signals`:
+SIGINT/SIGTERM arriving then are held and raised after the last one, so an interruption
+stops the run before the record or after all of it, never half-way):
+
+1. the history row (``--history``; one transaction, waited for when another process holds
+   the file locked, ``--history-wait``).  A run that could not be recorded (locked too long,
+   disk full, I/O error) fails the gate: exit 1, ``gate.history.error`` in results.json says
+   why and junit.xml has a failing case ``history``;
+2. ``junit.xml``;
+3. ``results.json`` last: a run folder with results.json is complete (the report,
+   ``approve`` and ``--baseline`` read it).
+
+The traces and frequency-response files were written by the tasks before, each through
+:func:`hilqual.fileio.write_atomic` (a unique temporary file, fsynced, renamed).  A results
+file that cannot be written (disk full) is an :class:`RunNotWritten` (exit 1) saying whether
+the history holds the run.
 """
 
 from __future__ import annotations
 
-import contextlib
 import datetime as _dt
 import hashlib
 import os
 import secrets
-import signal
+import sqlite3
 import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from hilqual import __version__
 from hilqual.catalogue.loader import load_catalogue
-from hilqual.errors import InputError
+from hilqual.errors import HilqualError, InputError
+from hilqual.interrupts import deferred_signals, terminate_as_interrupt
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
-from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks
+from hilqual.suite import checks, describe
+from hilqual.suite.runner import TaskResult, file_sha256, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 from hilqual.paths import DEFAULT_CATALOGUE
 
-__all__ = ["SessionOptions", "SessionResult", "run_session", "DEFAULT_CATALOGUE",
-           "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256"]
+__all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
+           "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
+           "catalogue_sha256"]
 
 #: The seeds of a run unless ``--seeds`` says otherwise.
 DEFAULT_SEEDS = (0, 1, 2)
@@ -59,6 +81,11 @@ class SessionOptions:
     figures: Path | None = None
     strict: bool = False
     record: bool = True
+    history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
+
+
+class RunNotWritten(HilqualError):
+    """results.json or junit.xml could not be written (a full disk, an I/O error): exit 1."""
 
 
 @dataclass
@@ -150,8 +177,13 @@ def _select(catalogue, options: SessionOptions):
         return tuple(catalogue.get(i) for i in options.ids)
     chosen = catalogue.select(options.pattern)
     if not chosen:
-        raise InputError(f"-k {options.pattern!r} selects no experiment",
-                         file=str(catalogue.directory), key="-k")
+        import difflib
+
+        near = difflib.get_close_matches(options.pattern, catalogue.ids(), n=3, cutoff=0.4)
+        hint = f" (did you mean {' or '.join(map(repr, near))}?)" if near else ""
+        raise InputError(f"-k {options.pattern!r} selects no experiment{hint}; ids: "
+                         f"{', '.join(catalogue.ids())}", file=str(catalogue.directory),
+                         key="-k")
     return chosen
 
 
@@ -159,140 +191,16 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, se
     if options.baseline == "none":
         return None, {}
     if options.baseline:
-        path = Path(options.baseline)
-        if not path.is_file():
-            raise InputError("baseline results.json not found", file=str(path), key="--baseline")
-        try:
-            return store.baseline_from_results(path)
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise InputError(f"not a results.json of schema 2: {exc}", file=str(path),
-                             key="--baseline") from None
+        return checks.read_baseline(options.baseline)
     if options.history is None:
         return None, {}
     return store.baseline_from_history(options.history, rig_file_sha256=rig_file_sha,
-                                       catalogue_sha256=catalogue_sha, seeds=seeds)
-
-
-def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
-    """experiment id -> {figure: rig and environment keys chosen with it}.
-
-    ``rig``: the twin's rig file, or an adapter (only the twin's values were chosen with
-    figures; an FMU or a real rig's recordings predict or measure every figure)."""
-    from hilqual.environments.base import REFERENCE_DIR, fitted_figures
-    from hilqual.environments.dispatch import ENVIRONMENTS
-
-    if hasattr(rig, "kind"):
-        if rig.kind != "twin":
-            return {exp.id: {} for exp in experiments}
-        rig = rig.parameters
-    rig_fitted = rig.fitted_figures()
-    out = {}
-    for exp in experiments:
-        merged = {k: tuple(v) for k, v in rig_fitted.items()}
-        if exp.environment is not None:
-            cls = ENVIRONMENTS[exp.environment.kind]
-            env = fitted_figures(REFERENCE_DIR / cls.defaults_file, cls.sections,
-                                 overridden=set(exp.environment.parameters))
-            for figure, keys in env.items():
-                merged[figure] = merged.get(figure, ()) + keys
-        out[exp.id] = merged
-    return out
+                                       catalogue_sha256=catalogue_sha, seeds=seeds,
+                                       timeout_s=options.history_wait)
 
 
 def _run_dir(options: SessionOptions, run_id: str) -> Path:
     return Path(options.out) if options.out else Path("reports") / run_id
-
-
-def _rig_file_sha256(adapter) -> str:
-    """What a baseline must share: the twin's rig file as written, an FMU (its file), or the
-    recordings of a trace folder (every file's hash)."""
-    described = adapter.describe()
-    if adapter.kind == "twin":
-        return file_sha256(adapter.parameters.file)
-    if adapter.kind == "recorded":
-        digest = hashlib.sha256(described.get("sha256", "").encode())
-        for name, entry in sorted(described.get("traces", {}).items()):
-            digest.update(f"{name}:{entry['sha256']}".encode())
-        return digest.hexdigest()
-    return described.get("sha256", "")
-
-
-def _rig_info(adapter, rig_file_sha: str, overrides: dict) -> dict:
-    """results.json's ``rig``: what ran, its hashes, and (the twin) every parameter."""
-    described = adapter.describe()
-    rig = adapter.parameters
-    info = {"name": described.get("name", rig.name), "sha256": rig.sha256,
-            "file": described.get("file", str(rig.file)), "file_sha256": rig_file_sha,
-            "overrides": overrides, "adapter": adapter.kind,
-            "description": described.get("description") or "",
-            "parameters": _rig_parameters(rig) if adapter.kind == "twin" else []}
-    if adapter.kind == "twin":
-        info["description"] = f"the simulated rig of {Path(rig.file).name}"
-    if "traces" in described:
-        info["traces"] = described["traces"]
-    return info
-
-
-def _citations(task_results) -> list[dict]:
-    """The sources the models and metrics that ran registered (hilqual.citations)."""
-    from hilqual import citations
-
-    return citations.entries(key for r in task_results for key in r.citations)
-
-
-def _add_references(document: dict, run_dir: Path) -> None:
-    """The real-backhoe features and reference-trace comparisons of the run (the report only
-    reads them)."""
-    import pandas as pd
-
-    from hilqual import citations
-    from hilqual.qualify.comparison import reference_comparisons
-    from hilqual.qualify.features import evaluate_features
-    from hilqual.suite.results import clean
-
-    def trace_of(experiment_id: str):
-        entry = next((e for e in document["experiments"] if e["id"] == experiment_id), None)
-        path = run_dir / entry["trace"] if entry and entry.get("trace") else None
-        return pd.read_csv(path) if path is not None and path.is_file() else None
-
-    features = evaluate_features(document["experiments"])
-    health = {e["id"]: e for e in document["experiments"]}
-    for record in features:  # a feature read off an unhealthy run is an error, as a criterion
-        exp = health.get(record["experiment"])
-        if exp and not exp.get("expected_unfit") and exp["health"]["verdict"] != "pass":
-            record["verdict"], record["note"] = "error", exp["health"]["reason"]
-    document["reference_features"] = clean(features)
-    document["reference_comparisons"] = clean(reference_comparisons(document["experiments"], trace_of))
-    if document["reference_features"]:
-        document["citations"] += [e for e in citations.entries(["DeereBackhoe2005"])
-                                  if e not in document["citations"]]
-
-
-def _rig_parameters(rig) -> list[dict]:
-    from hilqual.rig.params import RIG_SCHEMA
-
-    return [{"key": f"{section}.{key}", "value": rig.values[section][key], "unit": spec.unit,
-             "text": rig.texts[f"{section}.{key}"], "source": rig.sources[f"{section}.{key}"],
-             "fitted_to": list(rig.fitted_to.get(f"{section}.{key}", ()))}
-            for section, specs in RIG_SCHEMA.items() for key, spec in specs.items()]
-
-
-@contextlib.contextmanager
-def _signals_blocked():
-    """Hold SIGINT/SIGTERM while the results and the history are written."""
-    mask = {signal.SIGINT, signal.SIGTERM}
-    if hasattr(signal, "pthread_sigmask"):
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, mask)
-        try:
-            yield
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
-    else:  # pragma: no cover - non-POSIX
-        yield
-
-
-def _sigterm_as_interrupt(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
 
 
 @dataclass
@@ -315,15 +223,44 @@ class _Plan:
     baseline_values: dict
 
 
+def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
+    """(rig overrides, experiment overrides) of ``--set``, every key checked (module doc)."""
+    rig_overrides, exp_overrides = split_overrides(options.sets)
+    rig_file = rig_spec if options.rig else experiments[0].rig_path
+    if rig_overrides and not str(rig_spec).startswith("traces:"):
+        checks.check_rig_keys(rig_overrides, rig_file)
+    checks.check_experiment_keys(exp_overrides, rig_file, experiments[0].source)
+    return rig_overrides, exp_overrides
+
+
+def _check_rigs(adapter, tasks) -> None:
+    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too)."""
+    if adapter.kind != "twin":
+        return
+    from hilqual.rig import load_rig
+
+    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
+                                   for t in tasks}):
+        load_rig(path, dict(overrides) or None)
+
+
+def _check_outputs(options: SessionOptions, run_dir: Path) -> None:
+    """The run folder and the history can be written (nothing is written here)."""
+    checks.check_out_folder(run_dir)
+    if options.record and options.history is not None:
+        checks.check_history(Path(options.history), options.history_wait)
+
+
 def _plan(options: SessionOptions) -> _Plan:
-    """Load and check the figures, the catalogue, the rig, the overrides and the baseline."""
+    """Load and check the figures, the catalogue, the rig, the overrides, the baseline and the
+    outputs, in that order; nothing is written."""
     figures_file = Path(options.figures) if options.figures else FIGURES_FILE
     figures = load_figures(figures_file)
     catalogue = load_catalogue(options.catalogue, figures=figures)
     experiments = _select(catalogue, options)
     rig_spec = options.rig or str(experiments[0].rig_path)
     base = make_adapter(rig_spec)
-    rig_overrides, exp_overrides = split_overrides(options.sets)
+    rig_overrides, exp_overrides = _check_overrides(options, experiments, rig_spec)
     adapter = make_adapter(rig_spec, overrides=rig_overrides) if rig_overrides else base
     seeds = options.seeds if adapter.kind != "recorded" else options.seeds[:1]
     run_id = _run_id()
@@ -331,9 +268,11 @@ def _plan(options: SessionOptions) -> _Plan:
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds,
                        traces_dir=run_dir / "traces", figures=figures)
-    rig_file_sha = _rig_file_sha256(adapter)
+    _check_rigs(adapter, tasks)
+    rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
     baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha, seeds)
+    _check_outputs(options, run_dir)
     info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
             "figures": str(figures_file), "partial": len(experiments) != len(catalogue),
             "selection": options.pattern or (" ".join(options.ids) if options.ids else None),
@@ -342,12 +281,46 @@ def _plan(options: SessionOptions) -> _Plan:
                  seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values)
 
 
-def _execute(plan: _Plan, progress) -> list:
-    """Calibrate the twin once, then run every task on the executor."""
-    if plan.adapter.kind == "twin":
-        for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                       for t in plan.tasks}):
+def _stage(progress, text: str) -> None:
+    stage = getattr(progress, "stage", None)
+    if stage is not None:
+        stage(text)
+
+
+def _rig_label(path: str, overrides: tuple) -> str:
+    changed = ", ".join(f"{k}={v}" for k, v in overrides)
+    return Path(path).name + (f" with {changed}" if changed else "")
+
+
+def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
+    """Calibrate each of the twin's rigs once; {(rig path, overrides): error} of those whose
+    calibration raised (type and message), so their experiments err and the rest run."""
+    failed: dict[tuple, str] = {}
+    if plan.adapter.kind != "twin":
+        return failed
+    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
+                                   for t in plan.tasks}):
+        label = _rig_label(path, overrides)
+        _stage(progress, f"preparing {label}: compiling the engine and calibrating the "
+                         "controller tables (cached: a first run takes ~15 s, later ones ~1 s)")
+        start = time.perf_counter()
+        try:
             prepare_rig(path, dict(overrides))
+        except Exception as exc:  # noqa: BLE001 - one rig's calibration must not end the suite
+            failed[(path, overrides)] = (f"calibration of {label} failed: "
+                                         f"{type(exc).__name__}: {exc}")
+            _stage(progress, failed[(path, overrides)])
+            continue
+        _stage(progress, f"{label} ready ({time.perf_counter() - start:.1f} s)")
+    return failed
+
+
+def _execute(plan: _Plan, progress) -> list:
+    """Calibrate the twin once per rig, then run every task on the executor; task results in
+    task order (a task whose rig could not be calibrated is an error result)."""
+    failed = _prepare_rigs(plan, progress)
+    key = {id(t): (t.rig_path, tuple(sorted(t.rig_overrides.items()))) for t in plan.tasks}
+    runnable = [t for t in plan.tasks if key[id(t)] not in failed]
     done = [0]
 
     def _tick(task, result):
@@ -355,47 +328,104 @@ def _execute(plan: _Plan, progress) -> list:
         if progress:
             progress(task, result, done[0], len(plan.tasks))
 
-    return run_tasks(plan.tasks, jobs=max(1, plan.options.jobs), progress=_tick,
-                     scheduler=plan.options.scheduler)
+    results = iter(run_tasks(runnable, jobs=max(1, plan.options.jobs), progress=_tick,
+                             scheduler=plan.options.scheduler) if runnable else [])
+    out = []
+    for task in plan.tasks:
+        if key[id(task)] in failed:
+            result = TaskResult(task.experiment_id, task.point, task.run_seed,
+                                error=failed[key[id(task)]])
+            _tick(task, result)
+            out.append(result)
+        else:
+            out.append(next(results))
+    return out
 
 
 def _document(plan: _Plan, task_results, started_at: str):
     """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document."""
     options = plan.options
     outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
-                                    fitted=_fitted(plan.experiments, plan.adapter),
+                                    fitted=describe.fitted(plan.experiments, plan.adapter),
                                     strict=options.strict)
     regressions = find_regressions(outcomes, plan.baseline_values, plan.figures)
     counted = gate_failures(outcomes)
     exit_code = EXIT_FAIL if counted or regressions else EXIT_OK
     document = results_io.build_results(
         outcomes, run_id=plan.run_id, started_at=started_at, finished_at=_now(),
-        seeds=plan.seeds, rig=_rig_info(plan.adapter, plan.rig_file_sha, plan.rig_overrides),
+        seeds=plan.seeds, rig=describe.rig_info(plan.adapter, plan.rig_file_sha,
+                                                plan.rig_overrides),
         catalogue=plan.catalogue, version=__version__, run_dir=plan.run_dir,
         regressions=regressions, counted=counted, baseline=plan.baseline,
-        strict=options.strict, exit_code=exit_code, citations=_citations(task_results))
-    _add_references(document, plan.run_dir)
+        strict=options.strict, exit_code=exit_code,
+        citations=describe.registered_citations(task_results))
+    describe.add_references(document, plan.run_dir)
     return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
                          plan.baseline)
 
 
+def _record(result: SessionResult, options: SessionOptions) -> None:
+    """Step 1 of the final writes: the history row.  A run that cannot be recorded fails the
+    gate (exit 1); ``gate.history`` says where it was (or was not) recorded and why."""
+    history = {"file": None if options.history is None else str(options.history),
+               "recorded": False, "error": None}
+    result.document["gate"]["history"] = history
+    if not options.record or options.history is None:
+        return
+    try:
+        store.record_run(options.history, result.document, finished_at=_now(),
+                         exit_code=result.exit_code, timeout_s=options.history_wait)
+    except (InputError, sqlite3.Error, OSError) as exc:
+        history["error"] = f"the run was not recorded: {type(exc).__name__}: {exc}"
+        result.exit_code = EXIT_FAIL
+        result.document["gate"].update(verdict="fail", exit_code=EXIT_FAIL)
+        result.document["summary"]["gate"] = "fail"
+        print(f"hilqual: error: {history['error']} ({options.history})", file=sys.stderr,
+              flush=True)
+        return
+    history["recorded"] = True
+
+
+def _write(result: SessionResult) -> None:
+    """Steps 2 and 3: junit.xml, then results.json (its presence = a complete run folder)."""
+    try:
+        results_io.write_junit(result.document, result.run_dir)
+        results_io.write_results(result.document, result.run_dir)
+    except OSError as exc:
+        history = result.document["gate"]["history"]
+        where = (f"the history {history['file']} holds the run {result.document['run_id']}"
+                 if history["recorded"] else "the run is not in the history either")
+        raise RunNotWritten(f"cannot write the results into {result.run_dir}: "
+                            f"{exc.strerror or exc} ({exc.filename or ''}); {where}") from None
+
+
 def run_session(options: SessionOptions,
                 progress: Callable[[Any, Any, int, int], None] | None = None) -> SessionResult:
-    """Validate, run, evaluate and write one run; returns the exit code and the document."""
-    plan = _plan(options)
-    started_at = _now()
-    previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
-    try:
+    """Validate, run, evaluate, record and write one run; returns the exit code and document.
+
+    Raises
+    ------
+    InputError  before anything runs or is written (exit 2)
+    RunNotWritten  results.json or junit.xml could not be written (exit 1)
+    KeyboardInterrupt  SIGINT/SIGTERM; during the final writes only after the last of them
+    """
+    with terminate_as_interrupt():
+        plan = _plan(options)
+        started_at = _now()
         result = _document(plan, _execute(plan, progress), started_at)
-        with _signals_blocked():
-            results_io.write_junit(result.document, plan.run_dir)
-            results_io.write_results(result.document, plan.run_dir)
-            if options.record and options.history is not None:
-                store.record_run(options.history, result.document, finished_at=_now(),
-                                 exit_code=result.exit_code)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        with deferred_signals(notify=_interrupt_noted, reraise=False) as noted:
+            _record(result, options)
+            _write(result)
+        if noted:
+            print(f"hilqual: stopped by signal {noted[0]} after the run was recorded and its "
+                  f"results written ({result.run_dir})", file=sys.stderr, flush=True)
+            raise KeyboardInterrupt
     return result
+
+
+def _interrupt_noted(signum: int) -> None:
+    print(f"hilqual: signal {signum} received while the run is being recorded: stopping once "
+          "the history, junit.xml and results.json are written", file=sys.stderr, flush=True)
 
 
 def environment_is_ci() -> bool:

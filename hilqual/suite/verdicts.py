@@ -71,7 +71,7 @@ class CriterionResult:
     verdict : Verdict
         Combined over the seeds (``measured`` at the first seed).
     seeds : list of (seed, Verdict)
-    provenance : str  predicted | fitted | configuration
+    provenance : str  predicted | fitted | configuration | user
     fitted_by : tuple of str  the rig/environment keys chosen with this figure
     required : bool  the gate depends on it
     outcome : str  pass | fail | error | xfail | xpass
@@ -230,6 +230,8 @@ def _combine(seeds: list[tuple[int, Verdict]]) -> Verdict:
 
 def _provenance(rc: ResolvedCriterion, experiment: Experiment,
                 fitted: Mapping[str, tuple[str, ...]]) -> tuple[str, tuple[str, ...]]:
+    if rc.kind == "user":  # the user's own criterion, written in the experiment
+        return "user", ()
     if experiment.metric(rc.metric).kind == "rig_parameter":
         return "configuration", ()
     keys = fitted.get(rc.figure, ())
@@ -307,9 +309,10 @@ def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[Ta
 
 
 def is_required(verdict: Verdict | Mapping[str, Any], strict: bool = False) -> bool:
-    """A verdict the gate depends on: a requirement, or any fidelity check when strict."""
+    """A verdict the gate depends on: a requirement, a user's own criterion (a lab's
+    acceptance test), or any fidelity check when strict."""
     kind = verdict["kind"] if isinstance(verdict, Mapping) else verdict.kind
-    return kind == "requirement" or (strict and kind == "fidelity")
+    return kind in ("requirement", "user") or (strict and kind == "fidelity")
 
 
 def required_verdicts(outcomes: Sequence[Outcome]) -> list[dict]:
@@ -340,7 +343,8 @@ def gate_failures(outcomes: Sequence[Outcome]) -> list[dict]:
 def _rules(outcome: Outcome, figures: FigureTable) -> dict[str, Any]:
     rules = {}
     for rc in resolve_criteria(outcome.experiment, figures):
-        rules.setdefault(rc.metric, rc.check.regression)
+        if rc.check.regression is not None:  # a user's own criterion carries no rule
+            rules.setdefault(rc.metric, rc.check.regression)
     return rules
 
 

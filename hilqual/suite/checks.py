@@ -1,0 +1,174 @@
+"""Input checks of a run made before anything runs or is written (exit 2, nothing written).
+
+- ``--set`` keys: a key under a rig section (``hose.length``) that the rig does not have is
+  the rig's problem, named with the rig file, a "did you mean" and the keys of that section;
+  a key that is neither an experiment value nor a rig parameter says both where to look.
+- the output folder (``--out``): must be a folder or creatable, and the sub-folders a run
+  writes into (``traces/``) must not be symbolic links placed there before.
+- the history (``--history``): an existing file must be a history of this schema, a missing
+  one creatable (:func:`hilqual.store.database_problem`, read-only).
+- the baseline (``--baseline``): a readable results.json of schema 2.
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+from typing import Any, Mapping
+
+from hilqual.errors import InputError, RigFileError
+
+__all__ = ["check_rig_keys", "check_experiment_keys", "check_out_folder", "check_history",
+           "read_baseline", "RUN_SUBFOLDERS"]
+
+#: Folders a run creates inside its run folder.
+RUN_SUBFOLDERS = ("traces",)
+
+
+def _rig_keys() -> dict[str, tuple[str, ...]]:
+    from hilqual.rig.params import RIG_SCHEMA
+
+    return {section: tuple(keys) for section, keys in RIG_SCHEMA.items()}
+
+
+def _close(word: str, choices, cutoff: float = 0.5) -> str | None:
+    found = difflib.get_close_matches(word, list(choices), n=1, cutoff=cutoff)
+    return found[0] if found else None
+
+
+def _guess(word: str, choices, cutoff: float = 0.5) -> str:
+    found = _close(word, choices, cutoff)
+    return f"did you mean {found!r}? " if found else ""
+
+
+def _unknown_rig_key(key: str, rig_file: str | Path,
+                     experiment_keys: tuple[str, ...] = ()) -> RigFileError:
+    """``experiment_keys``: the experiment's own keys of a section both have (``valve``)."""
+    sections = _rig_keys()
+    section, _, name = key.partition(".")
+    everything = [f"{s}.{k}" for s, keys in sections.items() for k in keys]
+    if section in sections:
+        near = _close(name, (*sections[section], *experiment_keys), 0.4)
+        guess = f"did you mean '{section}.{near}'? " if near else _guess(key, everything)
+        where = f"the keys of [{section}] are {', '.join(sections[section])}"
+        if experiment_keys:
+            where += (f"; an experiment's [{section}] has "
+                      f"{', '.join(experiment_keys)}")
+    else:
+        guess = _guess(key, everything) or _guess(section, sections)
+        where = f"its sections are {', '.join(sections)}"
+    return RigFileError(f"no rig parameter {key!r} in this rig file; {guess}{where} (every rig "
+                        "key with its unit and source is in the rig file; the schema is "
+                        "hilqual.rig.RIG_SCHEMA)", file=str(rig_file), key=key)
+
+
+def check_rig_keys(rig_overrides: Mapping[str, Any], rig_file: str | Path) -> None:
+    """Every rig override names a parameter of the rig schema.
+
+    Raises
+    ------
+    RigFileError
+        Naming the rig file, the key, a close match and the valid keys of its section.
+    """
+    sections = _rig_keys()
+    for key in rig_overrides:
+        section, _, name = key.partition(".")
+        if name not in sections.get(section, ()):
+            raise _unknown_rig_key(key, rig_file)
+
+
+def _experiment_sections() -> dict[str, tuple[str, ...] | None]:
+    """Top-level experiment keys -> their sub-keys (None: any, checked by the schema)."""
+    from hilqual.catalogue import schema
+
+    known: dict[str, tuple[str, ...] | None] = {name: None for name in
+                                                 schema.Experiment.model_fields}
+    known["setup"] = tuple(schema.Setup.model_fields)
+    known["valve"] = tuple(schema.Valve.model_fields)
+    return known
+
+
+def check_experiment_keys(experiment_overrides: Mapping[str, Any], rig_file: str | Path,
+                          experiment_file: str | Path) -> None:
+    """Experiment overrides (``--set`` keys that are not rig parameters) name experiment keys.
+
+    A key whose first part is a rig section but not an experiment key (``hose.length``), or
+    ``valve.X`` that is neither the experiment's ``valve.command`` nor a rig valve key, is
+    an unknown *rig* key.  Nested experiment keys are checked by the schema when the
+    experiment loads with the override.
+
+    Raises
+    ------
+    RigFileError, InputError
+    """
+    sections, known = _rig_keys(), _experiment_sections()
+    for key in experiment_overrides:
+        top, _, rest = key.partition(".")
+        sub = rest.partition(".")[0]
+        if top in sections and (top not in known or (known[top] is not None and rest
+                                                     and sub not in known[top])):
+            raise _unknown_rig_key(key, rig_file, known.get(top) or ())
+        if top not in known:
+            everything = [*known, *(f"{s}.{k}" for s, keys in sections.items() for k in keys)]
+            raise InputError(f"{key!r} names neither an experiment value nor a rig parameter; "
+                             f"{_guess(key, everything) or _guess(top, known)}experiment keys: "
+                             f"{', '.join(known)} (experiments/README.md); rig keys: "
+                             f"section.name as in {rig_file}", file=str(experiment_file), key=key)
+
+
+def check_out_folder(run_dir: Path, key: str = "--out") -> None:
+    """The run folder can be written, and holds no symbolic link where a run writes.
+
+    Raises
+    ------
+    InputError
+        ``--out`` exists and is not a folder, cannot be created, or a sub-folder of it
+        (``traces/``) is a symbolic link or not a folder.
+    """
+    from hilqual.fileio import output_folder_problem
+
+    problem = output_folder_problem(run_dir)
+    if problem:
+        raise InputError(f"run folder {problem}", file=str(run_dir), key=key)
+    for name in RUN_SUBFOLDERS:
+        sub = Path(run_dir) / name
+        if sub.is_symlink():
+            raise InputError(f"{name}/ is a symbolic link (to {sub.readlink()}): a run writes "
+                             "only into folders it creates; remove the link",
+                             file=str(sub), key=key)
+        if sub.exists() and not sub.is_dir():
+            raise InputError(f"{name} exists and is not a folder", file=str(sub), key=key)
+
+
+def check_history(path: Path, timeout_s: float) -> None:
+    """The history can record the run at the end (read-only check; see the module doc)."""
+    from hilqual import store
+
+    store.database_problem(path, schema_version=store.SCHEMA_VERSION, timeout_s=timeout_s)
+
+
+def read_baseline(path: str | Path):
+    """(info, values) of a ``--baseline`` results.json.
+
+    Raises
+    ------
+    InputError
+        Missing, not a regular file, unreadable, not JSON, or not a results.json of schema 2.
+    """
+    from hilqual import store
+    from hilqual.fileio import read_regular
+
+    path = Path(path)
+    try:
+        read_regular(path)
+    except FileNotFoundError:
+        raise InputError("baseline results.json not found", file=str(path),
+                         key="--baseline") from None
+    except OSError as exc:
+        raise InputError(f"cannot read the baseline: {exc.strerror or exc}", file=str(path),
+                         key="--baseline") from None
+    try:
+        return store.baseline_from_results(path)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
+        raise InputError(f"not a results.json of schema 2: {type(exc).__name__}: {exc}",
+                         file=str(path), key="--baseline") from None
