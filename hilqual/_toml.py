@@ -25,13 +25,16 @@ def read_toml(path: str | Path, *, what: str, error: type[InputError] = InputErr
     error : InputError subclass
         Raised, naming the file, when the file is missing, unreadable or not valid TOML.
     """
+    from hilqual.fileio import read_regular_text
+
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_regular_text(path)  # a FIFO is refused, not waited on
     except FileNotFoundError:
         raise error(f"no such {what} file", file=str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"cannot read the {what}: {exc}", file=str(path)) from None
+        raise error(f"cannot read the {what}: {getattr(exc, 'strerror', None) or exc}",
+                    file=str(path)) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -21,8 +21,8 @@ and one column per signal.  Accepted files:
   files are not read: save with ``-v7``.
 
 The time column must be finite and strictly increasing; the columns asked for
-must exist and hold finite numbers.  Other columns may hold NaN (a reference
-that does not apply, docs/CONTRACTS.md).  Every error is a
+must exist and hold finite numbers no larger than :data:`MAX_MAGNITUDE`.  Other
+columns may hold NaN (a reference that does not apply, docs/CONTRACTS.md).  Every error is a
 :class:`~hilqual.errors.TraceError` naming the file and the column.
 """
 
@@ -41,7 +41,9 @@ from hilqual.metrics._validate import as_time
 
 __all__ = ["read_trace", "check_trace", "TIME_COLUMN"]
 
-#: default name of the time column [s]
+#: The largest magnitude a checked column may hold: far beyond any SI signal of a rig
+#: (1e9 Pa is 145 000 psi) and small enough that squares and sums stay finite in float64.
+MAX_MAGNITUDE = 1e150
 
 
 def read_trace(path, *, time: str = TIME_COLUMN, columns: Iterable[str] = ()) -> pd.DataFrame:
@@ -67,8 +69,10 @@ def read_trace(path, *, time: str = TIME_COLUMN, columns: Iterable[str] = ()) ->
         Missing or unreadable file, unsupported type, missing column, NaN or bad time.
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise TraceError("no such file", file=str(path))
+    if not path.is_file():  # a FIFO would block the reader, a folder is no trace
+        raise TraceError("not a regular file (a folder, a FIFO or a device)", file=str(path))
     suffix = path.suffix.lower()
     if suffix == ".csv":
         frame = _read_csv(path)
@@ -97,11 +101,18 @@ def check_trace(frame: pd.DataFrame, *, time: str = TIME_COLUMN, columns: Iterab
     except TraceError as exc:
         raise TraceError(exc.problem, file=source, key=time) from None
     for name in names[1:]:
-        bad = np.flatnonzero(~np.isfinite(frame[name].to_numpy(dtype=float)))
+        values = frame[name].to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             raise TraceError(
                 f"has {bad.size} NaN or infinite value(s), first at t = {t[bad[0]]:g} s "
                 f"(row {bad[0]})", file=source, key=name)
+        huge = np.flatnonzero(np.abs(values) > MAX_MAGNITUDE)
+        if huge.size:
+            raise TraceError(
+                f"has {huge.size} value(s) beyond ±{MAX_MAGNITUDE:g}, first {values[huge[0]]:g} "
+                f"at t = {t[huge[0]]:g} s (row {huge[0]}): no physical signal in SI is that "
+                "large, and its squares overflow the metrics", file=source, key=name)
     return frame[[time, *[c for c in frame.columns if c != time]]]
 
 
@@ -120,14 +131,19 @@ def _read_csv(path: Path) -> pd.DataFrame:
 
 
 def _read_mat(path: Path, time: str) -> pd.DataFrame:
+    if path.stat().st_size == 0:
+        raise TraceError("is empty (0 bytes): not a MATLAB file", file=str(path))
     try:
         data = scipy.io.loadmat(path, simplify_cells=True)
     except NotImplementedError:
         raise TraceError("MATLAB v7.3 (HDF5) files are not supported: save with -v7",
                          file=str(path)) from None
-    except (ValueError, OSError, TypeError) as exc:
+    except (ValueError, OSError, TypeError, scipy.io.matlab.MatReadError) as exc:
         raise TraceError(f"cannot be read as a MATLAB file ({exc})", file=str(path)) from None
-    vectors = list(_flatten(data))
+    try:
+        vectors = list(_flatten(data))
+    except _StructProblem as exc:
+        raise TraceError(exc.problem, file=str(path), key=exc.key) from None
     named = _short_names(vectors)
     lengths = {name: v.size for name, v in named.items()}
     if time not in named:
@@ -163,16 +179,37 @@ def _flatten(value, path: tuple[str, ...] = ()) -> Iterator[tuple[tuple[str, ...
             yield (*path[:-1], f"{path[-1]}_{j + 1}"), cols[:, j].astype(float)
 
 
+class _StructProblem(ValueError):
+    """A ``.mat`` structure without the fields its form needs (key: the MATLAB path)."""
+
+    def __init__(self, problem: str, key: str):
+        super().__init__(problem)
+        self.problem, self.key = problem, key
+
+
 def _simulink(value: dict, path: tuple[str, ...]):
     """A Simulink structure with time: ``time`` and ``signals(i).values`` / ``label``."""
-    yield (*path, "time"), np.asarray(value["time"], dtype=float).ravel()
+    where = ".".join(path) or "struct"
+    try:
+        yield (*path, "time"), np.asarray(value["time"], dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise _StructProblem("the Simulink time is not numeric", f"{where}.time") from None
     signals = value["signals"]
     if isinstance(signals, dict):
         signals = [signals]
     signals = list(np.ravel(np.asarray(signals, dtype=object)))
     for i, sig in enumerate(signals):
+        key = f"{where}.signals({i + 1})"
+        if not isinstance(sig, dict) or "values" not in sig:
+            raise _StructProblem("a Simulink 'structure with time' signal without 'values' "
+                                 "(save the log as Structure With Time or as plain vectors)",
+                                 f"{key}.values")
         label = _text(sig.get("label")) or f"signal{i + 1}"
-        yield from _flatten(np.asarray(sig["values"], dtype=float), (*path, label))
+        try:
+            values = np.asarray(sig["values"], dtype=float)
+        except (TypeError, ValueError):
+            raise _StructProblem("the signal values are not numeric", f"{key}.values") from None
+        yield from _flatten(values, (*path, label))
 
 
 def _text(value) -> str:

@@ -87,8 +87,8 @@ METRIC_UNITS = {
 #: the SI unit a metric is computed in before it is shown in its own unit (None: no conversion)
 _SI_OF_METRIC_UNIT = {"psi": "Pa", "psi/s": "Pa/s", "normalized": "rad/s", "gpm": "m^3/s",
                       "rpm": "rad/s", "in^3/rev": "m^3/rad"}
-_METRIC_RE = re.compile(
-    r"^[a-z][a-z0-9_]*?_(" + "|".join(sorted(METRIC_UNITS, key=len, reverse=True)) + r")$"
+_METRIC_RE = re.compile(  # always fullmatch: "$" would accept a name ending in "\n"
+    r"[a-z][a-z0-9_]*?_(" + "|".join(sorted(METRIC_UNITS, key=len, reverse=True)) + r")"
 )
 
 
@@ -103,7 +103,7 @@ def metric_unit(name: str) -> str:
     ValueError
         The name is not snake_case or has no unit suffix.
     """
-    match = _METRIC_RE.match(name)
+    match = _METRIC_RE.fullmatch(name) if isinstance(name, str) else None
     if match is None:
         raise ValueError(f"metric name {name!r} must be snake_case ending in a unit suffix "
                          f"({', '.join(METRIC_UNITS)})")
@@ -116,7 +116,10 @@ def metric_si_unit(unit: str) -> str | None:
 
 # A number, then the unit text (possibly empty).  Splitting here lets offset units such as
 # "30 degC" parse (pint refuses ``30 * degC`` as an expression).
-_QUANTITY_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_QUANTITY_RE = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*")
+#: What a unit text may hold (pint's expression grammar is more: no calls, no brackets but
+#: parentheses); anything else is refused before pint parses it.
+_UNIT_TEXT_RE = re.compile(r"[\w */^().+-]*")
 
 #: Example entries shown in error messages, one per dimension.
 _EXAMPLE_TEXTS = (
@@ -127,7 +130,7 @@ _EXAMPLE_TEXTS = (
 
 def _build_examples() -> dict:
     examples = {
-        ureg.Quantity(_QUANTITY_RE.match(t).group(2)).dimensionality: f'"{t}"'
+        ureg.Quantity(_QUANTITY_RE.fullmatch(t).group(2)).dimensionality: f'"{t}"'
         for t in _EXAMPLE_TEXTS
     }
     examples[ureg.get_dimensionality("[temperature]")] = '"30 degC"'
@@ -136,6 +139,27 @@ def _build_examples() -> dict:
 
 
 _EXAMPLES = _build_examples()
+
+
+def _unit(text: str):
+    """``text`` as a pint unit.  Raises ValueError for characters no unit has, and whatever
+    pint raises (TokenError, AssertionError, ZeroDivisionError, OverflowError ...) for an
+    expression it cannot evaluate: callers turn any of them into "unknown unit"."""
+    if not _UNIT_TEXT_RE.fullmatch(text):
+        raise ValueError("only letters, digits, spaces and * / ^ ( ) . + - belong in a unit")
+    if text.count("(") != text.count(")"):
+        raise ValueError("unbalanced parentheses")
+    unit = ureg.Unit(text)
+    if any(not math.isfinite(power) or abs(power) > 12 for power in
+           unit.dimensionality.values()):
+        raise ValueError("a unit raised to a power beyond ±12")
+    return unit
+
+
+def _why(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return f"{type(exc).__name__}: {text}" if text and not isinstance(exc, ValueError) else \
+        (text or type(exc).__name__)
 
 
 def _dimensionality(dimension_or_unit: str):
@@ -162,16 +186,16 @@ def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None
         return None, f"expected a quantity string such as {example}, got {text!r}"
     if not isinstance(text, str):
         text = str(text)
-    match = _QUANTITY_RE.match(text)
+    match = _QUANTITY_RE.fullmatch(text)
     if match is None:
         return None, f"cannot parse {text!r} as a quantity; write e.g. {example}"
     magnitude, unit_text = float(match.group(1)), match.group(2)
     if not unit_text and expected:
         return None, f"missing unit in {text!r}; write e.g. {example}"
     try:
-        quantity = ureg.Quantity(magnitude, unit_text or "dimensionless")
-    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError) as exc:
-        return None, f"unknown unit in {text!r} ({exc}); write e.g. {example}"
+        quantity = ureg.Quantity(magnitude, _unit(unit_text or "dimensionless"))
+    except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
+        return None, f"unknown unit in {text!r} ({_why(exc)}); write e.g. {example}"
     if quantity.dimensionality != expected:
         hint = ""
         if re.search(r"\blbs?\b", unit_text):
@@ -233,13 +257,13 @@ def parse_any_quantity(text: object) -> tuple[float, str]:
     """
     if isinstance(text, (int, float)) and not isinstance(text, bool):
         return float(text), "dimensionless"
-    match = _QUANTITY_RE.match(text) if isinstance(text, str) else None
+    match = _QUANTITY_RE.fullmatch(text) if isinstance(text, str) else None
     if match is None:
         raise ValueError(f"cannot parse {text!r} as a quantity, e.g. \"250 kg*m^2\"")
     try:
-        dimensionality = ureg.Unit(match.group(2) or "dimensionless").dimensionality
-    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError) as exc:
-        raise ValueError(f"unknown unit in {text!r} ({exc})") from None
+        dimensionality = _unit(match.group(2) or "dimensionless").dimensionality
+    except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
+        raise ValueError(f"unknown unit in {text!r} ({_why(exc)})") from None
     dimensionality = _canonical(dimensionality)
     value, problem = quantity_problem(text, dimensionality)
     if problem:

@@ -41,13 +41,13 @@ def add_common(parser: argparse.ArgumentParser) -> None:
     add_verbosity(parser)
 
 
-def add_verbosity(parser: argparse.ArgumentParser) -> None:
+def add_verbosity(parser: argparse.ArgumentParser,
+                  quiet: str = "print only what fails the gate, the gate and the report paths",
+                  verbose: str = "also a line per finished task and each stage's time") -> None:
     """``-q/--quiet`` and ``-v/--verbose`` (hilqual.suite.display: what each prints)."""
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("-q", "--quiet", action="store_true",
-                       help="print only what fails the gate, the gate and the report paths")
-    group.add_argument("-v", "--verbose", action="store_true",
-                       help="also a line per finished task and each stage's time")
+    group.add_argument("-q", "--quiet", action="store_true", help=quiet)
+    group.add_argument("-v", "--verbose", action="store_true", help=verbose)
 
 
 def verbosity_of(args) -> int:

@@ -30,12 +30,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
     parser.add_argument("--samples", type=int, default=None,
                         help="Monte Carlo samples (per grid point), overrides the spec's")
-    parser.add_argument("--seed", type=int, default=None, help="overrides the spec's seed")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="added to the spec's seed and the experiment's own seed, as in "
+                             "run and run-suite (0 = the files' own numbers)")
     parser.add_argument("--keep-traces", action="store_true",
                         help="write each sample's trace to <out>/traces/ (CSV)")
     parser.add_argument("--figures", default=None,
                         help="reference figures file (default reference_data/thesis/figures.toml)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG/SVG plots")
+    from hilqual.cli.run_suite import add_verbosity
+
+    add_verbosity(parser, quiet="no progress; only the headline and where the results are",
+                  verbose="a line per finished sample, also when not on a terminal")
 
 
 def _terminate(signum, frame):  # pragma: no cover - exercised end to end
@@ -43,25 +49,36 @@ def _terminate(signum, frame):  # pragma: no cover - exercised end to end
 
 
 class _Progress:
-    """``done/total`` on stderr, redrawn at most twice a second, only on a terminal."""
+    """``done/total`` on stderr, redrawn at most twice a second on a terminal (a line every
+    ``--verbose`` sample elsewhere); the stages between; nothing with ``--quiet``."""
 
-    def __init__(self) -> None:
-        self.enabled = sys.stderr.isatty()
+    def __init__(self, verbosity: int = 0) -> None:
+        self.verbosity = verbosity
+        self.redraw = sys.stderr.isatty() and verbosity >= 0
         self.last = 0.0
+
+    def stage(self, text: str) -> None:
+        if self.verbosity >= 0:
+            print(f"sweep: {text}", file=sys.stderr, flush=True)
 
     def __call__(self, done: int, total: int) -> None:
         now = time.monotonic()
-        if self.enabled and (now - self.last > 0.5 or done == total):
+        if self.verbosity > 0 and not self.redraw:
+            print(f"sweep: {done}/{total} samples", file=sys.stderr, flush=True)
+        elif self.redraw and (now - self.last > 0.5 or done == total):
             self.last = now
             end = "\n" if done == total else ""
             print(f"\rsweep: {done}/{total} samples", end=end, file=sys.stderr, flush=True)
 
 
-def _print_summary(run) -> None:
+def _print_summary(run, quiet: bool = False) -> None:
     s = run.summary
     print(f"sweep {s['experiment']}: {s['samples']['done']}/{run.total} samples "
           f"({run.computed} computed, {run.skipped} already done, {run.errors} errors) "
           f"in {run.wall_s:.1f} s on {run.executor}")
+    if quiet:
+        print(f"  results: {run.out}/summary.json, {run.out}/sweep.html")
+        return
     for c in s["criteria"]:
         p, (low, high) = c["probability"], c["ci"]
         text = "n/a" if p is None else f"{p:.3f} [{low:.3f}, {high:.3f}]"
@@ -77,6 +94,7 @@ def _print_summary(run) -> None:
 
 
 def run(args) -> int:
+    from hilqual.cli.run_suite import verbosity_of
     from hilqual.errors import InputError
     from hilqual.sweep.runner import run_sweep
     from hilqual.sweep.spec import load_sweep_spec
@@ -91,9 +109,9 @@ def run(args) -> int:
     try:
         result = run_sweep(spec, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            keep_traces=args.keep_traces, figures_path=args.figures,
-                           plots=not args.no_plots, progress=_Progress())
+                           plots=not args.no_plots, progress=_Progress(verbosity_of(args)))
     finally:
         signal.signal(signal.SIGTERM, previous)
-    _print_summary(result)
+    _print_summary(result, quiet=args.quiet)
     sys.stdout.flush()
     return 0

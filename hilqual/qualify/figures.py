@@ -50,7 +50,7 @@ __all__ = [
 ]
 
 
-_ID_RE = re.compile(r"^[A-Z][0-9]{1,2}$")
+_ID_RE = re.compile(r"[A-Z][0-9]{1,2}")  # fullmatch: "$" accepts a trailing newline
 
 _BAND_EXAMPLE = ('{approx = 11.0, tolerance = 0.25} | {between = [0.25, 0.35]} | '
                  '{at_least = 10.0} | {at_most = 5.0} | '
@@ -202,7 +202,7 @@ class Figure(_Frozen):
     @field_validator("id")
     @classmethod
     def _id(cls, value: str) -> str:
-        if not _ID_RE.match(value):
+        if not _ID_RE.fullmatch(value):
             raise ValueError(f"figure id {value!r} must be a letter and a number, e.g. 'S1'")
         return value
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import base64
 import io
 import os
-import tempfile
 from pathlib import Path
 
 import re
@@ -22,6 +21,7 @@ import markupsafe
 import matplotlib
 from matplotlib.figure import Figure
 
+from hilqual.fileio import write_atomic
 from hilqual.report.plots import RC_PARAMS, Plot
 
 __all__ = ["render_page", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
@@ -139,18 +139,11 @@ def svg_data_uri(svg: bytes) -> str:
 
 
 def write_text(path: Path, text: str) -> Path:
-    """Write ``text`` to a new temporary file beside ``path`` (never following a link there),
-    then rename it into place, so a reader never sees half a file."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    """Write ``text`` through :func:`hilqual.fileio.write_atomic`: a unique temporary name
+    beside ``path`` (never a fixed ``report.html.tmp`` a link could be placed at), fsynced,
+    renamed into place, so a reader never sees half a file and a link at ``path`` is
+    replaced, not followed."""
+    return write_atomic(path, text)
 
 
 def write_page(template: str, path: Path, **context) -> Path:

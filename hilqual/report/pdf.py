@@ -43,20 +43,13 @@ def render_pdf(html: str, path: Path) -> Path:
     PdfUnavailable
         WeasyPrint or Pango is missing.
     """
-    import os
-    import tempfile
+    from hilqual.fileio import atomic_file
 
     weasyprint = _weasyprint()
     for name in ("weasyprint", "fontTools"):
         logging.getLogger(name).setLevel(logging.ERROR)
     document = weasyprint.HTML(string=html, base_url=str(path.parent))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        document.write_pdf(tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    # a unique temporary name beside path, fsynced, renamed: never a link placed at path
+    with atomic_file(path, "wb") as handle:
+        document.write_pdf(handle)
     return path

@@ -22,9 +22,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sqlite3
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +30,7 @@ import numpy as np
 from scipy import stats
 
 from hilqual import store
+from hilqual.fileio import write_atomic
 
 __all__ = ["columns", "summarise", "write_summary", "pass_probability", "spearman_ranking",
            "CONFIDENCE", "SUMMARY_NAME"]
@@ -160,11 +159,5 @@ def summarise(connection: sqlite3.Connection, spec, prepared) -> dict:
 
 
 def write_summary(out: Path, summary: dict) -> Path:
-    """Write ``summary.json`` atomically (temporary file, then rename)."""
-    out.mkdir(parents=True, exist_ok=True)
-    target = out / SUMMARY_NAME
-    handle, temporary = tempfile.mkstemp(dir=out, prefix=".summary-", suffix=".json")
-    with os.fdopen(handle, "w", encoding="utf-8") as stream:
-        json.dump(summary, stream, indent=1, allow_nan=False)
-    os.replace(temporary, target)
-    return target
+    """Write ``summary.json`` atomically (:func:`hilqual.fileio.write_atomic`)."""
+    return write_atomic(out / SUMMARY_NAME, json.dumps(summary, indent=1, allow_nan=False))

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from hilqual import store
+from hilqual.fileio import atomic_file
 from hilqual.sweep.analysis import columns
 
 __all__ = ["plot_summary", "PLOT_NAMES"]
@@ -37,7 +38,8 @@ def _save(fig, folder: Path, name: str) -> list[Path]:
     paths = []
     for ext in ("png", "svg"):
         path = folder / f"{name}.{ext}"
-        fig.savefig(path, dpi=110)
+        with atomic_file(path, "wb") as handle:  # never through a link placed at path
+            fig.savefig(handle, dpi=110, format=ext)
         paths.append(path)
     return paths
 

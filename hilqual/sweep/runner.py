@@ -10,6 +10,7 @@ computes only what is missing.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import time
@@ -76,17 +77,26 @@ def _check_keys(spec: SweepSpec, raw_experiment: dict) -> None:
         if key.startswith("rig."):
             section, _, name = key[4:].partition(".")
             if section not in RIG_SCHEMA or name not in RIG_SCHEMA[section]:
-                raise InputError("unknown parameter: not a rig value (dotted keys of "
-                                 "hilqual.rig.RIG_SCHEMA, e.g. rig.hose.bulk_modulus)",
-                                 file=spec.source, key=where)
+                keys = [f"rig.{s}.{k}" for s, names in RIG_SCHEMA.items() for k in names]
+                near = difflib.get_close_matches(key, keys, n=1, cutoff=0.5)
+                hint = f"did you mean {near[0]!r}? " if near else ""
+                listed = (f"the keys of [{section}]: {', '.join(RIG_SCHEMA[section])}"
+                          if section in RIG_SCHEMA else f"sections: {', '.join(RIG_SCHEMA)}")
+                raise InputError(f"unknown parameter: not a rig value; {hint}{listed} "
+                                 "(dotted keys of hilqual.rig.RIG_SCHEMA, e.g. "
+                                 "rig.hose.bulk_modulus)", file=spec.source, key=where)
             continue
         if key in ("setup.oil_temperature", "setup.supply_flow", "duration", "seed"):
             continue  # optional experiment values with defaults
         value = raw_experiment
         for part in key.split("."):
             if not isinstance(value, dict) or part not in value:
-                raise InputError("unknown parameter: names no value of the experiment file "
-                                 "(rig values start with 'rig.')", file=spec.source, key=where)
+                near = difflib.get_close_matches(part, list(value) if isinstance(value, dict)
+                                                 else [], n=1)
+                hint = f" (did you mean {near[0]!r}?)" if near else ""
+                raise InputError(f"unknown parameter: names no value of the experiment file"
+                                 f"{hint} (rig values start with 'rig.')", file=spec.source,
+                                 key=where)
             value = value[part]
 
 
@@ -193,7 +203,8 @@ def prepare_sweep(spec: SweepSpec, *, figures_path: str | None = None,
         traces_dir=None if keep_traces_in is None else str(keep_traces_in),
         fingerprint=fingerprint,
         tables_per_sample=spec.tables == "per_sample")
-    return PreparedSweep(spec, experiment.id, context, fingerprint, int(experiment.seed))
+    return PreparedSweep(spec, experiment.id, context, fingerprint,
+                         int(experiment.seed) + spec.seed_offset)
 
 
 def default_out(spec: SweepSpec) -> Path:
@@ -228,6 +239,20 @@ def _stream(executor, prepared: PreparedSweep, connection, done: set[int],
     return computed, errors
 
 
+def _check_out(out: Path) -> None:
+    """The sweep folder can be written and holds no link where a sweep writes (InputError)."""
+    from hilqual.fileio import output_folder_problem
+
+    problem = output_folder_problem(out)
+    if problem:
+        raise InputError(f"sweep folder {problem}", file=str(out), key="--out")
+    for name in ("traces", "plots"):
+        sub = out / name
+        if sub.is_symlink() or (sub.exists() and not sub.is_dir()):
+            raise InputError(f"{name}/ is a symbolic link or not a folder: a sweep writes only "
+                             "into folders it creates; remove it", file=str(sub), key="--out")
+
+
 def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
               scheduler: str | None = None, keep_traces: bool = False,
               figures_path: str | None = None, plots: bool = True,
@@ -235,15 +260,20 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     """Run (or resume) a sweep and write ``samples.sqlite``, ``summary.json``, plots and
     ``sweep.html`` (:func:`hilqual.report.sweep.render_sweep_html`).
 
-    ``progress(done, total)`` is called after each finished sample.
+    ``progress(done, total)`` is called after each finished sample; ``progress.stage(text)``,
+    when it has one, before the steps between (calibration, plots).
     """
     from hilqual.sweep.analysis import summarise, write_summary
     from hilqual.executors import make_executor
 
     start = time.perf_counter()
+    stage = getattr(progress, "stage", None) or (lambda text: None)
     out = Path(out) if out is not None else default_out(spec)
+    stage(f"checking the spec and calibrating the nominal rig of {spec.experiment} (cached: "
+          "a first run compiles the engine, ~15 s)")
     prepared = prepare_sweep(spec, figures_path=figures_path,
                              keep_traces_in=(out / "traces") if keep_traces else None)
+    _check_out(out)
     store.check_fingerprint(out, prepared.fingerprint)
     executor = make_executor(jobs, scheduler)  # an unreachable scheduler raises here
     total = spec.total_samples
@@ -262,6 +292,7 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     finally:
         executor.close()
     write_summary(out, summary)
+    stage(f"writing the plots and {out / 'sweep.html'}")
     if plots:
         from hilqual.sweep.plots import plot_summary
 

@@ -178,6 +178,15 @@ class CriterionSpec(_Model):
     name: str = ""
     kind: Literal["fidelity", "requirement"] = "requirement"
 
+    @field_validator("band")
+    @classmethod
+    def _finite_band(cls, value: dict) -> dict:
+        for key, number in value.items():
+            for x in number if isinstance(number, list) else [number]:
+                if isinstance(x, float) and not math.isfinite(x):
+                    raise ValueError(f"band {key} = {x}: every number of a band must be finite")
+        return value
+
 
 class SweepSpec(_Model):
     """A validated sweep spec (see the module docstring)."""
@@ -185,6 +194,9 @@ class SweepSpec(_Model):
     experiment: str
     samples: int = Field(default=1)
     seed: int = Field(default=0, ge=0)
+    #: ``--seed N``: added to the spec's ``seed`` (already in ``seed``) and to the experiment's
+    #: own seed (the noise seed when ``vary_noise_seed = false``), as ``run --seed`` adds it
+    seed_offset: int = Field(default=0, ge=0)
     vary_noise_seed: bool = True
     tables: Literal["nominal", "per_sample"] = "nominal"
     parameters: dict[str, Distribution] = Field(default_factory=dict)
@@ -240,11 +252,19 @@ def parse_sweep_spec(data: dict, *, file: str = "<mapping>") -> SweepSpec:
 
 def load_sweep_spec(path: str | Path, *, samples: int | None = None,
                     seed: int | None = None) -> SweepSpec:
-    """Read and validate a sweep spec TOML file (``samples``/``seed`` override the file's)."""
+    """Read and validate a sweep spec TOML file.
+
+    ``samples`` replaces the file's; ``seed`` (``--seed N``) is *added* to the file's ``seed``
+    and to the experiment's own seed, the one meaning ``--seed`` has in ``run`` and
+    ``run-suite`` (``--seed 0`` reproduces the files' own numbers).
+    """
     path = Path(path)
     data = read_toml(path, what="sweep spec", error=InputError)
     if samples is not None:
         data["samples"] = samples
     if seed is not None:
-        data["seed"] = seed
+        own = data.get("seed", 0)
+        if isinstance(own, int) and not isinstance(own, bool):
+            data["seed"] = own + seed
+        data["seed_offset"] = seed
     return parse_sweep_spec(data, file=str(path))

@@ -13,7 +13,8 @@ from hilqual.qualify.figures import load_figures
 from hilqual.qualify.measure import Measurement
 from hilqual.rig import load_rig
 from hilqual.suite.runner import TaskResult
-from hilqual.suite.session import DEFAULT_CATALOGUE, _fitted, parse_seeds
+from hilqual.suite.describe import fitted as _fitted
+from hilqual.suite.session import DEFAULT_CATALOGUE, parse_seeds
 from hilqual.suite.verdicts import evaluate_experiments, gate_failures
 
 REPO = Path(__file__).resolve().parents[2]
