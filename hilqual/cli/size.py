@@ -1,25 +1,8 @@
 """``hilqual size``: which servo motor on which gear motor for this environment (thesis ch. VI).
 
-::
-
-    hilqual size --q-max "7.5 gpm" --p-max "1700 psi" --qdot-max "20 gpm/s"
-                 [--natural-frequency "4.7 Hz"]
-    hilqual size --experiment B6-boom-stop-inertia [--set environment.inertia="250 kg*m^2"]
-                 [--window 2 7] [--catalogue DIR]
-    common: [--rig PATH] [--servo-motors FILE] [--gear-motors FILE]
-            [--coupling-inertia J] [--viscous-friction B] [--loop-bandwidth F]
-            [--json] [--plot PATH.png|PATH.svg]
-
-The environment's q_max, p_max and q̇_max are given, or taken from the experiment's
-environment under its valve command with an ideal actuator (:mod:`hilqual.sizing.ideal`;
-its natural frequency is then the oil-column frequency of
-:func:`hilqual.environments.feasibility.emulation_figures`).  Every servo motor × gear motor
-of ``reference_data/actuators/`` is checked (:mod:`hilqual.sizing.check`); the optimal
-displacement per servo motor is given in closed form.  Prints a table, or ``--json``;
-``--plot`` writes required torque against displacement.
-
-Exit codes: 0 at least one combination passes every check; 1 none does; 2 bad or missing
-input (the message names the option or the file and key, and nothing is written).
+The environment's largest flow, pressure and flow rate of change given directly (``--q-max``,
+``--p-max``, ``--qdot-max``) or from a catalogue experiment run with an ideal actuator
+(``--experiment``); what it computes and the exit codes: :mod:`hilqual.sizing.command`.
 """
 
 from __future__ import annotations

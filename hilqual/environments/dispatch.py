@@ -90,23 +90,8 @@ def make_environment(kind_name: str, config: Mapping[str, Any] | None = None, *,
                      file: str | Path | None = None) -> Environment:
     """Build an environment by name from its defaults file and ``config`` overrides.
 
-    Parameters
-    ----------
-    kind_name : str
-        A key of :data:`ENVIRONMENTS`.
-    config : mapping, optional
-        Overrides as unit strings, e.g. ``{"mass": "70000 lb"}``.
-    displacement_m3_rad : float
-        Rig motor displacement k_d [m³/rad].
-    nominal_speed_rad_s : float
-        Normalized speed 1.0 [rad/s].
-    file : str or Path, optional
-        Where ``config`` came from, for error messages.
-
-    Raises
-    ------
-    InputError
-        Unknown name or bad parameter; names the file and the key.
+    ``kind_name`` is a key of :data:`ENVIRONMENTS`; the other parameters and the errors are
+    those of :meth:`Environment.from_config` (an unknown name is an InputError too).
     """
     if kind_name not in ENVIRONMENTS:
         raise InputError(f"unknown environment {kind_name!r}; known: "

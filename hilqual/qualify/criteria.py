@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal, Sequence, Union
+from typing import ClassVar, Literal, Sequence, Union
 
 import numpy as np
 
@@ -184,27 +184,28 @@ class _ReferenceBand:
     def metric(self) -> str:
         return self.reference.partition(":")[2]
 
+    def bound(self, reference_value: float):
+        """The one-sided band this is once the reference is measured."""
+        return self._bound(self.factor * reference_value)
+
+    def expected(self) -> dict:
+        return {self._key: self.reference, "factor": self.factor}
+
 
 @dataclass(frozen=True)
 class LessThanReference(_ReferenceBand):
     """``measured < factor · reference``."""
 
-    def bound(self, reference_value: float) -> AtMost:
-        return AtMost(self.factor * reference_value)
-
-    def expected(self) -> dict:
-        return {"less_than_reference": self.reference, "factor": self.factor}
+    _bound: ClassVar[type] = AtMost
+    _key: ClassVar[str] = "less_than_reference"
 
 
 @dataclass(frozen=True)
 class GreaterThanReference(_ReferenceBand):
     """``measured > factor · reference``."""
 
-    def bound(self, reference_value: float) -> AtLeast:
-        return AtLeast(self.factor * reference_value)
-
-    def expected(self) -> dict:
-        return {"greater_than_reference": self.reference, "factor": self.factor}
+    _bound: ClassVar[type] = AtLeast
+    _key: ClassVar[str] = "greater_than_reference"
 
 
 Band = Union[Approx, Between, AtLeast, AtMost, Trend, LessThanReference, GreaterThanReference]

@@ -17,7 +17,7 @@ Options every kind takes:
 from __future__ import annotations
 
 import difflib
-from typing import Annotated, Any, Literal, Mapping
+from typing import Annotated, Any, ClassVar, Literal, Mapping
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
 
@@ -55,9 +55,14 @@ EMULATION_QUANTITIES = ("loop_gain_ratio", "oil_column_frequency_hz", "reflected
 
 
 class MetricOptions(BaseModel):
-    """Options every kind takes (see the module docstring)."""
+    """Options every kind takes (see the module docstring).
+
+    ``_needs``: the option a kind cannot do without (unless it is derived with ``of``) and an
+    example of it, for the error message.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+    _needs: ClassVar[tuple[str, str] | None] = None
 
     smooth: Time | None = None
     of: tuple[str, str] | None = None
@@ -69,10 +74,21 @@ class MetricOptions(BaseModel):
             raise ValueError(f"smooth must be a positive time, got {self.smooth:g} s")
         return self
 
+    @model_validator(mode="after")
+    def _needed(self):
+        if self._needs is not None and self.of is None:
+            name, example = self._needs
+            if getattr(self, name) in (None, ()):
+                kind = next(k for k, model in OPTION_MODELS.items() if model is type(self))
+                raise ValueError(f"metric kind {kind!r} needs {name}, e.g. {example}")
+        return self
+
 
 class StepOptions(MetricOptions):
     """``t_step`` (one time or a list: the worst of several steps), settling ``band``
     (fraction of the step), the StepMetrics ``field``, ``span`` (analysis window after a step)."""
+
+    _needs = ("t_step", 't_step = "2 s"')
 
     t_step: tuple[Time, ...] | None = None
     band: float = Field(default=0.02, gt=0.0, lt=1.0)
@@ -85,12 +101,6 @@ class StepOptions(MetricOptions):
         if isinstance(data, dict) and "t_step" in data and not isinstance(data["t_step"], list):
             data = {**data, "t_step": [data["t_step"]]}
         return data
-
-    @model_validator(mode="after")
-    def _needs_step(self):
-        if self.of is None and not self.t_step:
-            raise ValueError("a step metric needs t_step, e.g. t_step = \"2 s\"")
-        return self
 
 
 class ChirpOptions(MetricOptions):
@@ -108,27 +118,19 @@ class ChirpOptions(MetricOptions):
 class EffortOptions(MetricOptions):
     """Torque share over ``periods`` periods around the frequency ``at_metric`` measured before."""
 
+    _needs = ("at_metric", 'at_metric = "bandwidth_90deg_hz"')
+
     at_metric: str | None = None
     periods: float = Field(default=2.0, gt=0.0)
     field: Literal[EFFORT_FIELDS] = "peak_share_pct"
-
-    @model_validator(mode="after")
-    def _needs_frequency(self):
-        if self.of is None and self.at_metric is None:
-            raise ValueError("an effort metric needs at_metric, e.g. at_metric = \"bandwidth_90deg_hz\"")
-        return self
 
 
 class DelayOptions(MetricOptions):
     """Time from ``t_step`` to the first sample of ``output`` that differs from its value there."""
 
-    t_step: Time | None = None
+    _needs = ("t_step", 't_step = "0.5 s"')
 
-    @model_validator(mode="after")
-    def _needs_step(self):
-        if self.of is None and self.t_step is None:
-            raise ValueError("a delay metric needs t_step, e.g. t_step = \"0.5 s\"")
-        return self
+    t_step: Time | None = None
 
 
 class NoiseOptions(MetricOptions):
@@ -242,27 +244,19 @@ class RigParameterOptions(MetricOptions):
 class CompareReferenceOptions(MetricOptions):
     """Peak of ``output`` over the peak of a reference trace's column."""
 
+    _needs = ("reference", 'reference = "<file in reference_data/backhoe/traces>"')
+
     reference: str | None = None
     reference_column: str | None = None
-
-    @model_validator(mode="after")
-    def _needs_reference(self):
-        if self.of is None and not self.reference:
-            raise ValueError("compare_reference needs reference = \"<file in reference_data/backhoe/traces>\"")
-        return self
 
 
 class EmulationOptions(MetricOptions):
     """A closed-form figure of the environment on the rig; ``at`` reads the moment arm then."""
 
+    _needs = ("quantity", f"quantity = one of {', '.join(EMULATION_QUANTITIES)}")
+
     quantity: Literal[EMULATION_QUANTITIES] | None = None
     at: Time | None = None
-
-    @model_validator(mode="after")
-    def _needs_quantity(self):
-        if self.of is None and self.quantity is None:
-            raise ValueError(f"emulation needs quantity = one of {', '.join(EMULATION_QUANTITIES)}")
-        return self
 
 
 #: metric kind -> its options model
