@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -33,12 +33,25 @@ from hilqual.rig.controllers import (
     ControlParams,
     Tables,
 )
-from hilqual.rig.engine import MAX_SIGNALS, TRACE_COLUMNS, run_compiled
+from hilqual.rig.engine import (
+    MAX_SIGNALS,
+    N_COMMANDS,
+    TRACE_COLUMNS,
+    Loop,
+    LoopState,
+    Sensors,
+    Setup,
+    StepInputs,
+    Timing,
+    initial_loop_state,
+    run_steps,
+)
 from hilqual.rig.params import RigParameters
 from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B, initial_state, plant_params
 from hilqual.rig.sensors import pressure_noise
 
-__all__ = ["PortSetup", "Scenario", "simulate", "control_params", "nominal_tables", "DESIGNS", "MODES"]
+__all__ = ["PortSetup", "Scenario", "simulate", "control_params", "nominal_tables", "DESIGNS", "MODES",
+           "PreparedRun", "prepare_run", "trace_frame"]
 
 MODES = {"off": MODE_OFF, "pressure": MODE_PRESSURE, "speed": MODE_SPEED, "torque": MODE_TORQUE}
 DESIGNS = {"P1": DESIGN_P1, "P2": DESIGN_P2, "P3": DESIGN_P3}
@@ -200,6 +213,109 @@ def _bench(scenario: Scenario, x: np.ndarray, n: int) -> tuple[np.ndarray, np.nd
     return values[0], values[1], np.array(supplies)
 
 
+class PreparedRun(NamedTuple):
+    """A scenario made ready for the compiled loop: its constants, inputs and start state."""
+
+    loop: Loop
+    inputs: StepInputs
+    state: LoopState
+    n_steps: int
+    environment: Any  # hilqual.environments.Environment or None
+
+
+def _check_scenario(scenario: Scenario) -> None:
+    if not scenario.duration_s > 0 or not math.isfinite(scenario.duration_s):
+        raise InputError(f"duration must be a positive number of seconds, got {scenario.duration_s!r}", key="duration")
+    _port_mode(scenario.port_a, scenario.environment, 0, "ports.a")
+    _port_mode(scenario.port_b, scenario.environment, 1, "ports.b")
+    if scenario.pressure_design not in DESIGNS:
+        raise InputError(f"unknown pressure controller {scenario.pressure_design!r} (P1, P2 or P3)", key="setup.pressure_controller")
+    if scenario.supply not in ("regulated", "off"):
+        raise InputError(f"unknown supply mode {scenario.supply!r} (regulated or off)", key="setup.supply")
+
+
+def _start_state(rig: RigParameters, scenario: Scenario, flow_ref: np.ndarray) -> np.ndarray:
+    """Plant state at t = 0: ports at their initial pressures and speeds, supply at equilibrium."""
+    env = scenario.environment
+    x = initial_state(rig, scenario.initial_temperature_c)
+    held = env.initial_port_pressures() if env is not None else (0.0, 0.0)
+    for port, index, ip, irc, iw in ((scenario.port_a, 0, P_A, RC_A, W_A),
+                                     (scenario.port_b, 1, P_B, RC_B, W_B)):
+        default = held[index] if port.mode == "environment" else 0.0
+        x[ip] = x[irc] = default if port.initial_pressure is None else port.initial_pressure
+        x[iw] = float(port.initial_speed)
+    if scenario.supply == "regulated":
+        _supply_equilibrium(rig, x, float(flow_ref[0]))
+    return x
+
+
+def _timing(rig: RigParameters) -> Timing:
+    """The loop's clocks in controller steps (thesis p. 57)."""
+    dt = rig["timing.controller_step"]
+    amp = rig.section("amplifier")
+    n_clk, n_cmd, n_spd, n_off = (int(round(amp[k] / dt)) for k in
+                                  ("clock_period", "command_latency", "speed_latency", "speed_sample_offset"))
+    return Timing(dt=dt, n_sub=int(round(dt / rig["timing.plant_substep"])), clock=n_clk, command_latency=n_cmd,
+                  speed_latency=n_spd, speed_offset=n_off, ring=n_clk + max(n_cmd, n_spd) + 1)
+
+
+def _sensors(rig: RigParameters) -> Sensors:
+    sensors = rig.section("sensors")
+    return Sensors(pressure_full_scale=sensors["pressure_full_scale"], pressure_quantum=sensors["adc_resolution"],
+                   speed_quantum=rig["amplifier.speed_resolution"],
+                   temperature_quantum=sensors["temperature_resolution"])
+
+
+def _setup(scenario: Scenario, bench_supply: np.ndarray) -> Setup:
+    env = scenario.environment
+    mode_a, env_a = _port_mode(scenario.port_a, env, 0, "ports.a")
+    mode_b, env_b = _port_mode(scenario.port_b, env, 1, "ports.b")
+    if env is not None:
+        env_kind, env_params = int(env.kind), np.asarray(env.params_array(), float)
+    else:
+        env_kind, env_params = 0, np.zeros(1)
+    return Setup(modes=np.array([mode_a, mode_b], dtype=np.int64), env_ref=np.array([env_a, env_b]),
+                 design=DESIGNS[scenario.pressure_design], supply_on=scenario.supply == "regulated",
+                 bench_supply=bench_supply, env_kind=env_kind, env_params=env_params)
+
+
+def prepare_run(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: Tables | None = None) -> PreparedRun:
+    """Everything the compiled loop needs for ``scenario``, at t = 0 (see :func:`simulate`)."""
+    if tables is None:
+        from hilqual.rig.calibration import calibrated_tables
+
+        tables = calibrated_tables(rig)
+    dt = rig["timing.controller_step"]
+    _check_scenario(scenario)
+    n = int(round(scenario.duration_s / dt))
+    env = scenario.environment
+    flow_ref = _series(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
+    x = _start_state(rig, scenario, flow_ref)
+    timing = _timing(rig)
+    bench_a, bench_b, bench_supply = _bench(scenario, x, n)
+    inputs = StepInputs(
+        ref_a=_series(scenario.port_a.reference, n, "ports.a.reference", math.nan),
+        ref_b=_series(scenario.port_b.reference, n, "ports.b.reference", math.nan),
+        valve=_series(scenario.valve_command, n, "valve.command", 6.0),
+        pulse=_series(scenario.pulse_compensation, n, "setup.pulse_compensation", 0.0),
+        flow_ref=flow_ref, bench_a=bench_a, bench_b=bench_b,
+        noise=np.ascontiguousarray(pressure_noise(rig, n, dt, seed).T),
+        command=np.full((n, N_COMMANDS), math.nan))
+    env_state = np.asarray(env.initial_state(), float).copy() if env is not None else np.zeros(1)
+    loop = Loop(plant_params(rig), control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply))
+    return PreparedRun(loop, inputs, initial_loop_state(x, timing.ring, env_state), n, env)
+
+
+def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParameters, seed: int) -> pd.DataFrame:
+    """The recorded rows as the trace DataFrame (environment signals prefixed ``env_``)."""
+    trace = pd.DataFrame(out, columns=list(TRACE_COLUMNS), copy=False)
+    if environment is not None:
+        for j, name in enumerate(environment.signal_names):
+            trace[f"env_{name}"] = env_out[:, 2 + j]
+    trace.attrs.update({"rig": rig.name, "rig_sha256": rig.sha256, "seed": int(seed)})
+    return trace
+
+
 def simulate(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: Tables | None = None) -> pd.DataFrame:
     """Run the simulated rig and return its 1 kHz trace.
 
@@ -224,59 +340,10 @@ def simulate(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: Tabl
     SimulationError
         If the plant state becomes non-finite.
     """
-    if tables is None:
-        from hilqual.rig.calibration import calibrated_tables
-
-        tables = calibrated_tables(rig)
-    dt = rig["timing.controller_step"]
-    if not scenario.duration_s > 0 or not math.isfinite(scenario.duration_s):
-        raise InputError(f"duration must be a positive number of seconds, got {scenario.duration_s!r}", key="duration")
-    n = int(round(scenario.duration_s / dt))
-    env = scenario.environment
-    mode_a, env_a = _port_mode(scenario.port_a, env, 0, "ports.a")
-    mode_b, env_b = _port_mode(scenario.port_b, env, 1, "ports.b")
-    if scenario.pressure_design not in DESIGNS:
-        raise InputError(f"unknown pressure controller {scenario.pressure_design!r} (P1, P2 or P3)", key="setup.pressure_controller")
-    if scenario.supply not in ("regulated", "off"):
-        raise InputError(f"unknown supply mode {scenario.supply!r} (regulated or off)", key="setup.supply")
-    flow_ref = _series(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
-    x = initial_state(rig, scenario.initial_temperature_c)
-    held = env.initial_port_pressures() if env is not None else (0.0, 0.0)
-    for port, index, ip, irc, iw in ((scenario.port_a, 0, P_A, RC_A, W_A),
-                                     (scenario.port_b, 1, P_B, RC_B, W_B)):
-        default = held[index] if port.mode == "environment" else 0.0
-        x[ip] = x[irc] = default if port.initial_pressure is None else port.initial_pressure
-        x[iw] = float(port.initial_speed)
-    if scenario.supply == "regulated":
-        _supply_equilibrium(rig, x, float(flow_ref[0]))
-    amp = rig.section("amplifier")
-    timing = np.array([round(amp[k] / dt) for k in ("clock_period", "command_latency", "speed_latency", "speed_sample_offset")],
-                      dtype=np.int64)
-    sensors = rig.section("sensors")
-    sensor_q = np.array([sensors["pressure_full_scale"], sensors["adc_resolution"], amp["speed_resolution"],
-                         sensors["temperature_resolution"]])
-    if env is not None:
-        env_kind, env_params, env_state = env.kind, np.asarray(env.params_array(), float), np.asarray(env.initial_state(), float).copy()
-    else:
-        env_kind, env_params, env_state = 0, np.zeros(1), np.zeros(1)
-    out = np.empty((n, len(TRACE_COLUMNS)))
-    env_out = np.zeros((n, MAX_SIGNALS))
-    status = run_compiled(
-        plant_params(rig), control_params(rig), tables, x, int(round(dt / rig["timing.plant_substep"])), timing, sensor_q,
-        np.array([mode_a, mode_b], dtype=np.int64), np.array([env_a, env_b]), DESIGNS[scenario.pressure_design],
-        _series(scenario.port_a.reference, n, "ports.a.reference", math.nan),
-        _series(scenario.port_b.reference, n, "ports.b.reference", math.nan),
-        _series(scenario.valve_command, n, "valve.command", 6.0),
-        _series(scenario.pulse_compensation, n, "setup.pulse_compensation", 0.0),
-        scenario.supply == "regulated", flow_ref,
-        *_bench(scenario, x, n),
-        pressure_noise(rig, n, dt, seed), int(env_kind), env_params, env_state, out, env_out,
-    )
+    run = prepare_run(rig, scenario, seed, tables)
+    out = np.empty((run.n_steps, len(TRACE_COLUMNS)))
+    env_out = np.zeros((run.n_steps, MAX_SIGNALS))
+    status = run_steps(run.loop, run.inputs, 0, run.state, out, env_out)
     if status >= 0:
-        raise SimulationError(f"the simulation diverged at t = {status * dt:.3f} s (non-finite plant state)")
-    trace = pd.DataFrame(out, columns=list(TRACE_COLUMNS), copy=False)
-    if env is not None:
-        for j, name in enumerate(env.signal_names):
-            trace[f"env_{name}"] = env_out[:, 2 + j]
-    trace.attrs.update({"rig": rig.name, "rig_sha256": rig.sha256, "seed": int(seed)})
-    return trace
+        raise SimulationError(f"the simulation diverged at t = {status * run.loop.timing.dt:.3f} s (non-finite plant state)")
+    return trace_frame(out, env_out, run.environment, rig, seed)
