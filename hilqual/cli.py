@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run-suite": ("hilqual.suite.cli_run_suite",
                   "run the qualification suite; exit 0/1/2 for CI (the gate)"),
     "history": ("hilqual.suite.cli_history", "metric values of past runs"),
+    "linearize": ("hilqual.analysis.cli", "linear analysis of an experiment: modes, margins, sensitivities"),
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
 }

@@ -51,7 +51,7 @@ from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_T
 from hilqual.rig.sensors import pressure_noise
 
 __all__ = ["PortSetup", "Scenario", "simulate", "control_params", "nominal_tables", "DESIGNS", "MODES",
-           "PreparedRun", "prepare_run", "trace_frame"]
+           "PreparedRun", "prepare_run", "trace_frame", "loop_with"]
 
 MODES = {"off": MODE_OFF, "pressure": MODE_PRESSURE, "speed": MODE_SPEED, "torque": MODE_TORQUE}
 DESIGNS = {"P1": DESIGN_P1, "P2": DESIGN_P2, "P3": DESIGN_P3}
@@ -304,6 +304,17 @@ def prepare_run(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: T
     env_state = np.asarray(env.initial_state(), float).copy() if env is not None else np.zeros(1)
     loop = Loop(plant_params(rig), control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply))
     return PreparedRun(loop, inputs, initial_loop_state(x, timing.ring, env_state), n, env)
+
+
+def loop_with(loop: Loop, rig: RigParameters, environment=None) -> Loop:
+    """``loop``'s constants for another rig (and environment), its timing, modes and tables kept.
+
+    For a what-if at a frozen operating point (:mod:`hilqual.analysis.sensitivity`).
+    """
+    setup = loop.setup
+    if environment is not None:
+        setup = setup._replace(env_params=np.asarray(environment.params_array(), float))
+    return loop._replace(plant=plant_params(rig), control=control_params(rig), sensors=_sensors(rig), setup=setup)
 
 
 def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParameters, seed: int) -> pd.DataFrame:
