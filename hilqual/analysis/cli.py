@@ -112,11 +112,14 @@ def format_text(document: dict) -> str:
         states = ", ".join(f"{n} {p:.2f}" for n, p in zip(m["states"], m["participation"]))
         lines.append(f"  {m['frequency_hz']:8.2f} {_num(m['damping_ratio'], '7.3f')} {math.hypot(*m['z']):7.4f}  {states}{mark}")
     lines.append(f"  (+ {document['deadbeat_modes']} deadbeat modes: the amplifier's delay lines)")
-    lines.append("margins (loop broken at its command):")
+    lines.append("margins (loop broken at its command; window medians):")
     for name, m in document["margins"].items():
+        low, high = m["stable_gain_db"]
         lines.append(f"  {name:>11}: gain {_num(m['gain_margin_db'], '.1f')} dB at {_num(m['phase_crossover_hz'], '.1f')} Hz,"
                      f" phase {_num(m['phase_margin_deg'], '.0f')} deg at {_num(m['crossover_hz'], '.2f')} Hz,"
-                     f" delay {_num(None if m['delay_margin_s'] is None else m['delay_margin_s'] * 1e3, '.1f')} ms")
+                     f" delay {_num(None if m['delay_margin_s'] is None else m['delay_margin_s'] * 1e3, '.1f')} ms;"
+                     f" stable for loop gain {_num(low, '+.1f')} … {_num(high, '+.1f')} dB"
+                     + (f"; open loop grows in {', '.join(m['unstable_open_loop'])}" if m["unstable_open_loop"] else ""))
     if "bandwidth_90deg_hz" in document:
         lines.append(f"-90 deg bandwidth of the linear model: {_num(document['bandwidth_90deg_hz'], '.2f')} Hz")
     if "sensitivities" in document:

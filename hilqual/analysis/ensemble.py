@@ -9,8 +9,8 @@ spread over ``window_s`` before the operating time gives:
 - the motor-hose mode of each port at each instant, summarised by its median, range and
   the share of instants without one (a stuck shaft, :mod:`hilqual.analysis.linearize`);
 - frequency responses averaged over the instants, as a chirp's H1 estimate averages the
-  time-varying response over its record: the −90° bandwidth and the loop margins come from
-  these averages.
+  time-varying response over its record: the −90° bandwidth comes from this average;
+- each instant's loop margins (exact for its model), summarised by their medians.
 """
 
 from __future__ import annotations
@@ -21,20 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from hilqual.analysis.linearize import LinearModel, OperatingPoint, model_at, operating_points
-from hilqual.analysis.margins import (
-    LoopMargins,
-    _margins,
-    active_loops,
-    frequency_grid_hz,
-    input_channel,
-    loop_gain,
-    unstable_modes,
-)
+from hilqual.analysis.margins import LoopMargins, active_loops, frequency_grid_hz, input_channel, margins_of
 from hilqual.analysis.modes import Mode, modes, motor_hose_mode
 from hilqual.metrics.frequency import FrequencyResponse, bandwidth_phase
 
 __all__ = ["Window", "sample_times", "window_models", "MotorHoseSummary", "motor_hose_summary",
-           "averaged_bandwidth_90deg_hz", "averaged_margins", "WINDOW_S", "SAMPLES"]
+           "averaged_bandwidth_90deg_hz", "window_margins", "WINDOW_S", "SAMPLES"]
 
 #: default window before the operating time [s] and number of instants in it
 WINDOW_S, SAMPLES = 0.1, 8
@@ -121,13 +113,28 @@ def averaged_bandwidth_90deg_hz(models: list[LinearModel], input_column: str, ou
     return bandwidth_phase(_fr(f, response, models[0].step_s))
 
 
-def averaged_margins(points: list[OperatingPoint]) -> dict[str, LoopMargins]:
-    """Margins of each loop in use, from its loop gain averaged over the window's instants."""
+def window_margins(points: list[OperatingPoint]) -> dict[str, LoopMargins]:
+    """Margins of each loop in use: the median over the window's instants of each figure.
+
+    Each instant's margins are exact for its model (:func:`hilqual.analysis.margins.margins_of`);
+    the open-loop poles outside the unit circle of any instant are listed.
+    """
     result = {}
     for name, key in active_loops(points[-1]).items():
-        opened = [model_at(p, (key,)) for p in points]
-        f = frequency_grid_hz(opened[0], per_step=key == "flow")
-        response = np.mean([loop_gain(m, key, f) for m in opened], axis=0)
-        result[name] = _margins(name, f, response, unstable_modes(opened), exact=key != "flow")
+        each = [margins_of(model_at(p, (key,)), key, name) for p in points]
+        result[name] = LoopMargins(
+            name, *(_median([getattr(m, f) for m in each]) for f in _MEDIAN_FIELDS),
+            stable_gain=(_median([m.stable_gain[0] for m in each]), _median([m.stable_gain[1] for m in each])),
+            unstable_open_loop=tuple(sorted({n for m in each for n in m.unstable_open_loop})),
+            exact=all(m.exact for m in each))
     return result
 
+
+_MEDIAN_FIELDS = ("gain_margin", "phase_margin_deg", "delay_margin_s", "crossover_hz", "phase_crossover_hz",
+                  "stability_margin")
+
+
+def _median(values) -> float:
+    """Median of the finite values (nan when none is)."""
+    finite = [v for v in values if math.isfinite(v)]
+    return float(np.median(finite)) if finite else math.nan

@@ -14,7 +14,7 @@ from hilqual.analysis.ensemble import (
     SAMPLES,
     WINDOW_S,
     averaged_bandwidth_90deg_hz,
-    averaged_margins,
+    window_margins,
     motor_hose_summary,
     window_models,
 )
@@ -75,7 +75,7 @@ def analysis_document(experiment, rig, scenario, *, at: float, tables, seed: int
         "experiment": experiment.id, "at_s": window.at_s, "window_s": window_s, "samples": len(window.models),
         "period_s": model.period_s, "operating_point": _operating(window), "modes": mode_entries,
         "deadbeat_modes": deadbeat, "motor_hose": {p: s.as_dict() for p, s in summaries.items()},
-        "margins": {name: m.as_dict() for name, m in averaged_margins(window.points).items()},
+        "margins": {name: m.as_dict() for name, m in window_margins(window.points).items()},
     }
     specs = chirp_bandwidth_specs(experiment)
     if specs:
