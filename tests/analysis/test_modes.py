@@ -40,11 +40,11 @@ def test_frequency_and_damping_of_a_known_pair(sigma, frequency):
 
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.floats(-0.99, 0.99), min_size=3, max_size=6).filter(
-    lambda v: min(np.diff(sorted(v))) > 0.05), st.integers(0, 2**31 - 1))
+    lambda v: min(np.diff(sorted(v))) > 0.05 and min(np.abs(v)) > 0.01), st.integers(0, 2**31 - 1))
 def test_participation_sums_to_one_and_is_invariant_under_state_scaling(values, seed):
     """p_ki = |w_ik v_ki| normalised: sums to 1 per mode, and a change of units (diagonal
-    similarity) does not change it (distinct eigenvalues: a repeated one has no unique
-    eigenvectors)."""
+    similarity) does not change it (distinct eigenvalues, a repeated one has no unique
+    eigenvectors; none near the deadbeat threshold)."""
     rng = np.random.default_rng(seed)
     n = len(values)
     basis = rng.normal(size=(n, n)) + 3 * np.eye(n)
