@@ -1,16 +1,28 @@
 """Linear analysis of the running twin (issue "The twin's missing damping", parts 1-3).
 
 - :func:`linearize`: the closed loop at an operating point taken from a simulation, a
-  numerical Jacobian of the compiled step the engine runs -> :class:`LinearModel`
-  (a discrete ``control.StateSpace`` over one amplifier period);
+  numerical Jacobian of the compiled step the engine runs -> :class:`LinearModel` (the lifted
+  system over one amplifier period; ``state_space()`` gives a discrete ``control.StateSpace``);
 - :func:`modes`: each mode's frequency, damping ratio and dominant states (participation
   factors); :func:`motor_hose_mode` picks a port's motor-hose mode;
-- :func:`loop_margins`: gain, phase and delay margins of each loop broken at its command;
-  :func:`bandwidth_90deg_hz`: the model's -90 deg bandwidth from a reference to an output;
-- :func:`sensitivities`: d(zeta)/d(log p) and d(f)/d(log p) of the motor-hose modes for every
-  numeric rig (and environment) parameter, ranked.
+- :func:`loop_margins`: gain, phase and delay margins of each loop broken at its command, and
+  the loop-gain range that keeps it stable; :func:`bandwidth_90deg_hz` from a reference;
+- :func:`window_models`: models at several instants of a window (the gear ripple and the
+  stick-slip make one instant a snapshot);
+- :func:`sensitivities`: d(zeta)/d(ln p) and d(f)/d(ln p) of the motor-hose modes for every
+  numeric rig (and environment) parameter, ranked; :func:`what_ifs`: the mode with one effect
+  of the loop removed at a time;
+- ``hilqual linearize ID`` (:mod:`hilqual.analysis.cli`); :func:`pole_map` for the report.
 """
 
+from hilqual.analysis.ensemble import window_models
 from hilqual.analysis.linearize import LOOPS, LinearModel, OperatingPoint, linearize, model_at, operating_point
+from hilqual.analysis.margins import bandwidth_90deg_hz, loop_margins
+from hilqual.analysis.modes import modes, motor_hose_mode
+from hilqual.analysis.plots import pole_map
+from hilqual.analysis.sensitivity import sensitivities
+from hilqual.analysis.whatif import what_ifs
 
-__all__ = ["linearize", "operating_point", "model_at", "LinearModel", "OperatingPoint", "LOOPS"]
+__all__ = ["linearize", "operating_point", "model_at", "LinearModel", "OperatingPoint", "LOOPS", "modes",
+           "motor_hose_mode", "loop_margins", "bandwidth_90deg_hz", "window_models", "sensitivities",
+           "what_ifs", "pole_map"]
