@@ -10,7 +10,8 @@ Participation factors (Pérez-Arriaga, Verghese & Schweppe, IEEE Trans. PAS 101(
 ``p_ki = |w_ik v_ki|`` with ``v`` the right and ``w`` the left eigenvectors (``W = V⁻¹``),
 normalised to sum 1 per mode: the share of state k in mode i, independent of the states'
 units.  A port's *motor-hose mode* is the oscillatory mode with the largest participation
-of that port's shaft speed and hose pressure (the J ω' = k_d p − τ, (V/β) p' = q − k_d ω pair).
+of that port's shaft speed and hose pressure (the J ω' = k_d p − τ, (V/β) p' = q − k_d ω pair),
+the pressure's RC-filtered reading counted with it.
 """
 
 from __future__ import annotations
@@ -31,8 +32,10 @@ DEADBEAT_Z = 1e-6
 TOP_STATES, MIN_SHARE = 6, 0.02
 #: least summed share of a port's speed and hose pressure in its motor-hose mode [1]
 MIN_MOTOR_HOSE_SHARE = 0.2
-#: the states of each port's motor-hose pair
-MOTOR_HOSE_STATES = {"a": ("speed_a_rad_s", "pressure_hose_a_pa"), "b": ("speed_b_rad_s", "pressure_hose_b_pa")}
+#: the states of each port's motor-hose pair: shaft speed, hose pressure and its reading
+#: through the 220 Hz RC filter (0.7 ms behind it, the two share a mode's participation)
+MOTOR_HOSE_STATES = {"a": ("speed_a_rad_s", "pressure_hose_a_pa", "rc_a_pa"),
+                     "b": ("speed_b_rad_s", "pressure_hose_b_pa", "rc_b_pa")}
 
 
 @dataclass(frozen=True, eq=False)
