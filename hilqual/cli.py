@@ -25,9 +25,13 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run-suite": ("hilqual.suite.cli_run_suite",
                   "run the qualification suite; exit 0/1/2 for CI (the gate)"),
     "history": ("hilqual.suite.cli_history", "metric values of past runs"),
+    "approve": ("hilqual.suite.cli_approve", "approve a full run's verdicts (reference_data/"
+                "approved/), or --check a run against them"),
     "linearize": ("hilqual.analysis.cli", "linear analysis of an experiment: modes, margins, sensitivities"),
     "sweep": ("hilqual.sweep_cli", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
+    "size": ("hilqual.sizing.cli", "size servo and gear motors for an environment (thesis ch. VI)"),
+    "stimuli": ("hilqual.adapters.cli", "command profiles and a recording manifest for a real rig"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2

@@ -1,7 +1,8 @@
 """``hilqual linearize ID``: modes, motor-hose modes, margins and bandwidth of an experiment.
 
 The experiment is built as ``hilqual run`` builds it (the catalogue, ``--rig``, ``--set``
-split into rig and experiment overrides), simulated to ``--at`` (default just before its
+split into rig and experiment overrides by :func:`hilqual.rig.params.split_overrides`; the
+rig must be a twin rig file: the analysis differentiates its compiled step), simulated to ``--at`` (default just before its
 first event) and linearised over a window of ``--samples`` instants in the ``--window``
 before it (:mod:`hilqual.analysis.ensemble`).  ``--json`` prints the document of
 :func:`hilqual.analysis.summary.analysis_document`; ``--sensitivity`` adds the ranked
@@ -53,7 +54,7 @@ def _time(text: str | None, key: str) -> float | None:
 def _experiment_and_rig(args):
     from hilqual.catalogue.loader import load_catalogue, load_experiment
     from hilqual.rig import load_rig
-    from hilqual.suite.runner import split_overrides
+    from hilqual.rig.params import split_overrides
     from hilqual.suite.session import parse_set_pairs
 
     catalogue = load_catalogue(args.catalogue)
@@ -62,7 +63,7 @@ def _experiment_and_rig(args):
                          file=str(catalogue.directory), key="ID")
     base = catalogue.get(args.id)
     rig_path = args.rig or str(base.rig_path)
-    rig_overrides, experiment_overrides = split_overrides(parse_set_pairs(args.sets), load_rig(rig_path))
+    rig_overrides, experiment_overrides = split_overrides(parse_set_pairs(args.sets))
     rig = load_rig(rig_path, rig_overrides or None)
     experiment = load_experiment(base.source, overrides=experiment_overrides) if experiment_overrides else base
     return experiment, rig
@@ -70,7 +71,7 @@ def _experiment_and_rig(args):
 
 def run(args) -> int:
     from hilqual.rig import calibrated_tables
-    from hilqual.suite.runner import build_scenario
+    from hilqual.catalogue.scenario import build_scenario
 
     at, window = _time(args.at, "--at"), _time(args.window, "--window")
     if window is None or not window >= 0 or not math.isfinite(window):

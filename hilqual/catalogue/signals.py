@@ -28,6 +28,8 @@ sequence   ``points = [[time, level], ...]``, ``interpolation = "previous" | "li
 
 from __future__ import annotations
 
+import re
+
 import functools
 import json
 import math
@@ -148,6 +150,11 @@ class _Signal(BaseModel):
     def times(self) -> tuple[float, ...]:
         """Every time the spec names [s] (for checks against the experiment duration)."""
         return ()
+
+    def change_times(self) -> tuple[float, ...]:
+        """When the command changes [s]: a jump, or the start or end of a ramp or oscillation
+        (whole-record health counts settling and decay from these)."""
+        return self.times()
 
     def sample(self, t) -> np.ndarray:
         """Evaluate on the time grid ``t`` [s]; returns an array in SI (the level unit)."""
@@ -279,6 +286,10 @@ class Staircase(_Signal):
 
     def times(self):
         return (self.start + self.dwell * len(self.levels_),)
+
+    def change_times(self):
+        return tuple(self.start + self.dwell * k for k in range(1, len(self.levels_))
+                     if self.levels_[k] != self.levels_[k - 1])
 
     def sample(self, t):
         index = np.floor((_grid(t) - self.start) / self.dwell)
@@ -433,6 +444,12 @@ class Sequence(_Signal):
     def times(self):
         return tuple(time for time, _ in self.points)
 
+    def change_times(self):
+        if self.interpolation == "linear":
+            return self.times()
+        return tuple(time for k, (time, level) in enumerate(self.points)
+                     if k > 0 and level != self.points[k - 1][1])
+
     def sample(self, t):
         t = _grid(t)
         times = np.array(self.times())
@@ -526,6 +543,9 @@ def catalogue_error_from_validation(exc: ValidationError, *, file, experiment: s
     key = dotted_key(error["loc"], prefix) or None
     last = key.rsplit(".", 1)[-1] if key else ""
     message = error["msg"].removeprefix("Value error, ")
+    nested = re.match(r"(options(?:\.\w+)?): (.*)", message, re.S)
+    if nested and key:  # a metric's typed options name the option they refuse
+        key, message = f"{key}.{nested.group(1)}", nested.group(2)
     if error["type"] == "extra_forbidden":
         message = f"unknown key {last!r}"
     elif error["type"] == "missing":

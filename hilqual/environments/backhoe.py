@@ -44,7 +44,7 @@ import math
 import numba
 import numpy as np
 
-from hilqual.environments._units import STANDARD_GRAVITY_M_S2
+from hilqual.units import STANDARD_GRAVITY_M_S2
 from hilqual.environments.base import Environment, ParameterModel, PortModes, quantity
 from hilqual.environments.cylinder import cylinder_force, motor_speed_cap, motor_speed_rod
 
@@ -293,6 +293,9 @@ class BackhoeBoom(Environment):
         return None
 
     def params_array(self) -> np.ndarray:
+        from hilqual import citations
+
+        citations.register("Kontz2005")  # the boom model (thesis Fig. 52)
         v = self.values
         params = np.zeros(N_PARAMS)
         params[P_INERTIA], params[P_MASS] = v["inertia"], v["boom_mass"]

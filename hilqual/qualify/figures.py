@@ -31,7 +31,7 @@ from hilqual.qualify.criteria import (
     LessThanReference,
     Trend,
 )
-from hilqual.units import parse_any_quantity
+from hilqual.units import METRIC_UNITS, metric_unit, parse_any_quantity
 
 __all__ = [
     "REFERENCE_DATA",
@@ -42,6 +42,7 @@ __all__ = [
     "SweepPoint",
     "Check",
     "Figure",
+    "RequirementText",
     "FigureTable",
     "load_figures",
     "parse_band",
@@ -52,15 +53,6 @@ REFERENCE_DATA = Path(__file__).resolve().parents[2] / "reference_data"
 #: The default reference-figure file.
 FIGURES_FILE = REFERENCE_DATA / "thesis" / "figures.toml"
 
-#: Metric-name suffix → unit of the value (DESIGN §9: the unit is the name's suffix).
-METRIC_UNITS = {
-    "db_per_decade": "dB/decade", "psi_s": "psi/s", "in3_rev": "in^3/rev", "kg_m2": "kg*m^2",
-    "normalized": "normalized", "ratio": "1", "pct": "%", "psi": "psi", "gpm": "gpm",
-    "rpm": "rpm", "hz": "Hz", "nm": "N*m", "s": "s", "m": "m", "v": "V", "c": "degC",
-}
-_METRIC_RE = re.compile(
-    r"^[a-z][a-z0-9_]*_(" + "|".join(sorted(METRIC_UNITS, key=len, reverse=True)) + r")$"
-)
 _ID_RE = re.compile(r"^[A-Z][0-9]{1,2}$")
 
 _BAND_EXAMPLE = ('{approx = 11.0, tolerance = 0.25} | {between = [0.25, 0.35]} | '
@@ -71,15 +63,6 @@ _ROW_EXAMPLE = ('[[row]] id = "S1", figure = "Fig. 34", page = 55, kind = "fidel
                 'summary = "...", quote = "...", [[row.check]] metric = "bandwidth_90deg_hz", '
                 'band = {approx = 11.0, tolerance = 0.25}, reason = "...", '
                 'regression = {tolerance = 0.1, direction = "higher_is_better"}')
-
-
-def metric_unit(name: str) -> str:
-    """Unit of a metric from its name's suffix (``"bandwidth_90deg_hz"`` → ``"Hz"``)."""
-    match = _METRIC_RE.match(name)
-    if match is None:
-        raise ValueError(f"metric name {name!r} must be snake_case ending in a unit suffix "
-                         f"({', '.join(METRIC_UNITS)})")
-    return METRIC_UNITS[match.group(1)]
 
 
 _BAND_KEYS = {
@@ -184,8 +167,27 @@ class Check(_Frozen):
         return self.band.expected()
 
 
+class RequirementText(_Frozen):
+    """A requirement's definition, copied verbatim from REQUIREMENTS.md (kind ``requirement``).
+
+    The markdown table's cells (``experiment``, ``metric``, ``pass_when``, ``why``) and the
+    paragraphs that apply to the row (``rules``); the ``\\|`` of markdown table cells is
+    written as ``|``.
+    """
+
+    experiment: str = Field(min_length=1)
+    metric: str = Field(min_length=1)
+    pass_when: str = Field(min_length=1)
+    why: str = Field(min_length=1)
+    rules: tuple[str, ...] = ()
+
+
 class Figure(_Frozen):
-    """One row of figures.toml (an ACCEPTANCE.md row)."""
+    """One row of figures.toml (an ACCEPTANCE.md row, or one of REQUIREMENTS.md).
+
+    ``health = true`` marks the whole-record health requirement (H1): it is checked on every
+    experiment's record, not by a ``[[row.check]]``.
+    """
 
     id: str
     figure: str = Field(min_length=1)
@@ -197,6 +199,8 @@ class Figure(_Frozen):
     values: Mapping[str, str] = Field(default_factory=dict)
     note: str = ""
     check: tuple[Check, ...] = ()
+    requirement: RequirementText | None = None
+    health: bool = False
 
     @field_validator("id")
     @classmethod
@@ -222,8 +226,13 @@ class Figure(_Frozen):
 
     @model_validator(mode="after")
     def _checks_for_quantitative_rows(self):
-        if self.kind != "context" and not self.check:
+        if self.kind != "context" and not self.check and not self.health:
             raise ValueError(f"a {self.kind} row needs at least one [[row.check]]")
+        if self.kind == "requirement" and self.requirement is None:
+            raise ValueError("a requirement row needs its [row.requirement] definition "
+                             "(copied from REQUIREMENTS.md)")
+        if self.health and self.kind != "requirement":
+            raise ValueError("health = true is the whole-record health requirement (kind requirement)")
         if self.page_end is not None and (self.page is None or self.page_end < self.page):
             raise ValueError("page_end needs a page before it")
         return self

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -27,7 +28,8 @@ from hilqual._toml import read_toml
 from hilqual.errors import RigFileError
 from hilqual.units import quantity_problem
 
-__all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path"]
+__all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path",
+           "split_overrides"]
 
 _POS = (0.0, None)  # strictly positive
 _NONNEG = ("0", None)  # zero allowed
@@ -189,6 +191,9 @@ class RigParameters:
         The file it was loaded from ("<mapping>" otherwise).
     sha256 : str
         Hash of the canonical SI values: a changed rig recalibrates.
+    fitted_to : Mapping[str, tuple[str, ...]]
+        dotted key -> the figure ids a value was chosen with (``fitted_to = ["S1", "S3"]``
+        next to the value): those figures' verdicts are *fitted*, not predicted.
     """
 
     name: str
@@ -198,6 +203,15 @@ class RigParameters:
     file: str
     meta: Mapping[str, str] = field(default_factory=dict)
     sha256: str = ""
+    fitted_to: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def fitted_figures(self) -> dict[str, tuple[str, ...]]:
+        """figure id -> the dotted keys of the values chosen with it."""
+        out: dict[str, list[str]] = {}
+        for key, figures in self.fitted_to.items():
+            for figure in figures:
+                out.setdefault(figure, []).append(key)
+        return {figure: tuple(keys) for figure, keys in out.items()}
 
     def __getitem__(self, dotted_key: str) -> float:
         section, _, key = dotted_key.partition(".")
@@ -207,10 +221,30 @@ class RigParameters:
         return self.values[name]
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> "RigParameters":
-        """A new rig with some values replaced (``{"motor.rotor_inertia": "0.02 kg*m^2"}``)."""
-        raw = _raw_from(self)
-        _apply_overrides(raw, overrides, self.file)
-        return rig_from_mapping(raw, file=self.file)
+        """A new rig with some values replaced (``{"motor.rotor_inertia": "0.02 kg*m^2"}``).
+
+        Only the replaced values are parsed and checked (unit, dimension, bounds), then the
+        cross-parameter checks run on the whole rig: the result equals loading the file with
+        those values (tested), without parsing ~90 values again (a sweep or an
+        identification does this once per sample).  An overridden value loses its
+        ``fitted_to`` (it is no longer the value chosen with those figures).
+        """
+        if not overrides:
+            return self
+        values = {section: dict(table) for section, table in self.values.items()}
+        texts, sources, fitted = dict(self.texts), dict(self.sources), dict(self.fitted_to)
+        for dotted, text in overrides.items():
+            section, _, key = dotted.partition(".")
+            if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
+                raise RigFileError(_unknown_parameter(dotted), file=self.file, key=dotted)
+            values[section][key] = _parse(text, RIG_SCHEMA[section][key], self.file, dotted)
+            texts[dotted] = str(text)
+            was = self.sources.get(dotted, "")
+            sources[dotted] = f"override (was: {was})" if was else "override"
+            fitted.pop(dotted, None)
+        _check_consistency(values, self.file)
+        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta,
+                           name=self.name)
 
 
 def default_rig_path() -> Path:
@@ -256,9 +290,10 @@ def _apply_overrides(raw: dict, overrides: Mapping[str, Any], file: str) -> None
     for dotted, value in overrides.items():
         section, _, key = dotted.partition(".")
         if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
-            raise RigFileError("unknown rig parameter in override", file=file, key=dotted)
+            raise RigFileError(_unknown_parameter(dotted), file=file, key=dotted)
         entry = raw.setdefault(section, {}).get(key)
         source = entry.get("source", "") if isinstance(entry, dict) else ""
+        # an overridden value is no longer the one chosen with a figure: no fitted_to
         raw[section][key] = {"value": value, "source": f"override (was: {source})" if source else "override"}
 
 
@@ -267,6 +302,7 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
     values: dict[str, dict[str, float]] = {}
     sources: dict[str, str] = {}
     texts: dict[str, str] = {}
+    fitted: dict[str, tuple[str, ...]] = {}
     meta = {k: str(v) for k, v in dict(raw.get("meta", {})).items()}
     unknown_meta = set(meta) - _TEXT_KEYS["meta"]
     if unknown_meta:
@@ -286,28 +322,74 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
             dotted = f"{section}.{key}"
             if key not in table:
                 raise RigFileError(f"missing parameter ({spec.meaning}; unit {spec.unit})", file=file, key=dotted)
-            text, source = _entry(table[key], file, dotted)
+            text, source, figures = _entry(table[key], file, dotted)
             values[section][key] = _parse(text, spec, file, dotted)
             sources[dotted] = source
             texts[dotted] = str(text)
+            if figures:
+                fitted[dotted] = figures
     _check_consistency(values, file)
+    return _frozen_rig(values, sources, texts, fitted, file=file, meta=meta,
+                       name=meta.get("name", Path(file).stem))
+
+
+def _frozen_rig(values, sources, texts, fitted, *, file, meta, name) -> RigParameters:
+    """A RigParameters of validated values; its hash is of the canonical SI values."""
     frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
     digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
-    return RigParameters(
-        name=meta.get("name", Path(file).stem), values=frozen, sources=MappingProxyType(sources),
-        texts=MappingProxyType(texts), file=file, meta=MappingProxyType(meta), sha256=digest,
-    )
+    return RigParameters(name=name, values=frozen, sources=MappingProxyType(sources),
+                         texts=MappingProxyType(texts), file=file, meta=MappingProxyType(dict(meta)),
+                         sha256=digest, fitted_to=MappingProxyType(fitted))
 
 
-def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str]:
+def _unknown_parameter(dotted: str) -> str:
+    """'unknown rig parameter' with a "did you mean" and where the list of keys is."""
+    import difflib
+
+    keys = [f"{section}.{key}" for section, specs in RIG_SCHEMA.items() for key in specs]
+    guess = difflib.get_close_matches(dotted, keys, n=1)
+    hint = f"; did you mean {guess[0]!r}?" if guess else ""
+    return (f"unknown rig parameter{hint} (the rig's keys: the sections and keys of "
+            "reference_data/rigs/gatech-2005.toml, or hilqual.rig.RIG_SCHEMA)")
+
+
+def split_overrides(pairs: Mapping[str, Any]) -> tuple[dict, dict]:
+    """``--set`` pairs, sweep and identification values -> (rig overrides, experiment overrides).
+
+    The one override rule: a key is a rig key when it starts with ``rig.`` (the prefix is
+    dropped) or names a rig parameter (``amplifier.torque_limit``); otherwise it addresses
+    the experiment by its dotted key (``environment.mass``, ``valve.command``).
+    """
+    rig_part, experiment_part = {}, {}
+    for key, value in pairs.items():
+        bare = key[4:] if key.startswith("rig.") else key
+        section, _, name = bare.partition(".")
+        if key.startswith("rig.") or name in RIG_SCHEMA.get(section, {}):
+            rig_part[bare] = value
+        else:
+            experiment_part[key] = value
+    return rig_part, experiment_part
+
+
+_ENTRY_FIELDS = ("value", "source", "fitted_to")
+_FIGURE_ID = re.compile(r"^[A-Z][0-9]{1,2}\Z")
+
+
+def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...]]:
+    """(value as written, source, figures it was fitted to) of one parameter entry."""
     if isinstance(entry, Mapping):
-        extra = set(entry) - {"value", "source"}
+        extra = set(entry) - set(_ENTRY_FIELDS)
         if extra:
-            raise RigFileError(f"unknown field {sorted(extra)[0]!r} (allowed: value, source)", file=file, key=dotted)
+            raise RigFileError(f"unknown field {sorted(extra)[0]!r} (allowed: {', '.join(_ENTRY_FIELDS)})",
+                               file=file, key=dotted)
         if "value" not in entry:
             raise RigFileError('missing "value"; write e.g. { value = "19.5 N*m", source = "..." }', file=file, key=dotted)
-        return entry["value"], str(entry.get("source", ""))
-    return entry, ""
+        figures = entry.get("fitted_to", [])
+        if not isinstance(figures, list) or not all(isinstance(f, str) and _FIGURE_ID.match(f) for f in figures):
+            raise RigFileError('fitted_to must list figure ids, e.g. fitted_to = ["S1", "S3"]', file=file,
+                               key=f"{dotted}.fitted_to")
+        return entry["value"], str(entry.get("source", "")), tuple(figures)
+    return entry, "", ()
 
 
 def _parse(text: Any, spec: _Spec, file: str, dotted: str) -> float:
@@ -347,13 +429,3 @@ def _check_consistency(values: dict, file: str) -> None:
         raise RigFileError("neutral_command - full_command_offset must be > 0 V", file=file, key="valve.neutral_command")
     if not math.isfinite(step) or step > 0.1:
         raise RigFileError("controller step must be finite and <= 0.1 s", file=file, key="timing.controller_step")
-
-
-def _raw_from(rig: RigParameters) -> dict:
-    raw: dict[str, Any] = {"meta": dict(rig.meta)}
-    for section, specs in RIG_SCHEMA.items():
-        raw[section] = {
-            key: {"value": rig.texts[f"{section}.{key}"], "source": rig.sources[f"{section}.{key}"]}
-            for key in specs
-        }
-    return raw

@@ -1,42 +1,56 @@
-"""Running experiments: spec → Scenario → trace → metrics (one task per sweep point).
+"""Running experiments: spec → Scenario → trace → metrics and health, one task per run.
 
-A *task* is one experiment at one sweep point.  :func:`run_task` is a plain function of
-plain values (paths, dicts, ints) so a process pool can run it; it loads the rig (the
-calibrated tables come from the disk cache that :func:`prepare_rig` filled), simulates,
-writes the trace CSV and returns the measured metrics.  :func:`run_tasks` runs them in a
-pool of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives
-exactly what ``--jobs 1`` gives.
+:func:`run_experiment` is the one run path: an experiment on a rig at a seed gives its trace,
+its metrics and its whole-record health (requirement H1).  The suite, sweeps and
+identification call it.
+
+A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is a plain
+function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
+(the calibrated tables come from the disk cache that :func:`prepare_rig` filled), runs the
+experiment, writes the trace CSV (first seed only) and the frequency responses of its chirp
+metrics, and returns what it measured.  Any exception of one task becomes that task's error
+with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
+of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
+what ``--jobs 1`` gives.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import math
-import os
-import signal
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import multiprocessing
 import numpy as np
 
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
-from hilqual.errors import HilqualError, InputError, SimulationError
+from hilqual.errors import InputError, SimulationError
+from hilqual.fileio import write_atomic
+from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
+from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
-from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+from hilqual.qualify.rigview import RigView
+from hilqual.catalogue.scenario import build_scenario
+from hilqual.rig import Scenario, load_rig, simulate
 
-__all__ = ["Task", "TaskResult", "build_scenario", "prepare_rig", "plan_tasks", "run_task",
-           "run_tasks", "split_overrides", "file_sha256", "write_trace"]
+__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
 
 
 @dataclass(frozen=True)
 class Task:
-    """One experiment at one sweep point, as plain values a worker process can receive."""
+    """One experiment at one sweep point and one seed, as plain values a worker can receive.
+
+    ``rig_path`` is a ``--rig`` value (a twin rig file, an FMU, ``traces:DIR``); ``seed`` is
+    the noise seed the run uses (the experiment's own ``seed`` plus the run's seed
+    ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first);
+    ``name`` is the run's name (``<id>`` or ``<id>_p<k>``, a recording's file name).
+    """
 
     experiment_id: str
     source: str
@@ -47,6 +61,8 @@ class Task:
     rig_overrides: Mapping[str, Any]
     seed: int
     trace_path: str | None
+    run_seed: int = 0
+    name: str = ""
 
 
 @dataclass
@@ -55,33 +71,28 @@ class TaskResult:
 
     experiment_id: str
     point: int
+    run_seed: int = 0
     metrics: dict[str, Measurement] = field(default_factory=dict)
+    health: HealthMetrics | None = None
     error: str | None = None
     wall_s: float = 0.0
     trace: str | None = None
+    frequency_responses: list[dict] = field(default_factory=list)
+    citations: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ExperimentRun:
+    """One run of an experiment: its trace, metrics and whole-record health."""
+
+    trace: Any
+    metrics: dict[str, Measurement]
+    health: HealthMetrics
 
 
 def file_sha256(path: str | Path) -> str:
     """SHA-256 of a file's bytes (the rig file as written, before ``--set``)."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def split_overrides(pairs: Mapping[str, Any], rig) -> tuple[dict, dict]:
-    """``--set`` pairs → (rig overrides, experiment overrides).
-
-    A key is a rig key when it starts with ``rig.`` or names a value of the rig file
-    (``amplifier.torque_limit``); otherwise it addresses the experiment
-    (``environment.mass``, ``valve.command``).
-    """
-    rig_part, exp_part = {}, {}
-    for key, value in pairs.items():
-        bare = key[4:] if key.startswith("rig.") else key
-        section, _, name = bare.partition(".")
-        if key.startswith("rig.") or (name and name in (rig.values.get(section) or {})):
-            rig_part[bare] = value
-        else:
-            exp_part[key] = value
-    return rig_part, exp_part
 
 
 def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
@@ -101,47 +112,40 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
     return rig
 
 
-def _samples(spec, n: int, dt: float) -> np.ndarray:
-    return np.asarray(spec.sample(np.arange(n) * dt), dtype=float)
+def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
+                   view: RigView | None = None, name: str | None = None) -> ExperimentRun:
+    """Run ``experiment`` on a rig at noise ``seed``: its trace, metrics and health.
 
+    Parameters
+    ----------
+    experiment : Experiment
+    rig : RigParameters or a rig adapter (:mod:`hilqual.adapters`: the twin, an FMU,
+        recorded runs); a RigParameters runs on the twin with ``tables``
+    seed : int  the noise seed (bit-identical results for the same seed)
+    tables : Tables, optional  the twin's controller tables (default: calibrated on ``rig``)
+    view : RigView, optional  what the qualification knows of the rig (default: the adapter's)
+    name : str, optional  the run's name for a recorded rig (``<id>_p<k>`` at a sweep point)
 
-def _port(experiment: Experiment, name: str, n: int, dt: float) -> PortSetup:
-    port = getattr(experiment.ports, name)
-    if port.mode == "environment":
-        return PortSetup("environment")
-    reference = _samples(port.reference, n, dt)
-    initial = float(reference[0]) if port.mode == "pressure" else 0.0
-    return PortSetup(port.mode, reference, initial_pressure=initial)
+    Raises
+    ------
+    SimulationError, InputError (a TraceError for a recording that cannot be used)
+    """
+    from hilqual.adapters import TwinAdapter, rig_view
 
-
-def build_scenario(experiment: Experiment, rig) -> Scenario:
-    """The rig Scenario an experiment spec describes (references sampled per 1 ms step)."""
-    dt = rig["timing.controller_step"]
-    n = int(round(experiment.duration / dt))
-    setup = experiment.setup
-    pulse = setup.pulse_compensation
-    pulse = bool(pulse) if isinstance(pulse, bool) else _samples(pulse, n, dt)
-    environment = None
-    if experiment.environment is not None:
-        from hilqual.environments.dispatch import make_environment_on_rig
-
-        environment = make_environment_on_rig(experiment.environment.kind,
-                                              experiment.environment.parameters, rig,
-                                              file=experiment.source)
-    return Scenario(
-        experiment.duration, port_a=_port(experiment, "a", n, dt),
-        port_b=_port(experiment, "b", n, dt),
-        valve_command=_samples(experiment.valve.command, n, dt),
-        pressure_design=setup.pressure_controller, pulse_compensation=pulse,
-        supply=setup.supply, supply_flow=setup.supply_flow, environment=environment,
-        initial_temperature_c=setup.oil_temperature)
+    adapter = rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
+    view = rig_view(adapter) if view is None else view
+    scenario = build_scenario(experiment, adapter.parameters)
+    trace = adapter.run(name or experiment.id, scenario, seed)
+    return ExperimentRun(trace, measure(experiment, trace, view),
+                         experiment_health(experiment, trace, view))
 
 
 def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],
-               experiment_overrides: Mapping[str, Any], seed: int, traces_dir: Path | None,
+               experiment_overrides: Mapping[str, Any], seeds=(0,), traces_dir: Path | None,
                figures: FigureTable) -> list[Task]:
-    """One task per experiment and sweep point, in catalogue order.
+    """One task per experiment, sweep point and seed, in catalogue order.
 
+    The trace is kept for the first seed only (the report plots it; the others are measured).
     Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
     point makes an experiment invalid, before anything runs.
     """
@@ -154,33 +158,68 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
             spec = load_experiment(experiment.source, figures=figures, overrides=overrides)
             point_rig = {key[4:]: v for key, v in point.items() if key.startswith("rig.")}
             name = experiment.id if len(points) == 1 else f"{experiment.id}_p{k}"
-            tasks.append(Task(
-                experiment.id, str(experiment.source), k, dict(point), overrides,
-                str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
-                int(spec.seed) + int(seed),
-                None if traces_dir is None else str(traces_dir / f"{name}.csv")))
+            for n, run_seed in enumerate(seeds):
+                tasks.append(Task(
+                    experiment.id, str(experiment.source), k, dict(point), overrides,
+                    str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
+                    int(spec.seed) + int(run_seed),
+                    None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv"),
+                    int(run_seed), name))
     return tasks
+
+
+def _frequency_response_file(trace_path: str, spec, measurement: Measurement) -> dict | None:
+    """Write a chirp metric's frequency response beside the trace (for the report)."""
+    result = measurement.detail
+    response = getattr(result, "response", None)
+    if response is None:
+        return None
+    path = Path(trace_path).with_suffix(f".{spec.name}.frf.json")
+    document = {
+        "metric": spec.name, "input": spec.input, "output": spec.output,
+        "frequency_hz": response.frequency_hz.tolist(),
+        "magnitude_db": (20.0 * np.log10(np.abs(response.response))).tolist(),
+        "phase_deg": np.degrees(np.unwrap(np.angle(response.response))).tolist(),
+        "coherence": response.coherence.tolist(), "coherent": response.valid.tolist(),
+        "bandwidth_90deg_hz": _finite(getattr(result, "bandwidth_90deg_hz", None)),
+        "bandwidth_3db_hz": _finite(getattr(result, "bandwidth_3db_hz", None)),
+    }
+    write_atomic(path, json.dumps(document))
+    return {"metric": spec.name, "input": spec.input, "output": spec.output, "file": str(path)}
+
+
+def _finite(value) -> float | None:
+    return float(value) if value is not None and math.isfinite(value) else None
 
 
 def run_task(task: Task) -> TaskResult:
     """Run one task: simulate, write the trace, measure.  Never raises for a run problem."""
     start = time.perf_counter()
-    result = TaskResult(task.experiment_id, task.point)
+    result = TaskResult(task.experiment_id, task.point, task.run_seed)
     try:
+        from hilqual import citations
+        from hilqual.adapters import make_adapter
+
         experiment = load_experiment(task.source, overrides=task.experiment_overrides)
-        rig = load_rig(task.rig_path, dict(task.rig_overrides) or None)
-        trace = simulate(rig, build_scenario(experiment, rig), seed=task.seed)
+        adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
+        with citations.collecting() as used:  # the models and metrics that ran say who they follow
+            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+        result.citations = list(used)
+        result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-            write_trace(trace, task.trace_path)
+            write_trace(run.trace, task.trace_path)
             result.trace = task.trace_path
-        result.metrics = measure(experiment, trace, rig)
+            for spec in experiment.metrics:
+                written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
+                if written:
+                    result.frequency_responses.append(written)
     except SimulationError as exc:
         result.error = f"simulation error: {exc}"
     except InputError as exc:
         result.error = f"input error: {exc}"
-    except HilqualError as exc:  # pragma: no cover - defensive
-        result.error = f"{type(exc).__name__}: {exc}"
+    except Exception as exc:  # noqa: BLE001 - one experiment's failure must not end the suite
+        result.error = f"unexpected {type(exc).__name__}: {exc}"
     result.wall_s = time.perf_counter() - start
     return result
 
@@ -195,43 +234,35 @@ def write_trace(trace, path: str | Path) -> None:
                header=",".join(trace.columns), comments="")
 
 
-def _worker_init() -> None:
-    """Workers leave SIGINT/SIGTERM to the parent, which shuts the pool down."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _run_task_item(context, task: Task) -> TaskResult:
+    """The executors' calling form (a shared context, an item): the suite has no context."""
+    return run_task(task)
 
 
-def run_tasks(tasks: list[Task], jobs: int = 1, progress=None) -> list[TaskResult]:
-    """Run every task, ``jobs`` at a time; results in task order.
+def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
+              scheduler: str | None = None) -> list[TaskResult]:
+    """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
+    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
 
-    ``progress(task, result)`` is called as each task ends (in completion order).
+    ``progress(task, result)`` is called as each task ends (in completion order).  The
+    longest tasks go first, which keeps the workers busy to the end.
     """
-    if jobs <= 1 or len(tasks) <= 1:
-        results = []
-        for task in tasks:
-            results.append(run_task(task))
-            if progress:
-                progress(task, results[-1])
-        return results
-    order = sorted(range(len(tasks)), key=lambda i: -_cost(tasks[i]))
-    results: list[TaskResult | None] = [None] * len(tasks)
-    context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
-    try:
-        futures = {pool.submit(run_task, tasks[i]): i for i in order}
-        from concurrent.futures import as_completed
+    from hilqual.executors import make_executor
 
-        for future in as_completed(futures):
-            i = futures[future]
-            results[i] = future.result()
+    executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
+    index = {(t.experiment_id, t.point, t.run_seed): i for i, t in enumerate(tasks)}
+    order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
+    results: list[TaskResult | None] = [None] * len(tasks)
+    try:
+        for result in executor.imap_unordered(_run_task_item, None, order):
+            i = index[(result.experiment_id, result.point, result.run_seed)]
+            results[i] = result
             if progress:
-                progress(tasks[i], results[i])
+                progress(tasks[i], result)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
-            proc.terminate()
+        getattr(executor, "abort", executor.close)()
         raise
-    pool.shutdown(wait=True)
+    executor.close()
     return results  # type: ignore[return-value]
 
 

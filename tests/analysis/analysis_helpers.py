@@ -4,7 +4,7 @@ from pathlib import Path
 
 from hilqual.catalogue.loader import load_experiment
 from hilqual.rig import PortSetup, Scenario
-from hilqual.suite.runner import build_scenario
+from hilqual.catalogue.scenario import build_scenario
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 

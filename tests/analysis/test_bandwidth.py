@@ -6,6 +6,7 @@ from analysis_helpers import catalogue_scenario
 from hilqual.analysis.ensemble import averaged_bandwidth_90deg_hz, window_models
 from hilqual.analysis.summary import chirp_bandwidth_specs, default_time
 from hilqual.qualify.measure import measure
+from hilqual.qualify.rigview import twin_view
 from hilqual.rig import simulate
 
 
@@ -17,7 +18,7 @@ def test_linear_bandwidth_is_within_10_percent_of_the_chirp(rig, experiment_id):
     operating point moving over 12 s (measured: S1 0.1 %, P4 1.7 %)."""
     experiment, scenario = catalogue_scenario(experiment_id, rig)
     name, input_column, output_column = chirp_bandwidth_specs(experiment)[0]
-    measured = measure(experiment, simulate(rig, scenario, seed=experiment.seed), rig)[name].value
+    measured = measure(experiment, simulate(rig, scenario, seed=experiment.seed), twin_view(rig))[name].value
     window = window_models(rig, scenario, default_time(experiment), seed=experiment.seed)
     linear = averaged_bandwidth_90deg_hz(window.models, input_column, output_column)
     assert abs(linear - measured) / measured < 0.10

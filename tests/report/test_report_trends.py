@@ -3,11 +3,12 @@
 import json
 import sqlite3
 
+from demo_run import write_demo_run
+
 from hilqual.report import build_reports
 from hilqual.report.content import build_content
-from hilqual.report.demo import write_demo_run
 from hilqual.report.run import read_history
-from hilqual.suite.store import record_run
+from hilqual.store import record_run
 
 
 def _history(run_dir, runs=3):
@@ -19,10 +20,12 @@ def _history(run_dir, runs=3):
         doc["started_at"] = f"2026-12-1{n}T00:00:00+00:00"
         for exp in doc["experiments"]:
             for entry in exp["metrics"].values():
+                scale = 1 + 0.05 * n
                 if isinstance(entry["value"], float):
-                    entry["value"] *= 1 + 0.05 * n
-        record_run(path, doc, rig_file_sha256="x", overrides={}, finished_at=doc["started_at"],
-                   exit_code=1)
+                    entry["value"] *= scale
+                entry["per_seed"] = [v * scale if isinstance(v, float) else v
+                                     for v in entry.get("per_seed", [entry["value"]])]
+        record_run(path, doc, finished_at=doc["started_at"], exit_code=1)
     return path
 
 
