@@ -28,6 +28,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "history": ("hilqual.cli.history", "metric values of past runs"),
     "report": ("hilqual.cli.report", "re-render report.html and report.pdf of a run folder"),
     "analyze": ("hilqual.cli.analyze", "compute metrics of a recorded trace (CSV or .mat)"),
+    "linearize": ("hilqual.cli.linearize", "linearise the twin at an instant of an experiment: modes, "
+                  "damping, loop margins, sensitivities"),
     "sweep": ("hilqual.cli.sweep", "sweep or Monte Carlo over uncertain parameters: "
               "distributions, pass probabilities, sensitivity"),
     "size": ("hilqual.cli.size", "size servo and gear motors for an environment (thesis ch. VI)"),
