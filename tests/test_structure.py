@@ -17,6 +17,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "hilqual"
 #: functions allowed to be longer (with the reason)
 LONG_FUNCTIONS = {
     "run_compiled": "the compiled engine loop: one numba function per run, every step inline",
+    "closed_loop_step": "the compiled controller step, read top to bottom in the rig's signal "
+                        "order (sensors, environment, controllers, amplifier, plant)",
+    "plant_rhs": "the plant's right-hand side: every state's derivative in one compiled "
+                 "function, the valve-to-supply flow path in order",
 }
 MAX_MODULE_LINES, MAX_FUNCTION_LINES = 450, 60
 

@@ -215,6 +215,10 @@ def operating_points(rig: RigParameters, scenario: Scenario, times, *, tables=No
     InputError
         A time that is not inside the run (at least one amplifier period from either end).
     """
+    if tables is None:
+        from hilqual.rig.calibration import calibrated_tables
+
+        tables = calibrated_tables(rig)
     prepared = prepare_run(rig, scenario, seed, tables)
     if not noise:
         prepared.inputs.noise[:] = 0.0

@@ -30,7 +30,7 @@ import numpy as np
 from hilqual._jit_cache import cache_root, source_hash
 from hilqual.rig.controllers import Tables
 from hilqual.rig.params import RigParameters
-from hilqual.rig.simulate import PortSetup, Scenario, nominal_tables, simulate
+from hilqual.rig.simulate import PortSetup, Scenario, nominal_tables, run_scenario
 from hilqual.units import PSI_PA
 
 __all__ = ["calibrated_tables", "calibrate"]
@@ -57,22 +57,19 @@ HOLD_S = 1.6  # [s] each calibration run
 STEADY_SHARE, STEADY_FLOOR_PA = 0.1, 4.0e5
 AVERAGE_FROM_S = 0.8  # [s] averaging window start (steady part)
 
-_memory: dict[str, Tables] = {}
-
-
 def calibrated_tables(rig: RigParameters) -> Tables:
-    """The rig's calibrated tables: from memory, the cache folder, or fresh calibration runs."""
-    # the tables depend on the rig's values and on the code that ran the calibration (the
-    # plant, the controllers and this module): a change of either recalibrates
+    """The rig's calibrated tables: from the cache folder, or fresh calibration runs.
+
+    The tables depend on the rig's values and on the code that ran the calibration (the plant,
+    the controllers and this module): a change of either recalibrates.  The disk is the only
+    cache (a few milliseconds to read), so nothing is kept between runs in a process.
+    """
     key = f"{rig.sha256[:16]}-{source_hash()}"
-    if key in _memory:
-        return _memory[key]
     path = cache_root() / "calibration" / f"tables-{key}.npz"
     tables = _load(path)
     if tables is None:
         tables = calibrate(rig)
         _save(path, tables)
-    _memory[key] = tables
     return tables
 
 
@@ -110,7 +107,7 @@ def _isothermal(rig: RigParameters, temperature_c: float) -> RigParameters:
 
 
 def _calibrate_supply(rig: RigParameters, tables: Tables) -> tuple[float, float]:
-    trace = simulate(rig, Scenario(HOLD_S, supply="regulated"), seed=CALIBRATION_SEED, tables=tables)
+    trace = run_scenario(rig, Scenario(HOLD_S, supply="regulated"), seed=CALIBRATION_SEED, tables=tables)
     flow = _steady(trace, "flow_turbine_m3_s")
     command = _steady(trace, "moog_cmd")
     p_up = _steady_part(trace, "pressure_upstream_pa")
@@ -122,7 +119,7 @@ def _calibrate_supply(rig: RigParameters, tables: Tables) -> tuple[float, float]
 def _zero_flow_hold(rig: RigParameters, tables: Tables, pressure: float, design: str):
     scenario = Scenario(HOLD_S, port_a=PortSetup("pressure", pressure, initial_pressure=pressure),
                         valve_command=rig["valve.neutral_command"], pressure_design=design, supply="off")
-    return simulate(rig, scenario, seed=CALIBRATION_SEED, tables=tables)
+    return run_scenario(rig, scenario, seed=CALIBRATION_SEED, tables=tables)
 
 
 def _calibrate_leakage(rig: RigParameters, tables: Tables) -> float:
@@ -147,7 +144,7 @@ def _calibrate_torque_map(rig: RigParameters, tables: Tables) -> tuple[np.ndarra
                 scenario = Scenario(HOLD_S, port_a=PortSetup("pressure", pressure, initial_pressure=pressure,
                                                              initial_speed=speed),
                                     pressure_design="P1", supply="off", bench_flow_a=kd * speed)
-                trace = simulate(hot, scenario, seed=CALIBRATION_SEED, tables=tables)
+                trace = run_scenario(hot, scenario, seed=CALIBRATION_SEED, tables=tables)
                 tau = _steady(trace, "torque_cmd_a_nm")
                 reached = abs(_steady(trace, "pressure_a_pa") - pressure) < 0.02 * max(pressure, 5e5)
                 # a run chattering near the line-loss floor can average to the right pressure

@@ -1,6 +1,6 @@
 """The rig's Python API: say what each port does, run, get the trace.
 
->>> from hilqual.rig import load_rig, simulate, Scenario, PortSetup
+>>> from hilqual.rig import load_rig, simulate, Scenario, PortSetup  # simulate: hilqual.rig.twin
 >>> rig = load_rig()                                    # the thesis rig
 >>> scenario = Scenario(duration_s=1.0, port_a=PortSetup("speed", 30.0))  # 30 rad/s
 >>> trace = simulate(rig, scenario, seed=0)             # pandas DataFrame, 1 kHz, SI columns
@@ -50,7 +50,7 @@ from hilqual.rig.params import RigParameters
 from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B, initial_state, plant_params
 from hilqual.rig.sensors import pressure_noise
 
-__all__ = ["PortSetup", "Scenario", "simulate", "control_params", "nominal_tables", "DESIGNS", "MODES",
+__all__ = ["PortSetup", "Scenario", "run_scenario", "control_params", "nominal_tables", "DESIGNS", "MODES",
            "PreparedRun", "prepare_run", "trace_frame", "loop_with"]
 
 MODES = {"off": MODE_OFF, "pressure": MODE_PRESSURE, "speed": MODE_SPEED, "torque": MODE_TORQUE}
@@ -279,12 +279,8 @@ def _setup(scenario: Scenario, bench_supply: np.ndarray) -> Setup:
                  bench_supply=bench_supply, env_kind=env_kind, env_params=env_params)
 
 
-def prepare_run(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: Tables | None = None) -> PreparedRun:
-    """Everything the compiled loop needs for ``scenario``, at t = 0 (see :func:`simulate`)."""
-    if tables is None:
-        from hilqual.rig.calibration import calibrated_tables
-
-        tables = calibrated_tables(rig)
+def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Tables) -> PreparedRun:
+    """Everything the compiled loop needs for ``scenario``, at t = 0 (see :func:`run_scenario`)."""
     dt = rig["timing.controller_step"]
     _check_scenario(scenario)
     n = int(round(scenario.duration_s / dt))
@@ -327,17 +323,20 @@ def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParam
     return trace
 
 
-def simulate(rig: RigParameters, scenario: Scenario, seed: int = 0, tables: Tables | None = None) -> pd.DataFrame:
-    """Run the simulated rig and return its 1 kHz trace.
+def run_scenario(rig: RigParameters, scenario: Scenario, *, tables: Tables, seed: int = 0) -> pd.DataFrame:
+    """Run the simulated rig with these controller tables and return its 1 kHz trace.
+
+    :func:`hilqual.rig.simulate` is the same with the rig's calibrated tables found for you.
 
     Parameters
     ----------
     rig : RigParameters
     scenario : Scenario
+    tables : Tables
+        Controller lookup tables (:func:`hilqual.rig.calibration.calibrated_tables`, or
+        :func:`nominal_tables` before any calibration run).
     seed : int
         Seeds the sensor noise only: the same seed gives the same trace bit for bit.
-    tables : Tables, optional
-        Controller lookup tables; default the rig's calibrated tables (cached by rig hash).
 
     Returns
     -------
