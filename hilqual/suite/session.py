@@ -34,7 +34,8 @@ from hilqual.suite.runner import file_sha256, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 
 __all__ = ["SessionOptions", "SessionResult", "run_session", "DEFAULT_CATALOGUE",
-           "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256"]
+           "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256",
+           "fitted_by_experiment", "run_seeds"]
 
 #: The bundled catalogue (next to the package), used when ``--catalogue`` is not given.
 DEFAULT_CATALOGUE = REFERENCE_DATA.parent / "experiments"
@@ -172,7 +173,7 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, se
                                        catalogue_sha256=catalogue_sha, seeds=seeds)
 
 
-def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
+def fitted_by_experiment(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
     """experiment id -> {figure: rig and environment keys chosen with it}.
 
     ``rig``: the twin's rig file, or an adapter (only the twin's values were chosen with
@@ -196,6 +197,12 @@ def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
                 merged[figure] = merged.get(figure, ()) + keys
         out[exp.id] = merged
     return out
+
+
+def run_seeds(adapter, seeds: Sequence[int]) -> tuple[int, ...]:
+    """The seeds a run uses on ``adapter``: all of them, but one for recorded runs (a
+    recording is what it is; its noise cannot be drawn again)."""
+    return tuple(seeds) if adapter.kind != "recorded" else tuple(seeds)[:1]
 
 
 def _run_dir(options: SessionOptions, run_id: str) -> Path:
@@ -271,7 +278,7 @@ def run_session(options: SessionOptions,
     base = make_adapter(rig_spec)
     rig_overrides, exp_overrides = split_overrides(options.sets, base.parameters)
     adapter = make_adapter(rig_spec, overrides=rig_overrides) if rig_overrides else base
-    seeds = options.seeds if adapter.kind != "recorded" else options.seeds[:1]
+    seeds = run_seeds(adapter, options.seeds)
     run_id = _run_id()
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
@@ -296,7 +303,8 @@ def run_session(options: SessionOptions,
 
         task_results = run_tasks(tasks, jobs=max(1, options.jobs), progress=_tick)
         outcomes = evaluate_experiments(experiments, task_results, figures, seeds=seeds,
-                                        fitted=_fitted(experiments, adapter), strict=options.strict)
+                                        fitted=fitted_by_experiment(experiments, adapter),
+                                        strict=options.strict)
         regressions = find_regressions(outcomes, baseline_values, figures)
         counted = gate_failures(outcomes)
         exit_code = EXIT_FAIL if counted or regressions else EXIT_OK

@@ -13,7 +13,7 @@ from hilqual.qualify.figures import load_figures
 from hilqual.qualify.measure import Measurement
 from hilqual.rig import load_rig
 from hilqual.suite.runner import TaskResult
-from hilqual.suite.session import DEFAULT_CATALOGUE, _fitted, parse_seeds
+from hilqual.suite.session import DEFAULT_CATALOGUE, fitted_by_experiment, parse_seeds
 from hilqual.suite.verdicts import evaluate_experiments, gate_failures
 
 REPO = Path(__file__).resolve().parents[2]
@@ -84,7 +84,7 @@ def test_expected_unfit_keeps_the_verdicts_and_makes_h1_an_xfail(figures, tmp_pa
 
 def test_provenance_from_fitted_to(figures):
     catalogue = load_catalogue(DEFAULT_CATALOGUE, figures=figures)
-    fitted = _fitted(catalogue.experiments, load_rig())
+    fitted = fitted_by_experiment(catalogue.experiments, load_rig())
     assert "speed_controller.kp" in fitted["S1-speed-chirp"]["S1"]
     assert "environment.acceleration_filter_cutoff" in fitted["C2-flow-to-pressure-70000lb"]["C2"]
     assert "P5" not in fitted["P5-pressure-staircase-flow"]  # nothing was chosen with P5
