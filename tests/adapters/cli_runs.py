@@ -1,0 +1,53 @@
+"""The end-to-end tests' helpers: the ``hilqual`` command line and pytest in a fresh
+process (as a user runs them), and small catalogues copied from the bundled one."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+__all__ = ["hilqual_cli", "pytest_cli", "copy_catalogue", "sha256", "listing"]
+
+#: one run of a small catalogue takes seconds; this only stops a hung process
+TIMEOUT_S = 600
+
+
+def _run(argv, cwd, env=None) -> subprocess.CompletedProcess:
+    full_env = {**os.environ, "CI": "1", **(env or {})}
+    return subprocess.run([sys.executable, *map(str, argv)], cwd=cwd, capture_output=True,
+                          text=True, timeout=TIMEOUT_S, env=full_env)
+
+
+def hilqual_cli(*args, cwd) -> subprocess.CompletedProcess:
+    """``hilqual ARGS`` (``python -m hilqual.cli``) in ``cwd``."""
+    return _run(["-m", "hilqual.cli", *args], cwd)
+
+
+def pytest_cli(*args, cwd) -> subprocess.CompletedProcess:
+    """``pytest ARGS`` in ``cwd`` (no cache folder written; the plugin by its entry point)."""
+    return _run(["-m", "pytest", "-p", "no:cacheprovider", *args], cwd)
+
+
+def copy_catalogue(source: Path, folder: Path, ids, edits: dict | None = None) -> Path:
+    """``folder`` with the experiment files ``ids`` of ``source``; ``edits`` maps a new file's
+    id to (the id it copies, a function of the file's text)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for experiment_id in ids:
+        (folder / f"{experiment_id}.toml").write_bytes((source / f"{experiment_id}.toml").read_bytes())
+    for new_id, (old_id, change) in (edits or {}).items():
+        text = (source / f"{old_id}.toml").read_text(encoding="utf-8")
+        text = change(text.replace(f'id = "{old_id}"', f'id = "{new_id}"', 1))
+        (folder / f"{new_id}.toml").write_text(text, encoding="utf-8")
+    return folder
+
+
+def sha256(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def listing(folder: Path) -> set[str]:
+    """Every path under ``folder``, relative to it (what a run may have written)."""
+    return {str(p.relative_to(folder)) for p in Path(folder).rglob("*")}
