@@ -20,8 +20,9 @@ __all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "basel
 class Progress:
     """Called by the runner as each task ends."""
 
-    def __init__(self, plain: bool, stream=sys.stderr):
-        self.plain, self.stream, self._bar = plain, stream, None
+    def __init__(self, plain: bool, stream=None):
+        # sys.stderr when called, not at import: an in-process caller may have replaced it
+        self.plain, self.stream, self._bar = plain, stream or sys.stderr, None
 
     def __enter__(self):
         if not self.plain:
@@ -123,8 +124,9 @@ def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
 def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
                   document: dict, regressions: Sequence[dict], failures: Sequence[dict],
                   exit_code: int, run_dir, baseline: dict | None = None,
-                  stream=sys.stdout) -> None:
+                  stream=None) -> None:
     """The verdict table, the fidelity score, the required verdicts, regressions and the gate."""
+    stream = stream or sys.stdout
     rows = summary_rows(outcomes)
     header = ("figure", "experiment", "metric", "measured", "expected", "provenance", "seeds",
               "required", "verdict", "reason")
