@@ -45,6 +45,7 @@ here (no history is read).  Bad input (catalogue, figure file, rig, seeds) is a
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -155,7 +156,8 @@ class CatalogueRun:
         """Plan the selected experiments' tasks (a bad sweep point is an InputError now)."""
         from hilqual.suite.runner import plan_tasks
 
-        self.selected = tuple(e for e in self.catalogue.experiments if e.id in set(experiment_ids))
+        chosen = set(experiment_ids)
+        self.selected = tuple(e for e in self.catalogue.experiments if e.id in chosen)
         for experiment in self.selected:
             self.tasks[experiment.id] = plan_tasks(
                 [experiment], rig_path=self.rig_spec, rig_overrides={}, experiment_overrides={},
@@ -200,7 +202,11 @@ class CatalogueRun:
                                for t in tasks} - self.prepared):
                 prepare_rig(key[0], dict(key[1]))
                 self.prepared.add(key)
-        self.results[experiment_id] = run_tasks(tasks, jobs=self.jobs)
+        with warnings.catch_warnings():
+            # as run-suite runs them: a warning is shown (pytest records it), never raised;
+            # a "filterwarnings = error" of the test project would make it the task's error
+            warnings.simplefilter("default")
+            self.results[experiment_id] = run_tasks(tasks, jobs=self.jobs)
 
 
 def referenced(experiment, pool, figures) -> list:
