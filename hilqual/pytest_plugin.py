@@ -8,7 +8,12 @@ project's own test run never collects the catalogue)::
                      [--hilqual-strict] [--hilqual-jobs N]  [-k EXPR] [-x] [--junitxml FILE]
 
 ``SPEC`` is what ``hilqual run-suite --rig`` takes: a twin rig file or name, ``model.fmu``
-or an FMU-rig file, ``traces:DIR``.
+or an FMU-rig file, ``traces:DIR``.  Write path options as ``--hilqual-rig=PATH``: pytest
+reads its command line before it loads plugins, takes a bare ``PATH`` after an option it does
+not know yet for a test path, and puts its rootdir above it.  The items are added to what
+pytest collects anyway; to run the catalogue alone where pytest would also collect a test
+folder (this repository's ``tests/``), name a folder without tests:
+``pytest --hilqual experiments/``.
 
 **Items.**  One per criterion, ``<experiment id>::<metric>``; where several criteria of an
 experiment read one metric, the figure follows in brackets
@@ -134,9 +139,9 @@ class CatalogueRun:
         from hilqual.adapters import make_adapter
         from hilqual.catalogue.loader import load_catalogue
         from hilqual.errors import InputError
+        from hilqual.paths import DEFAULT_CATALOGUE
         from hilqual.qualify.figures import load_figures
-        from hilqual.suite.session import (DEFAULT_CATALOGUE, fitted_by_experiment,
-                                           parse_seeds, run_seeds)
+        from hilqual.suite.session import fitted_by_experiment, parse_seeds, run_seeds
 
         if jobs < 1:
             raise InputError(f"--hilqual-jobs must be at least 1, got {jobs}",
