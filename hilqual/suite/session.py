@@ -36,7 +36,8 @@ from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressio
 from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["SessionOptions", "SessionResult", "run_session", "DEFAULT_CATALOGUE",
-           "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256"]
+           "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds", "catalogue_sha256",
+           "fitted_by_experiment", "run_seeds"]
 
 #: The seeds of a run unless ``--seeds`` says otherwise.
 DEFAULT_SEEDS = (0, 1, 2)
@@ -173,7 +174,7 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, se
                                        catalogue_sha256=catalogue_sha, seeds=seeds)
 
 
-def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
+def fitted_by_experiment(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
     """experiment id -> {figure: rig and environment keys chosen with it}.
 
     ``rig``: the twin's rig file, or an adapter (only the twin's values were chosen with
@@ -197,6 +198,12 @@ def _fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
                 merged[figure] = merged.get(figure, ()) + keys
         out[exp.id] = merged
     return out
+
+
+def run_seeds(adapter, seeds: Sequence[int]) -> tuple[int, ...]:
+    """The seeds a run uses on ``adapter``: all of them, but one for recorded runs (a
+    recording is what it is; its noise cannot be drawn again)."""
+    return tuple(seeds) if adapter.kind != "recorded" else tuple(seeds)[:1]
 
 
 def _run_dir(options: SessionOptions, run_id: str) -> Path:
@@ -325,7 +332,7 @@ def _plan(options: SessionOptions) -> _Plan:
     base = make_adapter(rig_spec)
     rig_overrides, exp_overrides = split_overrides(options.sets)
     adapter = make_adapter(rig_spec, overrides=rig_overrides) if rig_overrides else base
-    seeds = options.seeds if adapter.kind != "recorded" else options.seeds[:1]
+    seeds = run_seeds(adapter, options.seeds)
     run_id = _run_id()
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
@@ -363,7 +370,7 @@ def _document(plan: _Plan, task_results, started_at: str):
     """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document."""
     options = plan.options
     outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
-                                    fitted=_fitted(plan.experiments, plan.adapter),
+                                    fitted=fitted_by_experiment(plan.experiments, plan.adapter),
                                     strict=options.strict)
     regressions = find_regressions(outcomes, plan.baseline_values, plan.figures)
     counted = gate_failures(outcomes)
