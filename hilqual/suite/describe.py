@@ -10,11 +10,11 @@ from pathlib import Path
 
 from hilqual.suite.runner import file_sha256
 
-__all__ = ["fitted", "rig_file_sha256", "rig_info", "registered_citations", "add_references",
+__all__ = ["fitted_by_experiment", "rig_file_sha256", "rig_info", "registered_citations", "add_references",
            "rig_parameters"]
 
 
-def fitted(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
+def fitted_by_experiment(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
     """experiment id -> {figure: rig and environment keys chosen with it}.
 
     ``rig``: the twin's rig file, or an adapter (only the twin's values were chosen with

@@ -34,8 +34,9 @@ QUIET, NORMAL, VERBOSE = -1, 0, 1
 class Progress:
     """Called by the runner as each task ends; :meth:`stage` for the steps between."""
 
-    def __init__(self, plain: bool, stream=sys.stderr, verbosity: int = NORMAL):
-        self.plain, self.stream, self._bar = plain, stream, None
+    def __init__(self, plain: bool, stream=None, verbosity: int = NORMAL):
+        # sys.stderr when called, not at import: an in-process caller may have replaced it
+        self.plain, self.stream, self._bar = plain, stream or sys.stderr, None
         self.verbosity = verbosity
 
     def stage(self, text: str) -> None:
@@ -175,9 +176,10 @@ def _misses(regressions: Sequence[dict], failures: Sequence[dict], stream) -> No
 def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
                   document: dict, regressions: Sequence[dict], failures: Sequence[dict],
                   exit_code: int, run_dir, baseline: dict | None = None,
-                  stream=sys.stdout, verbosity: int = NORMAL) -> None:
+                  stream=None, verbosity: int = NORMAL) -> None:
     """The verdict table, the fidelity score, the required verdicts, regressions, the history
     and the gate (``verbosity`` QUIET: the misses, the history problem and the gate only)."""
+    stream = stream or sys.stdout
     if verbosity > QUIET:
         header = ("figure", "experiment", "metric", "measured", "expected", "provenance",
                   "seeds", "required", "verdict", "reason")

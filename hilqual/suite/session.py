@@ -52,13 +52,14 @@ from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe
+from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, file_sha256, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
            "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
-           "catalogue_sha256"]
+           "catalogue_sha256", "fitted_by_experiment", "run_seeds"]
 
 #: The seeds of a run unless ``--seeds`` says otherwise.
 DEFAULT_SEEDS = (0, 1, 2)
@@ -199,6 +200,12 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, se
                                        timeout_s=options.history_wait)
 
 
+def run_seeds(adapter, seeds: Sequence[int]) -> tuple[int, ...]:
+    """The seeds a run uses on ``adapter``: all of them, but one for recorded runs (a
+    recording is what it is; its noise cannot be drawn again)."""
+    return tuple(seeds) if adapter.kind != "recorded" else tuple(seeds)[:1]
+
+
 def _run_dir(options: SessionOptions, run_id: str) -> Path:
     return Path(options.out) if options.out else Path("reports") / run_id
 
@@ -262,7 +269,7 @@ def _plan(options: SessionOptions) -> _Plan:
     base = make_adapter(rig_spec)
     rig_overrides, exp_overrides = _check_overrides(options, experiments, rig_spec)
     adapter = make_adapter(rig_spec, overrides=rig_overrides) if rig_overrides else base
-    seeds = options.seeds if adapter.kind != "recorded" else options.seeds[:1]
+    seeds = run_seeds(adapter, options.seeds)
     run_id = _run_id()
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
@@ -346,7 +353,7 @@ def _document(plan: _Plan, task_results, started_at: str):
     """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document."""
     options = plan.options
     outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
-                                    fitted=describe.fitted(plan.experiments, plan.adapter),
+                                    fitted=fitted_by_experiment(plan.experiments, plan.adapter),
                                     strict=options.strict)
     regressions = find_regressions(outcomes, plan.baseline_values, plan.figures)
     counted = gate_failures(outcomes)
