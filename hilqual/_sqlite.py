@@ -170,10 +170,11 @@ def database_problem(path: str | Path, *, schema_version: int, what: str = "hist
 
     path = Path(path)
     if not path.exists():
-        problem = "exists and is not a folder" if path.is_symlink() else \
-            output_folder_problem(path.parent)
+        problem = ("is a dangling symbolic link" if path.is_symlink() else
+                   output_folder_problem(path.parent))
         if problem:
-            raise InputError(f"the {what} database cannot be created: its folder {problem}",
+            raise InputError(f"the {what} database cannot be created: {path.parent} {problem}"
+                             if not path.is_symlink() else f"the {what} database {problem}",
                              file=str(path), key=key)
         return
     if not path.is_file():

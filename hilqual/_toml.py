@@ -32,6 +32,10 @@ def read_toml(path: str | Path, *, what: str, error: type[InputError] = InputErr
         text = read_regular_text(path)  # a FIFO is refused, not waited on
     except FileNotFoundError:
         raise error(f"no such {what} file", file=str(path)) from None
+    except UnicodeDecodeError as exc:
+        line = exc.object[:exc.start].count(b"\n") + 1
+        raise error(f"not UTF-8 text: byte 0x{exc.object[exc.start]:02x} at line {line} (save "
+                    "the file as UTF-8)", file=str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise error(f"cannot read the {what}: {getattr(exc, 'strerror', None) or exc}",
                     file=str(path)) from None

@@ -129,11 +129,11 @@ def output_folder_problem(folder: str | Path) -> str | None:
     folder = Path(folder)
     if folder.exists() or folder.is_symlink():
         if not folder.is_dir():
-            return "exists and is not a folder"
-        return None if os.access(folder, os.W_OK | os.X_OK) else "folder is not writable"
+            return "is a file, not a folder" if folder.is_file() else "is not a folder"
+        return None if os.access(folder, os.W_OK | os.X_OK) else "is a folder you cannot write"
     ancestor = first_existing_parent(folder)
     if not ancestor.is_dir():
-        return f"cannot be created: {ancestor} is not a folder"
+        return f"cannot be created: {ancestor} is a file, not a folder"
     if not os.access(ancestor, os.W_OK | os.X_OK):
         return f"cannot be created: {ancestor} is not writable"
     return None

@@ -50,7 +50,7 @@ __all__ = [
 ]
 
 #: What a criterion is (ACCEPTANCE.md): near the thesis, a threshold for use, or context.
-KINDS = ("fidelity", "requirement", "context")
+KINDS = ("fidelity", "requirement", "context", "user")  # user: a lab's own criterion
 #: Which way a metric may move before it counts as a regression.
 DIRECTIONS = ("higher_is_better", "lower_is_better", "two_sided")
 

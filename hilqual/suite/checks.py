@@ -129,7 +129,7 @@ def check_out_folder(run_dir: Path, key: str = "--out") -> None:
 
     problem = output_folder_problem(run_dir)
     if problem:
-        raise InputError(f"run folder {problem}", file=str(run_dir), key=key)
+        raise InputError(f"the run folder {problem}", file=str(run_dir), key=key)
     for name in RUN_SUBFOLDERS:
         sub = Path(run_dir) / name
         if sub.is_symlink():

@@ -216,6 +216,15 @@ def write_junit(document: dict, run_dir: Path) -> Path:
         for k, v in counts.items():
             suite.set(k, str(v))
             totals[k] += v
+    history = document["gate"].get("history") or {}
+    if history.get("error"):  # a run that could not be recorded fails the gate: say so here
+        suite = ET.SubElement(root, "testsuite", name="history")
+        counts = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
+        _case(suite, "history", f"recorded in {history.get('file')}", "failure",
+              history["error"], counts)
+        for k, v in counts.items():
+            suite.set(k, str(v))
+            totals[k] += v
     for k, v in totals.items():
         root.set(k, str(v))
     path = Path(run_dir) / "junit.xml"

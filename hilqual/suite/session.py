@@ -402,8 +402,8 @@ def _write(result: SessionResult) -> None:
         history = result.document["gate"]["history"]
         where = (f"the history {history['file']} holds the run {result.document['run_id']}"
                  if history["recorded"] else "the run is not in the history either")
-        raise RunNotWritten(f"cannot write the results into {result.run_dir}: "
-                            f"{exc.strerror or exc} ({exc.filename or ''}); {where}") from None
+        raise RunNotWritten(f"cannot write junit.xml and results.json into {result.run_dir}: "
+                            f"{exc.strerror or exc}; {where}") from None
 
 
 def run_session(options: SessionOptions,

@@ -245,7 +245,7 @@ def _check_out(out: Path) -> None:
 
     problem = output_folder_problem(out)
     if problem:
-        raise InputError(f"sweep folder {problem}", file=str(out), key="--out")
+        raise InputError(f"the sweep folder {problem}", file=str(out), key="--out")
     for name in ("traces", "plots"):
         sub = out / name
         if sub.is_symlink() or (sub.exists() and not sub.is_dir()):
@@ -269,11 +269,11 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     start = time.perf_counter()
     stage = getattr(progress, "stage", None) or (lambda text: None)
     out = Path(out) if out is not None else default_out(spec)
+    _check_out(out)
     stage(f"checking the spec and calibrating the nominal rig of {spec.experiment} (cached: "
           "a first run compiles the engine, ~15 s)")
     prepared = prepare_sweep(spec, figures_path=figures_path,
                              keep_traces_in=(out / "traces") if keep_traces else None)
-    _check_out(out)
     store.check_fingerprint(out, prepared.fingerprint)
     executor = make_executor(jobs, scheduler)  # an unreachable scheduler raises here
     total = spec.total_samples
