@@ -117,9 +117,7 @@ def metric_si_unit(unit: str) -> str | None:
 # A number, then the unit text (possibly empty).  Splitting here lets offset units such as
 # "30 degC" parse (pint refuses ``30 * degC`` as an expression).
 _QUANTITY_RE = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*")
-#: What a unit text may hold (pint's expression grammar is more: no calls, no brackets but
-#: parentheses); anything else is refused before pint parses it.
-_UNIT_TEXT_RE = re.compile(r"[\w */^().+-]*")
+
 
 #: Example entries shown in error messages, one per dimension.
 _EXAMPLE_TEXTS = (
@@ -142,11 +140,10 @@ _EXAMPLES = _build_examples()
 
 
 def _unit(text: str):
-    """``text`` as a pint unit.  Raises ValueError for characters no unit has, and whatever
-    pint raises (TokenError, AssertionError, ZeroDivisionError, OverflowError ...) for an
+    """``text`` as a pint unit (pint's own parser: no ``eval``; ``kg·m²`` is understood).
+    Raises ValueError for unbalanced parentheses or a power beyond ±12, and whatever pint
+    raises (TokenError, AssertionError, ZeroDivisionError, OverflowError ...) for an
     expression it cannot evaluate: callers turn any of them into "unknown unit"."""
-    if not _UNIT_TEXT_RE.fullmatch(text):
-        raise ValueError("only letters, digits, spaces and * / ^ ( ) . + - belong in a unit")
     if text.count("(") != text.count(")"):
         raise ValueError("unbalanced parentheses")
     unit = ureg.Unit(text)

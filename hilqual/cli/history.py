@@ -25,7 +25,7 @@ def run(args) -> int:
         print(json.dumps(rows, indent=2))
         return 0
     if not rows:
-        print(f"no runs recorded in {args.history}")
+        print(_nothing_matches(args))
         return 0
     for r in rows:
         value = "nan" if r["value"] is None else f"{r['value']:.6g}"
@@ -33,3 +33,25 @@ def run(args) -> int:
         print(f"{r['started_at']}  {r['run_id']}  {r['gate']:<4}  {r['experiment']}{point}  "
               f"seed {r['seed']}  {r['metric']} = {value} {r['unit']}")
     return 0
+
+
+def _nothing_matches(args) -> str:
+    """Why there is nothing to show: no runs, or no experiment or metric of that name (with a
+    "did you mean" from the names the history holds)."""
+    import difflib
+
+    from hilqual.store import metric_history
+
+    every = metric_history(args.history) if (args.metric or args.experiment) else []
+    if not every:
+        return f"no runs recorded in {args.history}"
+    parts = []
+    for option, value, field in (("--experiment", args.experiment, "experiment"),
+                                 ("--metric", args.metric, "metric")):
+        names = sorted({r[field] for r in every})
+        if value and not any(value in n for n in names):
+            near = difflib.get_close_matches(value, names, n=3, cutoff=0.5)
+            hint = f" (did you mean {' or '.join(map(repr, near))}?)" if near else ""
+            parts.append(f"no {field} matches {option} {value!r}{hint}; "
+                         f"{len(names)} {field}s in {args.history}")
+    return "; ".join(parts) or f"no rows match those options in {args.history}"

@@ -10,12 +10,12 @@ torque in N·m.  PNG or SVG by the file's suffix.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
 from hilqual.errors import InputError
+from hilqual.fileio import atomic_file
 from hilqual.sizing import equations as eq
 from hilqual.sizing.check import SizingResult
 from hilqual.units import convert
@@ -83,12 +83,10 @@ def plot_sizing(result: SizingResult, servo_motors, gear_motors, path: str | Pat
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     fig.tight_layout()
-    partial = path.with_name(f".{path.name}.partial")
-    try:  # written aside and renamed: no half-written plot
-        fig.savefig(partial, dpi=120, format=path.suffix.lower()[1:])
-        os.replace(partial, path)
+    try:  # a unique temporary name, renamed: no half-written plot, no link followed
+        with atomic_file(path, "wb") as handle:
+            fig.savefig(handle, dpi=120, format=path.suffix.lower()[1:])
     except OSError as exc:
-        partial.unlink(missing_ok=True)
         raise InputError(f"cannot write the plot: {exc}", file=str(path), key="--plot") from None
     finally:
         plt.close(fig)

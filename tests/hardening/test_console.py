@@ -1,0 +1,97 @@
+"""What a person reads: --quiet, the default and --verbose, the stages, the paths written, the
+"did you mean"s, and one meaning of --seed."""
+
+from pathlib import Path
+
+import pytest
+
+OK = Path(__file__).resolve().parents[1] / "suite" / "data" / "ok"
+S3 = ["run-suite", "--catalogue", str(OK), "-k", "S3", "--seeds", "1"]
+
+
+@pytest.fixture
+def cli(tmp_path, monkeypatch, capsys):
+    from hilqual.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("CI", "1")
+
+    def run(*argv):
+        code = main([str(a) for a in argv])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run
+
+
+def test_default_output_has_stages_table_gate_and_the_paths_written(cli):
+    code, out, err = cli(*S3, "--no-report", "--out", "run")
+    assert code == 0
+    assert "preparing gatech-2005.toml: compiling the engine and calibrating" in err
+    assert "[1/1] S3-speed-step-short seed 0: done" in err
+    assert "figure  experiment" in out and "settling_time_s" in out
+    assert "history: recorded in reports/history.sqlite" in out
+    assert out.rstrip().endswith("written: run/results.json, run/junit.xml")
+
+
+def test_quiet_prints_the_gate_and_the_paths_only(cli):
+    code, out, err = cli(*S3, "--no-report", "--out", "run", "-q")
+    assert code == 0 and err == ""
+    assert out.splitlines() == [
+        "gate: PASS (exit 0): 0 required verdicts counted, 0 regressions; results in run",
+        "written: run/results.json, run/junit.xml"]
+
+
+def test_quiet_still_prints_every_miss_with_its_reason(cli, tmp_path):
+    code, out, _ = cli(*S3, "--no-report", "--out", "run", "-q", "--set",
+                       "amplifier.torque_limit=0.5 N*m")
+    assert code == 1
+    assert any(line.startswith("REQUIRED ") and ": " in line for line in out.splitlines())
+    assert "gate: FAIL (exit 1)" in out
+
+
+def test_verbose_adds_each_stage_time(cli):
+    code, _, err = cli(*S3, "--no-report", "--out", "run", "-v")
+    assert code == 0 and "gatech-2005.toml ready (" in err
+
+
+def test_the_report_paths_and_its_stage_are_printed(cli, tmp_path):
+    code, out, err = cli(*S3, "--out", "run")
+    assert code == 0
+    assert "rendering run/report.html and report.pdf" in err and "reports rendered (" in err
+    assert out.rstrip().endswith("written: run/results.json, run/junit.xml, run/report.html, "
+                                 "run/report.pdf")
+    assert (tmp_path / "run" / "report.pdf").is_file()
+
+
+def test_seed_is_added_to_the_experiments_own_seed(cli, tmp_path):
+    import json
+
+    code, _, _ = cli(*S3[:-2], "--seed", "4", "--no-report", "--out", "run", "-q")
+    assert code == 0
+    document = json.loads((tmp_path / "run" / "results.json").read_text())
+    assert document["seeds"] == [4] and document["experiments"][0]["trace_seed"] == 4
+
+
+def test_sweep_seed_is_added_to_the_specs_seed(tmp_path):
+    from hilqual.sweep.spec import load_sweep_spec
+
+    spec = tmp_path / "s.toml"
+    spec.write_text('experiment = "S3-speed-step"\nseed = 3\n')
+    assert load_sweep_spec(spec).seed == 3
+    added = load_sweep_spec(spec, seed=2)
+    assert (added.seed, added.seed_offset) == (5, 2)
+
+
+def test_history_says_which_metric_names_exist(cli):
+    assert cli(*S3, "--no-report", "--out", "run", "-q")[0] == 0
+    code, out, _ = cli("history", "--metric", "setling")
+    assert code == 0
+    assert "no metric matches --metric 'setling' (did you mean 'settling_time_s'?)" in out
+    code, out, _ = cli("history", "--metric", "settling")  # a substring matches, as -k
+    assert "settling_time_s = " in out
+
+
+def test_unknown_command_gets_a_did_you_mean(cli):
+    code, _, err = cli("run-suit")
+    assert code == 2 and "did you mean 'run-suite'" in err
