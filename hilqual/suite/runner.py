@@ -248,8 +248,12 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
     in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
 
     ``progress(task, result)`` is called as each task ends (in completion order).  The
-    longest tasks go first, which keeps the workers busy to the end.
+    longest tasks go first, which keeps the workers busy to the end.  A worker process that
+    dies (killed, out of memory, a crash in compiled code) breaks the pool: every task without
+    a result then becomes an error saying so, and the run goes on to its verdicts.
     """
+    from concurrent.futures.process import BrokenProcessPool
+
     from hilqual.executors import make_executor
 
     executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
@@ -262,6 +266,16 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
             results[i] = result
             if progress:
                 progress(tasks[i], result)
+    except BrokenProcessPool as exc:
+        getattr(executor, "abort", executor.close)()
+        for i, task in enumerate(tasks):
+            if results[i] is None:
+                results[i] = TaskResult(task.experiment_id, task.point, task.run_seed,
+                                        error=f"not run to its end: a worker process died "
+                                              f"({type(exc).__name__}: {exc})")
+                if progress:
+                    progress(task, results[i])
+        return results  # type: ignore[return-value]
     except BaseException:
         getattr(executor, "abort", executor.close)()
         raise

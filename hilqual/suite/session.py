@@ -53,7 +53,7 @@ from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe
 from hilqual.suite.describe import fitted_by_experiment
-from hilqual.suite.runner import TaskResult, file_sha256, plan_tasks, prepare_rig, run_tasks
+from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 from hilqual.paths import DEFAULT_CATALOGUE
 

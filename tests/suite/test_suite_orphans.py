@@ -74,3 +74,30 @@ def test_kill_9_of_a_sweep_jobs_2_leaves_no_worker(tmp_path):
     '''))
     _kill_and_check(["sweep", spec, "--jobs", "2", "--no-plots", "--out", tmp_path / "sweep"],
                     tmp_path)
+
+
+def test_a_killed_worker_makes_its_tasks_errors_and_the_run_goes_on(tmp_path):
+    """The other way round: a worker dies (``kill -9``, the OOM killer); the tasks without a
+    result become errors saying so, and the run still writes its verdicts."""
+    import json
+
+    env = {**os.environ, "CI": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "hilqual.cli", "run-suite", "--jobs", "2",
+                             "--seeds", "1", "--no-report", "--out", str(tmp_path / "run")],
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    workers: set[int] = set()
+    while not workers and time.monotonic() < deadline and proc.poll() is None:
+        workers = _children(proc.pid)
+        time.sleep(0.05)
+    assert workers, "the pool's workers never started"
+    time.sleep(0.5)
+    os.kill(sorted(workers)[0], signal.SIGKILL)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 1, out + err
+    document = json.loads((tmp_path / "run" / "results.json").read_text())
+    died = [e["id"] for e in document["experiments"]
+            if e["error"] and "a worker process died" in e["error"]]
+    assert died, [e["error"] for e in document["experiments"]]
+    assert "a worker process died" in out
