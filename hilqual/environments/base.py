@@ -29,8 +29,9 @@ from typing import Annotated, Any, ClassVar, Mapping, NamedTuple
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, ValidationInfo
 
-from hilqual.units import per_normalized_to_cylinder, quantity_problem, ureg
+from hilqual.units import parse_any_quantity, per_normalized_to_cylinder, quantity_problem, ureg
 from hilqual.errors import InputError
+from hilqual.uncertain import Uncertain, parse_uncertain
 
 __all__ = [
     "PORT_MODES",
@@ -39,6 +40,7 @@ __all__ = [
     "REFERENCE_DIR",
     "quantity",
     "load_parameter_file",
+    "uncertain_parameters",
     "fitted_figures",
 ]
 
@@ -149,30 +151,68 @@ def load_parameter_file(path: Path, sections: tuple[str, ...]) -> tuple[dict, di
     """Read ``{key: {value, source}}`` tables from the given sections of a TOML file.
 
     An entry may also say ``fitted_to = ["C2"]``: the figures its value was chosen with
-    (:func:`fitted_figures` reads them).
+    (:func:`fitted_figures` reads them), and ``uncertain = { low, high, scale, source }``:
+    the declared range of a value not known exactly (:mod:`hilqual.uncertain`; validated
+    here, read by :func:`uncertain_parameters`).
 
     Returns
     -------
     (dict, dict)
         Values as written (unit strings) and their sources, by key.
     """
+    values, sources, _ = _read_parameter_file(path, sections)
+    return values, sources
+
+
+def uncertain_parameters(path: Path, sections: tuple[str, ...]) -> dict[str, Uncertain]:
+    """key -> the declared range (:class:`hilqual.uncertain.Uncertain`, bounds in SI base
+    units) of every parameter of the file that declares one."""
+    return _read_parameter_file(path, sections)[2]
+
+
+def _read_parameter_file(path: Path, sections: tuple[str, ...]) -> tuple[dict, dict, dict]:
     try:
         with open(path, "rb") as handle:
             document = tomllib.load(handle)
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise InputError(f"cannot read the environment parameter file: {exc}", file=path)
-    values, sources = {}, {}
+    values, sources, uncertain = {}, {}, {}
     for section in sections:
         for key, entry in document.get(section, {}).items():
             if not isinstance(entry, dict) or "value" not in entry or "source" not in entry:
                 raise InputError("each parameter needs a 'value' (with its unit) and a "
                                  "'source'", file=path, key=f"{section}.{key}")
-            extra = set(entry) - {"value", "source", "fitted_to"}
+            extra = set(entry) - {"value", "source", "fitted_to", "uncertain"}
             if extra:
                 raise InputError(f"unknown field {sorted(extra)[0]!r} (allowed: value, source, "
-                                 "fitted_to)", file=path, key=f"{section}.{key}")
+                                 "fitted_to, uncertain)", file=path, key=f"{section}.{key}")
             values[key], sources[key] = entry["value"], entry["source"]
-    return values, sources
+            if "uncertain" in entry:
+                uncertain[key] = _uncertain(entry, path, f"{section}.{key}")
+    return values, sources, uncertain
+
+
+def _uncertain(entry: dict, path: Path, dotted: str) -> Uncertain:
+    """The declared range of one entry; each bound must have the dimension of the value (in
+    the same form: per normalized speed when the value is)."""
+    try:
+        value, dimension = parse_any_quantity(entry["value"])
+    except ValueError as exc:
+        raise InputError(str(exc), file=path, key=dotted) from None
+
+    def to_si(text: Any, name: str) -> float:
+        where = f"{dotted}.uncertain.{name}"
+        try:
+            bound, bound_dimension = parse_any_quantity(text)
+        except ValueError as exc:
+            raise InputError(str(exc), file=path, key=where) from None
+        if bound_dimension != dimension:
+            raise InputError(f"{text!r} has dimension {bound_dimension}, the value "
+                             f"{entry['value']!r} has {dimension}", file=path, key=where)
+        return bound
+
+    return parse_uncertain(entry["uncertain"], value=value, to_si=to_si, file=str(path),
+                           key=dotted)
 
 
 def fitted_figures(path: Path, sections: tuple[str, ...], overridden=()) -> dict[str, tuple[str, ...]]:

@@ -26,6 +26,7 @@ from typing import Any, Mapping
 
 from hilqual._toml import read_toml
 from hilqual.errors import RigFileError
+from hilqual.uncertain import Uncertain, parse_uncertain
 from hilqual.units import quantity_problem
 
 __all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path"]
@@ -193,6 +194,10 @@ class RigParameters:
     fitted_to : Mapping[str, tuple[str, ...]]
         dotted key -> the figure ids a value was chosen with (``fitted_to = ["S1", "S3"]``
         next to the value): those figures' verdicts are *fitted*, not predicted.
+    uncertain : Mapping[str, hilqual.uncertain.Uncertain]
+        dotted key -> the declared range of a value that is not known exactly
+        (``uncertain = { low, high, scale, source }`` next to it): the only values
+        ``hilqual identify`` may move.
     """
 
     name: str
@@ -203,6 +208,7 @@ class RigParameters:
     meta: Mapping[str, str] = field(default_factory=dict)
     sha256: str = ""
     fitted_to: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    uncertain: Mapping[str, Uncertain] = field(default_factory=dict)
 
     def fitted_figures(self) -> dict[str, tuple[str, ...]]:
         """figure id -> the dotted keys of the values chosen with it."""
@@ -282,6 +288,7 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
     sources: dict[str, str] = {}
     texts: dict[str, str] = {}
     fitted: dict[str, tuple[str, ...]] = {}
+    uncertain: dict[str, Uncertain] = {}
     meta = {k: str(v) for k, v in dict(raw.get("meta", {})).items()}
     unknown_meta = set(meta) - _TEXT_KEYS["meta"]
     if unknown_meta:
@@ -307,17 +314,20 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
             texts[dotted] = str(text)
             if figures:
                 fitted[dotted] = figures
+            declared = _uncertain(table[key], values[section][key], spec, file, dotted)
+            if declared is not None:
+                uncertain[dotted] = declared
     _check_consistency(values, file)
     frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
     digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
     return RigParameters(
         name=meta.get("name", Path(file).stem), values=frozen, sources=MappingProxyType(sources),
         texts=MappingProxyType(texts), file=file, meta=MappingProxyType(meta), sha256=digest,
-        fitted_to=MappingProxyType(fitted),
+        fitted_to=MappingProxyType(fitted), uncertain=MappingProxyType(uncertain),
     )
 
 
-_ENTRY_FIELDS = ("value", "source", "fitted_to")
+_ENTRY_FIELDS = ("value", "source", "fitted_to", "uncertain")
 _FIGURE_ID = re.compile(r"^[A-Z][0-9]{1,2}\Z")
 
 
@@ -336,6 +346,16 @@ def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...
                                key=f"{dotted}.fitted_to")
         return entry["value"], str(entry.get("source", "")), tuple(figures)
     return entry, "", ()
+
+
+def _uncertain(entry: Any, value: float, spec: _Spec, file: str, dotted: str) -> Uncertain | None:
+    """The ``uncertain = {...}`` declaration of an entry (None without one); each bound is
+    parsed like the value itself (unit of the parameter's dimension, the schema's range)."""
+    if not isinstance(entry, Mapping) or "uncertain" not in entry:
+        return None
+    return parse_uncertain(entry["uncertain"], value=value, file=file, key=dotted,
+                           to_si=lambda text, name: _parse(text, spec, file, f"{dotted}.uncertain.{name}"),
+                           error=RigFileError)
 
 
 def _parse(text: Any, spec: _Spec, file: str, dotted: str) -> float:
@@ -386,5 +406,7 @@ def _raw_from(rig: RigParameters) -> dict:
             entry = {"value": rig.texts[dotted], "source": rig.sources[dotted]}
             if dotted in rig.fitted_to:
                 entry["fitted_to"] = list(rig.fitted_to[dotted])
+            if dotted in rig.uncertain:
+                entry["uncertain"] = rig.uncertain[dotted].as_written()
             raw[section][key] = entry
     return raw
