@@ -31,6 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
               "distributions, pass probabilities, sensitivity"),
     "size": ("hilqual.sizing.cli", "size servo and gear motors for an environment (thesis ch. VI)"),
     "stimuli": ("hilqual.adapters.cli", "command profiles and a recording manifest for a real rig"),
+    "identify": ("hilqual.identify.cli", "calibrate the twin's declared uncertain parameters on training figures, judge it on held-out ones"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
