@@ -73,6 +73,7 @@ def _print(run) -> None:
           f"identified {s['objective']['best']:.4g}")
     for p in s["parameters"]:
         flag = "determined" if p["determined"] else "NOT determined by the training figures"
+        flag += ", at a bound of its range" if p["at_bound"] else ""
         print(f"  {p['key']:<44} {p['prior']:.4g} -> {p['identified']:.6g} {p['unit']} "
               f"(s.e. {p['standard_error_z']:.3g} of its range: {flag})")
     for role in ("training", "held_out"):

@@ -120,7 +120,7 @@ def cma_search(evaluator: BatchEvaluator, x0: Sequence[float], *, sigma0: float,
     rng = np.random.default_rng(seed)
     lam = cma_popsize(len(x0), popsize)
     options = {"bounds": [0.0, 1.0], "popsize": lam, "seed": math.nan, "verbose": -9,
-               "verb_log": 0, "verb_disp": 0, "maxfevals": budget,
+               "verb_log": 0, "verb_disp": 0, "maxfevals": budget, "ftarget": 0.0,
                "randn": lambda *shape: rng.standard_normal(shape)}
     notes: list[str] = []
     generations, stop = 0, "budget"

@@ -33,6 +33,8 @@ from hilqual.identify.rigfile import (identified_text, rounded_values, write_ide
 __all__ = ["write_outputs", "SUMMARY_NAME", "CONVERGENCE_NAME"]
 
 SUMMARY_NAME = "summary.json"
+#: within this share of the range from an end, an identified value is "at a bound"
+_AT_BOUND = 0.01
 CONVERGENCE_NAME = "convergence.csv"
 
 
@@ -94,6 +96,8 @@ def _parameter_rows(prepared, values, identifiability) -> list[dict]:
             "ratio_to_prior": value / p.prior if p.prior else None,
             "standard_error_z": sigma, "interval": [low / p.per_unit, high / p.per_unit],
             "determined": identifiability.determined[i],
+            # a value at an end of its range: the range (or the model) does not hold the fit
+            "at_bound": z <= _AT_BOUND or z >= 1.0 - _AT_BOUND,
             "sensitivity": identifiability.sensitivity[i]})
     return rows
 

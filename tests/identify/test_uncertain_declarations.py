@@ -1,0 +1,142 @@
+"""Uncertain parameters declared in the rig and environment files (issue 13, item 1)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import tomlkit
+
+from hilqual.environments.base import REFERENCE_DIR, load_parameter_file, uncertain_parameters
+from hilqual.errors import InputError, RigFileError
+from hilqual.rig import load_rig
+from hilqual.rig.params import default_rig_path
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_rig()
+
+
+def test_bulk_modulus_declaration_as_written(rig):
+    declared = rig.uncertain["hose.bulk_modulus"]
+    np.testing.assert_allclose([declared.low, declared.high, declared.prior],
+                               [0.4e9, 1.4e9, 0.9e9], rtol=1e-12)  # exact decimal conversions
+    assert declared.scale == "log" and "bulk modulus" in declared.source
+    assert declared.texts == {"low": "0.4e9 Pa", "high": "1.4e9 Pa"}
+
+
+def test_every_declaration_contains_its_value_and_has_a_source(rig):
+    """Invariant of the shipped file: each of the 45 ranges the rig file states is declared,
+    holds the value, says where it comes from; log scales have positive bounds."""
+    assert len(rig.uncertain) == 45
+    for key, declared in rig.uncertain.items():
+        assert declared.contains(rig[key]), key
+        assert declared.source.strip(), key
+        assert declared.low < declared.high
+        if declared.scale == "log":
+            assert declared.low > 0, key
+    # discrete values are not declared: an optimiser would give them fractional values
+    assert "gear_motor.tooth_count" not in rig.uncertain
+    assert "amplifier.speed_sample_offset" not in rig.uncertain
+
+
+def test_overrides_keep_the_other_declarations_and_drop_their_own(rig):
+    moved = rig.with_overrides({"hose.bulk_modulus": "2e9 Pa"})  # a what-if beyond the range
+    assert "hose.bulk_modulus" not in moved.uncertain
+    assert set(moved.uncertain) == set(rig.uncertain) - {"hose.bulk_modulus"}
+    assert moved.uncertain["hose.volume"] == rig.uncertain["hose.volume"]
+
+
+def _rig_with(tmp_path, key: str, uncertain: dict):
+    document = tomlkit.parse(default_rig_path().read_text(encoding="utf-8"))
+    section, _, name = key.partition(".")
+    entry = document[section][name]
+    table = tomlkit.inline_table()
+    table.update(uncertain)
+    entry["uncertain"] = table
+    path = tmp_path / "rig.toml"
+    path.write_text(tomlkit.dumps(document), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("uncertain, key, problem", [
+    ({"low": "1.0e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s"},
+     "hose.bulk_modulus.uncertain", "do not contain the value"),
+    ({"low": "1.4e9 Pa", "high": "0.4e9 Pa", "scale": "log", "source": "s"},
+     "hose.bulk_modulus.uncertain", "must be below high"),
+    ({"low": "0.4e9 m", "high": "1.4e9 Pa", "scale": "log", "source": "s"},
+     "hose.bulk_modulus.uncertain.low", "dimension"),
+    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "cubic", "source": "s"},
+     "hose.bulk_modulus.uncertain.scale", "linear, log"),
+    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s", "width": 2},
+     "hose.bulk_modulus.uncertain", "unknown field 'width'"),
+    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log"},
+     "hose.bulk_modulus.uncertain", "missing 'source'"),
+    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": " "},
+     "hose.bulk_modulus.uncertain.source", "source"),
+    ({"low": "-1 Pa", "high": "1.4e9 Pa", "scale": "linear", "source": "s"},
+     "hose.bulk_modulus.uncertain.low", "must be > 0"),
+    ({"low": "0 N*m", "high": "0.5 N*m", "scale": "log", "source": "s"},
+     "gear_motor.coulomb_torque.uncertain.low", "log scale needs positive bounds"),
+    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s", "prior": "2e9 Pa"},
+     "hose.bulk_modulus.uncertain.prior", "outside"),
+])
+def test_bad_declarations_name_file_and_key(tmp_path, uncertain, key, problem):
+    target = key.split(".uncertain")[0]
+    path = _rig_with(tmp_path, target, uncertain)
+    with pytest.raises(RigFileError, match=problem) as raised:
+        load_rig(path)
+    assert raised.value.key == key and raised.value.file == str(path)
+
+
+def test_a_prior_other_than_the_value(tmp_path):
+    path = _rig_with(tmp_path, "hose.bulk_modulus", {"low": "0.4e9 Pa", "high": "1.4e9 Pa",
+                                                     "scale": "log", "source": "s",
+                                                     "prior": "1.1e9 Pa"})
+    declared = load_rig(path).uncertain["hose.bulk_modulus"]
+    np.testing.assert_allclose(declared.prior, 1.1e9, rtol=1e-12)
+    assert declared.as_written()["prior"] == "1.1e9 Pa"
+
+
+def test_environment_declarations():
+    backhoe = uncertain_parameters(REFERENCE_DIR / "backhoe_4410.toml", ("parameters",))
+    assert set(backhoe) == {"area_cap", "boom_mass", "cg_distance", "coulomb_friction",
+                            "pressure_friction", "viscous_friction"}
+    np.testing.assert_allclose([backhoe["coulomb_friction"].low, backhoe["coulomb_friction"].high],
+                               [100.0, 1500.0])
+    # 2-3.5 in bore as areas, in SI: pi/4 (0.0508 m)^2 .. pi/4 (0.0889 m)^2, to the 4 digits written
+    np.testing.assert_allclose([backhoe["area_cap"].low, backhoe["area_cap"].high],
+                               [math.pi / 4 * 0.0508**2, math.pi / 4 * 0.0889**2], rtol=2e-4)
+    cylinder = uncertain_parameters(REFERENCE_DIR / "infinite_cylinder.toml",
+                                    ("parameters", "flow_to_pressure"))
+    assert set(cylinder) == {"area_cap", "acceleration_filter_cutoff"}
+
+
+def _environment_file(tmp_path, uncertain: str):
+    path = tmp_path / "env.toml"
+    path.write_text(f'[parameters.mass]\nvalue = "100 kg"\nsource = "s"\nuncertain = {uncertain}\n',
+                    encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("uncertain, key, problem", [
+    ('{ low = "50 m", high = "150 kg", scale = "linear", source = "s" }',
+     "parameters.mass.uncertain.low", "dimension"),
+    ('{ low = "150 kg", high = "250 kg", scale = "linear", source = "s" }',
+     "parameters.mass.uncertain", "do not contain the value"),
+    ('{ low = "50 kg", high = "150 kg", scale = "linear" }',
+     "parameters.mass.uncertain", "missing 'source'"),
+    ('"50 kg"', "parameters.mass.uncertain", "must be a table"),
+])
+def test_bad_environment_declarations(tmp_path, uncertain, key, problem):
+    path = _environment_file(tmp_path, uncertain)
+    with pytest.raises(InputError, match=problem) as raised:
+        load_parameter_file(path, ("parameters",))
+    assert raised.value.key == key and raised.value.file == str(path)
+
+
+def test_environment_values_unchanged_by_declarations():
+    values, sources = load_parameter_file(REFERENCE_DIR / "backhoe_4410.toml", ("parameters",))
+    assert values["coulomb_friction"] == "300 N" and "Coulomb" in sources["coulomb_friction"]
