@@ -7,7 +7,7 @@ Layers (one module per concept):
 - :mod:`.parameters` -- declared ranges (:mod:`hilqual.uncertain`) → the optimiser's unit cube;
 - :mod:`.objective` -- distances of the training criteria from their bands;
 - :mod:`.evaluate` -- one evaluation where a worker runs it; :mod:`.store` -- its SQLite row;
-- :mod:`.optimise` -- CMA-ES or differential evolution through the sweep executors;
+- :mod:`.optimise` -- CMA-ES or differential evolution through :mod:`hilqual.executors`;
 - :mod:`.identifiability` -- sensitivities, Gauss–Newton Hessian, correlations at the optimum;
 - :mod:`.rigfile`, :mod:`.compare`, :mod:`.outputs`, :mod:`.report` -- the folder it writes;
 - :mod:`.measured` -- a figures file from a run on a recorded rig.

@@ -30,7 +30,7 @@ __all__ = ["suite_outcomes", "verdict_rows", "pass_rate", "side_by_side"]
 
 def suite_outcomes(experiments, figures, rig_path: str,
                    environment_values: Mapping[str, Mapping[str, object]], seeds: Sequence[int],
-                   jobs: int = 1):
+                   jobs: int = 1, scheduler: str | None = None):
     """Outcomes of ``experiments`` on the rig file ``rig_path`` (the suite's run path): the
     suite's, and those of the same runs with their health set aside (band verdicts)."""
     import dataclasses
@@ -46,7 +46,7 @@ def suite_outcomes(experiments, figures, rig_path: str,
                             experiment_overrides=environment_overrides(experiment,
                                                                        environment_values),
                             seeds=tuple(seeds), traces_dir=None, figures=figures)
-    results = run_tasks(tasks, jobs=jobs)
+    results = run_tasks(tasks, jobs=jobs, scheduler=scheduler)
     bare = [dataclasses.replace(r, health=None) for r in results]
     return (evaluate_experiments(experiments, results, figures, seeds=tuple(seeds)),
             evaluate_experiments(experiments, bare, figures, seeds=tuple(seeds)))

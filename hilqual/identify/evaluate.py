@@ -2,7 +2,7 @@
 
 :func:`evaluate_candidate` is a plain function of two picklable values (an
 :class:`IdentifyContext` shared by every evaluation and a :class:`Candidate`), so the sweep
-executors (:mod:`hilqual.sweep.executors`: inline, a local process pool, Dask) run the very
+executors (:mod:`hilqual.executors`: inline, a local process pool, Dask) run the very
 same code.  It runs every training experiment at every sweep point and training seed through
 the one run path (:func:`hilqual.suite.runner.run_experiment`), evaluates the criteria with
 the suite's own verdict code (:func:`hilqual.suite.verdicts.evaluate_experiments`) and scores
@@ -48,7 +48,6 @@ class IdentifyContext:
     seeds : tuple of int  training seeds (added to each experiment's own seed)
     parameters : tuple of Parameter
     tables : the nominal rig's calibrated controller tables
-    checked_rig_keys : frozenset  rig keys whose whole range the rig loader accepted
     """
 
     fingerprint: str
@@ -59,7 +58,6 @@ class IdentifyContext:
     seeds: tuple[int, ...]
     parameters: tuple
     tables: Any
-    checked_rig_keys: frozenset = frozenset()
 
 
 @dataclass(frozen=True)
@@ -174,7 +172,6 @@ def evaluate_candidate(context: IdentifyContext, candidate: Candidate) -> Evalua
     from hilqual.identify.objective import objective_value, training_terms
     from hilqual.identify.parameters import environment_overrides, split_overrides
     from hilqual.suite.verdicts import Outcome, evaluate_experiments
-    from hilqual.sweep.task import perturbed_rig
 
     start = time.perf_counter()
     parameters = context.parameters
@@ -183,7 +180,7 @@ def evaluate_candidate(context: IdentifyContext, candidate: Candidate) -> Evalua
                             {p.key: v for p, v in zip(parameters, values)})
     figures, nominal, experiments = _shared(context)
     rig_overrides, by_file = split_overrides(parameters, values)
-    rig = perturbed_rig(nominal, rig_overrides, context.checked_rig_keys)
+    rig = nominal.with_overrides(rig_overrides)   # parses only the moved values
 
     def perturbed(extra: dict):
         return nominal.with_overrides({**rig_overrides, **extra})

@@ -2,7 +2,7 @@
 
 Both optimisers ask for a generation of candidates at a time; :class:`BatchEvaluator` answers
 from the store what was evaluated before (same fingerprint, same vector: an interrupted or
-extended run) and sends the rest through an executor (:mod:`hilqual.sweep.executors`), writing
+extended run) and sends the rest through an executor (:mod:`hilqual.executors`), writing
 each evaluation as it finishes.  The optimisers are deterministic for a seed: CMA-ES draws its
 normal numbers from its own ``numpy.random.Generator`` (never the global one), differential
 evolution takes the seed as its ``rng``; both are told the objective values in the order they

@@ -124,7 +124,7 @@ def _files(prepared, out: Path, values) -> dict:
     return files
 
 
-def _verdicts(prepared, figures, rig_file: str, values, jobs: int) -> dict:
+def _verdicts(prepared, figures, rig_file: str, values, jobs: int, scheduler) -> dict:
     spec = prepared.spec
     experiments = prepared.training_experiments + prepared.held_out_experiments
     _, by_file = split_overrides(prepared.parameters, values)
@@ -133,7 +133,7 @@ def _verdicts(prepared, figures, rig_file: str, values, jobs: int) -> dict:
     for name, path, values_by_file in (("before", str(prepared.rig_path), {}),
                                        ("after", rig_file, by_file)):
         full, bare = suite_outcomes(experiments, figures, path, values_by_file,
-                                    spec.held_out_seeds, jobs)
+                                    spec.held_out_seeds, jobs, scheduler)
         rows[name] = verdict_rows(full, spec.training, spec.held_out, trained, bare)
     roles = ("training", "held_out", "other")
     return {"seeds": list(spec.held_out_seeds), "rows": side_by_side(rows["before"], rows["after"]),
@@ -143,7 +143,7 @@ def _verdicts(prepared, figures, rig_file: str, values, jobs: int) -> dict:
 
 
 def write_outputs(prepared, out: Path, evaluator, search, identifiability, prior, *,
-                  jobs: int = 1) -> dict:
+                  jobs: int = 1, scheduler: str | None = None) -> dict:
     """Write the identified files, the verdicts, convergence, summary, plots and HTML."""
     from hilqual.identify.report import render_identify_html
     from hilqual.qualify.figures import load_figures
@@ -154,7 +154,7 @@ def write_outputs(prepared, out: Path, evaluator, search, identifiability, prior
     best = evaluator.evaluations[vector_key(search.best_z)]
     files = _files(prepared, out, values)
     figures = load_figures(prepared.figures_path)
-    verdicts = _verdicts(prepared, figures, files["rig"], values, jobs)
+    verdicts = _verdicts(prepared, figures, files["rig"], values, jobs, scheduler)
     convergence = _convergence([h for h in evaluator.history if h["batch"] != "identifiability"])
     _write_convergence(out / CONVERGENCE_NAME, convergence)
     summary = _clean({

@@ -74,7 +74,7 @@ def _criteria_figures(path: Path) -> set[str]:
 
 
 def _catalogue_files(spec: IdentifySpec) -> list[Path]:
-    from hilqual.suite.session import DEFAULT_CATALOGUE
+    from hilqual.paths import DEFAULT_CATALOGUE
 
     directory = spec.path(spec.catalogue) or DEFAULT_CATALOGUE
     if not directory.is_dir():
@@ -224,8 +224,7 @@ def prepare_identification(spec: IdentifySpec) -> PreparedIdentification:
         fingerprint=_fingerprint(spec, parameters, rig_path, figures_path, run_set),
         rig_path=str(rig_path), figures_path=str(figures_path),
         sources=tuple(str(e.source) for e in run_set), training=tuple(spec.training),
-        seeds=tuple(spec.seeds), parameters=parameters, tables=calibrated_tables(rig),
-        checked_rig_keys=frozenset(p.name for p in parameters if p.target == "rig"))
+        seeds=tuple(spec.seeds), parameters=parameters, tables=calibrated_tables(rig))
     return PreparedIdentification(spec, parameters, figures_path, rig_path, training,
                                   held_out, run_set, context, batch)
 
@@ -259,10 +258,11 @@ def run_identification(spec: IdentifySpec, out: Path | None = None, *, jobs: int
     """Run (or resume) an identification and write its folder (:mod:`hilqual.identify.outputs`).
 
     ``progress(computed, reused)`` is called after each evaluation.  ``verdict_jobs`` (default
-    ``jobs``) is the number of local processes of the before/after suite runs.
+    ``jobs``) is the number of local processes of the before/after suite runs (on
+    ``scheduler`` when one is given).
     """
     from hilqual.identify.outputs import write_outputs
-    from hilqual.sweep.executors import make_executor
+    from hilqual.executors import make_executor
 
     start = time.perf_counter()
     prepared = prepare_identification(spec)
@@ -283,6 +283,6 @@ def run_identification(spec: IdentifySpec, out: Path | None = None, *, jobs: int
     finally:
         executor.close()
     summary = write_outputs(prepared, out, evaluator, search, identifiability, prior,
-                            jobs=verdict_jobs or jobs)
+                            jobs=verdict_jobs or jobs, scheduler=scheduler)
     return IdentifyRun(out, evaluator.computed, evaluator.reused, time.perf_counter() - start,
                        executor.name, summary)

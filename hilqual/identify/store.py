@@ -28,6 +28,8 @@ __all__ = ["DB_NAME", "open_store", "write_meta", "write_evaluation", "read_eval
            "count_evaluations"]
 
 DB_NAME = "evaluations.sqlite"
+#: ``PRAGMA user_version`` of the evaluation database
+SCHEMA_VERSION = 1
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -48,12 +50,13 @@ CREATE TABLE IF NOT EXISTS evaluations (
 
 
 def open_store(out: Path) -> sqlite3.Connection:
-    """Open (creating it if needed) the evaluation database in ``out``."""
-    out.mkdir(parents=True, exist_ok=True)
-    connection = sqlite3.connect(out / DB_NAME, timeout=30.0)
+    """Open (creating it if needed) the evaluation database in ``out`` (hilqual's one
+    :func:`hilqual.store.open_database`: a file of another schema is refused, naming it)."""
+    from hilqual.store import open_database
+
+    connection = open_database(out / DB_NAME, schema=_SCHEMA, version=SCHEMA_VERSION,
+                               what="identification", key="--out")
     connection.execute("PRAGMA journal_mode=WAL")
-    connection.executescript(_SCHEMA)
-    connection.commit()
     return connection
 
 

@@ -16,14 +16,13 @@ import json
 from pathlib import Path
 
 from hilqual.errors import InputError
+from hilqual.fileio import write_atomic
 from hilqual.qualify.criteria import check_regression
-from hilqual.qualify.figures import REFERENCE_DATA, load_figures
+from hilqual.qualify.figures import load_figures
+from hilqual.paths import APPROVED_DIR
 
 __all__ = ["APPROVED_DIR", "approved_path", "approved_document", "write_approved",
            "check_approved", "read_run"]
-
-#: where the approved verdicts live
-APPROVED_DIR = REFERENCE_DATA / "approved"
 
 
 def approved_path(rig_name: str, directory: Path | None = None) -> Path:
@@ -92,8 +91,6 @@ def approved_document(document: dict) -> dict:
 
 def write_approved(document: dict, path: Path) -> tuple[Path, list[str]]:
     """Write the approved file; return it and the verdicts that changed from the previous one."""
-    from hilqual.suite.results import write_atomic
-
     new = approved_document(document)
     changed = []
     if path.is_file():

@@ -19,30 +19,27 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import signal
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import multiprocessing
 import numpy as np
 
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import InputError, SimulationError
+from hilqual.fileio import write_atomic
 from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
-from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+from hilqual.catalogue.scenario import build_scenario
+from hilqual.rig import Scenario, load_rig, simulate
 
-__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment", "build_scenario",
-           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "split_overrides",
-           "file_sha256", "write_trace"]
+__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
 
 
 @dataclass(frozen=True)
@@ -81,6 +78,7 @@ class TaskResult:
     wall_s: float = 0.0
     trace: str | None = None
     frequency_responses: list[dict] = field(default_factory=list)
+    citations: list[str] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -95,24 +93,6 @@ class ExperimentRun:
 def file_sha256(path: str | Path) -> str:
     """SHA-256 of a file's bytes (the rig file as written, before ``--set``)."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def split_overrides(pairs: Mapping[str, Any], rig) -> tuple[dict, dict]:
-    """``--set`` pairs → (rig overrides, experiment overrides).
-
-    A key is a rig key when it starts with ``rig.`` or names a value of the rig file
-    (``amplifier.torque_limit``); otherwise it addresses the experiment
-    (``environment.mass``, ``valve.command``).
-    """
-    rig_part, exp_part = {}, {}
-    for key, value in pairs.items():
-        bare = key[4:] if key.startswith("rig.") else key
-        section, _, name = bare.partition(".")
-        if key.startswith("rig.") or (name and name in (rig.values.get(section) or {})):
-            rig_part[bare] = value
-        else:
-            exp_part[key] = value
-    return rig_part, exp_part
 
 
 def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
@@ -130,42 +110,6 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
     # reading the numba cache again
     simulate(rig, Scenario(0.01), seed=0)
     return rig
-
-
-def _samples(spec, n: int, dt: float) -> np.ndarray:
-    return np.asarray(spec.sample(np.arange(n) * dt), dtype=float)
-
-
-def _port(experiment: Experiment, name: str, n: int, dt: float) -> PortSetup:
-    port = getattr(experiment.ports, name)
-    if port.mode == "environment":
-        return PortSetup("environment")
-    reference = _samples(port.reference, n, dt)
-    initial = float(reference[0]) if port.mode == "pressure" else 0.0
-    return PortSetup(port.mode, reference, initial_pressure=initial)
-
-
-def build_scenario(experiment: Experiment, rig) -> Scenario:
-    """The rig Scenario an experiment spec describes (references sampled per 1 ms step)."""
-    dt = rig["timing.controller_step"]
-    n = int(round(experiment.duration / dt))
-    setup = experiment.setup
-    pulse = setup.pulse_compensation
-    pulse = bool(pulse) if isinstance(pulse, bool) else _samples(pulse, n, dt)
-    environment = None
-    if experiment.environment is not None:
-        from hilqual.environments.dispatch import make_environment_on_rig
-
-        environment = make_environment_on_rig(experiment.environment.kind,
-                                              experiment.environment.parameters, rig,
-                                              file=experiment.source)
-    return Scenario(
-        experiment.duration, port_a=_port(experiment, "a", n, dt),
-        port_b=_port(experiment, "b", n, dt),
-        valve_command=_samples(experiment.valve.command, n, dt),
-        pressure_design=setup.pressure_controller, pulse_compensation=pulse,
-        supply=setup.supply, supply_flow=setup.supply_flow, environment=environment,
-        initial_temperature_c=setup.oil_temperature)
 
 
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
@@ -240,8 +184,6 @@ def _frequency_response_file(trace_path: str, spec, measurement: Measurement) ->
         "bandwidth_90deg_hz": _finite(getattr(result, "bandwidth_90deg_hz", None)),
         "bandwidth_3db_hz": _finite(getattr(result, "bandwidth_3db_hz", None)),
     }
-    from hilqual.suite.results import write_atomic
-
     write_atomic(path, json.dumps(document))
     return {"metric": spec.name, "input": spec.input, "output": spec.output, "file": str(path)}
 
@@ -255,11 +197,14 @@ def run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
     result = TaskResult(task.experiment_id, task.point, task.run_seed)
     try:
+        from hilqual import citations
         from hilqual.adapters import make_adapter
 
         experiment = load_experiment(task.source, overrides=task.experiment_overrides)
         adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
-        run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+        with citations.collecting() as used:  # the models and metrics that ran say who they follow
+            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+        result.citations = list(used)
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
@@ -289,43 +234,35 @@ def write_trace(trace, path: str | Path) -> None:
                header=",".join(trace.columns), comments="")
 
 
-def _worker_init() -> None:
-    """Workers leave SIGINT/SIGTERM to the parent, which shuts the pool down."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _run_task_item(context, task: Task) -> TaskResult:
+    """The executors' calling form (a shared context, an item): the suite has no context."""
+    return run_task(task)
 
 
-def run_tasks(tasks: list[Task], jobs: int = 1, progress=None) -> list[TaskResult]:
-    """Run every task, ``jobs`` at a time; results in task order.
+def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
+              scheduler: str | None = None) -> list[TaskResult]:
+    """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
+    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
 
-    ``progress(task, result)`` is called as each task ends (in completion order).
+    ``progress(task, result)`` is called as each task ends (in completion order).  The
+    longest tasks go first, which keeps the workers busy to the end.
     """
-    if jobs <= 1 or len(tasks) <= 1:
-        results = []
-        for task in tasks:
-            results.append(run_task(task))
-            if progress:
-                progress(task, results[-1])
-        return results
-    order = sorted(range(len(tasks)), key=lambda i: -_cost(tasks[i]))
-    results: list[TaskResult | None] = [None] * len(tasks)
-    context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
-    try:
-        futures = {pool.submit(run_task, tasks[i]): i for i in order}
-        from concurrent.futures import as_completed
+    from hilqual.executors import make_executor
 
-        for future in as_completed(futures):
-            i = futures[future]
-            results[i] = future.result()
+    executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
+    index = {(t.experiment_id, t.point, t.run_seed): i for i, t in enumerate(tasks)}
+    order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
+    results: list[TaskResult | None] = [None] * len(tasks)
+    try:
+        for result in executor.imap_unordered(_run_task_item, None, order):
+            i = index[(result.experiment_id, result.point, result.run_seed)]
+            results[i] = result
             if progress:
-                progress(tasks[i], results[i])
+                progress(tasks[i], result)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
-            proc.terminate()
+        getattr(executor, "abort", executor.close)()
         raise
-    pool.shutdown(wait=True)
+    executor.close()
     return results  # type: ignore[return-value]
 
 
