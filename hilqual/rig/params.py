@@ -196,9 +196,7 @@ class RigParameters:
         dotted key -> the figure ids a value was chosen with (``fitted_to = ["S1", "S3"]``
         next to the value): those figures' verdicts are *fitted*, not predicted.
     uncertain : Mapping[str, hilqual.uncertain.Uncertain]
-        dotted key -> the declared range of a value that is not known exactly
-        (``uncertain = { low, high, scale, source }`` next to it): the only values
-        ``hilqual identify`` may move.
+        dotted key -> the declared range (``uncertain = {...}``): what ``hilqual identify`` may move.
     """
 
     name: str
@@ -233,8 +231,7 @@ class RigParameters:
         cross-parameter checks run on the whole rig: the result equals loading the file with
         those values (tested), without parsing ~90 values again (a sweep or an
         identification does this once per sample).  An overridden value loses its
-        ``fitted_to`` (it is no longer the value chosen with those figures) and its
-        ``uncertain`` declaration (a what-if may leave the declared range).
+        ``fitted_to`` and ``uncertain`` (it is no longer the value chosen with those figures).
         """
         if not overrides:
             return self
@@ -250,9 +247,8 @@ class RigParameters:
             sources[dotted] = f"override (was: {was})" if was else "override"
             fitted.pop(dotted, None)
         _check_consistency(values, self.file)
-        uncertain = {k: v for k, v in self.uncertain.items() if k not in overrides}
-        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta,
-                           name=self.name, uncertain=uncertain)
+        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta, name=self.name,
+                           uncertain={k: v for k, v in self.uncertain.items() if k not in overrides})
 
 
 def default_rig_path() -> Path:
@@ -406,8 +402,7 @@ def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...
 
 
 def _uncertain(entry: Any, value: float, spec: _Spec, file: str, dotted: str) -> Uncertain | None:
-    """The ``uncertain = {...}`` declaration of an entry (None without one); each bound is
-    parsed like the value itself (unit of the parameter's dimension, the schema's range)."""
+    """An entry's ``uncertain = {...}`` (None without one), each bound parsed like the value."""
     if not isinstance(entry, Mapping) or "uncertain" not in entry:
         return None
     return parse_uncertain(entry["uncertain"], value=value, file=file, key=dotted,
