@@ -163,6 +163,9 @@ def write_outputs(prepared, out: Path, evaluator, search, identifiability, prior
         "training": list(spec.training), "held_out": list(spec.held_out),
         "seeds": list(spec.seeds), "held_out_seeds": list(spec.held_out_seeds),
         "rig": str(prepared.rig_path), "figures": str(prepared.figures_path),
+        # a held-out figure read off a training experiment's record: a weaker test
+        "held_out_on_training_records": sorted({c.figure for e in prepared.training_experiments
+                                                for c in e.criteria if c.figure in spec.held_out}),
         "experiments": {"training": [e.id for e in prepared.training_experiments],
                         "held_out": [e.id for e in prepared.held_out_experiments],
                         "evaluated": [e.id for e in prepared.run_set]},

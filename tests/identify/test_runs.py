@@ -70,6 +70,8 @@ def test_the_folder(inline, spec):
     rows = s["verdicts"]["rows"]
     assert {(r["role"], r["figure"]) for r in rows} >= {("training", "S3"), ("held_out", "S4")}
     assert json.loads((out / "summary.json").read_text())["id"] == "s3"
+    assert s["held_out_on_training_records"] == ["S4"]      # S4 is read off the S3 record
+    assert "not an independent test" in html
 
 
 def test_an_interrupted_run_resumes_without_repeating(spec, inline, tmp_path):
