@@ -52,6 +52,7 @@ class ReportContent:
 
     def all_plots(self) -> list[plots.Plot]:
         out = [p for e in self.experiments for p in e["plots"]]
+        out += [p for e in self.experiments if e.get("linear") for p in e["linear"]["plots"]]
         out += [p for s in self.sweeps for p in s["plots"]]
         out += [p for c in self.backhoe["comparisons"] for p in c["plots"]]
         return out + list(self.trends["plots"])

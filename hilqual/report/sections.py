@@ -12,6 +12,7 @@ from hilqual.errors import HilqualError, InputError
 from hilqual.qualify.features import first_number
 from hilqual.qualify.text import format_value
 from hilqual.report import plots, series
+from hilqual.report.linear import linear_section
 from hilqual.report.run import RunData, finite, inside, read_frequency_response, read_trace_columns
 from hilqual.report.verdicts import DASH, OUTCOME_LABELS, criterion_row, text_or_dash
 from hilqual.units import parse_quantity
@@ -173,6 +174,7 @@ def experiment_section(run: RunData, exp: dict, frame, trace_error: str, figure_
     seeds = [s for s in (exp.get("health") or {}).get("seeds") or [] if isinstance(s, dict)]
     health = _health(exp, seeds[0].get("seed") if seeds else None)
     exp_plots, plot_error = _plots(run, exp, frame, health)
+    linear = linear_section(exp)
     swept = sweep_points(exp)
     rows = [criterion_row(exp, c, unit_of(exp["id"], c.get("metric", "")), anchor(exp["id"]))
             for c in exp.get("criteria") or [] if isinstance(c, dict)]
@@ -184,7 +186,8 @@ def experiment_section(run: RunData, exp: dict, frame, trace_error: str, figure_
         "sweep": {swept[0]: ", ".join(swept[1])} if swept else {},
         "figures": [_figure_info(figure_table, f) for f in exp.get("figures") or []],
         "metrics": _metric_rows(exp, unit_of), "criteria": rows,
-        "trace": exp.get("trace"), "trace_error": trace_error or plot_error, "plots": exp_plots}
+        "trace": exp.get("trace"), "trace_error": trace_error or plot_error, "plots": exp_plots,
+        "linear": linear}
 
 
 def sweep_points(exp: dict) -> tuple[str, list[str]] | None:
