@@ -178,17 +178,23 @@ def _check_edges(spec: IdentifySpec, parameters, rig, experiments, figures) -> N
 
 def _fingerprint(spec: IdentifySpec, parameters, rig_path: Path, figures_path: Path,
                  run_set) -> str:
-    """What an evaluation's result depends on (store key): not the budget, the optimiser,
+    """What an evaluation's result depends on (store key): the parameters and ranges, the
+    training figures and seeds, the rig, figures, experiment and environment files, and the
+    hilqual source (a changed model or metric recomputes) -- not the budget, the optimiser,
     its seed or the held-out figures."""
     from hilqual.identify.parameters import environment_files
 
     described = {"parameters": [(p.key, p.low, p.high, p.scale) for p in parameters],
                  "training": list(spec.training), "seeds": list(spec.seeds),
-                 "version": __version__, "objective": "band-widths/1"}
+                 "version": __version__}
     digest = hashlib.sha256(json.dumps(described, sort_keys=True).encode())
     for path in [rig_path, figures_path] + [Path(e.source) for e in run_set] + \
             sorted(p for p, _ in environment_files().values()):
         digest.update(Path(path).read_bytes())
+    package = Path(__file__).resolve().parents[1]
+    for path in sorted(package.rglob("*.py")):
+        digest.update(str(path.relative_to(package)).encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()
 
 

@@ -11,9 +11,10 @@
 Each row is committed as it arrives (an evaluation takes a second or so; a commit a
 millisecond), so an interruption loses nothing that finished.  The fingerprint covers what an
 evaluation's result depends on -- the parameters and their ranges, the training figures and
-seeds, the rig, figures and experiment files, the hilqual version -- and nothing else, so a
-run with a larger budget or another optimiser seed reuses every vector it meets again, and a
-run of a changed spec in the same folder never reads a stale row.
+seeds, the rig, figures, experiment and environment files, the hilqual source -- and nothing
+else, so a run with a larger budget or another optimiser seed reuses every vector it meets
+again, and a run of a changed spec (or of changed code) in the same folder never reads a stale
+row.
 """
 
 from __future__ import annotations
