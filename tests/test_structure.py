@@ -59,7 +59,7 @@ def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
 
 
 def test_no_import_cycle():
-    grimp = pytest.importorskip("grimp")
+    import grimp  # a test dependency (pyproject: the test extra)
     graph = grimp.build_graph("hilqual", cache_dir=None)
     edges = {m: set(graph.find_modules_directly_imported_by(m)) for m in graph.modules}
     assert _cycles(edges) == []
