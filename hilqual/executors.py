@@ -80,8 +80,12 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 def _worker_init(parent_pid: int) -> None:
-    """Pool workers leave SIGINT to the parent, which shuts the pool down, and die with it."""
+    """Pool workers leave SIGINT to the parent, which shuts the pool down, end at once on
+    SIGTERM (the pool's ``terminate``: a handler inherited from the parent, turning it into a
+    KeyboardInterrupt, would leave a worker blocked on a broken pool's queue), and die with
+    their parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent(parent_pid)
 
 

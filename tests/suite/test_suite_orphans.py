@@ -86,15 +86,21 @@ def test_a_killed_worker_makes_its_tasks_errors_and_the_run_goes_on(tmp_path):
                              "--seeds", "1", "--no-report", "--out", str(tmp_path / "run")],
                             cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 240
-    workers: set[int] = set()
-    while not workers and time.monotonic() < deadline and proc.poll() is None:
-        workers = _children(proc.pid)
-        time.sleep(0.05)
-    assert workers, "the pool's workers never started"
-    time.sleep(0.5)
-    os.kill(sorted(workers)[0], signal.SIGKILL)
-    out, err = proc.communicate(timeout=300)
+    try:
+        deadline = time.monotonic() + 240
+        workers: set[int] = set()
+        while not workers and time.monotonic() < deadline and proc.poll() is None:
+            workers = _children(proc.pid)
+            time.sleep(0.05)
+        assert workers, "the pool's workers never started"
+        time.sleep(0.5)
+        os.kill(sorted(workers)[0], signal.SIGKILL)
+        out, err = proc.communicate(timeout=300)
+    finally:
+        left = _children(proc.pid) if proc.poll() is None else set()
+        proc.kill()
+        for w in left:
+            os.kill(w, signal.SIGKILL)
     assert proc.returncode == 1, out + err
     document = json.loads((tmp_path / "run" / "results.json").read_text())
     died = [e["id"] for e in document["experiments"]
