@@ -20,9 +20,12 @@ extrapolated Euler value: also second order, and it moves with a shaft that brea
 within the step (the extrapolation would see only the speed at its middle, still zero: the
 encoder would miss the first millisecond of motion, and the 9 ms of Fig. 37 would read 13).
 
-With a 1 ms sub-step (one per controller step) this is as accurate as the first-order
-scheme it replaced at 0.25 ms and needs half the evaluations (tests/rig/test_rig_numerics.py
-and benchmarks/bench_engine.py).  No array is allocated: the step runs without numba's
+With a 1 ms sub-step (one per controller step) it needs half the evaluations of the
+first-order scheme it replaced at 0.25 ms, for about the same error in the motor speeds and
+port pressures of the catalogue's runs (the supply side's startup transients are up to 3x
+rougher); the lightly damped motor-hose mode it keeps within 0.1 % of the analytic pole
+(tests/analysis/test_linearize.py), and the trace moves by < 0.1 % RMS when the sub-step is
+divided by 8 (tests/rig/test_rig_numerics.py).  No array is allocated: the step runs without numba's
 reference counting, as :func:`hilqual.rig.engine.closed_loop_step` does.
 """
 
