@@ -26,6 +26,7 @@ from typing import Any, Mapping
 
 from hilqual._toml import read_toml
 from hilqual.errors import RigFileError
+from hilqual.uncertain import Uncertain, parse_uncertain
 from hilqual.units import quantity_problem
 
 __all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path",
@@ -194,6 +195,8 @@ class RigParameters:
     fitted_to : Mapping[str, tuple[str, ...]]
         dotted key -> the figure ids a value was chosen with (``fitted_to = ["S1", "S3"]``
         next to the value): those figures' verdicts are *fitted*, not predicted.
+    uncertain : Mapping[str, hilqual.uncertain.Uncertain]
+        dotted key -> the declared range (``uncertain = {...}``): what ``hilqual identify`` may move.
     """
 
     name: str
@@ -204,6 +207,7 @@ class RigParameters:
     meta: Mapping[str, str] = field(default_factory=dict)
     sha256: str = ""
     fitted_to: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    uncertain: Mapping[str, Uncertain] = field(default_factory=dict)
 
     def fitted_figures(self) -> dict[str, tuple[str, ...]]:
         """figure id -> the dotted keys of the values chosen with it."""
@@ -227,7 +231,7 @@ class RigParameters:
         cross-parameter checks run on the whole rig: the result equals loading the file with
         those values (tested), without parsing ~90 values again (a sweep or an
         identification does this once per sample).  An overridden value loses its
-        ``fitted_to`` (it is no longer the value chosen with those figures).
+        ``fitted_to`` and ``uncertain`` (it is no longer the value chosen with those figures).
         """
         if not overrides:
             return self
@@ -243,8 +247,8 @@ class RigParameters:
             sources[dotted] = f"override (was: {was})" if was else "override"
             fitted.pop(dotted, None)
         _check_consistency(values, self.file)
-        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta,
-                           name=self.name)
+        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta, name=self.name,
+                           uncertain={k: v for k, v in self.uncertain.items() if k not in overrides})
 
 
 def default_rig_path() -> Path:
@@ -303,6 +307,7 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
     sources: dict[str, str] = {}
     texts: dict[str, str] = {}
     fitted: dict[str, tuple[str, ...]] = {}
+    uncertain: dict[str, Uncertain] = {}
     meta = {k: str(v) for k, v in dict(raw.get("meta", {})).items()}
     unknown_meta = set(meta) - _TEXT_KEYS["meta"]
     if unknown_meta:
@@ -328,18 +333,22 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
             texts[dotted] = str(text)
             if figures:
                 fitted[dotted] = figures
+            declared = _uncertain(table[key], values[section][key], spec, file, dotted)
+            if declared is not None:
+                uncertain[dotted] = declared
     _check_consistency(values, file)
     return _frozen_rig(values, sources, texts, fitted, file=file, meta=meta,
-                       name=meta.get("name", Path(file).stem))
+                       name=meta.get("name", Path(file).stem), uncertain=uncertain)
 
 
-def _frozen_rig(values, sources, texts, fitted, *, file, meta, name) -> RigParameters:
+def _frozen_rig(values, sources, texts, fitted, *, file, meta, name, uncertain=None) -> RigParameters:
     """A RigParameters of validated values; its hash is of the canonical SI values."""
     frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
     digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
     return RigParameters(name=name, values=frozen, sources=MappingProxyType(sources),
                          texts=MappingProxyType(texts), file=file, meta=MappingProxyType(dict(meta)),
-                         sha256=digest, fitted_to=MappingProxyType(fitted))
+                         sha256=digest, fitted_to=MappingProxyType(fitted),
+                         uncertain=MappingProxyType(dict(uncertain or {})))
 
 
 def _unknown_parameter(dotted: str) -> str:
@@ -371,7 +380,7 @@ def split_overrides(pairs: Mapping[str, Any]) -> tuple[dict, dict]:
     return rig_part, experiment_part
 
 
-_ENTRY_FIELDS = ("value", "source", "fitted_to")
+_ENTRY_FIELDS = ("value", "source", "fitted_to", "uncertain")
 _FIGURE_ID = re.compile(r"^[A-Z][0-9]{1,2}\Z")
 
 
@@ -390,6 +399,15 @@ def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...
                                key=f"{dotted}.fitted_to")
         return entry["value"], str(entry.get("source", "")), tuple(figures)
     return entry, "", ()
+
+
+def _uncertain(entry: Any, value: float, spec: _Spec, file: str, dotted: str) -> Uncertain | None:
+    """An entry's ``uncertain = {...}`` (None without one), each bound parsed like the value."""
+    if not isinstance(entry, Mapping) or "uncertain" not in entry:
+        return None
+    return parse_uncertain(entry["uncertain"], value=value, file=file, key=dotted,
+                           to_si=lambda text, name: _parse(text, spec, file, f"{dotted}.uncertain.{name}"),
+                           error=RigFileError)
 
 
 def _parse(text: Any, spec: _Spec, file: str, dotted: str) -> float:
