@@ -15,7 +15,7 @@ from pathlib import Path
 
 __all__ = ["configure_jit_cache", "cache_root", "source_hash"]
 
-_COMPILED_PACKAGES = ("rig", "environments")
+_COMPILED_PACKAGES = ("rig", "environments", "servovalve")
 
 
 def cache_root() -> Path:
@@ -25,7 +25,7 @@ def cache_root() -> Path:
 
 
 def source_hash() -> str:
-    """Hash of the compiled model's source (hilqual/rig and hilqual/environments) [16 hex]."""
+    """Hash of the compiled models' source (hilqual/rig, environments, servovalve) [16 hex]."""
     return _source_hash()
 
 

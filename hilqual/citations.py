@@ -46,6 +46,11 @@ SOURCES: dict[str, str] = {
         "simulator for testing hydraulic valves. 10th Bath Int. Fluid Power Workshop; Ramden, "
         "C. & Palmberg, J. O. (1999), Load simulation, 6th Scand. Int. Conf. on Fluid Power, "
         "Tampere (thesis refs. [11]-[13])."),
+    "Thayer1965": (
+        "Thayer, W. J. (1965). Transfer functions for Moog servovalves. Moog Technical "
+        "Bulletin 103, Moog Inc., East Aurora, NY."),
+    "Merritt1967": (
+        "Merritt, H. E. (1967). Hydraulic Control Systems. Wiley, New York."),
     "Welch1967": (
         "Welch, P. D. (1967). The use of fast Fourier transform for the estimation of power "
         "spectra. IEEE Trans. Audio Electroacoust. 15(2), 70-73."),

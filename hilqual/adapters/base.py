@@ -27,7 +27,7 @@ from hilqual.errors import InputError
 __all__ = ["RigAdapter", "AdapterKind", "CommandProfile", "command_profile", "column_unit",
            "file_sha256", "MODE_CODES", "PORT_REFERENCE_COLUMNS", "reference_columns"]
 
-AdapterKind = Literal["twin", "fmu", "recorded"]
+AdapterKind = Literal["twin", "fmu", "recorded", "servo_valve"]
 
 #: Port mode -> integer code of the FMU inputs ``mode_a``/``mode_b`` (docs/FMU.md).
 MODE_CODES = {"off": 0, "torque": 1, "speed": 2, "pressure": 3}
@@ -51,7 +51,7 @@ class RigAdapter(Protocol):
 
     Attributes
     ----------
-    kind : "twin" | "fmu" | "recorded"
+    kind : "twin" | "fmu" | "recorded" | "servo_valve"
     parameters : hilqual.rig.RigParameters
         The rig-file values the harness side needs to build a scenario (controller step,
         motor displacement and nominal speed for the environments) and to measure (torque

@@ -20,10 +20,13 @@ def make_adapter(spec: str | Path | None, *, overrides: Mapping[str, Any] | None
     Parameters
     ----------
     spec : str or Path, optional
-        ``None`` or a rig file or name (``gatech-2005``): the twin; ``path/model.fmu`` or a
-        TOML file with an ``[fmu]`` table: an FMU rig; ``traces:DIR``: recorded runs.
+        ``None`` or a rig file or name (``gatech-2005``): the twin; a rig file or name whose
+        ``[meta] type`` is ``"servo_valve"`` (``servo-valve-ramden``): the servo-valve rig;
+        ``path/model.fmu`` or a TOML file with an ``[fmu]`` table: an FMU rig;
+        ``traces:DIR``: recorded runs.
     overrides : mapping, optional
-        ``--set`` rig values (dotted key -> quantity string); the twin only.
+        ``--set`` rig values (dotted key -> quantity string); the twin and the servo-valve
+        rig only.
     tables : hilqual.rig.controllers.Tables, optional
         The twin's controller tables (default: calibrated, cached by rig hash).
     parameters : str or Path, optional
@@ -40,8 +43,14 @@ def make_adapter(spec: str | Path | None, *, overrides: Mapping[str, Any] | None
     from hilqual.adapters.recorded import RecordedAdapter
     from hilqual.adapters.twin import TwinAdapter
     from hilqual.rig import load_rig
+    from hilqual.servovalve.params import is_servo_rig_file
 
     text = None if spec is None else str(spec)
+    if text is not None and is_servo_rig_file(text):
+        from hilqual.adapters.servovalve import ServoValveAdapter
+        from hilqual.servovalve import load_servo_rig
+
+        return ServoValveAdapter(load_servo_rig(text, dict(overrides) if overrides else None))
     if text is not None and (text.startswith(TRACES_PREFIX) or text.lower().endswith(".fmu")
                              or is_fmu_rig_file(text)):
         if overrides:

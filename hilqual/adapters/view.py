@@ -17,10 +17,13 @@ def rig_view(adapter) -> RigView:
     pressure full scales the adapter states (:meth:`sensor_full_scale`, with that rig file's
     A/D quantum as tolerance), no noise envelope and no rig file (its physics is not the
     rig file's); an FMU's ``provided`` columns are its outputs and what the harness writes (``time_s``,
-    ``valve_cmd_v``, the references and the ``env_*`` signals).
+    ``valve_cmd_v``, the references and the ``env_*`` signals).  The servo-valve rig says
+    its own (:meth:`hilqual.adapters.servovalve.ServoValveAdapter.view`).
     """
     if adapter.kind == "twin":
         return twin_view(adapter.parameters)
+    if adapter.kind == "servo_valve":  # its own transducers, no torque, no motor-rig file
+        return adapter.view()
     parameters = adapter.parameters
     quantum = parameters["sensors.adc_resolution"]
     full_scale = {column: (value, quantum) for column, value in adapter.sensor_full_scale().items()}
