@@ -68,6 +68,7 @@ SERVO_SCHEMA: dict[str, dict[str, tuple[str, tuple, str]]] = {
         "derivative_cutoff": ("Hz", _POS, "first-order filter of the error rate"),
         "feedforward_cutoff": ("Hz", _POS, "filter of the metered flow fed forward"),
         "minimum_valve_drop": ("Pa", _POS, "smallest drop the valve inverse divides by"),
+        "table_leakage": ("m^3/s", _NONNEG, "null leakage of a land as the flow table holds it"),
     },
 }
 _META_KEYS = {"name", "type", "description", "citation"}

@@ -15,33 +15,42 @@ import math
 
 from numba import njit
 
-from hilqual.rig.physics import regularized_orifice_flow
+from hilqual.rig.physics import regularized_orifice_flow, series_restriction_flow
+from hilqual.rig.plant import LAMINAR_FLOOR_SHARE
 
 __all__ = ["land_flow", "spool_acceleration", "opening_for_flow", "meter_pressure_drop",
            "metered_flow", "split_flow_demand", "line_pressure_drop"]
 
 
 @njit(cache=True)
-def land_flow(opening, pressure_drop, flow_gain, leakage_gain, transition_pressure):
+def land_flow(opening, pressure_drop, flow_gain, leakage_gain, transition_pressure,
+              series_turbulent=0.0):
     """Flow through one metering land of a servo valve and its slope [m^3/s, m^3/(s*Pa)].
 
-    ``Q = K max(x, 0) sqrt(dp) + c_l sqrt(dp)``: the turbulent orifice of the open land
+    ``Q = (K max(x, 0) + c_l) sqrt(dp_land)``: the turbulent orifice of the open land
     (Merritt, *Hydraulic Control Systems*, 1967, eq. 5-1; ``K`` = rated flow / sqrt(rated
     land drop), the rating of Moog's catalogues) plus the leakage past the lands at null
     (Moog's "internal leakage", taken at its null value whatever the opening: an upper
-    bound).  Both are :func:`hilqual.rig.physics.regularized_orifice_flow` (laminar below
-    ``transition_pressure``), so the sign follows the drop.
+    bound).  With ``series_turbulent`` > 0 the land sits behind an orifice of drop
+    ``K_s Q|Q|`` (the flow meter): the total drop is shared, solved in closed form by
+    :func:`hilqual.rig.physics.series_restriction_flow`.  The sign follows the drop.
 
     Parameters
     ----------
     opening : float  [-] spool position, 1 = fully open, <= 0 closed (overlapped)
-    pressure_drop : float  [Pa] across the land, in the direction of flow
+    pressure_drop : float  [Pa] across land and meter, in the direction of flow
     flow_gain : float  [m^3/(s*Pa^0.5)] K
     leakage_gain : float  [m^3/(s*Pa^0.5)] c_l
-    transition_pressure : float  [Pa]
+    transition_pressure : float  [Pa] sets the small laminar floor that keeps the slope finite
+    series_turbulent : float  [Pa*s^2/m^6] K_s of the orifice in series (0: none)
     """
     gain = flow_gain * max(opening, 0.0) + leakage_gain
-    return regularized_orifice_flow(pressure_drop, gain, transition_pressure)
+    if gain <= 0.0:
+        return 0.0, 0.0
+    # a floor of a thousandth of the orifice's laminar resistance keeps the slope finite at
+    # zero drop (as hilqual.rig.plant does for the PVG's edges)
+    laminar = LAMINAR_FLOOR_SHARE * math.sqrt(transition_pressure) / gain
+    return series_restriction_flow(pressure_drop, gain, laminar, series_turbulent)
 
 
 @njit(cache=True)

@@ -1,5 +1,5 @@
 """The servo-valve rig's plant: the PVG valve under test, its pump, two port hoses, and per
-port a servo-valve pair (supply valve in, tank valve out) behind a flow meter.
+port a flow meter in front of a servo-valve pair (supply valve in, tank valve out).
 
 One dynamics signature, as :mod:`hilqual.rig.plant`: ``plant_rhs(x, u, P, S, dx, jac, aux)``
 writes the state derivatives, the stiff diagonal of the pressure nodes and the algebraic
@@ -8,15 +8,17 @@ implicit Euler on the pressure nodes, semi-implicit Euler on the spools).
 
 Per port x in {A, B} (A = rod side, B = cap side, docs/CONTRACTS.md):
 
-- port line: the PVG meter-in/meter-out edge in series with the hose line loss and the flow
-  meter's orifice (:func:`hilqual.rig.plant._port_flow`, the motor rig's own function; the
-  meter adds its turbulent coefficient to the line's); the transducer sits at the PVG port;
+- port line: the PVG meter-in/meter-out edge in series with the hose line loss
+  (:func:`hilqual.rig.plant._port_flow`, the motor rig's own function); the transducer sits
+  at the PVG port;
 - hose: ``(V/beta_eff(p)) p' = Q_valve - Q_servo - Q_relief``, the motor rig's hose, shock
   valve and cavitation floor (thesis p. 37, Fig. 48);
-- servo pair: ``Q_servo = Q_tank - Q_supply`` (> 0 absorbs from the port, as a motor's
-  ``k_d w`` does), each land :func:`hilqual.servovalve.physics.land_flow`, each spool second
-  order; the supply valve is fed by the extra supply or, without it, the charge supply, and
-  never passes oil back into it (a check valve).
+- flow meter and servo pair: ``Q_servo = Q_tank - Q_supply`` (> 0 absorbs from the port, as
+  a motor's ``k_d w`` does) passes the meter's orifice and one land of its valve in series
+  (:func:`hilqual.servovalve.physics.land_flow`; each land taken in series with the meter
+  alone, exact while one land meters and the other only leaks); each spool second order;
+  the supply valve is fed by the extra supply or, without it, the charge supply, and never
+  passes oil back into it (a check valve).
 
 Rig-wide: the PVG spool (PVES lag and rate limit), its compensators and open-centre bypass
 (as :mod:`hilqual.rig.plant`), and the P gallery fed by the pump at the supply flow.  The oil
@@ -73,13 +75,15 @@ class ServoParams(NamedTuple):
 
 @njit(cache=True)
 def _servo_pair(p, x_supply, x_tank, S, P):
-    """Flow absorbed by a port's servo pair [m^3/s] and its slope d/dp [m^3/(s*Pa)]."""
-    q_tank, s_tank = land_flow(x_tank, p, S.flow_gain, S.leakage_gain, P.transition_pressure)
+    """Flow absorbed by a port's meter and servo pair [m^3/s] and its slope d/dp."""
+    meter = 1.0 / (S.meter_coefficient * S.meter_coefficient)
+    q_tank, s_tank = land_flow(x_tank, p, S.flow_gain, S.leakage_gain, P.transition_pressure,
+                               meter)
     drop = S.supply_pressure - p
     q_supply, s_supply = 0.0, 0.0
     if drop > 0.0:  # check valve: never back into the supply
         q_supply, s_supply = land_flow(x_supply, drop, S.flow_gain, S.leakage_gain,
-                                       P.transition_pressure)
+                                       P.transition_pressure, meter)
     return q_tank - q_supply, s_tank + s_supply
 
 
@@ -102,7 +106,7 @@ def _hose(x, ip, q_valve, s_valve, q_servo, s_servo, P, dx, jac):
 
 @njit(cache=True)
 def _port_pressure(p_hose, q, P, mu):
-    """Pressure at the PVG port, where the transducer sits: hose plus line and meter drop."""
+    """Pressure at the PVG port, where the transducer sits: hose plus line drop (p. 37)."""
     return p_hose + P.line_laminar * mu * q + P.line_turbulent * q * abs(q)
 
 
@@ -162,8 +166,8 @@ def plant_rhs(x, u, P, S, dx, jac, aux):
     dx[RC_A] = P.rc_omega * (pport_a - x[RC_A])
     dx[RC_B] = P.rc_omega * (pport_b - x[RC_B])
     # the meter's differential transducer, through the same RC read-out as the ports
-    dx[RM_A] = P.rc_omega * (meter_pressure_drop(q_a, S.meter_coefficient) - x[RM_A])
-    dx[RM_B] = P.rc_omega * (meter_pressure_drop(q_b, S.meter_coefficient) - x[RM_B])
+    dx[RM_A] = P.rc_omega * (meter_pressure_drop(qs_a, S.meter_coefficient) - x[RM_A])
+    dx[RM_B] = P.rc_omega * (meter_pressure_drop(qs_b, S.meter_coefficient) - x[RM_B])
     aux[X_Q_A], aux[X_Q_B] = q_a, q_b
     aux[X_PPORT_A], aux[X_PPORT_B] = pport_a, pport_b
     aux[X_QS_A], aux[X_QS_B] = qs_a, qs_b

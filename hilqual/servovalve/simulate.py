@@ -74,9 +74,8 @@ def _supply_pressure(rig) -> float:
 
 
 def bench_params(rig):
-    """The bench's compiled plant values, its port line carrying the meter orifice too."""
-    bench = plant_params(rig.bench)
-    return bench._replace(line_turbulent=bench.line_turbulent + 1.0 / _meter_coefficient(rig) ** 2)
+    """The bench's compiled plant values (valve under test, hoses, oil, read-out)."""
+    return plant_params(rig.bench)
 
 
 def _leakage_gain(rig) -> float:
@@ -95,7 +94,8 @@ def servo_params(rig, temperature_c: float | None = None) -> ServoParams:
 
 
 def control_params(rig, temperature_c: float | None = None) -> ServoControl:
-    """Controller constants (SI); the line loss at the run's oil temperature."""
+    """Controller constants (SI); the line loss at the run's oil temperature, the meter's
+    drop with the line's turbulent term (both lie between the transducer and the valves)."""
     dt = rig["timing.controller_step"]
     line = bench_params(rig)
     return ServoControl(
@@ -105,10 +105,12 @@ def control_params(rig, temperature_c: float | None = None) -> ServoControl:
         derivative_time=rig["servo_controller.derivative_time"],
         derivative_alpha=math.exp(-2.0 * math.pi * rig["servo_controller.derivative_cutoff"] * dt),
         feedforward_alpha=math.exp(-2.0 * math.pi * rig["servo_controller.feedforward_cutoff"] * dt),
-        flow_gain=_flow_gain(rig), leakage_gain=_leakage_gain(rig),
+        flow_gain=_flow_gain(rig),
+        leakage_gain=rig["servo_controller.table_leakage"] / math.sqrt(rig["servo_valve.leakage_pressure_drop"]),
         supply_pressure=_supply_pressure(rig), minimum_drop=rig["servo_controller.minimum_valve_drop"],
         line_laminar=line.line_laminar * _oil_ratio(rig, temperature_c),
-        line_turbulent=line.line_turbulent, displacement=rig["gear_motor.displacement"])
+        line_turbulent=line.line_turbulent + 1.0 / _meter_coefficient(rig) ** 2,
+        displacement=rig["gear_motor.displacement"])
 
 
 def _series(value, n: int, name: str, default: float) -> np.ndarray:
