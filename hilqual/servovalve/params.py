@@ -40,6 +40,10 @@ _POS, _NONNEG, _FLAG = (0.0, None), ("0", None), ("0", 1.0)
 #: section -> key -> (SI unit, bounds, meaning).  Bounds: ``(low, high)``, a string low is
 #: inclusive, ``None`` unbounded (as :data:`hilqual.rig.RIG_SCHEMA`).
 SERVO_SCHEMA: dict[str, dict[str, tuple[str, tuple, str]]] = {
+    "numerics": {
+        "plant_substep": ("s", _POS, "plant integration sub-step (the bench's controller step "
+                          "must be a whole number of them)"),
+    },
     "servo_valve": {
         "rated_flow": ("m^3/s", _POS, "flow of one metering land at its rated drop, full opening"),
         "rated_pressure_drop": ("Pa", _POS, "drop across one land at the rated flow"),
@@ -290,7 +294,17 @@ def _unknown(dotted: str) -> str:
     return f"unknown servo-valve rig parameter{hint} (keys: hilqual.servovalve.SERVO_SCHEMA)"
 
 
+def _check_substep(values, bench, file: str) -> None:
+    step, sub = bench["timing.controller_step"], values["numerics"]["plant_substep"]
+    ratio = step / sub
+    if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+        raise RigFileError(f"does not divide the bench's controller step ({step * 1e3:g} ms) "
+                           "into a whole number of sub-steps", file=file,
+                           key="numerics.plant_substep")
+
+
 def _build(name, file, meta, values, sources, texts, fitted, bench) -> ServoRig:
+    _check_substep(values, bench, file)
     canonical = {"own": values, "bench": bench.sha256}
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True).encode()).hexdigest()
     frozen = MappingProxyType({s: MappingProxyType(dict(t)) for s, t in values.items()})

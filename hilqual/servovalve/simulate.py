@@ -212,7 +212,7 @@ def simulate(rig, scenario, seed: int = 0) -> pd.DataFrame:
     temperature = scenario.initial_temperature_c
     status = run_compiled(
         bench_params(rig), servo_params(rig, temperature), control_params(rig, temperature), x,
-        int(round(dt / rig["timing.plant_substep"])),
+        int(round(dt / rig["numerics.plant_substep"])),
         np.array([rig["sensors.pressure_full_scale"], rig["sensors.adc_resolution"]]),
         np.array([_meter_coefficient(rig), rig["flow_meter.zero_offset"],
                   rig["flow_meter.transition_pressure"]]),
