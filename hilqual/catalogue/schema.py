@@ -444,11 +444,13 @@ def consistency_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
 
 
 def trace_columns(experiment: Experiment) -> tuple[str, ...]:
-    """The trace columns an experiment's metrics may read: the rig's (docs/CONTRACTS.md) and
-    its environment's signals (``env_`` prefix)."""
+    """The trace columns an experiment's metrics may read: the rigs' (docs/CONTRACTS.md: the
+    motor rig's and the servo-valve rig's; a rig without one gives "not provided") and its
+    environment's signals (``env_`` prefix)."""
     from hilqual.rig.engine import TRACE_COLUMNS
+    from hilqual.servovalve.engine import TRACE_COLUMNS as SERVO_COLUMNS
 
-    columns = list(TRACE_COLUMNS)
+    columns = list(TRACE_COLUMNS) + [c for c in SERVO_COLUMNS if c not in TRACE_COLUMNS]
     if experiment.environment is not None:
         from hilqual.environments.dispatch import ENVIRONMENTS
 

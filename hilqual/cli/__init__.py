@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "history": ("hilqual.cli.history", "metric values of past runs"),
     "report": ("hilqual.cli.report", "re-render report.html and report.pdf of a run folder"),
     "compare": ("hilqual.cli.compare", "side-by-side report of two or more run folders"),
+    "envelope": ("hilqual.cli.envelope", "envelope map: which rig can emulate which environment"),
     "analyze": ("hilqual.cli.analyze", "compute metrics of a recorded trace (CSV or .mat)"),
     "linearize": ("hilqual.cli.linearize", "linearise the twin at an instant of an experiment: modes, "
                   "damping, loop margins, sensitivities"),

@@ -1,0 +1,56 @@
+"""``hilqual envelope SPEC``: the envelope map -- which rig can emulate which environment.
+
+Runs the spec's grid (virtual mass by natural frequency x mean valve flow) on each of its
+rigs, writes ``summary.json`` and ``envelope.html`` into ``--out`` (default
+``reports/envelope/<spec name>/``) and prints the wall time as a benchmark line
+(``envelope_wall_s: ...``).  Exit 0 when written; 2 on a bad spec, rig or point (nothing
+run, nothing written).  The map's verdicts are findings, not a gate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("spec", type=Path, help="envelope spec TOML "
+                        "(experiments/envelope/cylinder-envelope.toml)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder for summary.json and envelope.html "
+                             "(default reports/envelope/<spec name>/)")
+    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDR",
+                        help="Dask scheduler, e.g. tcp://host:8786 (default "
+                             "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
+
+
+def _progress(done: int, total: int) -> None:
+    if sys.stderr.isatty() and (done == total or done % 10 == 0):
+        print(f"\renvelope: {done}/{total} runs", end="\n" if done == total else "",
+              file=sys.stderr, flush=True)
+
+
+def run(args) -> int:
+    from hilqual.envelope import load_envelope_spec
+    from hilqual.envelope.report import render_envelope_html
+    from hilqual.envelope.run import RULES, run_envelope
+    from hilqual.errors import InputError
+
+    if args.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {args.jobs}", key="--jobs")
+    spec = load_envelope_spec(args.spec)
+    out = args.out or Path("reports") / "envelope" / args.spec.stem
+    summary = run_envelope(spec, out, jobs=args.jobs, scheduler=args.scheduler,
+                           progress=_progress)
+    page = render_envelope_html(out, summary)
+    print(f"envelope {spec.title}: {summary['runs']} runs on {summary['executor']}")
+    for rule, label in RULES.items():
+        counts = ", ".join(f"{k} {n}" for k, n in summary["counts"][rule].items())
+        print(f"  better choice, {label}: {counts}")
+    print(f"  results: {out / 'summary.json'}, {page}")
+    print(f"envelope_wall_s: {summary['wall_s']:.1f}")
+    return 0
