@@ -121,7 +121,10 @@ class ServoRig:
 
         The bench's sections (controller step, displacement and nominal speed for the
         environments, sensor ranges) and this rig's own, under this rig's name, file and
-        hash.  It is not a motor rig: :func:`hilqual.rig.simulate` is never given it.
+        hash; ``fitted_to`` holds this rig's and those of the bench values its physics reads
+        (:data:`BENCH_SECTIONS_USED`: the valve and hose values chosen with motor-rig figures,
+        e.g. the compensator with P4), so verdicts on those figures read *fitted* here too.  It is not a motor rig: :func:`hilqual.rig.simulate` is
+        never given it.
         """
         values = {**{s: dict(t) for s, t in self.bench.values.items()},
                   **{s: dict(t) for s, t in self.values.items()}}
@@ -130,7 +133,8 @@ class ServoRig:
             values=MappingProxyType({s: MappingProxyType(t) for s, t in values.items()}),
             sources=MappingProxyType({**self.bench.sources, **self.sources}),
             texts=MappingProxyType({**self.bench.texts, **self.texts}),
-            fitted_to=MappingProxyType(dict(self.fitted_to)))
+            fitted_to=MappingProxyType({**{k: v for k, v in self.bench.fitted_to.items()
+                                            if _bench_key_used(k)}, **self.fitted_to}))
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> "ServoRig":
         """A new rig with values replaced: own keys here, any other key on the bench rig
@@ -148,6 +152,14 @@ class ServoRig:
         fitted = {k: v for k, v in self.fitted_to.items() if k not in own}
         return _build(self.name, self.file, self.meta, values, sources, texts, fitted,
                       self.bench.with_overrides(bench) if bench else self.bench)
+
+
+#: the bench's sections the servo-valve rig's physics reads (not its motors' or controllers')
+BENCH_SECTIONS_USED = ("timing", "hose", "oil", "valve", "sensors", "thermal")
+
+
+def _bench_key_used(dotted: str) -> bool:
+    return dotted.partition(".")[0] in BENCH_SECTIONS_USED or dotted == "supply.flow_reference"
 
 
 def resolve_rig_file(spec: str | Path) -> Path | None:

@@ -177,13 +177,14 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, se
 def fitted_by_experiment(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
     """experiment id -> {figure: rig and environment keys chosen with it}.
 
-    ``rig``: the twin's rig file, or an adapter (only the twin's values were chosen with
-    figures; an FMU or a real rig's recordings predict or measure every figure)."""
+    ``rig``: the twin's rig file, or an adapter (only the simulated rigs' values -- the twin's,
+    the servo-valve rig's and its bench's -- were chosen with figures; an FMU or a real rig's
+    recordings predict or measure every figure)."""
     from hilqual.environments.base import REFERENCE_DIR, fitted_figures
     from hilqual.environments.dispatch import ENVIRONMENTS
 
     if hasattr(rig, "kind"):
-        if rig.kind != "twin":
+        if rig.kind not in ("twin", "servo_valve"):  # the simulated rigs' values were chosen
             return {exp.id: {} for exp in experiments}
         rig = rig.parameters
     rig_fitted = rig.fitted_figures()

@@ -94,4 +94,10 @@ def test_harness_parameters(servo_rig):
     np.testing.assert_allclose(harness["gear_motor.displacement"],
                                servo_rig.bench["gear_motor.displacement"])
     np.testing.assert_allclose(harness["servo_valve.damping"], 0.7)
-    assert harness.fitted_to == dict(servo_rig.fitted_to)
+    assert harness.fitted_to["flow_meter.zero_offset"] == ("K2",)
+    # the bench's values chosen with figures stay fitted on the servo rig (P4's compensator)
+    assert "P4" in harness.fitted_to["valve.compensator_time_constant"]
+    assert "valve.compensator_time_constant" in harness.fitted_figures()["P4"]
+    # the motors' and their controllers' values do not act on this rig
+    assert not any(k.startswith(("speed_controller.", "gear_motor.", "amplifier."))
+                   for k in harness.fitted_to)
