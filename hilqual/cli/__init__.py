@@ -36,6 +36,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
               "distributions, pass probabilities, sensitivity"),
     "size": ("hilqual.cli.size", "size servo and gear motors for an environment (thesis ch. VI)"),
     "stimuli": ("hilqual.cli.stimuli", "command profiles and a recording manifest for a real rig"),
+    "identify": ("hilqual.cli.identify", "calibrate the twin's declared uncertain parameters on training figures, judge it on held-out ones"),
 }
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
