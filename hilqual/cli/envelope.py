@@ -10,7 +10,6 @@ run, nothing written).  The map's verdicts are findings, not a gate.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 __all__ = ["add_arguments", "run"]
@@ -28,24 +27,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
 
 
-def _progress(done: int, total: int) -> None:
-    if sys.stderr.isatty() and (done == total or done % 10 == 0):
-        print(f"\renvelope: {done}/{total} runs", end="\n" if done == total else "",
-              file=sys.stderr, flush=True)
-
-
 def run(args) -> int:
+    from hilqual.cli.progress import Progress
     from hilqual.envelope import load_envelope_spec
     from hilqual.envelope.report import render_envelope_html
     from hilqual.envelope.run import RULES, run_envelope
     from hilqual.errors import InputError
+    from hilqual.interrupts import terminate_as_interrupt
 
     if args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}", key="--jobs")
     spec = load_envelope_spec(args.spec)
     out = args.out or Path("reports") / "envelope" / args.spec.stem
-    summary = run_envelope(spec, out, jobs=args.jobs, scheduler=args.scheduler,
-                           progress=_progress)
+    progress = Progress("envelope", lambda done, total: f"{done}/{total} runs",
+                        finished=lambda done, total: done == total)
+    with terminate_as_interrupt():
+        summary = run_envelope(spec, out, jobs=args.jobs, scheduler=args.scheduler,
+                               progress=progress)
+    progress.end()
     page = render_envelope_html(out, summary)
     print(f"envelope {spec.title}: {summary['runs']} runs on {summary['executor']}")
     for rule, label in RULES.items():

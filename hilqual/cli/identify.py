@@ -17,9 +17,7 @@ written; 130 interrupted (finished evaluations kept: run the same command again 
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import time
 from pathlib import Path
 
 from hilqual.errors import InputError
@@ -43,25 +41,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the figures file --figures-from writes")
     parser.add_argument("--tolerance", type=float, default=0.02,
                         help="relative half-width of each measured band (default 0.02 = ±2 %%)")
-
-
-def _terminate(signum, frame):  # pragma: no cover - exercised end to end
-    raise KeyboardInterrupt
-
-
-class _Progress:
-    """``evaluations: computed + reused`` on stderr, at most twice a second, on a terminal."""
-
-    def __init__(self) -> None:
-        self.enabled = sys.stderr.isatty()
-        self.last = 0.0
-
-    def __call__(self, computed: int, reused: int) -> None:
-        now = time.monotonic()
-        if self.enabled and now - self.last > 0.5:
-            self.last = now
-            print(f"\ridentify: {computed} computed, {reused} reused", end="", file=sys.stderr,
-                  flush=True)
 
 
 def _print(run) -> None:
@@ -101,18 +80,17 @@ def run(args) -> int:
         return 0
     if args.spec is None:
         raise InputError("give an identification SPEC (or --figures-from RESULTS.json)", key="SPEC")
+    from hilqual.cli.progress import Progress
     from hilqual.identify.runner import run_identification
+    from hilqual.interrupts import terminate_as_interrupt
     from hilqual.identify.spec import load_identify_spec
 
     spec = load_identify_spec(args.spec)
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
+    progress = Progress("identify", lambda computed, reused: f"{computed} computed, {reused} reused")
+    with terminate_as_interrupt():
         result = run_identification(spec, args.out, jobs=args.jobs, scheduler=args.scheduler,
-                                    progress=_Progress())
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    if sys.stderr.isatty():
-        print(file=sys.stderr)
+                                    progress=progress)
+    progress.end()
     _print(result)
     sys.stdout.flush()
     return 0

@@ -10,9 +10,7 @@ same command again to resume.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import time
 from pathlib import Path
 
 
@@ -44,33 +42,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                   verbose="a line per finished sample, also when not on a terminal")
 
 
-def _terminate(signum, frame):  # pragma: no cover - exercised end to end
-    raise KeyboardInterrupt
-
-
-class _Progress:
-    """``done/total`` on stderr, redrawn at most twice a second on a terminal (a line every
-    ``--verbose`` sample elsewhere); the stages between; nothing with ``--quiet``."""
-
-    def __init__(self, verbosity: int = 0) -> None:
-        self.verbosity = verbosity
-        self.redraw = sys.stderr.isatty() and verbosity >= 0
-        self.last = 0.0
-
-    def stage(self, text: str) -> None:
-        if self.verbosity >= 0:
-            print(f"sweep: {text}", file=sys.stderr, flush=True)
-
-    def __call__(self, done: int, total: int) -> None:
-        now = time.monotonic()
-        if self.verbosity > 0 and not self.redraw:
-            print(f"sweep: {done}/{total} samples", file=sys.stderr, flush=True)
-        elif self.redraw and (now - self.last > 0.5 or done == total):
-            self.last = now
-            end = "\n" if done == total else ""
-            print(f"\rsweep: {done}/{total} samples", end=end, file=sys.stderr, flush=True)
-
-
 def _print_summary(run, quiet: bool = False) -> None:
     s = run.summary
     print(f"sweep {s['experiment']}: {s['samples']['done']}/{run.total} samples "
@@ -94,8 +65,10 @@ def _print_summary(run, quiet: bool = False) -> None:
 
 
 def run(args) -> int:
+    from hilqual.cli.progress import Progress
     from hilqual.cli.run_suite import verbosity_of
     from hilqual.errors import InputError
+    from hilqual.interrupts import terminate_as_interrupt
     from hilqual.sweep.runner import run_sweep
     from hilqual.sweep.spec import load_sweep_spec
 
@@ -105,13 +78,13 @@ def run(args) -> int:
     if args.seed is not None and args.seed < 0:
         raise InputError(f"--seed must be >= 0, got {args.seed}", key="--seed")
     spec = load_sweep_spec(args.spec, samples=args.samples, seed=args.seed)
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
+    progress = Progress("sweep", lambda done, total: f"{done}/{total} samples",
+                        verbosity_of(args), finished=lambda done, total: done == total)
+    with terminate_as_interrupt():
         result = run_sweep(spec, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            keep_traces=args.keep_traces, figures_path=args.figures,
-                           plots=not args.no_plots, progress=_Progress(verbosity_of(args)))
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+                           plots=not args.no_plots, progress=progress)
+    progress.end()
     _print_summary(result, quiet=args.quiet)
     sys.stdout.flush()
     return 0
