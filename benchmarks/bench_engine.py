@@ -1,34 +1,24 @@
-"""Speed of the rig engine, printed as ``name: value`` lines (issues 2 and 13).
+"""Speed of the rig engine, printed as ``name: value`` lines (issue 2).
 
 - ``real_time_factor_full_rig``: simulated seconds per wall second for the full two-port rig
   (both motor units, valve, supply and its flow controller, sensors, temperature, both port
-  controllers) on a 10 s speed chirp with the cap port under pressure control; median of 9
-  runs after a warm-up, one process, the whole of ``simulate`` (inputs, noise, compiled loop,
-  trace frame).  Goal (issue 13): >= 1000 per core at the rig file's sub-step.
-- ``load_average_1min``: the machine's load when it was measured (the machine is shared).
+  controllers) on a 10 s speed chirp with the cap port under pressure control; median of 5
+  runs after a warm-up, one process.
 - ``speedup_vs_solve_ivp``: wall time of the plant integrated by scipy's Radau (rtol 1e-8) over
   the same held inputs, divided by the engine's, on a 2 s run.
 - ``cold_start_s``: a fresh Python process importing hilqual and running 1 s of the rig,
   including numba's compilation or cache load and the calibration-table cache.
-- ``identify_wall_s``: a small identification (``hilqual identify`` on
-  ``experiments/identify/pressure-loop.toml`` with a budget of one CMA-ES generation, two
-  local processes, in a fresh folder); printed as skipped with the reason when
-  ``hilqual.identify`` is not installed.
 
 Run: ``python benchmarks/bench_engine.py``.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -36,9 +26,6 @@ from hilqual.rig import PortSetup, Scenario, calibrated_tables, load_rig, simula
 from hilqual.units import PSI_PA
 
 PSI = PSI_PA  # [Pa]
-ROOT = Path(__file__).resolve().parents[1]
-IDENTIFY_SPEC = ROOT / "experiments" / "identify" / "pressure-loop.toml"
-RUNS = 9  # timed runs of the real-time factor (the median)
 
 
 def chirp_scenario(rig, duration=10.0):
@@ -55,7 +42,7 @@ def real_time_factor(rig) -> float:
     tables = calibrated_tables(rig)
     simulate(rig, scenario, tables=tables)  # warm-up
     walls = []
-    for _ in range(RUNS):
+    for _ in range(5):
         start = time.perf_counter()
         simulate(rig, scenario, tables=tables)
         walls.append(time.perf_counter() - start)
@@ -101,35 +88,12 @@ def cold_start_s() -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def identify_wall_s() -> str:
-    """Wall time [s] of a small identification, or why it was skipped."""
-    if importlib.util.find_spec("hilqual.identify") is None:
-        return "skipped (hilqual.identify is not installed: the identify command is not on this branch)"
-    if not IDENTIFY_SPEC.is_file():
-        return f"skipped (no {IDENTIFY_SPEC.relative_to(ROOT)})"
-    from hilqual.identify.optimise import cma_popsize
-    from hilqual.identify.spec import load_identify_spec
-
-    spec = load_identify_spec(IDENTIFY_SPEC)
-    generation = cma_popsize(len(spec.parameters), spec.popsize)
-    with tempfile.TemporaryDirectory() as tmp:
-        small = Path(tmp) / IDENTIFY_SPEC.name
-        small.write_text(IDENTIFY_SPEC.read_text(encoding="utf-8").replace(
-            f"budget = {spec.budget}", f"budget = {generation}"), encoding="utf-8")
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "hilqual.cli", "identify", str(small), "--jobs", "2",
-                        "--out", str(Path(tmp) / "out")], check=True, capture_output=True, cwd=ROOT)
-        return f"{time.perf_counter() - start:.1f}"
-
-
 def main() -> None:
     rig = load_rig()
     calibrated_tables(rig)  # make sure the caches exist before timing the cold start
     print(f"cold_start_s: {cold_start_s():.2f}")
-    print(f"load_average_1min: {os.getloadavg()[0]:.2f}")
     print(f"real_time_factor_full_rig: {real_time_factor(rig):.0f}")
     print(f"speedup_vs_solve_ivp: {speedup_vs_solve_ivp(rig):.0f}")
-    print(f"identify_wall_s: {identify_wall_s()}")
 
 
 if __name__ == "__main__":

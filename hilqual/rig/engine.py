@@ -74,8 +74,8 @@ from hilqual.rig.plant import (
     X_Q_MOOG,
     P_GAL,
     PlantParams,
+    advance,
 )
-from hilqual.rig.integrator import N_STAGES, advance, step_gains
 from hilqual.rig.sensors import quantize
 
 __all__ = ["TRACE_COLUMNS", "MAX_SIGNALS", "Timing", "Sensors", "Setup", "Loop", "StepInputs",
@@ -192,7 +192,6 @@ class Work(NamedTuple):
     jac: np.ndarray
     aux: np.ndarray  # algebraic plant outputs at the start of the step
     aux_scratch: np.ndarray
-    stages: np.ndarray  # float64[N_STAGES, NX] the integrator's stages and gains
     measured: np.ndarray  # float64[5] what the environment measures
     env_signals: np.ndarray  # float64[MAX_SIGNALS] the environment's out buffer
     signals: np.ndarray  # float64[N_SIGNALS] the step's signals (G_*)
@@ -210,17 +209,14 @@ def copy_state(state: LoopState) -> LoopState:
     return LoopState(*(np.array(a, copy=True) for a in state))
 
 
-@njit(cache=True, error_model="numpy")
-def new_work(loop):
-    """Fresh scratch arrays for :func:`closed_loop_step` of ``loop`` (the integrator's gains
-    for its sub-step, :func:`hilqual.rig.integrator.step_gains`, computed once here)."""
-    stages = np.zeros((N_STAGES, NX))
-    step_gains(loop.plant, loop.timing.dt / loop.timing.n_sub, stages)
-    return Work(np.zeros(NU), np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NAUX), stages,
+@njit(cache=True)
+def new_work():
+    """Fresh scratch arrays for :func:`closed_loop_step`."""
+    return Work(np.zeros(NU), np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NAUX),
                 np.zeros(5), np.zeros(MAX_SIGNALS), np.zeros(N_SIGNALS))
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _quantized(value, quantum):
     """``quantize`` for a positive quantum; the identity for 0 (for a Jacobian)."""
     if quantum > 0.0:
@@ -228,14 +224,14 @@ def _quantized(value, quantum):
     return value
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _read_pressure(true_filtered, noise, full_scale, quantum):
     """Transducer read-out: range 0..full scale, then the A/D quantum [Pa]."""
     v = min(max(true_filtered + noise, 0.0), full_scale)
     return _quantized(v, quantum)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True)
 def _controller(mode, C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp):
     if mode == MODE_PRESSURE:
         return pressure_control(C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp)
@@ -246,13 +242,13 @@ def _controller(mode, C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp
     return 0.0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _override(own, value):
     """The command applied: ``value`` when given (an opened loop), else the controller's own."""
     return own if math.isnan(value) else value
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _sample_encoders(timing, speed_quantum, k, x, angle_prev, speed_ring):
     """Amplifier clock: at its sample instant the speed word enters the speed ring (p. 57)."""
     n_clk, n_spd, ring = timing.clock, timing.speed_latency, timing.ring
@@ -265,7 +261,7 @@ def _sample_encoders(timing, speed_quantum, k, x, angle_prev, speed_ring):
                 speed_ring[port, (k + n_spd + j) % ring] = sample
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _latch_torques(timing, k, torque_ring, cmd_a, cmd_b):
     """Amplifier tick: latch both commands, applied after the command latency."""
     n_clk, n_cmd, ring = timing.clock, timing.command_latency, timing.ring
@@ -278,7 +274,7 @@ def _latch_torques(timing, k, torque_ring, cmd_a, cmd_b):
 # No array is allocated here, so the step runs without numba's reference counting
 # (``_nrt=False``, as numba's own hot string helpers do): with it, unpacking the tuples'
 # arrays every step cost a quarter of the run time (benchmarks/bench_engine.py).
-@njit(cache=True, _nrt=False, error_model="numpy")
+@njit(cache=True, _nrt=False)
 def closed_loop_step(loop, inputs, i, k, state, work):
     """Advance the closed loop by one controller step (sensors -> environment -> controllers
     -> amplifier -> plant).
@@ -290,8 +286,7 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     i : int  row of ``inputs``
     k : int  absolute step number (t_k = k dt): the amplifier's clock phase
     state : LoopState  updated in place to t_{k+1}
-    work : Work  from :func:`new_work` of this loop; ``work.signals`` holds the step's signals
-        (G_*) afterwards
+    work : Work  scratch; ``work.signals`` holds the step's signals (G_*) afterwards
 
     Returns
     -------
@@ -299,7 +294,7 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     """
     P, C, tables, timing, sensors, setup = loop
     x, cs, fs, torque_ring, speed_ring, angle_prev, env_state = state
-    u, dx, jac, aux, aux_scratch, stages, measured, env_signals, sig = work
+    u, dx, jac, aux, aux_scratch, measured, env_signals, sig = work
     noise, command = inputs.noise, inputs.command
     dt = timing.dt
     ring = timing.ring
@@ -346,14 +341,14 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     sig[G_CMD_A], sig[G_CMD_B], sig[G_MOOG], sig[G_Q_ORIFICE] = cmd_a, cmd_b, moog, q_orifice
     sig[G_TQ_AMP_A], sig[G_TQ_AMP_B] = u[U_TQ_A], u[U_TQ_B]
     # 5. integrate to t_{k+1}
-    ok = advance(x, u, P, dt / timing.n_sub, timing.n_sub, dx, jac, aux, aux_scratch, stages)
+    ok = advance(x, u, P, dt / timing.n_sub, timing.n_sub, dx, jac, aux, aux_scratch)
     # algebraic outputs at t_k with the inputs of step k (the first sub-step's)
     sig[G_PPORT_A], sig[G_PPORT_B] = aux[X_PPORT_A], aux[X_PPORT_B]
     sig[G_Q_A], sig[G_Q_B], sig[G_Q_MOOG] = aux[X_Q_A], aux[X_Q_B], aux[X_Q_MOOG]
     return ok
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _record_state(row, t, x):
     """The trace row's plant-state part, at t_k before the step [SI]."""
     row[C_T] = t
@@ -363,7 +358,7 @@ def _record_state(row, t, x):
     row[C_S], row[C_PS] = x[SPOOL], x[P_GAL]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always")
 def _record_signals(row, sig, modes, valve):
     """The trace row's measured, commanded and algebraic part (after the step) [SI]."""
     row[C_PA], row[C_PB] = sig[G_P_A], sig[G_P_B]
@@ -383,7 +378,7 @@ def _record_signals(row, sig, modes, valve):
     row[C_QS] = sig[G_Q_MOOG]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def run_steps(loop, inputs, k_start, state, out, env_out):
     """Run ``out.shape[0]`` controller steps from step ``k_start``, recording the trace.
 
@@ -399,7 +394,7 @@ def run_steps(loop, inputs, k_start, state, out, env_out):
     -------
     int : -1 on success, else the step at which the state became non-finite.
     """
-    work = new_work(loop)
+    work = new_work()
     dt = loop.timing.dt
     with_env = loop.setup.env_kind != 0
     for i in range(out.shape[0]):

@@ -27,7 +27,7 @@ __all__ = [
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def viscosity_ratio(temperature_c, reference_temperature_c, temperature_coefficient):
     """Oil viscosity relative to its value at the reference temperature [-].
 
@@ -42,7 +42,7 @@ def viscosity_ratio(temperature_c, reference_temperature_c, temperature_coeffici
     return math.exp(-temperature_coefficient * (temperature_c - reference_temperature_c))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def effective_bulk_modulus(pressure_abs, bulk_modulus, air_pressure):
     """Effective bulk modulus of oil with entrained air in a hose [Pa].
 
@@ -60,7 +60,7 @@ def effective_bulk_modulus(pressure_abs, bulk_modulus, air_pressure):
     return bulk_modulus * (1.0 - math.exp(-pressure_abs / air_pressure))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def displacement_factor(shaft_angle, tooth_count, ripple_peak_to_peak, once_per_rev):
     """Instantaneous displacement of an external gear unit relative to its mean [-].
 
@@ -84,7 +84,7 @@ def displacement_factor(shaft_angle, tooth_count, ripple_peak_to_peak, once_per_
     return 1.0 + ripple_peak_to_peak * 4.0 * parabola + once_per_rev * math.cos(shaft_angle)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def leakage_factor(shaft_angle, tooth_count, extra_leakage, sharpness):
     """Leakage of the gear unit relative to its mean-position value [-].
 
@@ -99,7 +99,7 @@ def leakage_factor(shaft_angle, tooth_count, extra_leakage, sharpness):
     return 1.0 + extra_leakage * math.exp(-sharpness * math.pi * math.pi * d * d)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def regularized_orifice_flow(pressure_drop, coefficient, transition_pressure):
     """Turbulent orifice flow ``Q = k sqrt(dp)`` made smooth and laminar near zero.
 
@@ -124,7 +124,7 @@ def regularized_orifice_flow(pressure_drop, coefficient, transition_pressure):
     return flow, slope
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def series_restriction_flow(pressure_drop, orifice_coefficient, laminar_resistance, turbulent_coefficient):
     """Flow through an orifice in series with a hose line, given the total drop.
 
@@ -156,7 +156,7 @@ def series_restriction_flow(pressure_drop, orifice_coefficient, laminar_resistan
     return q, slope
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def spool_opening(spool_position, overlap, exponent):
     """Opening of the metering edges of a proportional spool [0..1].
 
@@ -172,7 +172,7 @@ def spool_opening(spool_position, overlap, exponent):
     return x ** exponent
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def moog_flow(spool, supply_pressure, outlet_pressure, flow_gain, transition_pressure):
     """Servo-valve flow ``Q = K x sqrt(dp)`` (Merritt 1967, eq. 5-1), used as a 3-way valve.
 
@@ -190,7 +190,7 @@ def moog_flow(spool, supply_pressure, outlet_pressure, flow_gain, transition_pre
     return -q, -s
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def friction_levels(pressure, displacement, coulomb_torque, pressure_friction, breakaway_ratio,
                     stribeck_speed, speed):
     """Kinetic and static friction torque magnitudes of the motor pair [N*m].
@@ -212,7 +212,7 @@ def friction_levels(pressure, displacement, coulomb_torque, pressure_friction, b
     return kinetic, static
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def smooth_positive(x, width):
     """``max(x, 0)`` rounded over ``width`` (same units as x): a soft relief or bypass edge.
 

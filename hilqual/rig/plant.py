@@ -3,10 +3,11 @@
 One dynamics signature (python-control ``nlsys`` style, STYLE.md example 8):
 ``plant_rhs(x, u, P, dx, jac, aux)`` writes the time derivatives of the state ``x`` for the
 held inputs ``u``, the diagonal of the Jacobian of the stiff pressure nodes, and algebraic
-outputs (flows, port pressures, heat).  :func:`hilqual.rig.integrator.advance` integrates it
-over one controller step (stiff: sub-ms time constants of hose volumes behind orifices).  The
-same ``plant_rhs`` is what ``scipy.integrate.solve_ivp`` integrates in the numerical-honesty
-tests.
+outputs (flows, port pressures, heat).  :func:`advance` integrates it over one controller
+step with fixed sub-steps: linearly implicit Euler on the pressure nodes (stiff: sub-ms time
+constants of hose volumes behind orifices), semi-implicit (symplectic) Euler on the shafts and
+spools.  The same ``plant_rhs`` is what ``scipy.integrate.solve_ivp`` integrates in the
+numerical-honesty tests.
 
 Physics (thesis ch. IV-V, DESIGN.md §3):
 
@@ -43,8 +44,8 @@ from hilqual.rig.physics import (
     viscosity_ratio,
 )
 
-__all__ = ["PlantParams", "plant_params", "plant_rhs", "initial_state", "STATE_NAMES",
-           "AUX_NAMES", "NX", "NU", "NAUX", "PRESSURE_STATES"]
+__all__ = ["PlantParams", "plant_params", "plant_rhs", "advance", "initial_state", "STATE_NAMES",
+           "AUX_NAMES", "NX", "NU", "NAUX"]
 
 # --- state layout -------------------------------------------------------------------------
 W_A, TH_A, P_A, TQ_A, W_B, TH_B, P_B, TQ_B = 0, 1, 2, 3, 4, 5, 6, 7
@@ -60,6 +61,10 @@ STATE_NAMES = (
     "compensator_a_pa", "compensator_b_pa",
 )
 PRESSURE_STATES = (P_A, P_B, P_UP, P_GAL)
+#: states stepped by linearly implicit Euler (stiff hose nodes) and by explicit Euler;
+#: the angles and the Moog spool position follow their rates semi-implicitly in ``advance``
+_IMPLICIT = PRESSURE_STATES
+_EXPLICIT = (W_A, TQ_A, W_B, TQ_B, SPOOL, MOOG_V, Q_TURB, TEMP, RC_A, RC_B, RC_UP, RC_GAL, COMP_A, COMP_B)
 
 # --- inputs held over a controller step ---------------------------------------------------
 U_TQ_A, U_TQ_B, U_VALVE, U_MOOG, U_BENCH_A, U_BENCH_B = 0, 1, 2, 3, 4, 5
@@ -204,7 +209,7 @@ def initial_state(rig: RigParameters, temperature_c: float | None = None) -> np.
     return x
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def _port_flow(p_hose, p_comp, spool, toward_this_port, P, mu):
     """Valve -> port flow [m^3/s], its slope d/d(p_hose), and whether it is meter-in.
 
@@ -229,7 +234,7 @@ def _port_flow(p_hose, p_comp, spool, toward_this_port, P, mu):
     return -q, -slope, False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def _bench_source(p_hose, value, supply_pressure, P):
     """Flow of the calibration bench into a port [m^3/s] and its slope d/d(p_hose).
 
@@ -244,7 +249,7 @@ def _bench_source(p_hose, value, supply_pressure, P):
     return q, -slope
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
     """Rate of the compensator's intermediate pressure [Pa/s] (PVB section compensator).
 
@@ -260,7 +265,7 @@ def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
     return (target - p_comp) / P.compensator_time_constant
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def _motor_unit(x, iw, ith, ip, itq, u_tq, q_port, slope_port, line, P, mu, dx, jac):
     """Derivatives of one motor unit and its hose; returns (port pressure, heat [W]).
 
@@ -298,7 +303,7 @@ def _motor_unit(x, iw, ith, ip, itq, u_tq, q_port, slope_port, line, P, mu, dx, 
     return p_port, heat
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def plant_rhs(x, u, P, dx, jac, aux):
     """Plant derivatives ``dx``, stiff diagonal ``jac`` and algebraic outputs ``aux``.
 
@@ -378,3 +383,33 @@ def plant_rhs(x, u, P, dx, jac, aux):
     aux[X_Q_ORIF] = q_orif
     aux[X_Q_BYPASS] = q_bypass
     aux[X_HEAT] = heat
+
+
+@njit(cache=True)
+def advance(x, u, P, h, n_sub, dx, jac, aux, aux_scratch):
+    """Integrate the plant over ``n_sub`` sub-steps of ``h`` [s] with inputs ``u`` held.
+
+    Pressures: linearly implicit Euler ``p += h p' / (1 - h J_pp)`` (A-stable on the stiff
+    hose nodes), floored at vapour pressure.  Shafts and spools: semi-implicit Euler (speed
+    first, then angle).  ``aux`` is left holding the algebraic outputs at the start of the
+    step.  Returns False if the state became non-finite (divergence).
+    """
+    for j in range(n_sub):
+        plant_rhs(x, u, P, dx, jac, aux if j == 0 else aux_scratch)
+        for i in _IMPLICIT:
+            x[i] = max(x[i] + h * dx[i] / (1.0 - h * jac[i]), P.vapour_gauge)
+        for i in _EXPLICIT:
+            x[i] += h * dx[i]
+        for iw in (W_A, W_B):
+            if abs(x[iw]) < 1e-30:
+                x[iw] = 0.0  # flush the stuck shaft's decaying residue (no denormals)
+        x[TH_A] += h * x[W_A]
+        x[TH_B] += h * x[W_B]
+        x[MOOG_X] += h * x[MOOG_V]
+        if x[MOOG_X] > 1.0:
+            x[MOOG_X], x[MOOG_V] = 1.0, 0.0
+        elif x[MOOG_X] < -1.0:
+            x[MOOG_X], x[MOOG_V] = -1.0, 0.0
+        if abs(x[SPOOL]) > 1.0:
+            x[SPOOL] = math.copysign(1.0, x[SPOOL])
+    return math.isfinite(np.sum(x))

@@ -23,34 +23,29 @@ def linear_model(linear_rig, linear_tables):
 
 
 def test_motor_hose_poles_match_the_analytic_second_order_model(linear_rig, linear_model):
-    """Within 0.1 % of |s|, and the damping ratio of so light a mode (0.016) within 1 %: the
-    engine's second-order step on 1 ms sub-steps moves |s| by 2e-4 of it and the damping ratio
-    by 6e-4 of it (the first-order step it replaced moved the damping ratio by a quarter at
-    0.25 ms; see the next test for the map itself)."""
+    """Within 1 % of |s|: the engine integrates the shaft-hose coupling explicitly on 0.25 ms
+    sub-steps, which moves the real part by about omega^2 h / 2 = 0.18 1/s (0.5 % of |s| at
+    6 Hz); the damping ratio of so light a mode (0.016) moves by a quarter, see the next test."""
     mode = motor_hose_mode(modes(linear_model)[0], "a")
     expected = analytic_motor_hose_poles(linear_rig)[0]
     expected = expected if expected.imag > 0 else expected.conjugate()
-    assert abs(mode.s - expected) / abs(expected) < 1e-3
-    np.testing.assert_allclose(mode.frequency_hz, abs(expected.imag) / (2 * math.pi), rtol=1e-3)
-    np.testing.assert_allclose(mode.damping_ratio, -expected.real / abs(expected), rtol=0.01)
+    assert abs(mode.s - expected) / abs(expected) < 0.01
+    np.testing.assert_allclose(mode.frequency_hz, abs(expected.imag) / (2 * math.pi), rtol=0.01)
 
 
 def test_period_map_equals_the_integrators_own_map(linear_rig, linear_model):
-    """The Jacobian is the engine's discrete map itself (hilqual.rig.integrator.advance): per
-    sub-step of h, the linearly implicit Euler step E(g) = I + g D(g) A (implicit on the hose
-    pressure, explicit on the speed) extrapolated once, M = 2 E(h/2)^2 - E(h); 4 sub-steps
-    per 4 ms period.  Central differences of a linear map are exact up to rounding: rtol 1e-6."""
+    """The Jacobian is the engine's discrete map itself: per sub-step, linearly implicit Euler
+    on the hose pressure and explicit Euler on the speed, both from the old values
+    (hilqual.rig.plant.advance); 16 sub-steps per 4 ms period.  Central differences of a
+    linear map are exact up to rounding: rtol 1e-6."""
     j = linear_rig["motor.rotor_inertia"] + linear_rig["motor.coupling_inertia"] + linear_rig["gear_motor.inertia"]
     kd, b = linear_rig["gear_motor.displacement"], linear_rig["gear_motor.viscous_friction"]
     cap = linear_rig["hose.volume"] / linear_rig["hose.bulk_modulus"]
     c = linear_rig["gear_motor.leakage_coefficient"]
     h = linear_rig["timing.plant_substep"]
-    a = np.array([[-b / j, kd / j], [-kd / cap, -c / cap]])  # (speed, pressure)' = a (speed, pressure)
-
-    def euler(g):
-        return np.eye(2) + g * np.diag([1.0, 1.0 / (1.0 + g * c / cap)]) @ a
-
-    sub = 2.0 * euler(h / 2) @ euler(h / 2) - euler(h)
+    implicit = 1.0 + h * c / cap
+    sub = np.array([[1.0 - h * b / j, h * kd / j],
+                    [-h * kd / cap / implicit, 1.0 - h * c / cap / implicit]])
     steps = round(linear_model.period_s / h)
     expected = np.linalg.eigvals(np.linalg.matrix_power(sub, steps))
     expected = expected[np.argmax(expected.imag)]

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from hilqual.rig import PortSetup, Scenario, simulate
-from hilqual.rig.integrator import advance, new_stages
-from hilqual.rig.plant import NAUX, NU, NX, P_A, TH_A, TQ_A, U_BENCH_A, U_BENCH_B, U_TQ_A, U_VALVE, W_A, initial_state, plant_params, plant_rhs
+from hilqual.rig.plant import NAUX, NU, NX, P_A, TH_A, TQ_A, U_BENCH_A, U_BENCH_B, U_TQ_A, U_VALVE, W_A, advance, initial_state, plant_params, plant_rhs
 from hilqual.rig.physics import displacement_factor, effective_bulk_modulus, leakage_factor, viscosity_ratio
 
 from hilqual.units import gpm_to_m3_s, psi_to_pa
@@ -45,10 +44,10 @@ def test_volume_continuity_of_a_hose(rig):
     """Integrated net flow into a hose equals the stored volume change (V/beta) dp.
 
     A bench flow fills port A against a pumping motor (the shaft rings against the hose and
-    sticks at times) for 1 s; the stored volume is computed from the pressure path with the
+    sticks at times); the stored volume is computed from the pressure path with the
     bulk-modulus law, the flows from the displacement and leakage laws.  Tolerance: 0.5 % of
-    the volume that moved (the integral of |net flow|): the flows are integrated by the
-    trapezoidal rule over the integrator's second-order sub-steps.
+    the volume that moved (the integral of |net flow|): first-order sub-steps evaluated at
+    each sub-step's start.
     """
     P = plant_params(rig)
     x = initial_state(rig)
@@ -60,19 +59,15 @@ def test_volume_continuity_of_a_hose(rig):
     u[U_TQ_A] = x[TQ_A] = 12.0  # [N*m] the electric torque pushes the shaft to pump into the hose
     dx, jac, aux, scratch = np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NAUX)
     h = rig["timing.plant_substep"]
-    stages = new_stages(P, h)
-
-    def net_flow(x):
+    inflow = stored = moved = 0.0
+    for _ in range(4000):
+        plant_rhs(x, u, P, dx, jac, aux)
         mu = viscosity_ratio(x[14], P.reference_temperature, P.viscosity_coefficient)
         kd = P.displacement * displacement_factor(x[TH_A], P.tooth_count, P.displacement_ripple, P.once_per_rev)
         leak = P.leakage / mu * leakage_factor(x[TH_A], P.tooth_count, P.leakage_ripple, P.leakage_sharpness) * x[P_A]
-        return u[U_BENCH_A] - kd * x[W_A] - leak
-
-    inflow = stored = moved = 0.0
-    for _ in range(round(1.0 / h)):
-        net_before, p_before = net_flow(x), x[P_A]
-        advance(x, u, P, h, 1, dx, jac, aux, scratch, stages)
-        net = 0.5 * (net_before + net_flow(x))
+        net = u[U_BENCH_A] - kd * x[W_A] - leak
+        p_before = x[P_A]
+        advance(x, u, P, h, 1, dx, jac, aux, scratch)
         p_mid = 0.5 * (p_before + x[P_A])
         beta = effective_bulk_modulus(p_mid + P.atmospheric, P.bulk_modulus, P.air_pressure)
         inflow += net * h
