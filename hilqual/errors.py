@@ -16,6 +16,7 @@ __all__ = [
     "CatalogueError",
     "TraceError",
     "SimulationError",
+    "failure_text",
 ]
 
 
@@ -69,3 +70,14 @@ class SimulationError(HilqualError, RuntimeError):
 
     The suite reports it as an ``error`` verdict for that experiment and runs on.
     """
+
+
+def failure_text(exc: BaseException) -> str:
+    """What a run records when one task of it fails and the rest go on: ``simulation error:
+    ...`` (diverged), ``input error: ...`` (a value the task could not use) or ``unexpected
+    <type>: ...`` (anything else, a bug or a failed fit)."""
+    if isinstance(exc, SimulationError):
+        return f"simulation error: {exc}"
+    if isinstance(exc, InputError):
+        return f"input error: {exc}"
+    return f"unexpected {type(exc).__name__}: {exc}"

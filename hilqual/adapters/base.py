@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from hilqual.errors import InputError
+from hilqual.series import per_step
 
 __all__ = ["RigAdapter", "AdapterKind", "CommandProfile", "command_profile", "column_unit",
            "file_sha256", "MODE_CODES", "PORT_REFERENCE_COLUMNS", "reference_columns"]
@@ -166,19 +167,6 @@ class CommandProfile:
         return pd.DataFrame(columns)
 
 
-def _per_step(value, n: int, name: str, default: float) -> np.ndarray:
-    """One value or ``n`` samples -> float array of ``n`` (as :func:`hilqual.rig.simulate`)."""
-    if value is None:
-        return np.full(n, float(default))
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return np.full(n, float(array))
-    if array.shape != (n,):
-        raise InputError(f"expected one value or {n} samples (one per controller step), "
-                         f"got shape {array.shape}", key=name)
-    return array.copy()
-
-
 def command_profile(scenario, dt: float, default_supply_flow: float) -> CommandProfile:
     """The per-step commands of a :class:`hilqual.rig.Scenario`.
 
@@ -219,13 +207,13 @@ def command_profile(scenario, dt: float, default_supply_flow: float) -> CommandP
         if setup.mode != "off" and setup.reference is None:
             raise InputError(f"mode {setup.mode!r} needs a reference", key=f"ports.{port}.reference")
         modes[port] = setup.mode
-        references[port] = _per_step(setup.reference, n, f"ports.{port}.reference", math.nan)
-    supply = _per_step(scenario.supply_flow, n, "setup.supply_flow", default_supply_flow)
+        references[port] = per_step(setup.reference, n, f"ports.{port}.reference", math.nan)
+    supply = per_step(scenario.supply_flow, n, "setup.supply_flow", default_supply_flow)
     if scenario.supply == "off":
         supply[:] = 0.0
     return CommandProfile(
         time_s=np.arange(n) * dt, modes=modes, environment_ports=tuple(env_ports),
         references=references,
-        valve_cmd_v=_per_step(scenario.valve_command, n, "valve.command", 6.0),
-        pulse_compensation=_per_step(scenario.pulse_compensation, n, "setup.pulse_compensation", 0.0),
+        valve_cmd_v=per_step(scenario.valve_command, n, "valve.command", 6.0),
+        pulse_compensation=per_step(scenario.pulse_compensation, n, "setup.pulse_compensation", 0.0),
         supply_flow_m3_s=supply)

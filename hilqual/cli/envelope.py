@@ -16,15 +16,14 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from hilqual.cli.options import add_executor_arguments
+
     parser.add_argument("spec", type=Path, help="envelope spec TOML "
                         "(experiments/envelope/cylinder-envelope.toml)")
     parser.add_argument("--out", type=Path, default=None,
                         help="folder for summary.json and envelope.html "
                              "(default reports/envelope/<spec name>/)")
-    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
-    parser.add_argument("--scheduler", default=None, metavar="ADDR",
-                        help="Dask scheduler, e.g. tcp://host:8786 (default "
-                             "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
+    add_executor_arguments(parser)
 
 
 def run(args) -> int:

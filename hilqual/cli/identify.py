@@ -26,15 +26,14 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from hilqual.cli.options import add_executor_arguments
+
     parser.add_argument("spec", type=Path, nargs="?", default=None,
                         help="identification spec TOML (experiments/identify/*.toml)")
     parser.add_argument("--out", type=Path, default=None,
                         help="output folder (default reports/identify-<spec name>/); a folder "
                              "of the same identification is resumed")
-    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
-    parser.add_argument("--scheduler", default=None, metavar="URL",
-                        help="Dask scheduler, e.g. tcp://host:8786 (default "
-                             "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
+    add_executor_arguments(parser)
     parser.add_argument("--figures-from", type=Path, default=None, metavar="RESULTS",
                         help="make a figures file from a results.json instead (measured bands)")
     parser.add_argument("--figures-out", type=Path, default=None, metavar="FILE",

@@ -18,14 +18,13 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from hilqual.cli.options import add_executor_arguments
+
     parser.add_argument("spec", type=Path, help="sweep spec TOML (experiments/sweeps/*.toml)")
     parser.add_argument("--out", type=Path, default=None,
                         help="sweep folder (default reports/sweeps/<spec name>/); an existing "
                              "folder of the same sweep is resumed")
-    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
-    parser.add_argument("--scheduler", default=None, metavar="ADDR",
-                        help="Dask scheduler, e.g. tcp://host:8786 (default "
-                             "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
+    add_executor_arguments(parser)
     parser.add_argument("--samples", type=int, default=None,
                         help="Monte Carlo samples (per grid point), overrides the spec's")
     parser.add_argument("--seed", type=int, default=None,

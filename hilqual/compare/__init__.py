@@ -66,20 +66,11 @@ def build_comparison(run_dirs, out, *, html: bool = True, pdf: bool = True,
     """
     from hilqual.compare.content import compare_runs
     from hilqual.compare.plots import experiment_plots
-    from hilqual.report.html import write_text
+    from hilqual.report.html import write_pages
 
     comparison = compare_runs(run_dirs)
     for exp in comparison.experiments:
         comparison.plots[exp["id"]], exp["trace_problems"] = experiment_plots(
             exp["id"], comparison.runs)
     page = render_comparison(comparison, parallel=parallel)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    if html:
-        written.append(write_text(out / "compare.html", page))
-    if pdf:
-        from hilqual.report.pdf import render_pdf
-
-        written.append(render_pdf(page, out / "compare.pdf"))
-    return written
+    return write_pages(page, Path(out), "compare", html=html, pdf=pdf)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from hilqual.errors import HilqualError, InputError
 from hilqual.qualify.text import expected_text, format_value
+from hilqual.report.content import unit_reader
 from hilqual.report.run import RunData, load_run
 from hilqual.report.verdicts import DASH, OUTCOME_LABELS, fidelity_view, gate_view, seeds_text
 
@@ -68,23 +69,6 @@ def run_label(run: RunData, taken: set[str]) -> str:
     return label
 
 
-def _unit_of(run: RunData):
-    from hilqual.units import metric_unit
-
-    by_id = {e["id"]: e for e in run.experiments}
-
-    def unit(exp_id: str, metric: str) -> str:
-        entry = (by_id.get(exp_id, {}).get("metrics") or {}).get(metric)
-        if isinstance(entry, dict) and entry.get("unit"):
-            return str(entry["unit"])
-        try:
-            return metric_unit(metric)
-        except ValueError:
-            return ""
-
-    return unit
-
-
 def _column(run: RunData, label: str, color: str) -> RunColumn:
     results = run.results
     rig = results.get("rig") if isinstance(results.get("rig"), dict) else {}
@@ -97,7 +81,7 @@ def _column(run: RunData, label: str, color: str) -> RunColumn:
             "version": results.get("hilqual_version", DASH),
             "partial": "partial run" if catalogue.get("partial") else "full catalogue",
             "experiments": len(run.experiments)}
-    return RunColumn(label, color, run, meta, gate_view(results, _unit_of(run)),
+    return RunColumn(label, color, run, meta, gate_view(results, unit_reader(run)),
                      fidelity_view(results))
 
 
@@ -155,7 +139,7 @@ def _figure_rows(runs: list[RunColumn], table) -> list[dict]:
                 exp = next((e for e in col.run.experiments if e["id"] == exp_id), None)
                 crit = next((c for c in (exp or {}).get("criteria") or [] if isinstance(c, dict)
                              and c.get("figure") == fig and c.get("metric") == metric), None)
-                unit = _unit_of(col.run)(exp_id, metric or "")
+                unit = unit_reader(col.run)(exp_id, metric or "")
                 if crit is not None and expected == DASH:
                     expected = expected_text(crit.get("expected"), unit)
                 cells.append(_cell(exp, crit, unit))
@@ -204,7 +188,7 @@ def _metric_rows(runs: list[RunColumn], exp_id: str) -> list[dict]:
                 cells.append({"value": NOT_IN_RUN, "reason": ""})
                 continue
             entry = entry if isinstance(entry, dict) else {"value": entry}
-            unit = _unit_of(col.run)(exp_id, name)
+            unit = unit_reader(col.run)(exp_id, name)
             cells.append({"value": format_value(entry.get("value"), unit),
                           "reason": str(entry.get("reason") or "")})
         rows.append({"name": name, "cells": cells})

@@ -108,7 +108,7 @@ def _pressure_nrmse(trace, ideal, window) -> float:
 def run_point(context: PointContext, item: PointItem) -> PointResult:
     """Run one rig at one point and seed (see the module docstring)."""
     from hilqual.catalogue.loader import load_experiment
-    from hilqual.errors import InputError, SimulationError
+    from hilqual.errors import failure_text
     from hilqual.suite.runner import run_experiment
 
     start = time.perf_counter()
@@ -126,11 +126,7 @@ def run_point(context: PointContext, item: PointItem) -> PointResult:
         result.problems = [(p.check, p.signal) for p in run.health.problems]
         result.pressure_nrmse_pct = _pressure_nrmse(
             run.trace, _ideal_pressures(experiment, adapter), context.window)
-    except SimulationError as exc:
-        result.error = str(exc)
-    except InputError as exc:
-        result.error = f"input error: {exc}"
     except Exception as exc:  # noqa: BLE001 - one point's failure must not end the map
-        result.error = f"unexpected {type(exc).__name__}: {exc}"
+        result.error = failure_text(exc)
     result.wall_s = time.perf_counter() - start
     return result

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from hilqual.errors import HilqualError, InputError, SimulationError
+from hilqual.errors import HilqualError, failure_text
 
 __all__ = ["IdentifyContext", "Candidate", "Evaluation", "evaluate_candidate", "vector_key"]
 
@@ -124,13 +124,9 @@ def _run_points(experiment, source, figures, rig, overrides, context, perturbed)
                 run = run_experiment(spec, run_rig, seed=int(spec.seed) + seed,
                                      tables=context.tables)
                 result.metrics, result.health = run.metrics, run.health
-            except SimulationError as exc:
-                result.error = f"simulation error: {exc}"
-            except InputError as exc:
-                result.error = f"input error: {exc}"
             except (HilqualError, ArithmeticError, LookupError, RuntimeError, ValueError) as exc:
                 # one odd candidate must not end the search: it scores as errors
-                result.error = f"unexpected {type(exc).__name__}: {exc}"
+                result.error = failure_text(exc)
             results.append(result)
     return results
 

@@ -43,16 +43,9 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
         ``pdf`` asked for and WeasyPrint or Pango missing (report.html is written first).
     """
     from hilqual.report.content import build_content
-    from hilqual.report.html import plot_svgs, render_page, write_text
+    from hilqual.report.html import plot_svgs, render_page, write_pages
 
     run_dir = Path(run_dir)
     content = build_content(run_dir)
     page = render_page(content, plot_svgs(content.all_plots(), parallel=parallel))
-    out = []
-    if html:
-        out.append(write_text(run_dir / "report.html", page))
-    if pdf:
-        from hilqual.report.pdf import render_pdf
-
-        out.append(render_pdf(page, run_dir / "report.pdf"))
-    return out
+    return write_pages(page, run_dir, "report", html=html, pdf=pdf)

@@ -58,7 +58,7 @@ class ReportContent:
         return out + list(self.trends["plots"])
 
 
-def _unit_reader(run: RunData):
+def unit_reader(run: RunData):
     """``unit(experiment_id, metric)``: the unit results.json gives, else the metric's name."""
     by_id = {e["id"]: e for e in run.experiments}
 
@@ -95,7 +95,7 @@ def _verdict_rows(run: RunData, unit_of) -> tuple[list[dict], list[dict]]:
 def build_content(run_dir) -> ReportContent:
     """Gather the report of a run folder (see the module docstring)."""
     run = load_run(run_dir)
-    unit_of = _unit_reader(run)
+    unit_of = unit_reader(run)
     problems: list[str] = []
     try:
         figure_table = load_figures()

@@ -146,6 +146,22 @@ def write_text(path: Path, text: str) -> Path:
     return write_atomic(path, text)
 
 
+def write_pages(page: str, folder: Path, stem: str, *, html: bool = True,
+                pdf: bool = True) -> list[Path]:
+    """``<stem>.html`` and/or ``<stem>.pdf`` of the rendered ``page`` in ``folder`` (made if
+    missing), each written atomically; the paths written, HTML first."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    if html:
+        written.append(write_text(folder / f"{stem}.html", page))
+    if pdf:
+        from hilqual.report.pdf import render_pdf
+
+        written.append(render_pdf(page, folder / f"{stem}.pdf"))
+    return written
+
+
 def write_page(template: str, path: Path, **context) -> Path:
     """Render ``templates/<template>`` (autoescaped) into ``path`` atomically."""
     return write_text(path, _ENV.get_template(template).render(**context))

@@ -49,6 +49,7 @@ from hilqual.rig.engine import (
 from hilqual.rig.params import RigParameters
 from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B, initial_state, plant_params
 from hilqual.rig.sensors import pressure_noise
+from hilqual.series import per_step
 
 __all__ = ["PortSetup", "Scenario", "run_scenario", "control_params", "nominal_tables", "DESIGNS", "MODES",
            "PreparedRun", "prepare_run", "trace_frame", "loop_with"]
@@ -162,17 +163,6 @@ def nominal_tables(rig: RigParameters) -> Tables:
     )
 
 
-def _series(value: Any, n: int, name: str, default: float) -> np.ndarray:
-    if value is None:
-        return np.full(n, default, dtype=float)
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        return np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise InputError(f"expected one value or {n} samples (one per controller step), got shape {arr.shape}", key=name)
-    return np.ascontiguousarray(arr)
-
-
 def _supply_equilibrium(rig: RigParameters, x: np.ndarray, flow: float) -> None:
     """Start the supply near its neutral-valve steady state (bypass carrying the flow)."""
     p_gal = rig["valve.standby_pressure"] + flow / rig["valve.bypass_gain"]
@@ -202,7 +192,7 @@ def _bench(scenario: Scenario, x: np.ndarray, n: int) -> tuple[np.ndarray, np.nd
     values, supplies = [], []
     for name, flow, supply, ip in (("bench_flow_a", scenario.bench_flow_a, scenario.bench_supply_pressure_a, P_A),
                                    ("bench_flow_b", scenario.bench_flow_b, scenario.bench_supply_pressure_b, P_B)):
-        series = _series(flow, n, name, math.nan)
+        series = per_step(flow, n, name, math.nan)
         if supply is not None:
             drop = supply - x[ip]
             if not drop > 0:
@@ -285,15 +275,15 @@ def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Table
     _check_scenario(scenario)
     n = int(round(scenario.duration_s / dt))
     env = scenario.environment
-    flow_ref = _series(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
+    flow_ref = per_step(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
     x = _start_state(rig, scenario, flow_ref)
     timing = _timing(rig)
     bench_a, bench_b, bench_supply = _bench(scenario, x, n)
     inputs = StepInputs(
-        ref_a=_series(scenario.port_a.reference, n, "ports.a.reference", math.nan),
-        ref_b=_series(scenario.port_b.reference, n, "ports.b.reference", math.nan),
-        valve=_series(scenario.valve_command, n, "valve.command", 6.0),
-        pulse=_series(scenario.pulse_compensation, n, "setup.pulse_compensation", 0.0),
+        ref_a=per_step(scenario.port_a.reference, n, "ports.a.reference", math.nan),
+        ref_b=per_step(scenario.port_b.reference, n, "ports.b.reference", math.nan),
+        valve=per_step(scenario.valve_command, n, "valve.command", 6.0),
+        pulse=per_step(scenario.pulse_compensation, n, "setup.pulse_compensation", 0.0),
         flow_ref=flow_ref, bench_a=bench_a, bench_b=bench_b,
         noise=np.ascontiguousarray(pressure_noise(rig, n, dt, seed).T),
         command=np.full((n, N_COMMANDS), math.nan))
@@ -313,9 +303,11 @@ def loop_with(loop: Loop, rig: RigParameters, environment=None) -> Loop:
     return loop._replace(plant=plant_params(rig), control=control_params(rig), sensors=_sensors(rig), setup=setup)
 
 
-def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParameters, seed: int) -> pd.DataFrame:
-    """The recorded rows as the trace DataFrame (environment signals prefixed ``env_``)."""
-    trace = pd.DataFrame(out, columns=list(TRACE_COLUMNS), copy=False)
+def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParameters, seed: int,
+                columns=TRACE_COLUMNS) -> pd.DataFrame:
+    """The recorded rows as the trace DataFrame (environment signals prefixed ``env_``);
+    ``columns``: the rig's own trace columns (the servo-valve rig's differ)."""
+    trace = pd.DataFrame(out, columns=list(columns), copy=False)
     if environment is not None:
         for j, name in enumerate(environment.signal_names):
             trace[f"env_{name}"] = env_out[:, 2 + j]

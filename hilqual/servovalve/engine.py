@@ -28,7 +28,7 @@ from hilqual.rig.sensors import quantize
 from hilqual.servovalve.controllers import MODE_FLOW, MODE_PRESSURE, pressure_demand, valve_commands
 from hilqual.servovalve.physics import metered_flow
 from hilqual.servovalve.plant import (
-    NAUX, NU, NX, P_A, P_B, P_GAL, RC_A, RC_B, RM_A, RM_B, SPOOL, U_PUMP, U_S_A, U_VALVE,
+    NAUX, NU, NX, P_A, P_GAL, RC_A, RM_A, SPOOL, U_PUMP, U_S_A, U_VALVE,
     X_PPORT_A, X_PPORT_B, X_Q_A, X_Q_B, X_QS_A, X_QS_B, advance,
 )
 

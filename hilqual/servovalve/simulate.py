@@ -27,6 +27,8 @@ from hilqual.errors import InputError, SimulationError
 from hilqual.rig.physics import viscosity_ratio
 from hilqual.rig.plant import plant_params
 from hilqual.rig.sensors import pressure_noise
+from hilqual.rig.simulate import trace_frame
+from hilqual.series import per_step
 from hilqual.servovalve.controllers import MODE_FLOW, MODE_OFF, MODE_PRESSURE, ServoControl
 from hilqual.servovalve.engine import MAX_SIGNALS, TRACE_COLUMNS, run_compiled
 from hilqual.servovalve.plant import COMP_A, COMP_B, NX, P_A, P_B, P_GAL, RC_A, RC_B, ServoParams
@@ -113,18 +115,6 @@ def control_params(rig, temperature_c: float | None = None) -> ServoControl:
         displacement=rig["gear_motor.displacement"])
 
 
-def _series(value, n: int, name: str, default: float) -> np.ndarray:
-    if value is None:
-        return np.full(n, float(default))
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return np.full(n, float(array))
-    if array.shape != (n,):
-        raise InputError(f"expected one value or {n} samples (one per controller step), got "
-                         f"shape {array.shape}", key=name)
-    return np.ascontiguousarray(array)
-
-
 def _mode(port, env, index: int) -> tuple[int, bool]:
     name = f"ports.{'ab'[index]}"
     if port.mode == "environment":
@@ -201,7 +191,7 @@ def simulate(rig, scenario, seed: int = 0) -> pd.DataFrame:
     env = scenario.environment
     (mode_a, env_a), (mode_b, env_b) = (_mode(scenario.port_a, env, 0),
                                         _mode(scenario.port_b, env, 1))
-    pump = _series(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
+    pump = per_step(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
     if scenario.supply == "off":
         pump[:] = 0.0
     x = _initial_state(rig, scenario, float(pump[0]))
@@ -217,21 +207,16 @@ def simulate(rig, scenario, seed: int = 0) -> pd.DataFrame:
         np.array([_meter_coefficient(rig), rig["flow_meter.zero_offset"],
                   rig["flow_meter.transition_pressure"]]),
         np.array([mode_a, mode_b], dtype=np.int64), np.array([env_a, env_b]),
-        _series(scenario.port_a.reference, n, "ports.a.reference", math.nan),
-        _series(scenario.port_b.reference, n, "ports.b.reference", math.nan),
-        _series(scenario.valve_command, n, "valve.command", 6.0), pump, ports, meters,
+        per_step(scenario.port_a.reference, n, "ports.a.reference", math.nan),
+        per_step(scenario.port_b.reference, n, "ports.b.reference", math.nan),
+        per_step(scenario.valve_command, n, "valve.command", 6.0), pump, ports, meters,
         max(1, int(round(rig["servo_supply.starved_time"] / dt))), env_kind, env_params,
         env_state, out, env_out, starved)
     if status >= 0:
         raise SimulationError(f"the simulation diverged at t = {status * dt:.3f} s "
                               "(non-finite plant state)")
     _raise_if_starved(rig, starved, dt)
-    trace = pd.DataFrame(out, columns=list(TRACE_COLUMNS), copy=False)
-    if env is not None:
-        for j, name in enumerate(env.signal_names):
-            trace[f"env_{name}"] = env_out[:, 2 + j]
-    trace.attrs.update({"rig": rig.name, "rig_sha256": rig.sha256, "seed": int(seed)})
-    return trace
+    return trace_frame(out, env_out, env, rig, seed, columns=TRACE_COLUMNS)
 
 
 def _raise_if_starved(rig, starved: np.ndarray, dt: float) -> None:

@@ -28,7 +28,7 @@ import numpy as np
 
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
-from hilqual.errors import InputError, SimulationError
+from hilqual.errors import failure_text
 from hilqual.fileio import atomic_file, write_atomic
 from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable
@@ -214,12 +214,8 @@ def run_task(task: Task) -> TaskResult:
                 written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
                 if written:
                     result.frequency_responses.append(written)
-    except SimulationError as exc:
-        result.error = f"simulation error: {exc}"
-    except InputError as exc:
-        result.error = f"input error: {exc}"
     except Exception as exc:  # noqa: BLE001 - one experiment's failure must not end the suite
-        result.error = f"unexpected {type(exc).__name__}: {exc}"
+        result.error = failure_text(exc)
     result.wall_s = time.perf_counter() - start
     return result
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hilqual.errors import InputError, SimulationError
+from hilqual.errors import failure_text
 from hilqual.sweep.sampling import Sample
 
 __all__ = ["SweepCriterion", "SweepContext", "SampleResult", "run_sample"]
@@ -149,14 +149,10 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
             result.metrics[name] = float(measurement.value) if finite else None
             if measurement.reason:
                 result.reasons[name] = measurement.reason
-    except SimulationError as exc:
-        result.error = f"simulation error: {exc}"
-    except InputError as exc:
-        result.error = f"input error: {exc}"
     except Exception as exc:  # noqa: BLE001 - one odd sample must not end a 1000-sample sweep
         # a failed fit, a singular matrix: recorded, counted in the summary's errors, and it
         # fails every criterion
-        result.error = f"unexpected {type(exc).__name__}: {exc}"
+        result.error = failure_text(exc)
     _evaluate(context, result)
     result.wall_s = time.perf_counter() - start
     return result
