@@ -25,10 +25,17 @@ __all__ = ["check_rig_keys", "check_experiment_keys", "check_out_folder", "check
 RUN_SUBFOLDERS = ("traces",)
 
 
-def _rig_keys() -> dict[str, tuple[str, ...]]:
+def _rig_keys(rig_file: str | Path | None = None) -> dict[str, tuple[str, ...]]:
+    """section -> keys a ``--set`` may name on ``rig_file``: the twin's schema; a servo-valve
+    rig file's own sections besides (its bench -- valve, hoses, oil, sensors -- is the twin's)."""
     from hilqual.rig.params import RIG_SCHEMA
+    from hilqual.servovalve.params import SERVO_SCHEMA, is_servo_rig_file
 
-    return {section: tuple(keys) for section, keys in RIG_SCHEMA.items()}
+    keys = {section: tuple(names) for section, names in RIG_SCHEMA.items()}
+    if rig_file is not None and is_servo_rig_file(rig_file):
+        for section, names in SERVO_SCHEMA.items():
+            keys[section] = tuple(dict.fromkeys((*keys.get(section, ()), *names)))
+    return keys
 
 
 def _close(word: str, choices, cutoff: float = 0.5) -> str | None:
@@ -44,7 +51,7 @@ def _guess(word: str, choices, cutoff: float = 0.5) -> str:
 def _unknown_rig_key(key: str, rig_file: str | Path,
                      experiment_keys: tuple[str, ...] = ()) -> RigFileError:
     """``experiment_keys``: the experiment's own keys of a section both have (``valve``)."""
-    sections = _rig_keys()
+    sections = _rig_keys(rig_file)
     section, _, name = key.partition(".")
     everything = [f"{s}.{k}" for s, keys in sections.items() for k in keys]
     if section in sections:
@@ -70,7 +77,7 @@ def check_rig_keys(rig_overrides: Mapping[str, Any], rig_file: str | Path) -> No
     RigFileError
         Naming the rig file, the key, a close match and the valid keys of its section.
     """
-    sections = _rig_keys()
+    sections = _rig_keys(rig_file)
     for key in rig_overrides:
         section, _, name = key.partition(".")
         if name not in sections.get(section, ()):
@@ -101,7 +108,7 @@ def check_experiment_keys(experiment_overrides: Mapping[str, Any], rig_file: str
     ------
     RigFileError, InputError
     """
-    sections, known = _rig_keys(), _experiment_sections()
+    sections, known = _rig_keys(rig_file), _experiment_sections()
     for key in experiment_overrides:
         top, _, rest = key.partition(".")
         sub = rest.partition(".")[0]
