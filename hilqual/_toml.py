@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
+from typing import Any, Callable, Collection, Mapping
 
 from hilqual.errors import InputError
 
-__all__ = ["read_toml"]
+__all__ = ["read_toml", "section_table"]
 
 
 def read_toml(path: str | Path, *, what: str, error: type[InputError] = InputError) -> dict:
@@ -43,3 +44,21 @@ def read_toml(path: str | Path, *, what: str, error: type[InputError] = InputErr
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(f"TOML syntax error: {exc}", file=str(path)) from None
+
+
+def section_table(raw: Mapping[str, Any], section: str, keys: Collection[str], file: str, *,
+                  error: type[InputError] = InputError,
+                  unknown: Callable[[str], str] = lambda dotted: "unknown key") -> Mapping:
+    """The ``[section]`` table of a parsed file whose sections must all be present and hold
+    only ``keys``.
+
+    Raises ``error`` naming ``file`` and the key: "missing section", or ``unknown(dotted)``
+    for a key the section does not have (a did-you-mean, where the caller has one).
+    """
+    table = raw.get(section)
+    if not isinstance(table, Mapping):
+        raise error("missing section", file=file, key=section)
+    for key in table:
+        if key not in keys:
+            raise error(unknown(f"{section}.{key}"), file=file, key=f"{section}.{key}")
+    return table

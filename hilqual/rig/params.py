@@ -24,7 +24,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from hilqual._toml import read_toml
+from hilqual._toml import read_toml, section_table
 from hilqual.errors import RigFileError
 from hilqual.uncertain import Uncertain, parse_uncertain
 from hilqual.units import quantity_problem
@@ -316,12 +316,7 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
         if section != "meta" and section not in RIG_SCHEMA:
             raise RigFileError("unknown section", file=file, key=section)
     for section, specs in RIG_SCHEMA.items():
-        table = raw.get(section)
-        if not isinstance(table, Mapping):
-            raise RigFileError("missing section", file=file, key=section)
-        for key in table:
-            if key not in specs:
-                raise RigFileError("unknown key", file=file, key=f"{section}.{key}")
+        table = section_table(raw, section, specs, file, error=RigFileError)
         values[section] = {}
         for key, spec in specs.items():
             dotted = f"{section}.{key}"

@@ -24,7 +24,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from hilqual._toml import read_toml
+from hilqual._toml import read_toml, section_table
 from hilqual.errors import RigFileError
 from hilqual.paths import RIGS_DIR
 from hilqual.units import quantity_problem
@@ -245,12 +245,7 @@ def _bench_path(raw: Mapping, path: Path) -> Path:
 def _parse_sections(raw: Mapping, file: str):
     values, sources, texts, fitted = {}, {}, {}, {}
     for section, specs in SERVO_SCHEMA.items():
-        table = raw.get(section)
-        if not isinstance(table, Mapping):
-            raise RigFileError("missing section", file=file, key=section)
-        for key in table:
-            if key not in specs:
-                raise RigFileError(_unknown(f"{section}.{key}"), file=file, key=f"{section}.{key}")
+        table = section_table(raw, section, specs, file, error=RigFileError, unknown=_unknown)
         values[section] = {}
         for key, (unit, bounds, meaning) in specs.items():
             dotted = f"{section}.{key}"
