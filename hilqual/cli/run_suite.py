@@ -3,6 +3,8 @@
 Exit codes (DESIGN §9): 0 every required verdict passes and nothing regressed; 1 a required
 verdict fails (or errs) or a metric regressed against the baseline; 2 usage or input error.
 Required = figures of kind ``requirement`` (all fidelity figures too with ``--strict``).
+``--linear`` (here and in ``hilqual run``) adds each experiment's linear analysis to its
+results.json entry (``linear_analysis``, docs/RESULTS.md); it changes no verdict.
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ def add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--history-wait", type=float, default=None, metavar="SECONDS",
                         help="how long a history locked by another process is waited for "
                              "(default 30); a run that cannot be recorded fails the gate")
+    parser.add_argument("--linear", action="store_true",
+                        help="also each experiment's linear analysis (modes, motor-hose "
+                             "damping, margins; twin rigs only; ~3-21 s each) into "
+                             "results.json and the report")
     add_verbosity(parser)
 
 
@@ -87,7 +93,8 @@ def options_from(args, **extra):
     return SessionOptions(catalogue=args.catalogue, out=args.out,
                           seeds=parse_seeds(args.seeds, args.seed), rig=args.rig,
                           sets=parse_set_pairs(args.sets), history=args.history,
-                          figures=args.figures, **extra)
+                          figures=args.figures, linear=getattr(args, "linear", False),
+                          **extra)
 
 
 def _build_reports(run_dir: Path, progress) -> list[Path]:

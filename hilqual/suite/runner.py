@@ -12,6 +12,12 @@ metrics, and returns what it measured.  Any exception of one task becomes that t
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
 what ``--jobs 1`` gives.
+
+A *linear task* (``run-suite --linear``) is an experiment's linear analysis: the document of
+:func:`hilqual.analysis.summary.analysis_document` at the experiment's first sweep point and
+the run's first seed, on the rig and scenario its first task runs (:func:`plan_linear_tasks`,
+:func:`run_linear_task`).  It runs on the same executor as the tasks (``run_tasks`` takes
+both), simulates on its own, and so changes neither the tasks' seeds nor their results.
 """
 
 from __future__ import annotations
@@ -39,7 +45,12 @@ from hilqual.catalogue.scenario import build_scenario
 from hilqual.rig import Scenario, load_rig, simulate
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
-           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace",
+           "LinearTask", "LinearResult", "plan_linear_tasks", "run_linear_task",
+           "NOT_TWIN_ERROR"]
+
+#: the linear analysis's error on a rig that is not the twin (``{kind}``: the adapter kind)
+NOT_TWIN_ERROR = "the linear analysis needs the twin's compiled step (rig kind {kind})"
 
 
 @dataclass(frozen=True)
@@ -79,6 +90,37 @@ class TaskResult:
     trace: str | None = None
     frequency_responses: list[dict] = field(default_factory=list)
     citations: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class LinearTask:
+    """An experiment's linear analysis, as plain values a worker can receive.
+
+    The values of the experiment's first task (point 0, the run's first seed): ``seed`` is
+    the experiment's own seed plus that run seed, ``point_values`` the sweep point's values.
+    """
+
+    experiment_id: str
+    source: str
+    point: int
+    point_values: Mapping[str, Any]
+    experiment_overrides: Mapping[str, Any]
+    rig_path: str
+    rig_overrides: Mapping[str, Any]
+    seed: int
+
+
+@dataclass
+class LinearResult:
+    """The analysis document of a linear task, or ``{"error": text}``; ``wall_s`` [s]."""
+
+    experiment_id: str
+    document: dict[str, Any]
+    wall_s: float = 0.0
+
+    @property
+    def error(self) -> str | None:
+        return self.document.get("error")
 
 
 @dataclass(frozen=True)
@@ -168,6 +210,46 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
     return tasks
 
 
+def plan_linear_tasks(tasks: list[Task]) -> list[LinearTask]:
+    """One linear task per experiment of ``tasks``: its first task's (point 0, first seed)."""
+    first: dict[str, Task] = {}
+    for task in tasks:
+        first.setdefault(task.experiment_id, task)
+    return [LinearTask(t.experiment_id, t.source, t.point, dict(t.point_values),
+                       dict(t.experiment_overrides), t.rig_path, dict(t.rig_overrides), t.seed)
+            for t in first.values()]
+
+
+def _linear_document(task: LinearTask) -> dict[str, Any]:
+    """The analysis of ``task`` at the experiment's default time, or the not-the-twin error."""
+    from hilqual.adapters import make_adapter
+    from hilqual.analysis.summary import analysis_document, default_time
+    from hilqual.rig import calibrated_tables
+
+    adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
+    if adapter.kind != "twin":
+        return {"error": NOT_TWIN_ERROR.format(kind=adapter.kind)}
+    experiment = load_experiment(task.source, overrides=task.experiment_overrides)
+    rig = adapter.parameters
+    document = analysis_document(experiment, rig, build_scenario(experiment, rig),
+                                 at=default_time(experiment), tables=calibrated_tables(rig),
+                                 seed=task.seed)
+    if task.point_values:
+        document["sweep_point"] = {"index": task.point, "values": dict(task.point_values)}
+    return document
+
+
+def run_linear_task(task: LinearTask) -> LinearResult:
+    """Run one linear task.  Never raises for an analysis problem: an exception becomes the
+    document ``{"error": "<type>: <message>"}``."""
+    start = time.perf_counter()
+    try:
+        document = _linear_document(task)
+    except Exception as exc:  # noqa: BLE001 - one analysis's failure must not end the suite
+        document = {"error": f"{type(exc).__name__}: {exc}"}
+    return LinearResult(task.experiment_id, document, time.perf_counter() - start)
+
+
 def _frequency_response_file(trace_path: str, spec, measurement: Measurement) -> dict | None:
     """Write a chirp metric's frequency response beside the trace (for the report)."""
     result = measurement.detail
@@ -233,15 +315,32 @@ def write_trace(trace, path: str | Path) -> None:
                    header=",".join(trace.columns), comments="")
 
 
-def _run_task_item(context, task: Task) -> TaskResult:
+def _run_task_item(context, task: Task | LinearTask) -> TaskResult | LinearResult:
     """The executors' calling form (a shared context, an item): the suite has no context."""
-    return run_task(task)
+    return run_linear_task(task) if isinstance(task, LinearTask) else run_task(task)
 
 
-def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
-              scheduler: str | None = None) -> list[TaskResult]:
+def _key(item) -> tuple:
+    """What identifies a task or a linear task (and their results) within one run."""
+    if isinstance(item, (LinearTask, LinearResult)):
+        return ("linear", item.experiment_id)
+    return (item.experiment_id, item.point, item.run_seed)
+
+
+def _not_finished(task, why: str):
+    """The result of a task (or linear task) that a dead worker left without one."""
+    if isinstance(task, LinearTask):
+        return LinearResult(task.experiment_id, {"error": why})
+    return TaskResult(task.experiment_id, task.point, task.run_seed, error=why)
+
+
+def run_tasks(tasks: list, jobs: int = 1, progress=None,
+              scheduler: str | None = None) -> list:
     """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
     in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
+
+    ``tasks`` may hold :class:`LinearTask` items among the :class:`Task` ones (``--linear``):
+    each gives its :class:`LinearResult` at its place.
 
     ``progress(task, result)`` is called as each task ends (in completion order).  The
     longest tasks go first, which keeps the workers busy to the end.  A worker process that
@@ -253,12 +352,12 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
     from hilqual.executors import make_executor
 
     executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
-    index = {(t.experiment_id, t.point, t.run_seed): i for i, t in enumerate(tasks)}
+    index = {_key(t): i for i, t in enumerate(tasks)}
     order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
-    results: list[TaskResult | None] = [None] * len(tasks)
+    results: list = [None] * len(tasks)
     try:
         for result in executor.imap_unordered(_run_task_item, None, order):
-            i = index[(result.experiment_id, result.point, result.run_seed)]
+            i = index[_key(result)]
             results[i] = result
             if progress:
                 progress(tasks[i], result)
@@ -266,9 +365,8 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
         getattr(executor, "abort", executor.close)()
         for i, task in enumerate(tasks):
             if results[i] is None:
-                results[i] = TaskResult(task.experiment_id, task.point, task.run_seed,
-                                        error=f"not run to its end: a worker process died "
-                                              f"({type(exc).__name__}: {exc})")
+                results[i] = _not_finished(task, f"not run to its end: a worker process "
+                                                 f"died ({type(exc).__name__}: {exc})")
                 if progress:
                     progress(task, results[i])
         return results  # type: ignore[return-value]
@@ -279,7 +377,7 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
     return results  # type: ignore[return-value]
 
 
-def _cost(task: Task) -> float:
+def _cost(task: Task | LinearTask) -> float:
     """Longest first keeps both workers busy to the end (duration is read cheaply)."""
     try:
         import tomllib
