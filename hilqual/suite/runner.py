@@ -11,13 +11,8 @@ experiment, writes the trace CSV (first seed only) and the frequency responses o
 metrics, and returns what it measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
-what ``--jobs 1`` gives.
-
-A *linear task* (``run-suite --linear``) is an experiment's linear analysis: the document of
-:func:`hilqual.analysis.summary.analysis_document` at the experiment's first sweep point and
-the run's first seed, on the rig and scenario its first task runs (:func:`plan_linear_tasks`,
-:func:`run_linear_task`).  It runs on the same executor as the tasks (``run_tasks`` takes
-both), simulates on its own, and so changes neither the tasks' seeds nor their results.
+what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
+among them, on the same executor.
 """
 
 from __future__ import annotations
@@ -43,14 +38,10 @@ from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
 from hilqual.catalogue.scenario import build_scenario
 from hilqual.rig import Scenario, load_rig, simulate
+from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
-           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace",
-           "LinearTask", "LinearResult", "plan_linear_tasks", "run_linear_task",
-           "NOT_TWIN_ERROR"]
-
-#: the linear analysis's error on a rig that is not the twin (``{kind}``: the adapter kind)
-NOT_TWIN_ERROR = "the linear analysis needs the twin's compiled step (rig kind {kind})"
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
 
 
 @dataclass(frozen=True)
@@ -90,37 +81,6 @@ class TaskResult:
     trace: str | None = None
     frequency_responses: list[dict] = field(default_factory=list)
     citations: list[str] = field(default_factory=list)
-
-
-@dataclass(frozen=True)
-class LinearTask:
-    """An experiment's linear analysis, as plain values a worker can receive.
-
-    The values of the experiment's first task (point 0, the run's first seed): ``seed`` is
-    the experiment's own seed plus that run seed, ``point_values`` the sweep point's values.
-    """
-
-    experiment_id: str
-    source: str
-    point: int
-    point_values: Mapping[str, Any]
-    experiment_overrides: Mapping[str, Any]
-    rig_path: str
-    rig_overrides: Mapping[str, Any]
-    seed: int
-
-
-@dataclass
-class LinearResult:
-    """The analysis document of a linear task, or ``{"error": text}``; ``wall_s`` [s]."""
-
-    experiment_id: str
-    document: dict[str, Any]
-    wall_s: float = 0.0
-
-    @property
-    def error(self) -> str | None:
-        return self.document.get("error")
 
 
 @dataclass(frozen=True)
@@ -210,46 +170,6 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
     return tasks
 
 
-def plan_linear_tasks(tasks: list[Task]) -> list[LinearTask]:
-    """One linear task per experiment of ``tasks``: its first task's (point 0, first seed)."""
-    first: dict[str, Task] = {}
-    for task in tasks:
-        first.setdefault(task.experiment_id, task)
-    return [LinearTask(t.experiment_id, t.source, t.point, dict(t.point_values),
-                       dict(t.experiment_overrides), t.rig_path, dict(t.rig_overrides), t.seed)
-            for t in first.values()]
-
-
-def _linear_document(task: LinearTask) -> dict[str, Any]:
-    """The analysis of ``task`` at the experiment's default time, or the not-the-twin error."""
-    from hilqual.adapters import make_adapter
-    from hilqual.analysis.summary import analysis_document, default_time
-    from hilqual.rig import calibrated_tables
-
-    adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
-    if adapter.kind != "twin":
-        return {"error": NOT_TWIN_ERROR.format(kind=adapter.kind)}
-    experiment = load_experiment(task.source, overrides=task.experiment_overrides)
-    rig = adapter.parameters
-    document = analysis_document(experiment, rig, build_scenario(experiment, rig),
-                                 at=default_time(experiment), tables=calibrated_tables(rig),
-                                 seed=task.seed)
-    if task.point_values:
-        document["sweep_point"] = {"index": task.point, "values": dict(task.point_values)}
-    return document
-
-
-def run_linear_task(task: LinearTask) -> LinearResult:
-    """Run one linear task.  Never raises for an analysis problem: an exception becomes the
-    document ``{"error": "<type>: <message>"}``."""
-    start = time.perf_counter()
-    try:
-        document = _linear_document(task)
-    except Exception as exc:  # noqa: BLE001 - one analysis's failure must not end the suite
-        document = {"error": f"{type(exc).__name__}: {exc}"}
-    return LinearResult(task.experiment_id, document, time.perf_counter() - start)
-
-
 def _frequency_response_file(trace_path: str, spec, measurement: Measurement) -> dict | None:
     """Write a chirp metric's frequency response beside the trace (for the report)."""
     result = measurement.detail
@@ -321,26 +241,24 @@ def _run_task_item(context, task: Task | LinearTask) -> TaskResult | LinearResul
 
 
 def _key(item) -> tuple:
-    """What identifies a task or a linear task (and their results) within one run."""
+    """What names a task or a linear task (and its result) within one run."""
     if isinstance(item, (LinearTask, LinearResult)):
         return ("linear", item.experiment_id)
     return (item.experiment_id, item.point, item.run_seed)
 
 
-def _not_finished(task, why: str):
-    """The result of a task (or linear task) that a dead worker left without one."""
+def _not_finished(task: Task | LinearTask, why: str) -> TaskResult | LinearResult:
+    """The error result of a task (or linear task) that a dead worker left without one."""
     if isinstance(task, LinearTask):
         return LinearResult(task.experiment_id, {"error": why})
     return TaskResult(task.experiment_id, task.point, task.run_seed, error=why)
 
 
-def run_tasks(tasks: list, jobs: int = 1, progress=None,
-              scheduler: str | None = None) -> list:
+def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None = None) -> list:
     """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
-    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
-
-    ``tasks`` may hold :class:`LinearTask` items among the :class:`Task` ones (``--linear``):
-    each gives its :class:`LinearResult` at its place.
+    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.  ``tasks`` may hold
+    :class:`~hilqual.suite.linear.LinearTask` items among the :class:`Task` ones: each gives
+    its :class:`~hilqual.suite.linear.LinearResult` at its place.
 
     ``progress(task, result)`` is called as each task ends (in completion order).  The
     longest tasks go first, which keeps the workers busy to the end.  A worker process that

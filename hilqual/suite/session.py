@@ -9,14 +9,8 @@ Each experiment runs at every seed of the run (``seeds``, default 0, 1, 2): its 
 plus each.  A criterion passes only when it passes at every seed.  The twin's rigs are
 calibrated once in this process before the tasks run; a rig whose calibration raises makes
 each of its experiments an error verdict with the exception's type and message, and the
-rest of the suite runs.
-
-With ``linear`` (``--linear``) each experiment's linear analysis (its first sweep point at the
-run's first seed; :func:`hilqual.suite.runner.run_linear_task`) runs as a task on the same
-executor and goes into its entry as ``linear_analysis``: the analysis document, or
-``{"error": text}`` when it raised, the rig is not the twin or its calibration failed.  The
-analysis simulates on its own: the runs, their seeds, metrics and verdicts are the same with
-and without it.
+rest of the suite runs.  With ``linear`` each experiment's linear analysis runs as one more
+task and goes into its entry (:mod:`hilqual.suite.linear`).
 
 **The order of the final writes** (all inside :func:`hilqual.interrupts.deferred_signals`:
 SIGINT/SIGTERM arriving then are held and raised after the last one, so an interruption
@@ -58,10 +52,9 @@ from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
-from hilqual.suite import checks, describe
+from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.describe import fitted_by_experiment
-from hilqual.suite.runner import (LinearResult, TaskResult, plan_linear_tasks, plan_tasks,
-                                  prepare_rig, run_tasks)
+from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 from hilqual.paths import DEFAULT_CATALOGUE
 
@@ -91,7 +84,7 @@ class SessionOptions:
     strict: bool = False
     record: bool = True
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
-    linear: bool = False             # each experiment's linear analysis (run-suite --linear)
+    linear: bool = False             # each experiment's linear analysis (--linear)
 
 
 class RunNotWritten(HilqualError):
@@ -331,58 +324,41 @@ def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
     return failed
 
 
-def _rig_key(task) -> tuple:
-    return (task.rig_path, tuple(sorted(task.rig_overrides.items())))
-
-
-def _tick_of(progress, total: int):
-    """The runner's progress callback: a count per task, a stage line per linear analysis."""
+def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
+    """Calibrate the twin once per rig, then run every task and linear task on the executor:
+    task results in task order (an error result where the rig's calibration failed) and
+    {experiment id: linear analysis}."""
+    failed = _prepare_rigs(plan, progress)
+    linear = linear_tasks.plan_linear_tasks(plan.tasks) if plan.options.linear else []
+    key = {id(t): (t.rig_path, tuple(sorted(t.rig_overrides.items())))
+           for t in [*plan.tasks, *linear]}
+    runnable = [t for t in [*plan.tasks, *linear] if key[id(t)] not in failed]
     done = [0]
 
     def _tick(task, result):
-        if isinstance(result, LinearResult):
-            state = f"error: {result.error}" if result.error else "done"
-            _stage(progress, f"linear analysis of {task.experiment_id}: {state} "
-                             f"({result.wall_s:.1f} s)")
-            return
         done[0] += 1
         if progress:
-            progress(task, result, done[0], total)
+            progress(task, result, done[0], len(plan.tasks))
 
-    return _tick
-
-
-def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
-    """Calibrate the twin once per rig, then run every task (and with ``--linear`` every
-    experiment's linear analysis) on the executor: the task results in task order (a task
-    whose rig could not be calibrated is an error result) and {experiment id: analysis
-    document or ``{"error": text}``}."""
-    failed = _prepare_rigs(plan, progress)
-    linear = plan_linear_tasks(plan.tasks) if plan.options.linear else []
-    runnable = [t for t in plan.tasks if _rig_key(t) not in failed]
-    runnable_linear = [t for t in linear if _rig_key(t) not in failed]
-    tick = _tick_of(progress, len(plan.tasks))
-    items = runnable + runnable_linear
-    results = iter(run_tasks(items, jobs=max(1, plan.options.jobs), progress=tick,
-                             scheduler=plan.options.scheduler) if items else [])
+    ticks = linear_tasks.with_linear_stages(_tick, lambda text: _stage(progress, text))
+    results = iter(run_tasks(runnable, jobs=max(1, plan.options.jobs), progress=ticks,
+                             scheduler=plan.options.scheduler) if runnable else [])
     out = []
     for task in plan.tasks:
-        if _rig_key(task) in failed:
+        if key[id(task)] in failed:
             result = TaskResult(task.experiment_id, task.point, task.run_seed,
-                                error=failed[_rig_key(task)])
-            tick(task, result)
+                                error=failed[key[id(task)]])
+            _tick(task, result)
             out.append(result)
         else:
             out.append(next(results))
-    documents = {r.experiment_id: r.document for r in results}
-    documents.update({t.experiment_id: {"error": failed[_rig_key(t)]}
-                      for t in linear if _rig_key(t) in failed})
-    return out, documents
+    not_run = {t.experiment_id: failed.get(key[id(t)]) for t in linear}
+    return out, results_io.clean(linear_tasks.linear_documents(linear, results, not_run))
 
 
-def _document(plan: _Plan, task_results, started_at: str, linear: dict[str, dict] | None = None):
+def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: str):
     """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document
-    (each experiment entry with its ``linear_analysis`` when ``linear`` has one)."""
+    (with each experiment's ``linear`` analysis)."""
     options = plan.options
     outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
                                     fitted=fitted_by_experiment(plan.experiments, plan.adapter),
@@ -399,9 +375,7 @@ def _document(plan: _Plan, task_results, started_at: str, linear: dict[str, dict
         strict=options.strict, exit_code=exit_code,
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
-    for entry in document["experiments"]:
-        if linear and entry["id"] in linear:
-            entry["linear_analysis"] = results_io.clean(linear[entry["id"]])
+    linear_tasks.add_linear(document, linear)
     return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
                          plan.baseline)
 
@@ -454,8 +428,7 @@ def run_session(options: SessionOptions,
     with terminate_as_interrupt():
         plan = _plan(options)
         started_at = _now()
-        task_results, linear = _execute(plan, progress)
-        result = _document(plan, task_results, started_at, linear)
+        result = _document(plan, *_execute(plan, progress), started_at)
         with deferred_signals(notify=_interrupt_noted, reraise=False) as noted:
             _record(result, options)
             _write(result)

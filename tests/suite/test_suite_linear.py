@@ -21,8 +21,8 @@ from hilqual.cli import main
 from hilqual.paths import DEFAULT_CATALOGUE
 from hilqual.qualify.figures import load_figures
 from hilqual.report import build_reports
-from hilqual.suite.runner import (NOT_TWIN_ERROR, LinearTask, plan_linear_tasks, plan_tasks,
-                                  run_linear_task)
+from hilqual.suite.linear import NOT_TWIN_ERROR, LinearTask, plan_linear_tasks, run_linear_task
+from hilqual.suite.runner import plan_tasks
 from suite_helpers import hilqual as hilqual_cli
 
 EXPERIMENT = "Z2-pressure-steps-zero-flow"
@@ -110,10 +110,12 @@ def test_failing_analysis_is_the_entrys_error(tmp_path, monkeypatch, capsys):
 
     monkeypatch.setattr(summary_module, "analysis_document", broken)
     code, entry = _run_in_process(tmp_path, "linear", "--linear")
-    assert entry["linear_analysis"] == {"error": "RuntimeError: no operating point here"}
+    # the suite's task-error form (hilqual.errors.failure_text)
+    assert entry["linear_analysis"] == {"error": "unexpected RuntimeError: no operating point here"}
     assert code == plain_code
     assert _verdicts(entry) == _verdicts(plain)
-    assert "linear analysis of S3-speed-step: error: RuntimeError" in capsys.readouterr().err
+    assert ("linear analysis of S3-speed-step: error: unexpected RuntimeError"
+            in capsys.readouterr().err)
 
 
 def test_a_rig_that_is_not_the_twin_is_the_entrys_error(monkeypatch):
