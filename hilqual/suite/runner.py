@@ -11,7 +11,8 @@ experiment, writes the trace CSV (first seed only) and the frequency responses o
 metrics, and returns what it measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
-what ``--jobs 1`` gives.
+what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
+among them, on the same executor.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
 from hilqual.catalogue.scenario import build_scenario
 from hilqual.rig import Scenario, load_rig, simulate
+from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
            "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
@@ -233,15 +235,30 @@ def write_trace(trace, path: str | Path) -> None:
                    header=",".join(trace.columns), comments="")
 
 
-def _run_task_item(context, task: Task) -> TaskResult:
+def _run_task_item(context, task: Task | LinearTask) -> TaskResult | LinearResult:
     """The executors' calling form (a shared context, an item): the suite has no context."""
-    return run_task(task)
+    return run_linear_task(task) if isinstance(task, LinearTask) else run_task(task)
 
 
-def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
-              scheduler: str | None = None) -> list[TaskResult]:
+def _key(item) -> tuple:
+    """What names a task or a linear task (and its result) within one run."""
+    if isinstance(item, (LinearTask, LinearResult)):
+        return ("linear", item.experiment_id)
+    return (item.experiment_id, item.point, item.run_seed)
+
+
+def _not_finished(task: Task | LinearTask, why: str) -> TaskResult | LinearResult:
+    """The error result of a task (or linear task) that a dead worker left without one."""
+    if isinstance(task, LinearTask):
+        return LinearResult(task.experiment_id, {"error": why})
+    return TaskResult(task.experiment_id, task.point, task.run_seed, error=why)
+
+
+def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None = None) -> list:
     """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
-    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.
+    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.  ``tasks`` may hold
+    :class:`~hilqual.suite.linear.LinearTask` items among the :class:`Task` ones: each gives
+    its :class:`~hilqual.suite.linear.LinearResult` at its place.
 
     ``progress(task, result)`` is called as each task ends (in completion order).  The
     longest tasks go first, which keeps the workers busy to the end.  A worker process that
@@ -253,12 +270,12 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
     from hilqual.executors import make_executor
 
     executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
-    index = {(t.experiment_id, t.point, t.run_seed): i for i, t in enumerate(tasks)}
+    index = {_key(t): i for i, t in enumerate(tasks)}
     order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
-    results: list[TaskResult | None] = [None] * len(tasks)
+    results: list = [None] * len(tasks)
     try:
         for result in executor.imap_unordered(_run_task_item, None, order):
-            i = index[(result.experiment_id, result.point, result.run_seed)]
+            i = index[_key(result)]
             results[i] = result
             if progress:
                 progress(tasks[i], result)
@@ -266,9 +283,8 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
         getattr(executor, "abort", executor.close)()
         for i, task in enumerate(tasks):
             if results[i] is None:
-                results[i] = TaskResult(task.experiment_id, task.point, task.run_seed,
-                                        error=f"not run to its end: a worker process died "
-                                              f"({type(exc).__name__}: {exc})")
+                results[i] = _not_finished(task, f"not run to its end: a worker process "
+                                                 f"died ({type(exc).__name__}: {exc})")
                 if progress:
                     progress(task, results[i])
         return results  # type: ignore[return-value]
@@ -279,7 +295,7 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress=None,
     return results  # type: ignore[return-value]
 
 
-def _cost(task: Task) -> float:
+def _cost(task: Task | LinearTask) -> float:
     """Longest first keeps both workers busy to the end (duration is read cheaply)."""
     try:
         import tomllib

@@ -9,7 +9,8 @@ Each experiment runs at every seed of the run (``seeds``, default 0, 1, 2): its 
 plus each.  A criterion passes only when it passes at every seed.  The twin's rigs are
 calibrated once in this process before the tasks run; a rig whose calibration raises makes
 each of its experiments an error verdict with the exception's type and message, and the
-rest of the suite runs.
+rest of the suite runs.  With ``linear`` each experiment's linear analysis runs as one more
+task and goes into its entry (:mod:`hilqual.suite.linear`).
 
 **The order of the final writes** (all inside :func:`hilqual.interrupts.deferred_signals`:
 SIGINT/SIGTERM arriving then are held and raised after the last one, so an interruption
@@ -51,7 +52,7 @@ from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
-from hilqual.suite import checks, describe
+from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
@@ -83,6 +84,7 @@ class SessionOptions:
     strict: bool = False
     record: bool = True
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
+    linear: bool = False             # each experiment's linear analysis (--linear)
 
 
 class RunNotWritten(HilqualError):
@@ -322,12 +324,15 @@ def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
     return failed
 
 
-def _execute(plan: _Plan, progress) -> list:
-    """Calibrate the twin once per rig, then run every task on the executor; task results in
-    task order (a task whose rig could not be calibrated is an error result)."""
+def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
+    """Calibrate the twin once per rig, then run every task and linear task on the executor:
+    task results in task order (an error result where the rig's calibration failed) and
+    {experiment id: linear analysis}."""
     failed = _prepare_rigs(plan, progress)
-    key = {id(t): (t.rig_path, tuple(sorted(t.rig_overrides.items()))) for t in plan.tasks}
-    runnable = [t for t in plan.tasks if key[id(t)] not in failed]
+    linear = linear_tasks.plan_linear_tasks(plan.tasks) if plan.options.linear else []
+    key = {id(t): (t.rig_path, tuple(sorted(t.rig_overrides.items())))
+           for t in [*plan.tasks, *linear]}
+    runnable = [t for t in [*plan.tasks, *linear] if key[id(t)] not in failed]
     done = [0]
 
     def _tick(task, result):
@@ -335,7 +340,8 @@ def _execute(plan: _Plan, progress) -> list:
         if progress:
             progress(task, result, done[0], len(plan.tasks))
 
-    results = iter(run_tasks(runnable, jobs=max(1, plan.options.jobs), progress=_tick,
+    ticks = linear_tasks.with_linear_stages(_tick, lambda text: _stage(progress, text))
+    results = iter(run_tasks(runnable, jobs=max(1, plan.options.jobs), progress=ticks,
                              scheduler=plan.options.scheduler) if runnable else [])
     out = []
     for task in plan.tasks:
@@ -346,11 +352,13 @@ def _execute(plan: _Plan, progress) -> list:
             out.append(result)
         else:
             out.append(next(results))
-    return out
+    not_run = {t.experiment_id: failed.get(key[id(t)]) for t in linear}
+    return out, results_io.clean(linear_tasks.linear_documents(linear, results, not_run))
 
 
-def _document(plan: _Plan, task_results, started_at: str):
-    """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document."""
+def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: str):
+    """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document
+    (with each experiment's ``linear`` analysis)."""
     options = plan.options
     outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
                                     fitted=fitted_by_experiment(plan.experiments, plan.adapter),
@@ -367,6 +375,7 @@ def _document(plan: _Plan, task_results, started_at: str):
         strict=options.strict, exit_code=exit_code,
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
+    linear_tasks.add_linear(document, linear)
     return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
                          plan.baseline)
 
@@ -419,7 +428,7 @@ def run_session(options: SessionOptions,
     with terminate_as_interrupt():
         plan = _plan(options)
         started_at = _now()
-        result = _document(plan, _execute(plan, progress), started_at)
+        result = _document(plan, *_execute(plan, progress), started_at)
         with deferred_signals(notify=_interrupt_noted, reraise=False) as noted:
             _record(result, options)
             _write(result)
