@@ -52,6 +52,7 @@ from hilqual.rig.plant import (
     TH_B,
     TQ_A,
     TQ_B,
+    VOID_STATES,
     W_A,
     W_B,
     plant_rhs,
@@ -130,9 +131,11 @@ def _euler_step(x_start, dx, jac, gain, P, out):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _constrain(x, P):
-    """Hold the state in its limits: vapour floor, the spools' end stops, no denormal speed."""
+    """Hold the state in its limits: vapour floor, no negative void, the spools' end stops, no denormal speed."""
     for i in PRESSURE_STATES:
         x[i] = max(x[i], P.vapour_gauge)
+    for i in VOID_STATES:
+        x[i] = max(x[i], 0.0)  # a void refilled within the step: the rest of the flow is lost
     for iw in (W_A, W_B):
         if abs(x[iw]) < SPEED_FLUSH:
             x[iw] = 0.0

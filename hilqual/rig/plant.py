@@ -14,6 +14,9 @@ Physics (thesis ch. IV-V, DESIGN.md §3):
   gear unit on the port pressure, electric torque, viscous and Karnopp Coulomb/static
   friction); ``theta' = w``; ``tau' = (tau_amp - tau)/T_i`` (current loop);
 - hose: ``(V/beta_eff(p)) p' = Q_valve - k_d f(theta) w - c_leak g(theta) p / mu_ratio - Q_relief``;
+  at the vapour floor the oil column parts: the volume drawn out of the hose becomes a vapour
+  void ``V_void' = -Q_net`` and the pressure stays at the floor until the void has refilled
+  (:func:`hose_rates`);
 - sensor at the valve port: ``p_port = p + R(T) Q + K Q|Q|`` (line loss, p. 37);
 - valve: PVES spool (lag + rate limit), pressure-compensated meter-in, meter-out orifice to
   tank, open-centre bypass with load sensing, shock valves, anti-cavitation from tank;
@@ -43,23 +46,25 @@ from hilqual.rig.physics import (
     viscosity_ratio,
 )
 
-__all__ = ["PlantParams", "plant_params", "plant_rhs", "initial_state", "STATE_NAMES",
-           "AUX_NAMES", "NX", "NU", "NAUX", "PRESSURE_STATES"]
+__all__ = ["PlantParams", "plant_params", "plant_rhs", "initial_state", "hose_rates",
+           "STATE_NAMES", "AUX_NAMES", "NX", "NU", "NAUX", "PRESSURE_STATES", "VOID_STATES"]
 
 # --- state layout -------------------------------------------------------------------------
 W_A, TH_A, P_A, TQ_A, W_B, TH_B, P_B, TQ_B = 0, 1, 2, 3, 4, 5, 6, 7
 SPOOL, MOOG_X, MOOG_V, P_UP, P_GAL, Q_TURB, TEMP = 8, 9, 10, 11, 12, 13, 14
 RC_A, RC_B, RC_UP, RC_GAL = 15, 16, 17, 18
 COMP_A, COMP_B = 19, 20
-NX = 21
+VOID_A, VOID_B = 21, 22
+NX = 23
 STATE_NAMES = (
     "speed_a_rad_s", "angle_a_rad", "pressure_hose_a_pa", "torque_a_nm",
     "speed_b_rad_s", "angle_b_rad", "pressure_hose_b_pa", "torque_b_nm",
     "spool_pos", "moog_spool", "moog_spool_rate_1_s", "pressure_upstream_pa", "supply_pressure_pa",
     "flow_turbine_true_m3_s", "oil_temp_c", "rc_a_pa", "rc_b_pa", "rc_upstream_pa", "rc_gallery_pa",
-    "compensator_a_pa", "compensator_b_pa",
+    "compensator_a_pa", "compensator_b_pa", "void_volume_a_m3", "void_volume_b_m3",
 )
 PRESSURE_STATES = (P_A, P_B, P_UP, P_GAL)
+VOID_STATES = (VOID_A, VOID_B)
 
 # --- inputs held over a controller step ---------------------------------------------------
 U_TQ_A, U_TQ_B, U_VALVE, U_MOOG, U_BENCH_A, U_BENCH_B = 0, 1, 2, 3, 4, 5
@@ -261,7 +266,31 @@ def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
 
 
 @njit(cache=True, error_model="numpy")
-def _motor_unit(x, iw, ith, ip, itq, u_tq, q_port, slope_port, line, P, mu, dx, jac):
+def hose_rates(pressure, void_volume, net_inflow, capacitance, vapour_gauge):
+    """Rates of a hose's pressure [Pa/s] and vapour void [m^3/s] for a net inflow [m^3/s].
+
+    Mass continuity through cavitation, the discrete vapour-cavity model of column separation
+    (Wylie & Streeter, *Fluid Transients in Systems*, 1993, sec. 8.2; Merritt, *Hydraulic
+    Control Systems*, 1967, sec. 2.4: below the vapour pressure the liquid no longer fills the
+    volume): at the floor an outflow opens a void ``V_void' = -Q_net`` and the pressure holds
+    (Fig. 48: the rod pressure "dives down to zero"); an inflow first refills the void, and the
+    pressure rises only once it is gone.  Above the floor ``C p' = Q_net``.
+
+    Parameters
+    ----------
+    pressure : float  [Pa] gauge
+    void_volume : float  [m^3] (>= 0)
+    net_inflow : float  [m^3/s] valve flow minus motor, leakage and relief flows
+    capacitance : float  [m^3/Pa] V / beta_eff
+    vapour_gauge : float  [Pa] the floor, gauge
+    """
+    if pressure <= vapour_gauge and (void_volume > 0.0 or net_inflow < 0.0):
+        return 0.0, -net_inflow  # parted column: the void takes the flow, the floor holds
+    return net_inflow / capacitance, 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _motor_unit(x, iw, ith, ip, itq, ivoid, u_tq, q_port, slope_port, line, P, mu, dx, jac):
     """Derivatives of one motor unit and its hose; returns (port pressure, heat [W]).
 
     ``line`` is 1 when the transducer sits at the valve port, 3 ft of hose from the motor
@@ -276,10 +305,7 @@ def _motor_unit(x, iw, ith, ip, itq, u_tq, q_port, slope_port, line, P, mu, dx, 
     relief_slope = P.relief_gain * 0.5 * (1.0 + over / math.sqrt(over * over + RELIEF_WIDTH_PA * RELIEF_WIDTH_PA))
     beta = effective_bulk_modulus(max(p + P.atmospheric, P.vapour_gauge + P.atmospheric), P.bulk_modulus, P.air_pressure)
     cap = P.hose_volume / beta
-    dp = (q_port - kd * w - q_leak - q_relief) / cap
-    if p <= P.vapour_gauge and dp < 0.0:
-        dp = 0.0  # cavitation: the floor holds (Fig. 48, rod pressure dives to ~0)
-    dx[ip] = dp
+    dx[ip], dx[ivoid] = hose_rates(p, x[ivoid], q_port - kd * w - q_leak - q_relief, cap, P.vapour_gauge)
     jac[ip] = (slope_port - leak_c - relief_slope) / cap
     # shaft: the gear unit's torque on the port pressure drives w > 0 (motor absorbs oil)
     drive = kd * p - tq - P.viscous * mu * w
@@ -324,8 +350,8 @@ def plant_rhs(x, u, P, dx, jac, aux):
         (q_b, s_b), in_b = _bench_source(x[P_B], u[U_BENCH_B], u[U_BENCH_PS_B], P), False
     line_a = 0.0 if u[U_BENCH_PS_A] > 0.0 and not math.isnan(u[U_BENCH_A]) else 1.0
     line_b = 0.0 if u[U_BENCH_PS_B] > 0.0 and not math.isnan(u[U_BENCH_B]) else 1.0
-    pport_a, heat_a = _motor_unit(x, W_A, TH_A, P_A, TQ_A, u[U_TQ_A], q_a, s_a, line_a, P, mu, dx, jac)
-    pport_b, heat_b = _motor_unit(x, W_B, TH_B, P_B, TQ_B, u[U_TQ_B], q_b, s_b, line_b, P, mu, dx, jac)
+    pport_a, heat_a = _motor_unit(x, W_A, TH_A, P_A, TQ_A, VOID_A, u[U_TQ_A], q_a, s_a, line_a, P, mu, dx, jac)
+    pport_b, heat_b = _motor_unit(x, W_B, TH_B, P_B, TQ_B, VOID_B, u[U_TQ_B], q_b, s_b, line_b, P, mu, dx, jac)
     dx[COMP_A] = _compensator_rate(x[COMP_A], pport_a, p_gal, in_a and q_a > 0.0, P)
     dx[COMP_B] = _compensator_rate(x[COMP_B], pport_b, p_gal, in_b and q_b > 0.0, P)
     # open-centre inlet with load sensing: the gallery stays standby above the LS pressure
