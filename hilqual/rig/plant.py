@@ -270,9 +270,8 @@ def hose_rates(pressure, void_volume, net_inflow, capacitance, vapour_gauge):
     """Rates of a hose's pressure [Pa/s] and vapour void [m^3/s] for a net inflow [m^3/s].
 
     Mass continuity through cavitation, the discrete vapour-cavity model of column separation
-    (Wylie & Streeter, *Fluid Transients in Systems*, 1993, sec. 8.2; Merritt, *Hydraulic
-    Control Systems*, 1967, sec. 2.4: below the vapour pressure the liquid no longer fills the
-    volume): at the floor an outflow opens a void ``V_void' = -Q_net`` and the pressure holds
+    (Wylie & Streeter, *Fluid Transients in Systems*, 1993, the chapter on column separation:
+    below the vapour pressure the liquid no longer fills the volume): at the floor an outflow opens a void ``V_void' = -Q_net`` and the pressure holds
     (Fig. 48: the rod pressure "dives down to zero"); an inflow first refills the void, and the
     pressure rises only once it is gone.  Above the floor ``C p' = Q_net``.
 

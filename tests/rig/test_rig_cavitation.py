@@ -1,7 +1,7 @@
 """Mass continuity through cavitation: a hose at its vapour floor keeps the void it opened.
 
 The plant's hose node (hilqual.rig.plant.hose_rates, the discrete vapour-cavity model of
-Wylie & Streeter, *Fluid Transients in Systems*, 1993, sec. 8.2): at the floor an outflow opens
+Wylie & Streeter, *Fluid Transients in Systems*, 1993, column separation): at the floor an outflow opens
 a void and the pressure holds; an inflow first refills the void, and the pressure rises only
 once it is gone.  Before this the floor clamp took the drained oil from nowhere, and a parted
 column rebounded at once (the B1-B4 limit cycle at valve neutral; docs/ENVIRONMENTS.md sec. 5).
