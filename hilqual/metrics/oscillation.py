@@ -20,7 +20,10 @@ Method:
 ``frequency_hz`` is the damped (observed) frequency ``f_d``; the damping ratio is
 ``ζ = σ / sqrt(σ² + (2π f_d)²)``; ``natural_frequency_hz = f_d / sqrt(1 - ζ²)``.
 Fewer than 3 extrema above the threshold (no oscillation, or an overdamped
-response) gives nan with the reason.  Sampling may be non-uniform.
+response) gives nan with the reason; so does a fit whose frequency leaves the extrema's
+(outside a factor :data:`FIT_AGREEMENT` of the peak estimate: the decay is not one damped
+sinusoid -- e.g. a pressure spike into cavitation whose fast exponential the fit takes for
+a 0.01 Hz "oscillation" with zeta 1).  Sampling may be non-uniform.
 """
 
 from __future__ import annotations
@@ -38,6 +41,9 @@ __all__ = ["OscillationMetrics", "oscillation_metrics"]
 
 #: default share of the window averaged for the final value [1]
 FINAL_WINDOW_SHARE = 0.1
+#: the fitted damped frequency must lie within this factor of the extrema's [1] (a clean
+#: ring agrees within a few %; the extrema's own half-period jitter is far below 2x)
+FIT_AGREEMENT = 2.0
 
 
 @dataclass(frozen=True)
@@ -123,6 +129,8 @@ def oscillation_metrics(t, y, *, window=None, final_window_s: float | None = Non
         return _not_oscillating(t[0], final, idx.size, threshold)
     fd, sigma = _peak_estimate(t[idx], x[idx])
     fit = _fit(t, x, idx, fd, sigma)
+    if not fd / FIT_AGREEMENT <= fit[0] <= fd * FIT_AGREEMENT:
+        return _not_one_sinusoid(fit, fd, idx.size, t[0], final)
     return _result(fit, fd, sigma, idx.size, t[0], final)
 
 
@@ -204,5 +212,14 @@ def _not_oscillating(t0, final, n, threshold) -> OscillationMetrics:
     why = (f"only {n} extrema beyond the threshold {threshold:.3g} (noise or 2 % of the "
            "initial amplitude): no decaying oscillation (overdamped or too noisy)")
     return OscillationMetrics(nan, nan, nan, nan, nan, nan, n, float(t0), final, nan, reasons={
+        k: why for k in ("frequency_hz", "damping_ratio", "natural_frequency_hz",
+                         "log_decrement")})
+
+
+def _not_one_sinusoid(fit, fd_peaks, n, t0, final) -> OscillationMetrics:
+    nan = float("nan")
+    why = (f"the decay is not one damped sinusoid: the fit's frequency {fit[0]:.3g} Hz is not "
+           f"within {FIT_AGREEMENT:g}x of the {n} extrema's {fd_peaks:.3g} Hz")
+    return OscillationMetrics(nan, nan, nan, nan, fd_peaks, nan, n, float(t0), final, nan, reasons={
         k: why for k in ("frequency_hz", "damping_ratio", "natural_frequency_hz",
                          "log_decrement")})

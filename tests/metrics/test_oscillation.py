@@ -88,3 +88,19 @@ def test_noise_only_gives_nan():
     m = oscillation_metrics(t, y)
     assert np.isnan(m.frequency_hz)
     assert "frequency_hz" in m.reasons
+
+
+def test_a_spike_into_a_floor_is_not_read_as_a_slow_oscillation():
+    """A stop's pressure spike clamped at the vapour floor, decaying fast, with a small 5 Hz
+    ring on top (B6 on the twin since the hoses keep their voids): three extrema, but not one
+    damped sinusoid.  The fit used to slide to 0.027 Hz with zeta 1.00 -- a number that would
+    have been read as B6's ring -- it is nan now, with the reason."""
+    rng = np.random.default_rng(0)
+    t = np.arange(0.0, 3.5, DT)
+    x = (1e6 + 8e6 * np.exp(-t / 0.02) + 1e6 * np.exp(-t / 0.15) * np.sin(2 * np.pi * 5 * t)
+         + 2e4 * rng.standard_normal(t.size))
+    x = np.where(t < 0.2, np.maximum(x, 0.0), x)
+    m = oscillation_metrics(t, x)
+    assert m.n_extrema >= 3
+    assert np.isnan(m.frequency_hz) and np.isnan(m.damping_ratio)
+    assert "not one damped sinusoid" in m.reasons["frequency_hz"]
