@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import json
 import sqlite3
-import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from hilqual._git import git_commit
 from hilqual.columns import TIME_COLUMN
 from hilqual.errors import InputError, TraceError
 from hilqual.qualify.text import finite
@@ -116,7 +116,7 @@ def load_run(run_dir: str | Path) -> RunData:
         exp.setdefault("metrics", {})
     commit = str(results.get("git_commit") or "")
     if not commit:
-        here = git_commit(Path(__file__).parent)
+        here = git_commit()
         commit = (f"{here} (of the checkout rendering this report; results.json records none)"
                   if here else "")
     return RunData(run_dir, results, experiments, commit)
@@ -125,16 +125,6 @@ def load_run(run_dir: str | Path) -> RunData:
 def inside(run_dir: Path, relative) -> Path | None:
     """``run_dir / relative`` for a path results.json names, or None when none is named."""
     return None if not relative else run_dir / str(relative)
-
-
-def git_commit(where: Path) -> str:
-    """The git commit of the checkout holding ``where`` ("" when unknown)."""
-    try:
-        out = subprocess.run(["git", "-C", str(where), "rev-parse", "--short=12", "HEAD"],
-                             capture_output=True, text=True, timeout=5, check=False)
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    return out.stdout.strip() if out.returncode == 0 else ""
 
 
 def read_trace_columns(path: Path, wanted) -> pd.DataFrame:

@@ -18,6 +18,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Sequence
 
+from hilqual._git import git_commit
 from hilqual.fileio import write_atomic
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome, required_verdicts
 
@@ -140,7 +141,8 @@ def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
     summary["baseline"] = baseline["run_id"] if baseline else None
     summary["gate"] = "pass" if exit_code == 0 else "fail"
     document = {
-        "schema": SCHEMA, "hilqual_version": version, "run_id": run_id,
+        "schema": SCHEMA, "hilqual_version": version, "git_commit": git_commit() or None,
+        "run_id": run_id,
         "started_at": started_at, "finished_at": finished_at, "seeds": list(seeds),
         "seed": seeds[0], "rig": rig, "catalogue": catalogue,
         "gate": {"verdict": summary["gate"], "exit_code": exit_code, "strict": strict,
