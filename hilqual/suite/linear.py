@@ -36,21 +36,17 @@ NOT_TWIN_ERROR = "the linear analysis needs the twin's compiled step (rig kind {
 
 @dataclass(frozen=True)
 class LinearTask:
-    """An experiment's linear analysis, as plain values a worker can receive.
+    """An experiment's linear analysis: the experiment's first
+    :class:`hilqual.suite.runner.Task` (point 0, the run's first seed; its ``seed`` is the
+    experiment's own seed plus that run seed), analysed instead of run."""
 
-    The values of the experiment's first :class:`hilqual.suite.runner.Task` (point 0, the
-    run's first seed): ``seed`` is the experiment's own seed plus that run seed,
-    ``point_values`` the sweep point's values (empty for no sweep).
-    """
+    of: Any  # hilqual.suite.runner.Task (that module imports this one)
 
-    experiment_id: str
-    source: str
-    point: int
-    point_values: Mapping[str, Any]
-    experiment_overrides: Mapping[str, Any]
-    rig_path: str
-    rig_overrides: Mapping[str, Any]
-    seed: int
+    def __getattr__(self, name: str):
+        """The task's values (``experiment_id``, ``rig_path``, ``seed`` ...), read through."""
+        if name == "of" or name.startswith("__"):  # unpickling: ``of`` not set yet
+            raise AttributeError(name)
+        return getattr(self.of, name)
 
 
 @dataclass
@@ -71,17 +67,16 @@ def plan_linear_tasks(tasks) -> list[LinearTask]:
     first: dict[str, Any] = {}
     for task in tasks:
         first.setdefault(task.experiment_id, task)
-    return [LinearTask(t.experiment_id, t.source, t.point, dict(t.point_values),
-                       dict(t.experiment_overrides), t.rig_path, dict(t.rig_overrides), t.seed)
-            for t in first.values()]
+    return [LinearTask(t) for t in first.values()]
 
 
-def _document(task: LinearTask) -> dict[str, Any]:
-    """The analysis of ``task`` at the experiment's default time, or the not-the-twin error."""
+def _document(linear: LinearTask) -> dict[str, Any]:
+    """The analysis of ``linear`` at the experiment's default time, or the not-the-twin error."""
     from hilqual.adapters import make_adapter
     from hilqual.analysis.summary import analysis_document, default_time
     from hilqual.rig import calibrated_tables
 
+    task = linear.of
     adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
     if adapter.kind != "twin":
         return {"error": NOT_TWIN_ERROR.format(kind=adapter.kind)}

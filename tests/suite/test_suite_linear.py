@@ -22,7 +22,7 @@ from hilqual.paths import DEFAULT_CATALOGUE
 from hilqual.qualify.figures import load_figures
 from hilqual.report import build_reports
 from hilqual.suite.linear import NOT_TWIN_ERROR, LinearTask, plan_linear_tasks, run_linear_task
-from hilqual.suite.runner import plan_tasks
+from hilqual.suite.runner import Task, plan_tasks
 from suite_helpers import hilqual as hilqual_cli
 
 EXPERIMENT = "Z2-pressure-steps-zero-flow"
@@ -121,8 +121,8 @@ def test_failing_analysis_is_the_entrys_error(tmp_path, monkeypatch, capsys):
 def test_a_rig_that_is_not_the_twin_is_the_entrys_error(monkeypatch):
     monkeypatch.setattr(adapters_module, "make_adapter",
                         lambda *args, **kwargs: SimpleNamespace(kind="recorded"))
-    task = LinearTask("S3-speed-step", str(DEFAULT_CATALOGUE / "S3-speed-step.toml"), 0, {}, {},
-                      "traces:somewhere", {}, 0)
+    task = LinearTask(Task("S3-speed-step", str(DEFAULT_CATALOGUE / "S3-speed-step.toml"), 0, {},
+                           {}, "traces:somewhere", {}, 0, None))
     result = run_linear_task(task)
     assert result.document == {"error": NOT_TWIN_ERROR.format(kind="recorded")}
     assert "rig kind recorded" in result.error
