@@ -81,17 +81,11 @@ def _health(exp: dict, first_seed) -> dict:
                 "outcome_label": _HEALTH_MISSING, "reason": "", "problems": [], "seeds": DASH,
                 "spans": []}
     outcome = health.get("outcome") or health.get("verdict") or "error"
-    problems, spans = [], []
+    problems, spans = _problem_rows(health.get("problems") or []), []
     for p in health.get("problems") or []:
         if not isinstance(p, dict):
             continue
         t0, t1 = p.get("t_start_s"), p.get("t_end_s")
-        problems.append({"check": text_or_dash(p.get("check")),
-                         "signal": text_or_dash(p.get("signal")),
-                         "range": f"{format_value(t0, 's')} … {format_value(t1, 's')}",
-                         "seed": text_or_dash(p.get("seed")),
-                         "point": text_or_dash(p.get("point")),
-                         "reason": str(p.get("reason") or "")})
         on_trace = p.get("point") in (None, 0) and (first_seed is None or
                                                     p.get("seed") in (None, first_seed))
         if on_trace and finite(t0):
@@ -104,6 +98,33 @@ def _health(exp: dict, first_seed) -> dict:
             "reason": str(health.get("reason") or ""), "problems": problems,
             "seeds": f"{healthy}/{len(seeds)} seeds healthy" if seeds else DASH,
             "spans": spans}
+
+
+def _problem_rows(problems) -> list[dict]:
+    """One row per (check, signal, sweep point, time range) over the seeds: the seeds that
+    show it and the first one's reason (each seed's own numbers stay in results.json)."""
+    rows: dict[tuple, dict] = {}
+    for p in problems:
+        if not isinstance(p, dict):
+            continue
+        t0, t1 = p.get("t_start_s"), p.get("t_end_s")
+        row = {"check": text_or_dash(p.get("check")), "signal": text_or_dash(p.get("signal")),
+               "range": f"{format_value(t0, 's')} … {format_value(t1, 's')}",
+               "point": text_or_dash(p.get("point")), "reason": str(p.get("reason") or "")}
+        key = (row["check"], row["signal"], row["point"], row["range"])
+        seed = text_or_dash(p.get("seed"))
+        if key in rows:
+            rows[key]["seeds"].append(seed)
+        else:
+            rows[key] = {**row, "seeds": [seed]}
+    out = []
+    for row in rows.values():
+        seeds = row.pop("seeds")
+        row["seed"] = ", ".join(seeds)
+        if len(seeds) > 1:
+            row["reason"] += f" (at seed {seeds[0]}; the others alike, their numbers in results.json)"
+        out.append(row)
+    return out
 
 
 def _frequency_plots(run: RunData, exp: dict) -> list[plots.Plot]:

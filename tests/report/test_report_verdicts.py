@@ -113,3 +113,21 @@ def test_fidelity_view():
     assert [(r["provenance"], r["text"]) for r in rows] == [("predicted", "12/20"),
                                                            ("configuration", "13/13")]
     assert fidelity_view({}) == []
+
+
+def test_health_problems_are_one_row_per_check_and_signal_over_the_seeds():
+    """Three seeds failing the same check on the same signal and window: one row naming the
+    seeds, not three near-identical ones; another signal or window keeps its own row."""
+    from hilqual.report.sections import _problem_rows
+
+    def problem(seed, signal="pressure_a_pa", t0=4.0):
+        return {"check": "oscillation", "signal": signal, "t_start_s": t0, "t_end_s": 6.0,
+                "seed": seed, "point": 0, "reason": f"does not decay (seed {seed})"}
+
+    rows = _problem_rows([problem(0), problem(1), problem(2), problem(0, "speed_meas_a_rad_s"),
+                          problem(1, t0=5.0), "not a problem"])
+    assert [(r["signal"], r["seed"]) for r in rows] == [
+        ("pressure_a_pa", "0, 1, 2"), ("speed_meas_a_rad_s", "0"), ("pressure_a_pa", "1")]
+    assert rows[0]["reason"].startswith("does not decay (seed 0)")
+    assert "at seed 0; the others alike" in rows[0]["reason"]
+    assert rows[1]["reason"] == "does not decay (seed 0)"
