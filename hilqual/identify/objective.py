@@ -43,6 +43,7 @@ from hilqual.qualify.criteria import (
     LessThanReference,
     Trend,
     Verdict,
+    margin_scale,
 )
 
 __all__ = ["PENALTY", "Term", "distance", "reading", "training_terms", "objective_value",
@@ -92,10 +93,6 @@ def distance(band, verdict: Verdict) -> float:
     return max(d, 0.0)
 
 
-def _scale(threshold: float) -> float:
-    return abs(threshold) if threshold != 0 else 1.0
-
-
 def reading(band, verdict: Verdict) -> tuple[list[float] | None, float, float]:
     """(measured values or None, offset, width): the residual of a value ``x`` is
     ``(x − offset) / width``; the width is the band width of :func:`distance`."""
@@ -108,15 +105,15 @@ def reading(band, verdict: Verdict) -> tuple[list[float] | None, float, float]:
             values = None
     if _two_sided(band):
         low, high = band.interval()
-        return values, 0.0, (high - low) or _scale(low)
+        return values, 0.0, (high - low) or margin_scale(low)
     if isinstance(band, (AtLeast, AtMost)):
-        return values, 0.0, _scale(band.interval()[0 if isinstance(band, AtLeast) else 1])
+        return values, 0.0, margin_scale(band.interval()[0 if isinstance(band, AtLeast) else 1])
     if isinstance(band, (LessThanReference, GreaterThanReference)):
         reference = verdict.expected.get("reference_value")
         if reference is None or not math.isfinite(reference):
             return None, 0.0, 1.0
         threshold = band.factor * reference
-        return values, threshold, _scale(threshold)
+        return values, threshold, margin_scale(threshold)
     if isinstance(band, Trend):
         top = max((abs(v) for v in values or ()), default=0.0)
         return values, 0.0, top or 1.0

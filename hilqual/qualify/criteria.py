@@ -47,6 +47,7 @@ __all__ = [
     "check_regression",
     "KINDS",
     "DIRECTIONS",
+    "margin_scale",
 ]
 
 #: What a criterion is (ACCEPTANCE.md): near the thesis, a threshold for use, or context.
@@ -55,7 +56,7 @@ KINDS = ("fidelity", "requirement", "context", "user")  # user: a lab's own crit
 DIRECTIONS = ("higher_is_better", "lower_is_better", "two_sided")
 
 
-def _scale(threshold: float) -> float:
+def margin_scale(threshold: float) -> float:
     """Normaliser of a one-sided margin: |threshold|, or 1 when the threshold is 0."""
     return abs(threshold) if threshold != 0 else 1.0
 
@@ -80,7 +81,7 @@ class Between:
     def margin(self, measured: float) -> float:
         half = (self.high - self.low) / 2.0
         inside = min(measured - self.low, self.high - measured)
-        return inside / half if half > 0 else inside / _scale(self.low)
+        return inside / half if half > 0 else inside / margin_scale(self.low)
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ class AtLeast:
         return {"at_least": self.low}
 
     def margin(self, measured: float) -> float:
-        return (measured - self.low) / _scale(self.low)
+        return (measured - self.low) / margin_scale(self.low)
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ class AtMost:
         return {"at_most": self.high}
 
     def margin(self, measured: float) -> float:
-        return (self.high - measured) / _scale(self.high)
+        return (self.high - measured) / margin_scale(self.high)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-__all__ = ["hilqual_cli", "pytest_cli", "copy_catalogue", "sha256", "listing"]
+__all__ = ["hilqual_cli", "pytest_cli", "copy_catalogue", "sha256", "listing", "save_recording"]
 
 #: one run of a small catalogue takes seconds; this only stops a hung process
 TIMEOUT_S = 600
@@ -42,6 +42,16 @@ def copy_catalogue(source: Path, folder: Path, ids, edits: dict | None = None) -
         text = change(text.replace(f'id = "{old_id}"', f'id = "{new_id}"', 1))
         (folder / f"{new_id}.toml").write_text(text, encoding="utf-8")
     return folder
+
+
+def save_recording(frame, path: Path) -> None:
+    """A recorded trace as a lab writes it: MATLAB .mat (one column vector per signal) or CSV."""
+    if path.suffix == ".mat":
+        import scipy.io
+
+        scipy.io.savemat(path, {c: frame[c].to_numpy() for c in frame.columns}, oned_as="column")
+    else:
+        frame.to_csv(path, index=False, float_format="%.12g")
 
 
 def sha256(path) -> str:

@@ -12,9 +12,8 @@ import control
 import numpy as np
 import pandas as pd
 import pytest
-import scipy.io
 
-from cli_runs import copy_catalogue, hilqual_cli, sha256
+from cli_runs import copy_catalogue, hilqual_cli, save_recording, sha256
 from fmu_models import INERTIA, PRESSURE, SPEED
 from hilqual.catalogue.loader import load_experiment
 from hilqual.cli import main
@@ -52,13 +51,6 @@ def _column(name: str, stimulus: pd.DataFrame) -> np.ndarray:
     return speed if signal == "speed_meas" else INERTIA * np.gradient(speed, DT)
 
 
-def _save(frame: pd.DataFrame, path) -> None:
-    if path.suffix == ".mat":
-        scipy.io.savemat(path, {c: frame[c].to_numpy() for c in frame.columns}, oned_as="column")
-    else:
-        frame.to_csv(path, index=False, float_format="%.12g")
-
-
 @pytest.fixture(scope="module")
 def catalogue(tmp_path_factory, experiments_dir):
     return copy_catalogue(experiments_dir, tmp_path_factory.mktemp("recorded_catalogue"),
@@ -79,7 +71,7 @@ def traces(tmp_path_factory, catalogue):
         stimulus = read_trace(folder / entry["stimulus"]["csv"])
         frame = pd.DataFrame({c: _column(c, stimulus) for c in entry["record"]["columns"]})
         suffix = ".mat" if entry["id"] in MAT_IDS else ".csv"
-        _save(frame, folder / (entry["name"] + suffix))
+        save_recording(frame, folder / (entry["name"] + suffix))
     return folder
 
 
@@ -119,13 +111,13 @@ def _missing(path):
 
 def _truncated(path):
     frame = read_trace(path)
-    _save(frame.iloc[: len(frame) // 2], path)
+    save_recording(frame.iloc[: len(frame) // 2], path)
 
 
 def _nan(path):
     frame = read_trace(path)
     frame.loc[700:710, "pressure_a_pa"] = np.nan
-    _save(frame, path)
+    save_recording(frame, path)
 
 
 @pytest.mark.parametrize("damaged, name, change, problem", [

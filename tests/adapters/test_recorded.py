@@ -1,15 +1,13 @@
 """Recorded runs: stimuli exported, 'recorded' through a python-control model, read back."""
 
-import hashlib
 import json
-import shutil
 
 import control
 import numpy as np
 import pandas as pd
 import pytest
-import scipy.io
 
+from cli_runs import copy_catalogue, save_recording, sha256
 from fmu_models import INERTIA, PRESSURE, SPEED, analytic_bandwidth_hz, analytic_settling_time_s
 from hilqual.adapters import (RecordedAdapter, RigAdapter, TraceFolderError, export_stimuli,
                               make_adapter, rig_view)
@@ -45,24 +43,9 @@ def _recording(experiment_id: str, stimulus: pd.DataFrame) -> pd.DataFrame:
                          "pressure_a_pa": y})
 
 
-def _sha256(path) -> str:
-    with open(path, "rb") as handle:
-        return hashlib.sha256(handle.read()).hexdigest()
-
-
-def _save(frame: pd.DataFrame, path) -> None:
-    if path.suffix == ".mat":
-        scipy.io.savemat(path, {c: frame[c].to_numpy() for c in frame.columns}, oned_as="column")
-    else:
-        frame.to_csv(path, index=False, float_format="%.12g")
-
-
 @pytest.fixture(scope="module")
 def catalogue(tmp_path_factory, experiments_dir):
-    folder = tmp_path_factory.mktemp("catalogue")
-    for experiment_id in IDS:
-        shutil.copy(experiments_dir / f"{experiment_id}.toml", folder)
-    return folder
+    return copy_catalogue(experiments_dir, tmp_path_factory.mktemp("catalogue"), IDS)
 
 
 @pytest.fixture()
@@ -74,7 +57,7 @@ def recorded(tmp_path, catalogue):
         stimulus = read_trace(tmp_path / f"{experiment_id}.stimulus.csv")
         recordings[experiment_id] = _recording(experiment_id, stimulus)
         suffix = ".mat" if experiment_id.startswith("S3") else ".csv"
-        _save(recordings[experiment_id], tmp_path / f"{experiment_id}{suffix}")
+        save_recording(recordings[experiment_id], tmp_path / f"{experiment_id}{suffix}")
     return tmp_path, recordings
 
 
@@ -94,7 +77,7 @@ def test_recorded_metrics_are_the_models(recorded, experiment):
         for name, value in direct.items():
             # the CSV keeps 12 significant digits: the same metrics to far below any band
             np.testing.assert_allclose(metrics[name].value, value.value, rtol=1e-6, err_msg=name)
-        assert trace.attrs["trace_sha256"] == _sha256(trace.attrs["trace_file"])
+        assert trace.attrs["trace_sha256"] == sha256(trace.attrs["trace_file"])
     _, s1 = _run(adapter, experiment, "S1-speed-chirp")
     np.testing.assert_allclose(s1["bandwidth_90deg_hz"].value, analytic_bandwidth_hz(SPEED, DT), rtol=0.03)
     _, p4 = _run(adapter, experiment, "P4-pressure-chirp-flow")
@@ -110,7 +93,7 @@ def test_describe_hashes_every_trace(recorded):
     assert info["name"] == f"recorded runs from {folder}"
     assert sorted(info["traces"]) == sorted(IDS)  # stimulus files are not recordings
     for entry in info["traces"].values():
-        assert entry["sha256"] == _sha256(entry["file"])
+        assert entry["sha256"] == sha256(entry["file"])
 
 
 def _damage(folder, experiment_id, change):
@@ -164,7 +147,7 @@ def test_bad_recording_names_the_file(recorded, experiment, change, problem):
 def test_missing_and_ambiguous_recordings(recorded, experiment):
     folder, recordings = recorded
     (folder / "P4-pressure-chirp-flow.csv").unlink()
-    _save(recordings["S1-speed-chirp"], folder / "S1-speed-chirp.mat")
+    save_recording(recordings["S1-speed-chirp"], folder / "S1-speed-chirp.mat")
     adapter = RecordedAdapter(folder)
     with pytest.raises(TraceError, match="no recording of P4-pressure-chirp-flow") as caught:
         _run(adapter, experiment, "P4-pressure-chirp-flow")
@@ -183,7 +166,7 @@ def test_units_the_manifest_states(recorded, experiment):
     (folder / "manifest.json").write_text(json.dumps(manifest))
     frame = recordings["P4-pressure-chirp-flow"].copy()
     frame["pressure_a_pa"] /= 6894.757293168361  # Pa per psi
-    _save(frame, folder / "P4-pressure-chirp-flow.csv")
+    save_recording(frame, folder / "P4-pressure-chirp-flow.csv")
     trace, _ = _run(RecordedAdapter(folder), experiment, "P4-pressure-chirp-flow")
     np.testing.assert_allclose(trace["pressure_a_pa"], recordings["P4-pressure-chirp-flow"]["pressure_a_pa"],
                                rtol=1e-9)
@@ -194,7 +177,7 @@ def test_commands_filled_from_the_stimulus(recorded, experiment):
     folder, recordings = recorded
     frame = recordings["S3-speed-step"].drop(columns=["ref_speed_a_rad_s"])
     (folder / "S3-speed-step.mat").unlink()
-    _save(frame, folder / "S3-speed-step.csv")
+    save_recording(frame, folder / "S3-speed-step.csv")
     trace, metrics = _run(RecordedAdapter(folder), experiment, "S3-speed-step")
     assert "ref_speed_a_rad_s" in trace.attrs["from_stimulus"]
     np.testing.assert_allclose(trace["ref_speed_a_rad_s"], recordings["S3-speed-step"]["ref_speed_a_rad_s"])
