@@ -43,10 +43,15 @@ def build_scenario(experiment: Experiment, rig) -> Scenario:
         environment = make_environment_on_rig(experiment.environment.kind,
                                               experiment.environment.parameters, rig,
                                               file=experiment.source)
+    bench = {}
+    if experiment.bench is not None:  # the circuit of thesis Fig. 12 on that port
+        port = experiment.bench.port
+        bench = {f"bench_flow_{port}": experiment.bench.flow,
+                 f"bench_supply_pressure_{port}": experiment.bench.supply_pressure}
     return Scenario(
         experiment.duration, port_a=_port(experiment, "a", n, dt),
         port_b=_port(experiment, "b", n, dt),
         valve_command=_samples(experiment.valve.command, n, dt),
         pressure_design=setup.pressure_controller, pulse_compensation=pulse,
         supply=setup.supply, supply_flow=setup.supply_flow, environment=environment,
-        initial_temperature_c=setup.oil_temperature)
+        initial_temperature_c=setup.oil_temperature, **bench)

@@ -87,6 +87,7 @@ from hilqual.qualify.options import parse_options
 from hilqual.units import parse_any_quantity, quantity_problem
 
 __all__ = [
+    "Bench",
     "PORT_MODES",
     "ENVIRONMENT_KINDS",
     "METRIC_KINDS",
@@ -140,6 +141,7 @@ SECTION_EXAMPLES = {
     "ports": '[ports.a] mode = "speed", reference = {kind = "hold", value = "0.1 normalized"}'
              ' / [ports.b] mode = "pressure", reference = {kind = "hold", value = "100 psi"}',
     "valve": '[valve] command = {kind = "sequence", points = [["0 s", 6.0], ["2 s", 5.25]]}',
+    "bench": '[bench] port = "a", flow = "3.5 gpm", supply_pressure = "1000 psi"',
     "environment": '[environment] kind = "infinite_cylinder_pressure_to_flow", '
                    'mass = "30000 lb", viscous_friction = "600 lbf/normalized"',
     "metrics": '[[metrics]] name = "bandwidth_90deg_hz", kind = "chirp", '
@@ -253,6 +255,40 @@ def _neutral_valve():
     from pydantic import TypeAdapter
 
     return TypeAdapter(ValveSignal).validate_python({"kind": "hold", "value": 6.0})
+
+
+class Bench(_Model):
+    """A bench source on one port in place of the valve under test (thesis Fig. 12, p. 28).
+
+    The development circuit of the first two pressure controllers: "Flow was controlled with a
+    Moog valve set to a constant value so that approximately 3-4 GPM was sent through the
+    hydraulic motor at a supply pressure of 1000 psi" (p. 28), the transducer at the motor.
+    With ``supply_pressure`` the source is that fixed valve opening, sized to pass ``flow`` at
+    the port's initial pressure (``Q = k sqrt(p_s - p)``: less flow at a higher port pressure,
+    the orifice's damping); without it an ideal flow source.
+    """
+
+    port: Literal["a", "b"]
+    flow: float = Field(description="[m³/s] at the port's initial pressure")
+    supply_pressure: float | None = Field(default=None, description="[Pa] gauge")
+
+    @field_validator("flow", mode="before")
+    @classmethod
+    def _flow(cls, value):
+        flow = _si(value, "m^3/s")
+        if not flow > 0:
+            raise ValueError(f"bench flow {value!r} must be positive")
+        return flow
+
+    @field_validator("supply_pressure", mode="before")
+    @classmethod
+    def _pressure(cls, value):
+        if value is None:
+            return None
+        pressure = _si(value, "Pa")
+        if not pressure > 0:
+            raise ValueError(f"bench supply_pressure {value!r} must be positive")
+        return pressure
 
 
 class Environment(_Model):
@@ -420,6 +456,7 @@ class Experiment(_Model):
     ports: Ports
     valve: Valve = Field(default_factory=Valve)
     environment: Environment | None = None
+    bench: Bench | None = None
     metrics: tuple[MetricSpec, ...] = Field(min_length=1)
     criteria: tuple[CriterionSpec, ...] = ()
     sweep: Mapping[str, tuple[Any, ...]] = Field(default_factory=dict)
@@ -492,12 +529,25 @@ def consistency_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
         yield f"ports.{env_ports[0]}.mode", "mode 'environment' needs an [environment] table"
     if experiment.environment is not None and not env_ports:
         yield "environment", "an [environment] needs a port with mode = 'environment'"
+    if experiment.bench is not None:
+        yield from _bench_problems(experiment)
     for key, spec in experiment.signals().items():
         late = [t for t in spec.times() if t > experiment.duration]
         if late:
             yield key, (f"time {late[0]:g} s is after the end of the experiment "
                         f"(duration {experiment.duration:g} s)")
     yield from _metric_problems(experiment)
+
+
+def _bench_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
+    """A bench replaces the valve on its port and the regulated supply (Fig. 12)."""
+    bench = experiment.bench
+    if getattr(experiment.ports, bench.port).mode == "environment":
+        yield "bench.port", (f"port {bench.port!r} is an environment port; a bench feeds a "
+                             "speed- or pressure-controlled motor")
+    if experiment.setup.supply != "off":
+        yield "setup.supply", ("a [bench] experiment runs on the bench circuit of Fig. 12 "
+                               "(its own supply); set supply = \"off\"")
 
 
 def trace_columns(experiment: Experiment) -> tuple[str, ...]:

@@ -140,8 +140,11 @@ def _check(scenario) -> None:
                          key="setup.supply")
     for port in "ab":
         if getattr(scenario, f"bench_flow_{port}") is not None:
-            raise InputError("calibration-bench sources belong to the motor rig",
-                             key=f"bench_flow_{port}")
+            # a catalogue [bench] experiment (thesis Fig. 12): a circuit of the motor rig's
+            # development, not an input error; the run is reported, the suite goes on
+            raise NotEmulated(f"a bench source on port {port.upper()} (the calibration bench of "
+                              "thesis Fig. 12) belongs to the motor rig; the servo-valve rig "
+                              "has no such bench")
 
 
 def _initial_state(rig, scenario, pump_flow: float) -> np.ndarray:

@@ -111,6 +111,19 @@ class TestValid:
         out = apply_overrides(data, {"environment.mass": "2 lb", "rig.motor.inertia": "1 kg*m^2"})
         assert out == {"environment": {"mass": "2 lb"}} and data["environment"]["mass"] == "1 lb"
 
+    def test_bench_reaches_the_scenario(self, tmp_path, figures):
+        """A [bench] (thesis Fig. 12) replaces the valve on its port in the rig's Scenario."""
+        from hilqual.catalogue.scenario import build_scenario
+        from hilqual.rig import load_rig
+
+        text = BASE.replace("[[metrics]]", '[setup]\nsupply = "off"\n\n[bench]\nport = "b"\n'
+                            'flow = "3.5 gpm"\nsupply_pressure = "1000 psi"\n\n[[metrics]]', 1)
+        exp = load(write(tmp_path, text), figures)
+        scenario = build_scenario(exp, load_rig())
+        np.testing.assert_allclose(scenario.bench_flow_b, 3.5 * 6.30901964e-5, rtol=1e-6)
+        np.testing.assert_allclose(scenario.bench_supply_pressure_b, psi_to_pa(1000.0))
+        assert scenario.bench_flow_a is None and scenario.supply == "off"
+
     def test_rig_as_path(self, tmp_path, figures):
         rig = write(tmp_path, 'name = "mine"\n', "my_rig.toml")
         exp = load(write(tmp_path, BASE.replace('rig = "gatech-2005"', 'rig = "my_rig.toml"')),
@@ -160,6 +173,18 @@ MALFORMED = [
     ("bad port mode", 'mode = "pressure"', 'mode = "torque"', "ports.b", "mode = speed"),
     ("metric name without unit suffix", 'name = "settling_time_s"', 'name = "settling"',
      "metrics[0].name", "unit suffix"),
+    ("bench without supply off", "[[metrics]]",
+     '[bench]\nport = "b"\nflow = "3 gpm"\nsupply_pressure = "1000 psi"\n\n[[metrics]]',
+     "setup.supply", 'supply = "off"'),
+    ("bench flow not positive", "[[metrics]]",
+     '[setup]\nsupply = "off"\n\n[bench]\nport = "b"\nflow = "0 gpm"\n\n[[metrics]]',
+     "bench.flow", "must be positive"),
+    ("bench supply of the wrong dimension", "[[metrics]]",
+     '[setup]\nsupply = "off"\n\n[bench]\nport = "b"\nflow = "3 gpm"\nsupply_pressure = "1000 gpm"\n\n[[metrics]]',
+     "bench.supply_pressure", "dimension"),
+    ("bench unknown key", "[[metrics]]",
+     '[setup]\nsupply = "off"\n\n[bench]\nport = "b"\nflow = "3 gpm"\nopening = 0.5\n\n[[metrics]]',
+     "bench.opening", "unknown key"),
 ]
 
 

@@ -135,3 +135,35 @@ def test_fig12_bench_is_an_orifice_from_its_supply(rig):
     expected = 3.5 * GPM * np.sqrt((1000 - 700) / (1000 - 300))
     np.testing.assert_allclose(high["flow_a_m3_s"].mean(), expected, rtol=0.05)
     np.testing.assert_allclose(high["pressure_true_a_pa"], high["pressure_hose_a_pa"])
+
+
+def test_fig12_bench_orifice_damps_the_p2_step(rig):
+    """P2 runs on the Fig. 12 bench (thesis p. 28): the fixed Moog opening's flow falls as the
+    port pressure rises, ``K_c = Q / (2 (p_s - p))`` (Merritt's flow-pressure coefficient,
+    ~3e-11 m^3/(s*Pa) at 3.5 GPM and 500 psi of drop), which damps the motor-hose mode that a
+    pressure-compensated PVG leaves nearly undamped (``K_c`` ~ 0).  The same step with the
+    motor fed by the PVG at 4.7 V (2.1 GPM, the final circuit) overshoots several times more:
+    55 % against 8-10 % on the bench (seeds 0-2) when this was written; the bounds leave room
+    for the noise.
+    """
+    from pathlib import Path
+
+    from pydantic import TypeAdapter
+
+    from hilqual.catalogue.loader import load_experiment
+    from hilqual.catalogue.schema import Valve, ValveSignal
+    from hilqual.suite.runner import run_experiment
+
+    path = Path(__file__).resolve().parents[2] / "experiments" / "P2-pressure-step-lookup-d.toml"
+    bench = load_experiment(path)
+    assert bench.bench is not None and bench.bench.port == "a" and bench.setup.supply == "off"
+    pvg = bench.model_copy(update={
+        "bench": None, "setup": bench.setup.model_copy(update={"supply": "regulated"}),
+        "valve": Valve(command=TypeAdapter(ValveSignal).validate_python({"kind": "hold", "value": 4.7}))})
+
+    def overshoot(experiment):
+        return run_experiment(experiment, rig, seed=experiment.seed).metrics["overshoot_pct"].value
+
+    on_bench, on_pvg = overshoot(bench), overshoot(pvg)
+    assert on_bench < 15.0, on_bench
+    assert on_pvg > 3.0 * on_bench, (on_pvg, on_bench)

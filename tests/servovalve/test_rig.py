@@ -73,7 +73,8 @@ def test_substep_convergence(servo_rig):
 def test_ports_it_cannot_have(servo_rig):
     with pytest.raises(InputError, match="open-loop torque needs a motor"):
         simulate(servo_rig, Scenario(0.1, port_a=PortSetup("torque", 1.0)))
-    with pytest.raises(InputError, match="calibration-bench"):
+    # a catalogue [bench] experiment (Fig. 12) is not emulated here, not a bad input
+    with pytest.raises(NotEmulated, match="calibration bench of thesis Fig. 12"):
         simulate(servo_rig, Scenario(0.1, bench_flow_a=1e-4))
 
 
