@@ -28,9 +28,11 @@ from hilqual.environments import backhoe, cylinder
 from hilqual.rig.controllers import (
     CS_DERIV,
     CS_ERR_FILT,
+    CS_ERR_IN_PREV,
     CS_ERR_PREV,
     CS_INTEGRAL,
     CS_P_FILT,
+    CS_P_IN_PREV,
     FS_CORRECTION,
     FS_INTEGRAL,
     MODE_PRESSURE,
@@ -52,7 +54,8 @@ SCALE_BY_SUFFIX = {
 #: controller slots each mode uses: (slot, name stem, unit suffix)
 _CONTROLLER_SLOTS = {
     MODE_PRESSURE: ((CS_INTEGRAL, "integral", "_pa_s"), (CS_ERR_FILT, "error_filtered", "_pa"),
-                    (CS_P_FILT, "pressure_filtered", "_pa")),
+                    (CS_ERR_IN_PREV, "error_previous", "_pa"), (CS_P_FILT, "pressure_filtered", "_pa"),
+                    (CS_P_IN_PREV, "pressure_previous", "_pa")),
     MODE_SPEED: ((CS_INTEGRAL, "integral", "_rad"), (CS_ERR_PREV, "error_previous", "_rad_s"),
                  (CS_DERIV, "error_derivative", "_rad_s2")),
 }

@@ -31,7 +31,8 @@ MODE_OFF, MODE_PRESSURE, MODE_SPEED, MODE_TORQUE = 0, 1, 2, 3
 DESIGN_P1, DESIGN_P2, DESIGN_P3 = 1, 2, 3
 
 # per-port controller state layout
-CS_INTEGRAL, CS_ERR_PREV, CS_DERIV, CS_ERR_FILT, CS_PULSE_LEFT, CS_P_FILT, CS_P_FILT_PREV = 0, 1, 2, 3, 4, 5, 6
+CS_INTEGRAL, CS_ERR_PREV, CS_DERIV, CS_ERR_FILT, CS_PULSE_LEFT, CS_P_FILT, CS_ERR_IN_PREV, CS_P_IN_PREV = (
+    0, 1, 2, 3, 4, 5, 6, 7)
 NCS = 8
 # flow controller state layout
 FS_INTEGRAL, FS_CORRECTION = 0, 1
@@ -53,7 +54,7 @@ class ControlParams(NamedTuple):
     p2_kd: float
     p3_kp: float
     p3_kd: float
-    pressure_filter_alpha: float  # exp(-2 pi 40 Hz dt)
+    pressure_filter_pole: float  # (1 - K) / (1 + K), K = tan(pi 40 Hz dt): the bilinear 40 Hz Butterworth
     low_speed_threshold: float
     pulse_threshold: float
     pulse_torque: float
@@ -154,6 +155,17 @@ def _low_speed_adjustment(tables, pressure):
 
 
 @njit(cache=True, inline="always")
+def _butterworth(pole, y_prev, x, x_prev):
+    """One step of a first-order Butterworth low-pass by the bilinear transform [unit of x].
+
+    ``y_k = pole y_(k-1) + (1 - pole)/2 (x_k + x_(k-1))``: what MATLAB's ``butter(1, Wn)``
+    (bilinear, prewarped) gives for the thesis's "40Hz first order Butterworth lowpass filter"
+    (p. 35); its zero at the Nyquist frequency takes out the samples' alternating part.
+    """
+    return pole * y_prev + 0.5 * (1.0 - pole) * (x + x_prev)
+
+
+@njit(cache=True, inline="always")
 def _clip(value, limit):
     return min(limit, max(-limit, value))
 
@@ -198,10 +210,10 @@ def pressure_control(C, tables, cs, design, pulse_on, pressure_ref, pressure_mea
     if design == DESIGN_P3 and abs(speed_meas) < C.low_speed_threshold:
         ref = pressure_ref + _low_speed_adjustment(tables, pressure_ref)  # Fig. 21
     err = ref - pressure_meas
-    a = C.pressure_filter_alpha
-    filt = a * cs[CS_ERR_FILT] + (1.0 - a) * err  # 40 Hz first-order Butterworth (p. 35)
+    filt = _butterworth(C.pressure_filter_pole, cs[CS_ERR_FILT], err, cs[CS_ERR_IN_PREV])  # p. 35
     deriv = (filt - cs[CS_ERR_FILT]) / C.dt
     cs[CS_ERR_FILT] = filt
+    cs[CS_ERR_IN_PREV] = err
     if design == DESIGN_P1:
         cs[CS_INTEGRAL] += err * C.dt
         torque = C.p1_kp * err + C.p1_ki * cs[CS_INTEGRAL] + C.p1_kd * deriv
@@ -215,9 +227,10 @@ def pressure_control(C, tables, cs, design, pulse_on, pressure_ref, pressure_mea
         torque = lookup_torque(tables, ref, speed_meas, temperature) + C.p3_kp * err + C.p3_kd * deriv
     # pulse compensation: a negative torque pulse when the pressure rises faster than a spike
     # threshold (Fig. 31); the filtered measured pressure's rate is the trigger
-    pf = a * cs[CS_P_FILT] + (1.0 - a) * pressure_meas
+    pf = _butterworth(C.pressure_filter_pole, cs[CS_P_FILT], pressure_meas, cs[CS_P_IN_PREV])
     rate = (pf - cs[CS_P_FILT]) / C.dt
     cs[CS_P_FILT] = pf
+    cs[CS_P_IN_PREV] = pressure_meas
     if pulse_on:
         if cs[CS_PULSE_LEFT] <= 0.0 and rate > C.pulse_threshold:
             cs[CS_PULSE_LEFT] = C.pulse_steps

@@ -119,6 +119,13 @@ class Scenario:
     bench_supply_pressure_b: float | None = None
 
 
+def _bilinear_pole(cutoff: float, dt: float) -> float:
+    """Pole of a first-order Butterworth low-pass of ``cutoff`` [Hz] at step ``dt`` [s] by the
+    bilinear transform with prewarping (MATLAB ``butter(1, 2 cutoff dt)``)."""
+    k = math.tan(math.pi * cutoff * dt)
+    return (1.0 - k) / (1.0 + k)
+
+
 def control_params(rig: RigParameters) -> ControlParams:
     """Controller constants from a rig (SI)."""
     v = rig.values
@@ -132,7 +139,7 @@ def control_params(rig: RigParameters) -> ControlParams:
         leakage_compensation=sc["leakage_compensation"],
         p1_kp=pc["p1_kp"], p1_ki=pc["p1_ki"], p1_kd=pc["p1_kd"], p2_kd=pc["p2_kd"],
         p3_kp=pc["p3_kp"], p3_kd=pc["p3_kd"],
-        pressure_filter_alpha=math.exp(-2.0 * math.pi * pc["derivative_cutoff"] * dt),
+        pressure_filter_pole=_bilinear_pole(pc["derivative_cutoff"], dt),
         low_speed_threshold=pc["low_speed_threshold"],
         pulse_threshold=pc["pulse_threshold"], pulse_torque=pc["pulse_torque"],
         pulse_steps=float(round(pc["pulse_duration"] / dt)),

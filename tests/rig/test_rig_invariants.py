@@ -16,7 +16,11 @@ GPM = gpm_to_m3_s(1.0)  # [m^3/s]
 
 
 def test_zero_flow_hold_balances_torque_within_friction(rig):
-    """Valve closed, 800 psi held: mean torque = k_d * mean hose pressure, within friction."""
+    """Valve closed, 800 psi held: mean torque = k_d * mean hose pressure, within friction and
+    the displacement ripple (a creeping shaft sits at one angle for long, so the gear unit's
+    torque k_d f(theta) p differs from k_d p by up to the ripple's largest deviation of f from 1:
+    2/3 of the tooth ripple below the mean (physics.displacement_factor) plus the
+    once-per-revolution term)."""
     p = 800 * PSI
     trace = simulate(rig, Scenario(3.0, port_a=PortSetup("pressure", p, initial_pressure=p), supply="off"))
     steady = trace.iloc[1500:]
@@ -24,9 +28,10 @@ def test_zero_flow_hold_balances_torque_within_friction(rig):
     hydraulic = kd * steady["pressure_hose_a_pa"].mean()
     torque = steady["torque_a_nm"].mean()
     gm = rig.section("gear_motor")
+    ripple = 2.0 / 3.0 * gm["displacement_ripple"] + gm["once_per_rev_ripple"]
     # the largest friction the shaft can carry: breakaway level at this pressure
     static = gm["breakaway_ratio"] * (gm["coulomb_torque"] + gm["pressure_friction"] * kd * p)
-    assert abs(torque - hydraulic) <= static
+    assert abs(torque - hydraulic) <= static + ripple * hydraulic
     assert abs(torque - hydraulic) < 0.2 * hydraulic
 
 
