@@ -7,32 +7,61 @@ metric name of DESIGN.md §9.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import ClassVar
+import functools
+from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
-__all__ = ["MetricResult", "SIGNAL_UNIT", "first_crossing", "last_exit", "interp_time"]
+__all__ = ["MetricResult", "SIGNAL_UNIT", "metric", "first_crossing", "last_exit",
+           "interp_time"]
 
 #: placeholder unit of a metric in the units of the analysed signal
 SIGNAL_UNIT = "<signal>"
+#: key of a metric field's ``(metric_name, unit)`` in its dataclass field metadata
+_METRIC_KEY = "hilqual.metric"
+
+
+def metric(unit: str, name: str | None = None, **kwargs: Any) -> Any:
+    """A field of a :class:`MetricResult` that :meth:`~MetricResult.as_metrics` reports.
+
+    Parameters
+    ----------
+    unit : str
+        The metric's unit, or :data:`SIGNAL_UNIT` for the analysed signal's unit.
+    name : str, optional
+        Its DESIGN §9 metric name; default the attribute's own name.
+    **kwargs
+        Passed on to :func:`dataclasses.field` (``default`` ...).
+    """
+    return field(metadata={_METRIC_KEY: (name, unit)}, **kwargs)
+
+
+@functools.cache
+def _metric_fields(cls: type) -> tuple[tuple[str, str, str], ...]:
+    """``(attribute, metric_name, unit)`` of the :func:`metric` fields of ``cls``, in order."""
+    out = []
+    for f in fields(cls):
+        if _METRIC_KEY in f.metadata:
+            name, unit = f.metadata[_METRIC_KEY]
+            out.append((f.name, name or f.name, unit))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
 class MetricResult:
     """Base of the metric results.
 
-    Subclasses list, in :attr:`_METRICS`, ``(attribute, metric_name, unit)``
-    triples; :meth:`as_metrics` turns them into ``{metric_name: (value, unit)}``.
-    The unit :data:`SIGNAL_UNIT` stands for the analysed signal's :attr:`unit`.
+    Subclasses declare the fields that are metrics with :func:`metric` (their unit and,
+    where it is not the attribute's name, their metric name); :meth:`as_metrics` turns
+    them, in field order, into ``{metric_name: (value, unit)}``.  The unit
+    :data:`SIGNAL_UNIT` stands for the analysed signal's :attr:`unit`.
     """
 
     #: metric name -> why its value is nan (empty when every value is defined)
     reasons: dict[str, str] = field(default_factory=dict, kw_only=True)
     #: unit of the analysed signal, reported for metrics in signal units ("" if unknown)
     unit: str = field(default="", kw_only=True)
-
-    _METRICS: ClassVar[tuple[tuple[str, str, str], ...]] = ()
 
     @property
     def reason(self) -> str:
@@ -49,7 +78,7 @@ class MetricResult:
         """
         return {
             prefix + name: (float(getattr(self, attr)), self.unit if unit == SIGNAL_UNIT else unit)
-            for attr, name, unit in self._METRICS
+            for attr, name, unit in _metric_fields(type(self))
         }
 
     def reason_for(self, metric_name: str, prefix: str = "") -> str | None:

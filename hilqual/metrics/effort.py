@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hilqual.errors import TraceError
-from hilqual.metrics._common import MetricResult
+from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, window_mask
 
 __all__ = ["ChirpSchedule", "EffortMetrics", "effort_share", "effort_at_frequency"]
@@ -91,15 +91,10 @@ class EffortMetrics(MetricResult):
         The chirp frequency the window is centred on [Hz] (nan for a plain window).
     """
 
-    peak_share_pct: float
-    rms_share_pct: float
+    peak_share_pct: float = metric("%", "effort_peak_share_pct")
+    rms_share_pct: float = metric("%", "effort_rms_share_pct")
     window_s: tuple[float, float]
     frequency_hz: float = float("nan")
-
-    _METRICS = (
-        ("peak_share_pct", "effort_peak_share_pct", "%"),
-        ("rms_share_pct", "effort_rms_share_pct", "%"),
-    )
 
 
 def effort_share(t, effort, available: float, *, window=None,

@@ -43,7 +43,7 @@ import scipy.signal
 from scipy.optimize import least_squares
 
 from hilqual.errors import TraceError
-from hilqual.metrics._common import MetricResult
+from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, sample_period, uniform
 
 if TYPE_CHECKING:  # python-control is imported when an FRD or a transfer function is asked for
@@ -328,17 +328,10 @@ class SecondOrderDelayFit(MetricResult):
     """
 
     gain: float
-    natural_frequency_hz: float
-    damping_ratio: float
-    delay_s: float
-    fit_error: float
-
-    _METRICS = (
-        ("natural_frequency_hz", "natural_frequency_hz", "Hz"),
-        ("damping_ratio", "damping_ratio", "1"),
-        ("delay_s", "delay_s", "s"),
-        ("fit_error", "fit_error", "1"),
-    )
+    natural_frequency_hz: float = metric("Hz")
+    damping_ratio: float = metric("1")
+    delay_s: float = metric("s")
+    fit_error: float = metric("1")
 
     def evaluate(self, frequency_hz) -> np.ndarray:
         """Complex response of the fitted model at ``frequency_hz`` [Hz]."""
@@ -421,19 +414,12 @@ class FrequencyMetrics(MetricResult):
         The low-order fit, when asked for.
     """
 
-    bandwidth_90deg_hz: float
-    bandwidth_3db_hz: float
-    low_frequency_gain: float
-    magnitude_slope_db_per_decade: float
+    bandwidth_90deg_hz: float = metric("Hz")
+    bandwidth_3db_hz: float = metric("Hz")
+    low_frequency_gain: float = metric("1")
+    magnitude_slope_db_per_decade: float = metric("dB/decade")
     response: FrequencyResponse = field(repr=False)
     fit: SecondOrderDelayFit | None = None
-
-    _METRICS = (
-        ("bandwidth_90deg_hz", "bandwidth_90deg_hz", "Hz"),
-        ("bandwidth_3db_hz", "bandwidth_3db_hz", "Hz"),
-        ("low_frequency_gain", "low_frequency_gain", "1"),
-        ("magnitude_slope_db_per_decade", "magnitude_slope_db_per_decade", "dB/decade"),
-    )
 
     def as_metrics(self, prefix: str = "") -> dict[str, tuple[float, str]]:
         """Bandwidth metrics, plus the fit's (``natural_frequency_hz``, ``damping_ratio``,

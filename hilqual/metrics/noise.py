@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hilqual.metrics._common import MetricResult
+from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, window_mask
 
 __all__ = ["NoiseMetrics", "noise_share"]
@@ -39,12 +39,10 @@ class NoiseMetrics(MetricResult):
     """
 
     std: float
-    share_pct: float
+    share_pct: float = metric("%", "noise_share_pct")
     mean: float
     n_samples: int
     window_s: tuple[float, float]
-
-    _METRICS = (("share_pct", "noise_share_pct", "%"),)
 
 
 def noise_share(t, y, full_scale: float, *, window=None, detrend: str = "constant",

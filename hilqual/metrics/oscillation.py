@@ -34,7 +34,7 @@ import numpy as np
 import scipy.signal
 from scipy.optimize import least_squares
 
-from hilqual.metrics._common import MetricResult
+from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, window_mask
 
 __all__ = ["OscillationMetrics", "oscillation_metrics"]
@@ -72,23 +72,16 @@ class OscillationMetrics(MetricResult):
         RMS residual of the fit over the initial amplitude ``|A|`` [1].
     """
 
-    frequency_hz: float
-    damping_ratio: float
-    natural_frequency_hz: float
-    log_decrement: float
+    frequency_hz: float = metric("Hz")
+    damping_ratio: float = metric("1")
+    natural_frequency_hz: float = metric("Hz")
+    log_decrement: float = metric("1")
     peaks_frequency_hz: float
     peaks_damping_ratio: float
     n_extrema: int
     t_start_s: float
     final_value: float
     fit_error: float
-
-    _METRICS = (
-        ("frequency_hz", "frequency_hz", "Hz"),
-        ("damping_ratio", "damping_ratio", "1"),
-        ("natural_frequency_hz", "natural_frequency_hz", "Hz"),
-        ("log_decrement", "log_decrement", "1"),
-    )
 
 
 def oscillation_metrics(t, y, *, window=None, final_window_s: float | None = None,

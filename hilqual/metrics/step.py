@@ -52,6 +52,7 @@ from hilqual.metrics._common import (
     first_crossing,
     interp_time,
     last_exit,
+    metric,
 )
 from hilqual.metrics._validate import as_signal, as_time
 
@@ -96,26 +97,15 @@ class StepMetrics(MetricResult):
     final_value: float
     step_size: float
     band: float
-    rise_time_s: float
-    settling_time_s: float
-    overshoot_pct: float
-    undershoot_pct: float
-    peak_value: float
-    peak_time_s: float
-    steady_state_error: float
-    delay_s: float
+    rise_time_s: float = metric("s")
+    settling_time_s: float = metric("s")
+    overshoot_pct: float = metric("%")
+    undershoot_pct: float = metric("%")
+    peak_value: float = metric(SIGNAL_UNIT)
+    peak_time_s: float = metric("s")
+    steady_state_error: float = metric("1")
+    delay_s: float = metric("s")
     noise_std: float
-
-    _METRICS = (
-        ("rise_time_s", "rise_time_s", "s"),
-        ("settling_time_s", "settling_time_s", "s"),
-        ("overshoot_pct", "overshoot_pct", "%"),
-        ("undershoot_pct", "undershoot_pct", "%"),
-        ("peak_value", "peak_value", SIGNAL_UNIT),
-        ("peak_time_s", "peak_time_s", "s"),
-        ("steady_state_error", "steady_state_error", "1"),
-        ("delay_s", "delay_s", "s"),
-    )
 
 
 def detect_step_time(t, u, *, name: str = "input") -> float:

@@ -28,7 +28,7 @@ import scipy.ndimage
 import scipy.signal
 
 from hilqual.errors import TraceError
-from hilqual.metrics._common import SIGNAL_UNIT, MetricResult
+from hilqual.metrics._common import SIGNAL_UNIT, MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, sample_period, uniform, window_mask
 
 __all__ = [
@@ -61,17 +61,12 @@ class TrackingMetrics(MetricResult):
         RMS error over the desired signal's RMS [%] (nan for a zero desired signal).
     """
 
-    rms_error: float
-    peak_error: float
+    rms_error: float = metric(SIGNAL_UNIT, "tracking_rms_error")
+    peak_error: float = metric(SIGNAL_UNIT, "tracking_peak_error")
     mean_error: float
     peak_error_time_s: float
     nrmse_pct: float = float("nan")
     relative_rms_pct: float = float("nan")
-
-    _METRICS = (
-        ("rms_error", "tracking_rms_error", SIGNAL_UNIT),
-        ("peak_error", "tracking_peak_error", SIGNAL_UNIT),
-    )
 
 
 def tracking_error(t, desired, achieved, *, window=None, unit: str = "",
@@ -219,15 +214,12 @@ class FunnelResult(MetricResult):
 
     passed: bool
     n_outside: int
-    outside_pct: float
-    max_excess: float
+    outside_pct: float = metric("%", "funnel_outside_pct")
+    max_excess: float = metric(SIGNAL_UNIT, "funnel_max_excess")
     first_outside_s: float
     t: np.ndarray = field(repr=False)
     lower: np.ndarray = field(repr=False)
     upper: np.ndarray = field(repr=False)
-
-    _METRICS = (("outside_pct", "funnel_outside_pct", "%"),
-                ("max_excess", "funnel_max_excess", SIGNAL_UNIT))
 
 
 def funnel_check(t_ref, y_ref, t_test, y_test, *, atol_t: float = 0.0, atol_y: float = 0.0,
@@ -294,22 +286,14 @@ class ComparisonMetrics(MetricResult):
         The funnel check, when tolerances were given.
     """
 
-    shift_s: float
+    shift_s: float = metric("s", "time_shift_s")
     shift_at_bound: bool
-    nrmse: float
-    correlation: float
-    rms_error: float
-    peak_error: float
+    nrmse: float = metric("1")
+    correlation: float = metric("1")
+    rms_error: float = metric(SIGNAL_UNIT)
+    peak_error: float = metric(SIGNAL_UNIT)
     n_samples: int
     funnel: FunnelResult | None = None
-
-    _METRICS = (
-        ("shift_s", "time_shift_s", "s"),
-        ("nrmse", "nrmse", "1"),
-        ("correlation", "correlation", "1"),
-        ("rms_error", "rms_error", SIGNAL_UNIT),
-        ("peak_error", "peak_error", SIGNAL_UNIT),
-    )
 
     def as_metrics(self, prefix: str = "") -> dict[str, tuple[float, str]]:
         """The comparison metrics, plus the funnel's when there is one."""
