@@ -7,7 +7,9 @@
   another run committing) is waited for up to a deadline -- silently for half a second, then
   saying which file and for how long -- and :class:`HistoryLocked` when the time is up;
 - :func:`database_problem`: the read-only check, before a run, that the run can be recorded
-  at its end (nothing is created).
+  at its end (nothing is created);
+- :func:`open_out_store`, :func:`write_meta`: the store of an ``--out`` folder (sweep samples,
+  identification evaluations): a ``meta(key, value)`` table beside the rows, in WAL mode.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from pathlib import Path
 from hilqual.errors import InputError
 
 __all__ = ["HistoryLocked", "DEFAULT_WAIT_S", "is_locked", "LockWait", "while_locked",
-           "open_database", "database_problem"]
+           "open_database", "database_problem", "META_TABLE", "open_out_store", "write_meta"]
 
 
 class HistoryLocked(InputError):
@@ -202,3 +204,28 @@ def database_problem(path: str | Path, *, schema_version: int, what: str = "hist
     except OSError as exc:
         raise InputError(f"cannot read the {what} database: {exc.strerror or exc}",
                          file=str(path), key=key) from None
+
+
+#: the ``meta(key, value)`` table of an ``--out`` folder's store (what the rows belong to)
+META_TABLE = "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);\n"
+
+
+def open_out_store(path: str | Path, *, table: str, version: int, what: str,
+                   legacy_version: int | None = None) -> sqlite3.Connection:
+    """Open (creating it if needed) the store of an ``--out`` folder at ``path``.
+
+    Its schema is :data:`META_TABLE` and ``table`` (the rows' ``CREATE TABLE``), opened as
+    :func:`open_database` does (errors name ``--out``) and switched to WAL, so rows committed
+    one by one while a reader looks cost little.
+    """
+    connection = open_database(path, schema=META_TABLE + table, version=version, what=what,
+                               key="--out", legacy_version=legacy_version)
+    connection.execute("PRAGMA journal_mode=WAL")
+    return connection
+
+
+def write_meta(connection: sqlite3.Connection, meta: dict[str, str]) -> None:
+    """Set ``meta`` rows of an ``--out`` store (replacing keys it holds), in one transaction."""
+    with connection:
+        connection.executemany("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
+                               sorted(meta.items()))

@@ -46,7 +46,8 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from hilqual._sqlite import (DEFAULT_WAIT_S, HistoryLocked, LockWait, _stderr,
-                             database_problem, is_locked, open_database, while_locked)
+                             database_problem, is_locked, open_database, open_out_store,
+                             while_locked, write_meta)
 from hilqual.errors import InputError
 
 __all__ = ["open_database", "database_problem", "while_locked", "is_locked", "HistoryLocked",
@@ -247,9 +248,8 @@ def metric_history(path: str | Path, experiment: str | None = None,
 # ------------------------------------------------------------------------- sweep samples
 DB_NAME = "samples.sqlite"
 
-SAMPLES_SCHEMA = """
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS samples (
+#: the rows' table (beside :data:`hilqual._sqlite.META_TABLE`)
+SAMPLES_TABLE = """CREATE TABLE IF NOT EXISTS samples (
     idx INTEGER PRIMARY KEY,
     grid_point INTEGER NOT NULL,
     noise_seed INTEGER NOT NULL,
@@ -267,10 +267,8 @@ CREATE TABLE IF NOT EXISTS samples (
 
 def open_store(out: Path) -> sqlite3.Connection:
     """Open (creating it if needed) the sweep database in ``out``."""
-    connection = open_database(Path(out) / DB_NAME, schema=SAMPLES_SCHEMA, version=1,
-                               what="sweep samples", key="--out", legacy_version=0)
-    connection.execute("PRAGMA journal_mode=WAL")
-    return connection
+    return open_out_store(Path(out) / DB_NAME, table=SAMPLES_TABLE, version=1,
+                          what="sweep samples", legacy_version=0)
 
 
 def read_meta(path: Path) -> dict[str, str]:
@@ -293,12 +291,6 @@ def check_fingerprint(out: Path, fingerprint: str) -> None:
         raise InputError("the folder holds the samples of a different sweep (spec, experiment "
                          "or rig changed); give another --out or delete it",
                          file=str(out / DB_NAME), key="--out")
-
-
-def write_meta(connection: sqlite3.Connection, meta: dict[str, str]) -> None:
-    with connection:
-        connection.executemany("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
-                               sorted(meta.items()))
 
 
 def done_indices(connection: sqlite3.Connection) -> set[int]:

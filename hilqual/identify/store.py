@@ -23,6 +23,7 @@ import json
 import sqlite3
 from pathlib import Path
 
+from hilqual._sqlite import open_out_store, write_meta
 from hilqual.identify.evaluate import Evaluation
 
 __all__ = ["DB_NAME", "open_store", "write_meta", "write_evaluation", "read_evaluations",
@@ -32,9 +33,8 @@ DB_NAME = "evaluations.sqlite"
 #: ``PRAGMA user_version`` of the evaluation database
 SCHEMA_VERSION = 1
 
-_SCHEMA = """
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS evaluations (
+#: the rows' table (beside :data:`hilqual._sqlite.META_TABLE`)
+_TABLE = """CREATE TABLE IF NOT EXISTS evaluations (
     fingerprint TEXT NOT NULL,
     vector TEXT NOT NULL,
     z TEXT NOT NULL,
@@ -52,19 +52,9 @@ CREATE TABLE IF NOT EXISTS evaluations (
 
 def open_store(out: Path) -> sqlite3.Connection:
     """Open (creating it if needed) the evaluation database in ``out`` (hilqual's one
-    :func:`hilqual.store.open_database`: a file of another schema is refused, naming it)."""
-    from hilqual.store import open_database
-
-    connection = open_database(out / DB_NAME, schema=_SCHEMA, version=SCHEMA_VERSION,
-                               what="identification", key="--out")
-    connection.execute("PRAGMA journal_mode=WAL")
-    return connection
-
-
-def write_meta(connection: sqlite3.Connection, meta: dict[str, str]) -> None:
-    with connection:
-        connection.executemany("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
-                               sorted(meta.items()))
+    :func:`hilqual._sqlite.open_out_store`: a file of another schema is refused, naming it)."""
+    return open_out_store(out / DB_NAME, table=_TABLE, version=SCHEMA_VERSION,
+                          what="identification")
 
 
 def write_evaluation(connection: sqlite3.Connection, fingerprint: str,
