@@ -1,5 +1,5 @@
-"""Fixtures of the adapter tests: known-answer FMUs (built once per session), the thesis
-rig and catalogue experiments."""
+"""Fixtures of the adapter tests: known-answer FMUs (built once per session) and catalogue
+experiments (the thesis rig is the session-wide ``rig`` of tests/conftest.py)."""
 
 from pathlib import Path
 
@@ -7,7 +7,6 @@ import pytest
 
 from fmu_models import build_fmu
 from hilqual.catalogue.loader import load_experiment
-from hilqual.rig import load_rig
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 
@@ -16,11 +15,6 @@ EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 def experiments_dir():
     """The bundled catalogue folder."""
     return EXPERIMENTS
-
-
-@pytest.fixture(scope="session")
-def rig():
-    return load_rig()
 
 
 @pytest.fixture(scope="session")

@@ -1,15 +1,11 @@
-"""Fixtures of the analysis tests: the thesis rig and a purely linear rig, loaded once."""
+"""Fixtures of the analysis tests: a purely linear rig, loaded once (the thesis rig is the
+session-wide ``rig`` of tests/conftest.py)."""
 
 import pytest
 from analysis_helpers import LINEAR_OVERRIDES
 
 from hilqual.rig import load_rig
 from hilqual.rig.simulate import nominal_tables
-
-
-@pytest.fixture(scope="session")
-def rig():
-    return load_rig()
 
 
 @pytest.fixture(scope="session")

@@ -10,15 +10,10 @@ import pytest
 
 from hilqual.environments.dispatch import make_environment_on_rig
 from hilqual.metrics import oscillation_metrics
-from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+from hilqual.rig import PortSetup, Scenario, simulate
 from hilqual.units import PSI_PA
 
 PSI = PSI_PA  # [Pa]
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return load_rig()
 
 
 def environment(rig, name, **config):

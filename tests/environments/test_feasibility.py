@@ -14,14 +14,8 @@ from hilqual.environments.feasibility import (
     motor_hose_frequency_hz,
     unit_inertia_kg_m2,
 )
-from hilqual.rig import load_rig
 
 DT = 1e-3
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return load_rig()
 
 
 def build(rig, name, **config):

@@ -74,11 +74,6 @@ def _spec(parameters: dict):
                                file="spec.toml")
 
 
-@pytest.fixture(scope="module")
-def rig():
-    return load_rig()
-
-
 def test_log_scale_centre_is_the_geometric_mean(rig):
     (p,) = resolve_parameters(_spec({"rig.hose.bulk_modulus": {}}), rig)
     np.testing.assert_allclose(p.from_unit(0.5), math.sqrt(0.4e9 * 1.4e9), rtol=1e-12)

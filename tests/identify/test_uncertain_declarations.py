@@ -14,11 +14,6 @@ from hilqual.rig import load_rig
 from hilqual.rig.params import default_rig_path
 
 
-@pytest.fixture(scope="module")
-def rig():
-    return load_rig()
-
-
 def test_bulk_modulus_declaration_as_written(rig):
     declared = rig.uncertain["hose.bulk_modulus"]
     np.testing.assert_allclose([declared.low, declared.high, declared.prior],

@@ -8,7 +8,6 @@ import pandas as pd
 import pytest
 
 from hilqual.errors import InputError
-from hilqual.rig import load_rig
 from hilqual.rig.physics import spool_opening
 from hilqual.sizing.equations import required_torque_nm
 from hilqual.sizing.ideal import (
@@ -21,11 +20,6 @@ from hilqual.sizing.ideal import (
 )
 
 DT = 1e-3
-
-
-@pytest.fixture(scope="module")
-def rig():
-    return load_rig()
 
 
 def cylinder(rig, friction="6000 lbf/normalized", mass="1000 lbf*s/normalized"):

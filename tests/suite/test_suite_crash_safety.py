@@ -5,6 +5,7 @@ The order of the final writes (hilqual.suite.session): the history row, then jun
 results.json.  A run that could not be recorded fails the gate and both files say so.
 """
 
+import contextlib
 import json
 import os
 import signal
@@ -40,12 +41,17 @@ def _temporaries(folder: Path) -> list[str]:
     return [str(p) for p in folder.rglob("*.tmp")]
 
 
-def _holding(path: Path, how: str) -> sqlite3.Connection:
-    """A connection holding ``BEGIN IMMEDIATE`` (others may read, not write) or
-    ``BEGIN EXCLUSIVE`` (others may do neither) on ``path``."""
+@contextlib.contextmanager
+def _holding(path: Path, how: str):
+    """Another process's connection holding ``BEGIN IMMEDIATE`` (others may read, not write)
+    or ``BEGIN EXCLUSIVE`` (others may do neither) on ``path`` for the ``with`` block."""
     lock = sqlite3.connect(path, isolation_level=None)
     lock.execute(f"BEGIN {how}")
-    return lock
+    try:
+        yield lock
+    finally:
+        lock.rollback()
+        lock.close()
 
 
 @pytest.fixture
@@ -60,12 +66,8 @@ def recorded_once(run_cli, tmp_path):
 
 def test_a_history_locked_at_the_end_is_waited_for_then_the_run_fails_unrecorded(
         run_cli, tmp_path, recorded_once):
-    lock = _holding(recorded_once, "IMMEDIATE")  # another run committing: reads still work
-    try:
+    with _holding(recorded_once, "IMMEDIATE"):  # another run committing: reads still work
         result = run_cli(*S3, "--out", tmp_path / "run", "--history-wait", "2")
-    finally:
-        lock.rollback()
-        lock.close()
     assert result.returncode == 1, result.stdout + result.stderr
     assert f"the history {Path('reports') / 'history.sqlite'} is locked by another process" \
         in result.stderr
@@ -85,12 +87,8 @@ def test_a_history_locked_at_the_end_is_waited_for_then_the_run_fails_unrecorded
 
 def test_a_history_locked_before_the_run_is_an_input_error_and_nothing_runs(
         run_cli, tmp_path, recorded_once):
-    lock = _holding(recorded_once, "EXCLUSIVE")  # not even the baseline can be read
-    try:
+    with _holding(recorded_once, "EXCLUSIVE"):  # not even the baseline can be read
         result = run_cli(*S3, "--out", tmp_path / "run", "--history-wait", "1")
-    finally:
-        lock.rollback()
-        lock.close()
     assert result.returncode == 2, result.stdout + result.stderr
     assert "locked by another process" in result.stderr and "waiting up to 1 s" in result.stderr
     assert "--history" in result.stderr
@@ -102,12 +100,12 @@ def test_a_signal_while_the_run_is_recorded_waits_for_the_whole_record(
         signum, tmp_path, recorded_once):
     """The issue's reproduction: the history held by another process while the run records,
     a signal meanwhile.  The signal is held until the run is recorded and written."""
-    lock = _holding(recorded_once, "IMMEDIATE")
     env = {**os.environ, "CI": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "hilqual.cli", *map(str, S3), "--out",
-                             str(tmp_path / "run"), "--history-wait", "60"], cwd=tmp_path,
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    with _holding(recorded_once, "IMMEDIATE"):
+        proc = subprocess.Popen([sys.executable, "-m", "hilqual.cli", *map(str, S3), "--out",
+                                 str(tmp_path / "run"), "--history-wait", "60"], cwd=tmp_path,
+                                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True)
         seen = []
         while not any("is locked by another process" in line for line in seen):
             line = proc.stderr.readline()
@@ -115,9 +113,6 @@ def test_a_signal_while_the_run_is_recorded_waits_for_the_whole_record(
             seen.append(line)
         proc.send_signal(signum)
         time.sleep(1.0)  # the signal arrives while the insert waits for the lock
-    finally:
-        lock.rollback()
-        lock.close()
     out, err = proc.communicate(timeout=120)
     err = "".join(seen) + err
     assert proc.returncode == 130, out + err
