@@ -56,27 +56,30 @@ def _rig_with(tmp_path, key: str, uncertain: dict):
     return path
 
 
+#: a valid declaration of hose.bulk_modulus (the shipped range, a short source)
+_VALID = {"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s"}
+
+
+def _declared(**change) -> dict:
+    """:data:`_VALID` with ``change`` applied (None drops a field)."""
+    return {k: v for k, v in {**_VALID, **change}.items() if v is not None}
+
+
+BULK = "hose.bulk_modulus.uncertain"
+
+
 @pytest.mark.parametrize("uncertain, key, problem", [
-    ({"low": "1.0e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s"},
-     "hose.bulk_modulus.uncertain", "do not contain the value"),
-    ({"low": "1.4e9 Pa", "high": "0.4e9 Pa", "scale": "log", "source": "s"},
-     "hose.bulk_modulus.uncertain", "must be below high"),
-    ({"low": "0.4e9 m", "high": "1.4e9 Pa", "scale": "log", "source": "s"},
-     "hose.bulk_modulus.uncertain.low", "dimension"),
-    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "cubic", "source": "s"},
-     "hose.bulk_modulus.uncertain.scale", "linear, log"),
-    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s", "width": 2},
-     "hose.bulk_modulus.uncertain", "unknown field 'width'"),
-    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log"},
-     "hose.bulk_modulus.uncertain", "missing 'source'"),
-    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": " "},
-     "hose.bulk_modulus.uncertain.source", "source"),
-    ({"low": "-1 Pa", "high": "1.4e9 Pa", "scale": "linear", "source": "s"},
-     "hose.bulk_modulus.uncertain.low", "must be > 0"),
-    ({"low": "0 N*m", "high": "0.5 N*m", "scale": "log", "source": "s"},
-     "gear_motor.coulomb_torque.uncertain.low", "log scale needs positive bounds"),
-    ({"low": "0.4e9 Pa", "high": "1.4e9 Pa", "scale": "log", "source": "s", "prior": "2e9 Pa"},
-     "hose.bulk_modulus.uncertain.prior", "outside"),
+    (_declared(low="1.0e9 Pa"), BULK, "do not contain the value"),
+    (_declared(low="1.4e9 Pa", high="0.4e9 Pa"), BULK, "must be below high"),
+    (_declared(low="0.4e9 m"), BULK + ".low", "dimension"),
+    (_declared(scale="cubic"), BULK + ".scale", "linear, log"),
+    (_declared(width=2), BULK, "unknown field 'width'"),
+    (_declared(source=None), BULK, "missing 'source'"),
+    (_declared(source=" "), BULK + ".source", "source"),
+    (_declared(low="-1 Pa", scale="linear"), BULK + ".low", "must be > 0"),
+    (_declared(low="0 N*m", high="0.5 N*m"), "gear_motor.coulomb_torque.uncertain.low",
+     "log scale needs positive bounds"),
+    (_declared(prior="2e9 Pa"), BULK + ".prior", "outside"),
 ])
 def test_bad_declarations_name_file_and_key(tmp_path, uncertain, key, problem):
     target = key.split(".uncertain")[0]
@@ -87,9 +90,7 @@ def test_bad_declarations_name_file_and_key(tmp_path, uncertain, key, problem):
 
 
 def test_a_prior_other_than_the_value(tmp_path):
-    path = _rig_with(tmp_path, "hose.bulk_modulus", {"low": "0.4e9 Pa", "high": "1.4e9 Pa",
-                                                     "scale": "log", "source": "s",
-                                                     "prior": "1.1e9 Pa"})
+    path = _rig_with(tmp_path, "hose.bulk_modulus", _declared(prior="1.1e9 Pa"))
     declared = load_rig(path).uncertain["hose.bulk_modulus"]
     np.testing.assert_allclose(declared.prior, 1.1e9, rtol=1e-12)
     assert declared.as_written()["prior"] == "1.1e9 Pa"
