@@ -34,17 +34,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
-from hilqual.qualify.criteria import (
-    Approx,
-    AtLeast,
-    AtMost,
-    Between,
-    GreaterThanReference,
-    LessThanReference,
-    Trend,
-    Verdict,
-    margin_scale,
-)
+from hilqual.qualify.criteria import Verdict
 
 __all__ = ["PENALTY", "Term", "distance", "reading", "training_terms", "objective_value",
            "HEALTH_FIGURE"]
@@ -79,23 +69,19 @@ class Term:
                 "readings": self.readings, "offsets": self.offsets, "widths": self.widths}
 
 
-def _two_sided(band) -> bool:
-    return isinstance(band, (Approx, Between))
-
-
 def distance(band, verdict: Verdict) -> float:
     """The distance [band widths] of one verdict from its band (module docstring)."""
     if verdict.verdict == "error" or (verdict.verdict == "fail" and verdict.margin is None):
         return PENALTY
     if verdict.verdict == "pass":
         return 0.0
-    d = -float(verdict.margin) * (0.5 if _two_sided(band) else 1.0)
-    return max(d, 0.0)
+    return max(-float(verdict.margin) * band.widths_per_margin, 0.0)
 
 
 def reading(band, verdict: Verdict) -> tuple[list[float] | None, float, float]:
     """(measured values or None, offset, width): the residual of a value ``x`` is
-    ``(x − offset) / width``; the width is the band width of :func:`distance`."""
+    ``(x − offset) / width``; the width is the band width of :func:`distance`
+    (:meth:`residual_frame` of the band, :mod:`hilqual.qualify.criteria`)."""
     measured = verdict.measured
     if verdict.verdict == "error" or measured is None:
         values = None
@@ -103,21 +89,10 @@ def reading(band, verdict: Verdict) -> tuple[list[float] | None, float, float]:
         values = [float(v) for v in (measured if isinstance(measured, list) else [measured])]
         if any(not math.isfinite(v) for v in values):
             values = None
-    if _two_sided(band):
-        low, high = band.interval()
-        return values, 0.0, (high - low) or margin_scale(low)
-    if isinstance(band, (AtLeast, AtMost)):
-        return values, 0.0, margin_scale(band.interval()[0 if isinstance(band, AtLeast) else 1])
-    if isinstance(band, (LessThanReference, GreaterThanReference)):
-        reference = verdict.expected.get("reference_value")
-        if reference is None or not math.isfinite(reference):
-            return None, 0.0, 1.0
-        threshold = band.factor * reference
-        return values, threshold, margin_scale(threshold)
-    if isinstance(band, Trend):
-        top = max((abs(v) for v in values or ()), default=0.0)
-        return values, 0.0, top or 1.0
-    return values, 0.0, 1.0  # pragma: no cover - every band kind is listed above
+    frame = band.residual_frame(values, verdict.expected.get("reference_value"))
+    if frame is None:
+        return None, 0.0, 1.0
+    return (values, *frame)
 
 
 def _health_failed(outcome, seed: int) -> bool:

@@ -78,6 +78,14 @@ class Between:
     def expected(self) -> dict:
         return {"between": [self.low, self.high]}
 
+    #: widths of the band per unit of :meth:`margin` (the margin counts half-widths here)
+    widths_per_margin: ClassVar[float] = 0.5
+
+    def residual_frame(self, values=None, reference_value=None) -> tuple[float, float]:
+        """(offset, width): a value ``x`` lies ``(x - offset) / width`` band widths out."""
+        low, high = self.interval()
+        return 0.0, (high - low) or margin_scale(low)
+
     def margin(self, measured: float) -> float:
         half = (self.high - self.low) / 2.0
         inside = min(measured - self.low, self.high - measured)
@@ -110,15 +118,37 @@ class Approx:
             out["absolute"] = self.absolute
         return out
 
+    widths_per_margin: ClassVar[float] = 0.5
+    residual_frame = Between.residual_frame
+
     def margin(self, measured: float) -> float:
         return Between(*self.interval()).margin(measured)
 
 
+class _OneSided:
+    """A one-sided band: its margin counts widths of ``margin_scale(threshold)``."""
+
+    widths_per_margin: ClassVar[float] = 1.0
+    _sign: ClassVar[float]
+
+    def residual_frame(self, values=None, reference_value=None) -> tuple[float, float]:
+        """(offset, width): the margin's normaliser is the width."""
+        return 0.0, margin_scale(self.threshold)
+
+    def margin(self, measured: float) -> float:
+        return self._sign * (measured - self.threshold) / margin_scale(self.threshold)
+
+
 @dataclass(frozen=True)
-class AtLeast:
+class AtLeast(_OneSided):
     """``measured ≥ low``."""
 
     low: float
+    _sign: ClassVar[float] = 1.0
+
+    @property
+    def threshold(self) -> float:
+        return self.low
 
     def interval(self) -> tuple[float, float]:
         return (self.low, math.inf)
@@ -126,24 +156,23 @@ class AtLeast:
     def expected(self) -> dict:
         return {"at_least": self.low}
 
-    def margin(self, measured: float) -> float:
-        return (measured - self.low) / margin_scale(self.low)
-
 
 @dataclass(frozen=True)
-class AtMost:
+class AtMost(_OneSided):
     """``measured ≤ high``."""
 
     high: float
+    _sign: ClassVar[float] = -1.0
+
+    @property
+    def threshold(self) -> float:
+        return self.high
 
     def interval(self) -> tuple[float, float]:
         return (-math.inf, self.high)
 
     def expected(self) -> dict:
         return {"at_most": self.high}
-
-    def margin(self, measured: float) -> float:
-        return (self.high - measured) / margin_scale(self.high)
 
 
 @dataclass(frozen=True)
@@ -161,8 +190,14 @@ class Trend:
             raise ValueError(f"trend direction must be increasing or decreasing, "
                              f"got {self.direction!r}")
 
+    widths_per_margin: ClassVar[float] = 1.0
+
     def expected(self) -> dict:
         return {"trend": self.direction, "along": self.along}
+
+    def residual_frame(self, values=None, reference_value=None) -> tuple[float, float]:
+        """(offset, width): steps are measured against the largest |value| of the sweep."""
+        return 0.0, max((abs(v) for v in values or ()), default=0.0) or 1.0
 
 
 @dataclass(frozen=True)
@@ -191,6 +226,16 @@ class _ReferenceBand:
 
     def expected(self) -> dict:
         return {self._key: self.reference, "factor": self.factor}
+
+    widths_per_margin: ClassVar[float] = 1.0
+
+    def residual_frame(self, values=None, reference_value=None) -> tuple[float, float] | None:
+        """(offset, width) about the threshold ``factor * reference``; None when the
+        reference was not measured."""
+        if reference_value is None or not math.isfinite(reference_value):
+            return None
+        threshold = self.factor * reference_value
+        return threshold, margin_scale(threshold)
 
 
 @dataclass(frozen=True)
