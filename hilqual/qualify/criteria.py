@@ -31,23 +31,9 @@ from typing import ClassVar, Literal, Sequence, Union
 import numpy as np
 
 __all__ = [
-    "Approx",
-    "Between",
-    "AtLeast",
-    "AtMost",
-    "Trend",
-    "LessThanReference",
-    "GreaterThanReference",
-    "Band",
-    "Verdict",
-    "Regression",
-    "evaluate",
-    "evaluate_trend",
-    "evaluate_at",
-    "check_regression",
-    "KINDS",
-    "DIRECTIONS",
-    "margin_scale",
+    "Approx", "Between", "AtLeast", "AtMost", "Trend", "LessThanReference",
+    "GreaterThanReference", "Band", "Verdict", "Regression", "evaluate", "evaluate_trend",
+    "evaluate_at", "check_regression", "KINDS", "DIRECTIONS", "margin_scale",
 ]
 
 #: What a criterion is (ACCEPTANCE.md): near the thesis, a threshold for use, or context.
