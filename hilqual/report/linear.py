@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 
-from hilqual.analysis.plots import draw_pole_map
 from hilqual.report.plots import Plot, message_plot
 from hilqual.report.verdicts import DASH
 
@@ -73,6 +72,10 @@ def _drawable(document: dict) -> str:
 
 def _pole_map(exp_id: str, document: dict) -> Plot:
     def draw(fig):
+        # imported here: hilqual.analysis loads the engine, scipy.signal and python-control
+        # (about 1.3 s), which a report without a linear analysis does not need
+        from hilqual.analysis.plots import draw_pole_map
+
         fig.set_layout_engine("constrained")
         draw_pole_map(fig, document)
 
