@@ -31,8 +31,8 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     html, pdf : bool, default True
         Which files to write (both come from the same page).
     parallel : bool, default True
-        Draw every other plot in a forked process (where ``fork`` exists and there is more
-        than one core).
+        Draw the plots in a forked process while the PDF is laid out (where ``fork`` exists
+        and there is more than one core).
 
     Raises
     ------
@@ -43,9 +43,35 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
         ``pdf`` asked for and WeasyPrint or Pango missing (report.html is written first).
     """
     from hilqual.report.content import build_content
-    from hilqual.report.html import plot_svgs, render_page, write_pages
+    from hilqual.report.figures import FigureJobs
 
     run_dir = Path(run_dir)
     content = build_content(run_dir)
-    page = render_page(content, plot_svgs(content.all_plots(), parallel=parallel))
-    return write_pages(page, run_dir, "report", html=html, pdf=pdf)
+    plots = content.all_plots()
+    written = []
+    with FigureJobs(plots, png=pdf, svg=html, parallel=parallel) as jobs:
+        try:
+            if pdf:
+                written.append(_write_pdf(content, plots, jobs, run_dir / "report.pdf"))
+        finally:  # report.html also when the PDF cannot be made
+            if html:
+                written.insert(0, _write_html(content, jobs, run_dir / "report.html"))
+    return written
+
+
+def _write_pdf(content, plots, jobs, path: Path) -> Path:
+    """The PDF of the page with every plot's PNG (laid out while they are drawn)."""
+    from hilqual.report.html import PLOT_WIDTH_IN, page_html
+    from hilqual.report.pdf import PLOT_SCHEME, PlotImage, render_pdf
+
+    images = {f"{PLOT_SCHEME}{p.key}": PlotImage(p.key, PLOT_WIDTH_IN, p.height_in,
+                                                  jobs.png(p.key)) for p in plots}
+    page = page_html(content, {p.key: f"{PLOT_SCHEME}{p.key}" for p in plots})
+    return render_pdf(page, path, images)
+
+
+def _write_html(content, jobs, path: Path) -> Path:
+    from hilqual.report.html import render_page, write_text
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_text(path, render_page(content, jobs.svgs()))

@@ -24,7 +24,7 @@ from matplotlib.figure import Figure
 from hilqual.fileio import write_atomic
 from hilqual.report.plots import RC_PARAMS, Plot
 
-__all__ = ["render_page", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
+__all__ = ["render_page", "page_html", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
            "write_text", "PLOT_WIDTH_IN"]
 
 #: width of a plot on screen [in] (at 96 px/in about 830 px)
@@ -167,12 +167,16 @@ def write_page(template: str, path: Path, **context) -> Path:
     return write_text(path, _ENV.get_template(template).render(**context))
 
 
+def page_html(content, sources: dict[str, str]) -> str:
+    """The report page of ``content`` with ``sources`` (plot key -> ``<img>`` source)."""
+    return _ENV.get_template("report.html.j2").render(c=content, images=sources)
+
+
 def render_page(content, svgs: dict[str, bytes] | None = None) -> str:
     """The report page of ``content`` (a :class:`~hilqual.report.content.ReportContent`)."""
     svgs = dict(svgs or {})
-    images = {p.key: svg_data_uri(svgs[p.key] if p.key in svgs else plot_svg(p))
-              for p in content.all_plots()}
-    return _ENV.get_template("report.html.j2").render(c=content, images=images)
+    return page_html(content, {p.key: svg_data_uri(svgs[p.key] if p.key in svgs else plot_svg(p))
+                               for p in content.all_plots()})
 
 
 def render_html(content, path: Path, svgs: dict[str, bytes] | None = None) -> Path:

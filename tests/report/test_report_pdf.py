@@ -137,10 +137,36 @@ def test_broken_words_would_be_found(tmp_path):
     assert pdf_words - _html_words(html)
 
 
-def test_plots_are_vector(rendered_run):
-    images = subprocess.run([need("pdfimages"), "-list", str(rendered_run / "report.pdf")],
-                            capture_output=True, text=True, check=True).stdout
-    assert len(images.strip().splitlines()) <= 2  # header lines only: no raster images
+def test_every_plot_is_an_image(rendered_run):
+    """Each plot of the page is one RGB image of the PDF (no soft mask), at least 150 dots
+    per inch on paper (the 7 pt tick labels readable at 100 %), in the page's order."""
+    html = (rendered_run / "report.html").read_text(encoding="utf-8")
+    plots = re.findall(r'<img class="plot-img"', html)
+    listing = subprocess.run([need("pdfimages"), "-list", str(rendered_run / "report.pdf")],
+                             capture_output=True, text=True, check=True).stdout
+    rows = [line.split() for line in listing.splitlines()[2:]]
+    assert len(rows) == len(plots) > 5
+    assert all(row[2] == "image" and row[5] == "rgb" for row in rows)   # no smask rows
+    assert all(int(row[12]) >= 150 for row in rows), rows                 # x-ppi
+    assert [int(row[0]) for row in rows] == sorted(int(row[0]) for row in rows)
+
+
+def test_plot_images_are_the_drawn_pngs(rendered_run, tmp_path):
+    """The PDF's first image is, pixel for pixel, the PNG that figures.figure_png draws."""
+    import numpy as np
+    from PIL import Image
+
+    from hilqual.report.content import build_content
+    from hilqual.report.figures import build_figure, figure_png
+
+    content = build_content(rendered_run)
+    first = content.all_plots()[0]
+    drawn = np.asarray(Image.open(__import__("io").BytesIO(figure_png(build_figure(first)))))
+    subprocess.run([need("pdfimages"), "-f", "1", "-l", "99", "-png",
+                    str(rendered_run / "report.pdf"), str(tmp_path / "img")], check=True,
+                   timeout=120, capture_output=True)
+    embedded = np.asarray(Image.open(sorted(tmp_path.glob("img-*.png"))[0]).convert("RGB"))
+    np.testing.assert_array_equal(embedded, drawn)   # lossless: the same bytes of pixels
 
 
 def test_hostile_text_in_pdf_is_text(hostile_run):
