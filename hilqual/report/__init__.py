@@ -15,6 +15,7 @@ score, criterion rows and margins), :mod:`.sections` (experiments and sweeps),
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 __all__ = ["build_reports"]
@@ -49,7 +50,7 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     content = build_content(run_dir)
     plots = content.all_plots()
     written = []
-    with FigureJobs(plots, png=pdf, svg=html, parallel=parallel) as jobs:
+    with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel) as jobs:
         try:
             if pdf:
                 written.append(_write_pdf(content, plots, jobs, run_dir / "report.pdf"))
@@ -60,14 +61,14 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
 
 
 def _write_pdf(content, plots, jobs, path: Path) -> Path:
-    """The PDF of the page with every plot's PNG (laid out while they are drawn)."""
+    """The PDF of the page with every plot's pixels (laid out while they are drawn)."""
     from hilqual.report.html import PLOT_WIDTH_IN, page_html
     from hilqual.report.pdf import PLOT_SCHEME, PlotImage, render_pdf
 
     images = {f"{PLOT_SCHEME}{p.key}": PlotImage(p.key, PLOT_WIDTH_IN, p.height_in,
-                                                  jobs.png(p.key)) for p in plots}
+                                                  partial(jobs.pixels, p.key)) for p in plots}
     page = page_html(content, {p.key: f"{PLOT_SCHEME}{p.key}" for p in plots})
-    return render_pdf(page, path, images)
+    return render_pdf(page, path, images, laid_out=jobs.take_pixels)
 
 
 def _write_html(content, jobs, path: Path) -> Path:

@@ -1,9 +1,9 @@
-"""Each plot of a report drawn once: PNG for report.pdf, then SVG for report.html.
+"""Each plot of a report drawn once: pixels for report.pdf, then SVG for report.html.
 
-A plot's figure is built once (:attr:`Plot.draw`) and written twice: as an RGB PNG at
-:data:`PNG_DPI` for the PDF (WeasyPrint lays out a raster image in a fraction of the time an
+A plot's figure is built once (:attr:`Plot.draw`) and written twice: as RGB pixels at
+:data:`PDF_DPI` for the PDF (WeasyPrint draws a raster image in a fraction of the time an
 SVG of a few thousand elements takes) and as the slimmed SVG of :func:`hilqual.report.html.
-plot_svg` for the page.  :class:`FigureJobs` does it in a forked worker process, every PNG
+plot_svg` for the page.  :class:`FigureJobs` does it in a forked worker process, every plot's pixels
 first (the PDF waits for them), then every SVG, so the parent lays out the PDF meanwhile;
 without ``fork``, on one core or with ``parallel=False`` everything is drawn here, in the
 same order.  The bytes are the same either way (matplotlib's Agg and SVG writers are
@@ -15,7 +15,9 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
+import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
+from typing import NamedTuple
 
 import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -23,13 +25,23 @@ from matplotlib.figure import Figure
 
 from hilqual.report.plots import RC_PARAMS, Plot
 
-__all__ = ["PNG_DPI", "build_figure", "figure_png", "figure_svg", "FigureJobs"]
+__all__ = ["PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png", "figure_svg",
+           "FigureJobs"]
 
 #: resolution of the PDF's plots [1/in]: a plot 8.6 in wide printed 7.4 in wide on A4 is
 #: about 175 dots per inch on paper, the 7 pt tick labels sharp at 100 % zoom
-PNG_DPI = 150
-#: zlib level of the PNGs (WeasyPrint embeds their compressed rows as they are)
-PNG_COMPRESS_LEVEL = 6
+PDF_DPI = 150
+#: zlib level of the plots' pixels (1: a tenth bigger than 6, in half the time)
+ZLIB_LEVEL = 1
+
+
+class Pixels(NamedTuple):
+    """A plot drawn for the PDF: ``width`` x ``height`` [px], ``rows`` the zlib-compressed
+    RGB bytes, top row first."""
+
+    width: int
+    height: int
+    rows: bytes
 
 
 def build_figure(plot: Plot) -> Figure:
@@ -42,22 +54,35 @@ def build_figure(plot: Plot) -> Figure:
     return fig
 
 
-def figure_png(fig: Figure, dpi: float = PNG_DPI) -> bytes:
-    """``fig`` as an opaque RGB PNG at ``dpi`` [1/in] (no alpha channel: the figure's
-    background is white, and a PDF image with alpha needs a second, soft-mask image)."""
-    from PIL import Image
+def figure_pixels(fig: Figure, dpi: float = PDF_DPI) -> Pixels:
+    """``fig`` drawn by Agg at ``dpi`` [1/in]: opaque RGB rows, zlib-compressed.
+
+    No alpha channel (the figure's background is white; a PDF image with alpha needs a
+    second, soft-mask image) and no PNG filters: this is what a PDF image with
+    ``/FlateDecode`` reads, and the fastest thing to make (Pillow's PNG encoder took a
+    quarter of a plot's drawing time choosing row filters).
+    """
+    import numpy as np
 
     with matplotlib.rc_context(RC_PARAMS):
         canvas = FigureCanvasAgg(fig)
         screen_dpi = fig.dpi
         fig.set_dpi(dpi)
         try:
-            rgba, size = canvas.print_to_buffer()
+            rgba, (width, height) = canvas.print_to_buffer()
         finally:
             fig.set_dpi(screen_dpi)
+    rgb = np.frombuffer(rgba, np.uint8).reshape(height, width, 4)[:, :, :3]
+    return Pixels(width, height, zlib.compress(rgb.tobytes(), ZLIB_LEVEL))
+
+
+def pixels_png(pixels: Pixels) -> bytes:
+    """``pixels`` as a PNG file."""
+    from PIL import Image
+
     buf = io.BytesIO()
-    Image.frombuffer("RGBA", size, rgba, "raw", "RGBA", 0, 1).convert("RGB").save(
-        buf, format="PNG", compress_level=PNG_COMPRESS_LEVEL)
+    Image.frombytes("RGB", (pixels.width, pixels.height), zlib.decompress(pixels.rows)).save(
+        buf, format="PNG")
     return buf.getvalue()
 
 
@@ -72,7 +97,7 @@ def figure_svg(fig: Figure) -> bytes:
 
 
 _PLOTS: list[Plot] = []        # the plots a forked worker draws (set before the fork)
-_FIGURES: dict[int, Figure] = {}   # in the worker: figures built for a PNG, kept for the SVG
+_FIGURES: dict[int, Figure] = {}   # in the worker: figures built for the pixels, kept for the SVG
 
 
 def _figure(index: int) -> Figure:
@@ -81,8 +106,8 @@ def _figure(index: int) -> Figure:
     return _FIGURES[index]
 
 
-def _png_task(index: int) -> bytes:
-    return figure_png(_figure(index))
+def _pixels_task(index: int) -> Pixels:
+    return figure_pixels(_figure(index))
 
 
 def _svg_task(index: int) -> bytes:
@@ -98,15 +123,16 @@ def _done(value) -> Future:
 
 
 class FigureJobs:
-    """The PNGs and SVGs of ``plots``, drawn in a forked worker (or here): a context manager.
+    """The pixels and SVGs of ``plots``, drawn in a forked worker (or here): a context manager.
 
-    ``png(key)`` is the future PNG of a plot; ``svgs()`` waits for every SVG.  With
-    ``png=False`` or ``svg=False`` that output is not drawn.
+    ``pixels(key)`` waits for a plot's :class:`Pixels`, ``svgs()`` for every SVG; both, and
+    ``take_pixels()``, draw here what the worker has not started.  With ``pixels=False`` or
+    ``svg=False`` that output is not drawn.
     """
 
-    def __init__(self, plots: list[Plot], *, png: bool = True, svg: bool = True,
+    def __init__(self, plots: list[Plot], *, pixels: bool = True, svg: bool = True,
                  parallel: bool = True):
-        self._keys = [p.key for p in plots]
+        self._plots, self._keys = list(plots), [p.key for p in plots]
         self._pool = None
         forkable = "fork" in multiprocessing.get_all_start_methods()
         if parallel and plots and forkable and (os.cpu_count() or 1) > 1:
@@ -114,20 +140,32 @@ class FigureJobs:
             _FIGURES.clear()
             self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
             indices = range(len(plots))
-            self._png = [self._pool.submit(_png_task, i) for i in indices] if png else []
+            self._pixels = [self._pool.submit(_pixels_task, i) for i in indices] if pixels else []
             self._svg = [self._pool.submit(_svg_task, i) for i in indices] if svg else []
             return
         figures = [build_figure(p) for p in plots]
-        self._png = [_done(figure_png(f)) for f in figures] if png else []
+        self._pixels = [_done(figure_pixels(f)) for f in figures] if pixels else []
         self._svg = [_done(figure_svg(f)) for f in figures] if svg else []
 
-    def png(self, key: str) -> Future:
-        """The future PNG of the plot ``key``."""
-        return self._png[self._keys.index(key)]
+    def pixels(self, key: str) -> Pixels:
+        """The :class:`Pixels` of the plot ``key`` (waits for the worker)."""
+        return self._pixels[self._keys.index(key)].result()
+
+    def take_pixels(self) -> None:
+        """Draw here the pixels the worker has not started, the last plot first (the worker
+        goes on from the first)."""
+        for index in reversed(range(len(self._pixels))):
+            if self._pixels[index].cancel():
+                self._pixels[index] = _done(figure_pixels(build_figure(self._plots[index])))
 
     def svgs(self) -> dict[str, bytes]:
-        """Every plot's SVG by key (waits for the worker)."""
-        return {key: future.result() for key, future in zip(self._keys, self._svg)}
+        """Every plot's SVG by key; those the worker has not started are drawn here."""
+        out = {}
+        for index in reversed(range(len(self._svg))):
+            if self._svg[index].cancel():
+                out[self._keys[index]] = figure_svg(build_figure(self._plots[index]))
+        return {key: out[key] if key in out else future.result()
+                for key, future in zip(self._keys, self._svg)}
 
     def close(self) -> None:
         """Stop the worker (pending drawings are cancelled)."""

@@ -4,13 +4,12 @@ WeasyPrint (https://weasyprint.org) is a CSS layout engine for paged media: the 
 HTML page of :mod:`hilqual.report.html` with its print style sheet (``print.css.j2``: A4,
 page numbers, repeated table headers, no row or plot cut by a page break, no word broken
 inside a cell), so both files say the same thing.  Text is real text in an embedded subset of
-DejaVu Sans (≤, ≈, − and the other non-ASCII characters survive).  Plots are PNGs
-(:mod:`hilqual.report.figures`, 150 dpi): WeasyPrint took about 4 s to lay out and draw the
-SVGs of a full run's 37 plots, and 0.1 s to embed their PNGs.  A plot is a
-:class:`PlotImage` in WeasyPrint's image cache: its size is known before its pixels, so the
-page is laid out while the plots are still being drawn, and its PNG's compressed rows go into
-the PDF as they are (PNG predictors, as WeasyPrint writes its own PNGs), not decoded and
-compressed again.
+DejaVu Sans (≤, ≈, − and the other non-ASCII characters survive).  Plots are raster
+images (:mod:`hilqual.report.figures`, 150 dpi): WeasyPrint took about 4 s to draw the SVGs
+of a full run's 37 plots into the PDF.  A plot is a :class:`PlotImage` in WeasyPrint's image
+cache: its size is known before its pixels, so the page is laid out while the plots are
+still being drawn, and its zlib-compressed RGB rows go into the PDF as they are (a
+``/FlateDecode`` image), not decoded and compressed again as WeasyPrint does with a PNG.
 WeasyPrint needs Pango (with HarfBuzz and fontconfig) from the system: on Debian
 ``libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libharfbuzz-subset0 libfontconfig1
 libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).
@@ -20,13 +19,12 @@ from __future__ import annotations
 
 import hashlib
 import logging
-import struct
-from concurrent.futures import Future
 from pathlib import Path
+from typing import Callable
 
 from hilqual.errors import HilqualError
 
-__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "png_rows"]
+__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "PLOT_SCHEME"]
 
 #: the URL scheme of a plot's ``<img>`` in the page the PDF is laid out from
 PLOT_SCHEME = "hilqual-plot:"
@@ -47,49 +45,18 @@ def _weasyprint():
     return weasyprint
 
 
-def png_rows(png: bytes) -> tuple[int, int, bytes]:
-    """``(width [px], height [px], zlib stream of the filtered rows)`` of an 8-bit RGB PNG.
-
-    The IDAT chunks of a PNG joined are what a PDF image with ``/FlateDecode`` and PNG
-    predictors (``/Predictor 15``) reads (PDF 1.7, 7.4.4.4).
-
-    Raises
-    ------
-    ValueError
-        Not a PNG, or not 8-bit RGB without interlacing.
-    """
-    if png[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError("not a PNG")
-    pos, width, height, rows = 8, 0, 0, []
-    while pos + 8 <= len(png):
-        length, kind = struct.unpack(">I4s", png[pos:pos + 8])
-        data = png[pos + 8:pos + 8 + length]
-        if kind == b"IHDR":
-            width, height, depth, color, _, _, interlace = struct.unpack(">IIBBBBB", data)
-            if (depth, color, interlace) != (8, 2, 0):
-                raise ValueError("the PNG is not 8-bit RGB without interlacing")
-        elif kind == b"IDAT":
-            rows.append(data)
-        elif kind == b"IEND":
-            break
-        pos += 12 + length
-    if not width or not rows:
-        raise ValueError("the PNG has no header or no image data")
-    return width, height, b"".join(rows)
-
-
 class PlotImage:
-    """A plot for WeasyPrint's image cache: its shape now, its PNG when the PDF is drawn.
+    """A plot for WeasyPrint's image cache: its shape now, its pixels when the PDF is drawn.
 
     WeasyPrint calls ``get_intrinsic_size`` while laying the page out, then ``draw`` (which
     registers the image with the page's stream) and ``get_x_object`` (the PDF image) while
     writing; the same three methods as its own raster images.
     """
 
-    def __init__(self, key: str, width_in: float, height_in: float, png: Future):
+    def __init__(self, key: str, width_in: float, height_in: float, pixels: Callable):
         self.id = hashlib.md5(key.encode("utf-8"), usedforsecurity=False).hexdigest()
         self.width_in, self.height_in = width_in, height_in
-        self._png = png
+        self._pixels = pixels   # () -> hilqual.report.figures.Pixels, may wait
 
     def get_intrinsic_size(self, resolution, font_size):
         """``(width, height, ratio)`` in CSS px (96 per inch) at ``resolution`` [dppx]."""
@@ -104,34 +71,25 @@ class PlotImage:
     def get_x_object(self, interpolate, dpi_ratio):
         import pydyf
 
-        width, height, rows = png_rows(self._png.result())
-        return pydyf.Stream([rows], pydyf.Dictionary({
-            "Type": "/XObject", "Subtype": "/Image", "Width": width, "Height": height,
-            "ColorSpace": "/DeviceRGB", "BitsPerComponent": 8,
-            "Interpolate": "true" if interpolate else "false", "Filter": "/FlateDecode",
-            "DecodeParms": pydyf.Dictionary({"Predictor": 15, "Colors": 3,
-                                             "Columns": width})}))
+        pixels = self._pixels()
+        return pydyf.Stream([pixels.rows], pydyf.Dictionary({
+            "Type": "/XObject", "Subtype": "/Image", "Width": pixels.width,
+            "Height": pixels.height, "ColorSpace": "/DeviceRGB", "BitsPerComponent": 8,
+            "Interpolate": "true" if interpolate else "false", "Filter": "/FlateDecode"}))
 
     def png_bytes(self) -> bytes:
-        """The PNG (waits for it)."""
-        return self._png.result()
+        """The plot as a PNG file (waits for its pixels)."""
+        from hilqual.report.figures import pixels_png
+
+        return pixels_png(self._pixels())
 
 
-def _fetcher(weasyprint, images: dict[str, PlotImage]):
-    """WeasyPrint's fetcher, and a plot's PNG for a plot URL it did not find in the cache."""
-
-    def fetch(url, *args, **kwargs):
-        if url in images:
-            return {"string": images[url].png_bytes(), "mime_type": "image/png"}
-        return weasyprint.default_url_fetcher(url, *args, **kwargs)
-
-    return fetch
-
-
-def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None) -> Path:
+def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None,
+               laid_out: Callable[[], None] | None = None) -> Path:
     """Lay ``html`` (the report page) out as ``path``, written beside it and renamed.
 
-    ``images``: the page's plot URLs (``hilqual-plot:KEY``) and their :class:`PlotImage`.
+    ``images``: the page's plot URLs (``hilqual-plot:KEY``) and their :class:`PlotImage`;
+    ``laid_out()`` is called between the layout and the drawing of the pages.
 
     Raises
     ------
@@ -144,9 +102,11 @@ def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None
     for name in ("weasyprint", "fontTools"):
         logging.getLogger(name).setLevel(logging.ERROR)
     images = dict(images or {})
-    document = weasyprint.HTML(string=html, base_url=str(path.parent),
-                               url_fetcher=_fetcher(weasyprint, images))
+    document = weasyprint.HTML(string=html, base_url=str(path.parent)).render(
+        cache=dict(images))
+    if laid_out is not None:
+        laid_out()
     # a unique temporary name beside path, fsynced, renamed: never a link placed at path
     with atomic_file(path, "wb") as handle:
-        document.write_pdf(handle, cache=dict(images))
+        document.write_pdf(handle)
     return path

@@ -44,6 +44,10 @@ RC_PARAMS = {
     # no tick marks (the grid shows where the ticks are): each mark is an SVG <use> element
     # (xtick.major.bottom would hide the labels too)
     "xtick.bottom": False, "ytick.left": False,
+    # titles at the top of their axes: the automatic position measures the x axis (its tick
+    # labels) of every titled axes at each draw, a seventh of a plot's time, and puts the
+    # title there anyway (no tick labels above the axes; the report's 37 plots the same)
+    "axes.titley": 1.0,
 }
 COLORS = {"reference": "#444444", "a": "#1f5fa8", "b": "#c0392b", "cmd": "#7d3c98",
           "band": "#2e8b57", "ref_trace": "#111111", "emu": "#e67e22"}

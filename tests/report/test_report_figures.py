@@ -1,6 +1,5 @@
-"""Each plot drawn once for both files: its PNG (report.pdf) and SVG (report.html), the same
-bytes in the forked worker and here; the PNG rows the PDF embeds; report.html written when
-the PDF cannot be."""
+"""Each plot drawn once for both files: its pixels (report.pdf) and SVG (report.html), the
+same bytes in the forked worker and here; report.html written when the PDF cannot be."""
 
 import io
 import zlib
@@ -11,9 +10,10 @@ import pytest
 from PIL import Image
 
 from hilqual.report import plots
-from hilqual.report.figures import PNG_DPI, FigureJobs, build_figure, figure_png, figure_svg
+from hilqual.report.figures import (PDF_DPI, FigureJobs, build_figure, figure_pixels,
+                                     figure_svg, pixels_png)
 from hilqual.report.html import PLOT_WIDTH_IN, plot_svg
-from hilqual.report.pdf import PlotImage, png_rows
+from hilqual.report.pdf import PlotImage
 
 
 def _plots():
@@ -25,31 +25,35 @@ def _plots():
         plots.message_plot("none", "Nothing", "no trace recorded")]
 
 
-def test_png_is_opaque_rgb_at_the_print_resolution():
+def test_pixels_are_opaque_rgb_at_the_print_resolution():
     plot = _plots()[0]
-    image = Image.open(io.BytesIO(figure_png(build_figure(plot))))
-    assert image.format == "PNG" and image.mode == "RGB"
+    pixels = figure_pixels(build_figure(plot))
     # matplotlib's canvas truncates width x dpi to whole pixels: 1 px
-    assert abs(image.width - PLOT_WIDTH_IN * PNG_DPI) <= 1
-    assert abs(image.height - plot.height_in * PNG_DPI) <= 1
-    assert np.asarray(image).min() < 100          # something is drawn on the white
+    assert abs(pixels.width - PLOT_WIDTH_IN * PDF_DPI) <= 1
+    assert abs(pixels.height - plot.height_in * PDF_DPI) <= 1
+    rgb = np.frombuffer(zlib.decompress(pixels.rows), np.uint8)
+    assert rgb.size == pixels.width * pixels.height * 3          # RGB, no alpha
+    assert rgb.min() < 100 and np.median(rgb) == 255            # drawn on white
+    image = Image.open(io.BytesIO(pixels_png(pixels)))
+    assert image.mode == "RGB" and image.size == (pixels.width, pixels.height)
 
 
-def test_svg_after_png_is_the_plots_svg():
-    """Drawing the PNG first leaves the SVG as plot_svg draws it alone."""
+def test_svg_after_pixels_is_the_plots_svg():
+    """Drawing the pixels first leaves the SVG as plot_svg draws it alone."""
     plot = _plots()[0]
     fig = build_figure(plot)
-    figure_png(fig)
+    figure_pixels(fig)
     assert figure_svg(fig) == plot_svg(plot)
 
 
 def test_worker_and_here_draw_the_same_bytes():
     many = _plots()
     with FigureJobs(many, parallel=True) as forked:
-        forked_png = [forked.png(p.key).result() for p in many]
+        forked.take_pixels()
+        forked_pixels = [forked.pixels(p.key) for p in many]
         forked_svg = forked.svgs()
     with FigureJobs(many, parallel=False) as here:
-        assert [here.png(p.key).result() for p in many] == forked_png
+        assert [here.pixels(p.key) for p in many] == forked_pixels
         assert here.svgs() == forked_svg
     assert list(forked_svg) == [p.key for p in many]
 
@@ -57,31 +61,14 @@ def test_worker_and_here_draw_the_same_bytes():
 def test_only_what_is_asked_is_drawn():
     with FigureJobs(_plots(), svg=False, parallel=False) as jobs:
         assert jobs.svgs() == {}
-        assert jobs.png("none").result()[:4] == b"\x89PNG"
-
-
-def test_png_rows_are_the_filtered_scanlines():
-    png = figure_png(build_figure(_plots()[-1]))
-    width, height, rows = png_rows(png)
-    image = Image.open(io.BytesIO(png))
-    assert (width, height) == image.size
-    raw = zlib.decompress(rows)
-    assert len(raw) == height * (1 + 3 * width)   # a filter byte, then RGB, per row
-
-
-def test_png_rows_refuse_what_the_pdf_cannot_embed():
-    rgba = io.BytesIO()
-    Image.new("RGBA", (4, 3)).save(rgba, format="PNG")
-    with pytest.raises(ValueError, match="8-bit RGB"):
-        png_rows(rgba.getvalue())
-    with pytest.raises(ValueError, match="not a PNG"):
-        png_rows(b"GIF89a")
+        assert jobs.pixels("none").width > 0
 
 
 def test_plot_image_shape_before_pixels():
-    from concurrent.futures import Future
+    def never():
+        raise AssertionError("the layout asked for the pixels")
 
-    image = PlotImage("P1-trace", 8.6, 4.3, Future())   # never resolved: not needed here
+    image = PlotImage("P1-trace", 8.6, 4.3, never)
     width, height, ratio = image.get_intrinsic_size(1, 16)
     np.testing.assert_allclose((width, height, ratio), (8.6 * 96, 4.3 * 96, 2.0))
 

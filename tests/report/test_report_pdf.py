@@ -152,16 +152,17 @@ def test_every_plot_is_an_image(rendered_run):
 
 
 def test_plot_images_are_the_drawn_pngs(rendered_run, tmp_path):
-    """The PDF's first image is, pixel for pixel, the PNG that figures.figure_png draws."""
+    """The PDF's first image is, pixel for pixel, what figures.figure_pixels draws."""
     import numpy as np
     from PIL import Image
 
     from hilqual.report.content import build_content
-    from hilqual.report.figures import build_figure, figure_png
+    from hilqual.report.figures import build_figure, figure_pixels, pixels_png
 
     content = build_content(rendered_run)
     first = content.all_plots()[0]
-    drawn = np.asarray(Image.open(__import__("io").BytesIO(figure_png(build_figure(first)))))
+    png = pixels_png(figure_pixels(build_figure(first)))
+    drawn = np.asarray(Image.open(__import__("io").BytesIO(png)))
     subprocess.run([need("pdfimages"), "-f", "1", "-l", "99", "-png",
                     str(rendered_run / "report.pdf"), str(tmp_path / "img")], check=True,
                    timeout=120, capture_output=True)
