@@ -4,7 +4,12 @@ WeasyPrint (https://weasyprint.org) is a CSS layout engine for paged media: the 
 HTML page of :mod:`hilqual.report.html` with its print style sheet (``print.css.j2``: A4,
 page numbers, repeated table headers, no row or plot cut by a page break, no word broken
 inside a cell), so both files say the same thing.  Text is real text in an embedded subset of
-DejaVu Sans (≤, ≈, − and the other non-ASCII characters survive); plots stay vector (SVG).
+DejaVu Sans (≤, ≈, − and the other non-ASCII characters survive).  Plots are raster
+images (:mod:`hilqual.report.figures`, 150 dpi): WeasyPrint took about 4 s to draw the SVGs
+of a full run's 37 plots into the PDF.  A plot is a :class:`PlotImage` in WeasyPrint's image
+cache: its size is known before its pixels, so the page is laid out while the plots are
+still being drawn, and its zlib-compressed RGB rows go into the PDF as they are (a
+``/FlateDecode`` image), not decoded and compressed again as WeasyPrint does with a PNG.
 WeasyPrint needs Pango (with HarfBuzz and fontconfig) from the system: on Debian
 ``libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libharfbuzz-subset0 libfontconfig1
 libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).
@@ -12,12 +17,17 @@ libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).
 
 from __future__ import annotations
 
+import hashlib
 import logging
 from pathlib import Path
+from typing import Callable
 
 from hilqual.errors import HilqualError
 
-__all__ = ["render_pdf", "PdfUnavailable"]
+__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "PLOT_SCHEME"]
+
+#: the URL scheme of a plot's ``<img>`` in the page the PDF is laid out from
+PLOT_SCHEME = "hilqual-plot:"
 
 
 class PdfUnavailable(HilqualError, RuntimeError):
@@ -35,8 +45,51 @@ def _weasyprint():
     return weasyprint
 
 
-def render_pdf(html: str, path: Path) -> Path:
+class PlotImage:
+    """A plot for WeasyPrint's image cache: its shape now, its pixels when the PDF is drawn.
+
+    WeasyPrint calls ``get_intrinsic_size`` while laying the page out, then ``draw`` (which
+    registers the image with the page's stream) and ``get_x_object`` (the PDF image) while
+    writing; the same three methods as its own raster images.
+    """
+
+    def __init__(self, key: str, width_in: float, height_in: float, pixels: Callable):
+        self.id = hashlib.md5(key.encode("utf-8"), usedforsecurity=False).hexdigest()
+        self.width_in, self.height_in = width_in, height_in
+        self._pixels = pixels   # () -> hilqual.report.figures.Pixels, may wait
+
+    def get_intrinsic_size(self, resolution, font_size):
+        """``(width, height, ratio)`` in CSS px (96 per inch) at ``resolution`` [dppx]."""
+        return (96.0 * self.width_in / resolution, 96.0 * self.height_in / resolution,
+                self.width_in / self.height_in)
+
+    def draw(self, stream, concrete_width, concrete_height, style):
+        name = stream.add_image(self, style["image_rendering"] == "auto", 1)
+        stream.transform(concrete_width, 0, 0, -concrete_height, 0, concrete_height)
+        stream.draw_x_object(name)
+
+    def get_x_object(self, interpolate, dpi_ratio):
+        import pydyf
+
+        pixels = self._pixels()
+        return pydyf.Stream([pixels.rows], pydyf.Dictionary({
+            "Type": "/XObject", "Subtype": "/Image", "Width": pixels.width,
+            "Height": pixels.height, "ColorSpace": "/DeviceRGB", "BitsPerComponent": 8,
+            "Interpolate": "true" if interpolate else "false", "Filter": "/FlateDecode"}))
+
+    def png_bytes(self) -> bytes:
+        """The plot as a PNG file (waits for its pixels)."""
+        from hilqual.report.figures import pixels_png
+
+        return pixels_png(self._pixels())
+
+
+def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None,
+               laid_out: Callable[[], None] | None = None) -> Path:
     """Lay ``html`` (the report page) out as ``path``, written beside it and renamed.
+
+    ``images``: the page's plot URLs (``hilqual-plot:KEY``) and their :class:`PlotImage`;
+    ``laid_out()`` is called between the layout and the drawing of the pages.
 
     Raises
     ------
@@ -48,7 +101,11 @@ def render_pdf(html: str, path: Path) -> Path:
     weasyprint = _weasyprint()
     for name in ("weasyprint", "fontTools"):
         logging.getLogger(name).setLevel(logging.ERROR)
-    document = weasyprint.HTML(string=html, base_url=str(path.parent))
+    images = dict(images or {})
+    document = weasyprint.HTML(string=html, base_url=str(path.parent)).render(
+        cache=dict(images))
+    if laid_out is not None:
+        laid_out()
     # a unique temporary name beside path, fsynced, renamed: never a link placed at path
     with atomic_file(path, "wb") as handle:
         document.write_pdf(handle)

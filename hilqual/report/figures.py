@@ -1,0 +1,181 @@
+"""Each plot of a report drawn once: pixels for report.pdf, then SVG for report.html.
+
+A plot's figure is built once (:attr:`Plot.draw`) and written twice: as RGB pixels at
+:data:`PDF_DPI` for the PDF (WeasyPrint draws a raster image in a fraction of the time an
+SVG of a few thousand elements takes) and as the slimmed SVG of :func:`hilqual.report.html.
+plot_svg` for the page.  :class:`FigureJobs` does it in a forked worker process, every plot's pixels
+first (the PDF waits for them), then every SVG, so the parent lays out the PDF meanwhile;
+without ``fork``, on one core or with ``parallel=False`` everything is drawn here, in the
+same order.  The bytes are the same either way (matplotlib's Agg and SVG writers are
+deterministic with the report's ``svg.hashsalt``).
+"""
+
+from __future__ import annotations
+
+import io
+import multiprocessing
+import os
+import zlib
+from concurrent.futures import Future, ProcessPoolExecutor
+from typing import NamedTuple
+
+import matplotlib
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from hilqual.report.plots import RC_PARAMS, Plot
+
+__all__ = ["PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png", "figure_svg",
+           "FigureJobs"]
+
+#: resolution of the PDF's plots [1/in]: a plot 8.6 in wide printed 7.4 in wide on A4 is
+#: about 175 dots per inch on paper, the 7 pt tick labels sharp at 100 % zoom
+PDF_DPI = 150
+#: zlib level of the plots' pixels (1: a tenth bigger than 6, in half the time)
+ZLIB_LEVEL = 1
+
+
+class Pixels(NamedTuple):
+    """A plot drawn for the PDF: ``width`` x ``height`` [px], ``rows`` the zlib-compressed
+    RGB bytes, top row first."""
+
+    width: int
+    height: int
+    rows: bytes
+
+
+def build_figure(plot: Plot) -> Figure:
+    """A new figure [``PLOT_WIDTH_IN`` x ``plot.height_in`` in] with ``plot`` drawn on it."""
+    from hilqual.report.html import PLOT_WIDTH_IN
+
+    with matplotlib.rc_context(RC_PARAMS):
+        fig = Figure(figsize=(PLOT_WIDTH_IN, plot.height_in))
+        plot.draw(fig)
+    return fig
+
+
+def figure_pixels(fig: Figure, dpi: float = PDF_DPI) -> Pixels:
+    """``fig`` drawn by Agg at ``dpi`` [1/in]: opaque RGB rows, zlib-compressed.
+
+    No alpha channel (the figure's background is white; a PDF image with alpha needs a
+    second, soft-mask image) and no PNG filters: this is what a PDF image with
+    ``/FlateDecode`` reads, and the fastest thing to make (Pillow's PNG encoder took a
+    quarter of a plot's drawing time choosing row filters).
+    """
+    import numpy as np
+
+    with matplotlib.rc_context(RC_PARAMS):
+        canvas = FigureCanvasAgg(fig)
+        screen_dpi = fig.dpi
+        fig.set_dpi(dpi)
+        try:
+            rgba, (width, height) = canvas.print_to_buffer()
+        finally:
+            fig.set_dpi(screen_dpi)
+    rgb = np.frombuffer(rgba, np.uint8).reshape(height, width, 4)[:, :, :3]
+    return Pixels(width, height, zlib.compress(rgb.tobytes(), ZLIB_LEVEL))
+
+
+def pixels_png(pixels: Pixels) -> bytes:
+    """``pixels`` as a PNG file."""
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.frombytes("RGB", (pixels.width, pixels.height), zlib.decompress(pixels.rows)).save(
+        buf, format="PNG")
+    return buf.getvalue()
+
+
+def figure_svg(fig: Figure) -> bytes:
+    """``fig`` as the report's slimmed SVG (:func:`hilqual.report.html.slim_svg`)."""
+    from hilqual.report.html import slim_svg
+
+    with matplotlib.rc_context(RC_PARAMS):
+        buf = io.BytesIO()
+        fig.savefig(buf, format="svg", metadata={"Date": None})
+    return slim_svg(buf.getvalue())
+
+
+_PLOTS: list[Plot] = []        # the plots a forked worker draws (set before the fork)
+_FIGURES: dict[int, Figure] = {}   # in the worker: figures built for the pixels, kept for the SVG
+
+
+def _figure(index: int) -> Figure:
+    if index not in _FIGURES:
+        _FIGURES[index] = build_figure(_PLOTS[index])
+    return _FIGURES[index]
+
+
+def _pixels_task(index: int) -> Pixels:
+    return figure_pixels(_figure(index))
+
+
+def _svg_task(index: int) -> bytes:
+    svg = figure_svg(_figure(index))
+    del _FIGURES[index]
+    return svg
+
+
+def _done(value) -> Future:
+    future: Future = Future()
+    future.set_result(value)
+    return future
+
+
+class FigureJobs:
+    """The pixels and SVGs of ``plots``, drawn in a forked worker (or here): a context manager.
+
+    ``pixels(key)`` waits for a plot's :class:`Pixels`, ``svgs()`` for every SVG; both, and
+    ``take_pixels()``, draw here what the worker has not started.  With ``pixels=False`` or
+    ``svg=False`` that output is not drawn.
+    """
+
+    def __init__(self, plots: list[Plot], *, pixels: bool = True, svg: bool = True,
+                 parallel: bool = True):
+        self._plots, self._keys = list(plots), [p.key for p in plots]
+        self._pool = None
+        forkable = "fork" in multiprocessing.get_all_start_methods()
+        if parallel and plots and forkable and (os.cpu_count() or 1) > 1:
+            _PLOTS[:] = plots
+            _FIGURES.clear()
+            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+            indices = range(len(plots))
+            self._pixels = [self._pool.submit(_pixels_task, i) for i in indices] if pixels else []
+            self._svg = [self._pool.submit(_svg_task, i) for i in indices] if svg else []
+            return
+        figures = [build_figure(p) for p in plots]
+        self._pixels = [_done(figure_pixels(f)) for f in figures] if pixels else []
+        self._svg = [_done(figure_svg(f)) for f in figures] if svg else []
+
+    def pixels(self, key: str) -> Pixels:
+        """The :class:`Pixels` of the plot ``key`` (waits for the worker)."""
+        return self._pixels[self._keys.index(key)].result()
+
+    def take_pixels(self) -> None:
+        """Draw here the pixels the worker has not started, the last plot first (the worker
+        goes on from the first)."""
+        for index in reversed(range(len(self._pixels))):
+            if self._pixels[index].cancel():
+                self._pixels[index] = _done(figure_pixels(build_figure(self._plots[index])))
+
+    def svgs(self) -> dict[str, bytes]:
+        """Every plot's SVG by key; those the worker has not started are drawn here."""
+        out = {}
+        for index in reversed(range(len(self._svg))):
+            if self._svg[index].cancel():
+                out[self._keys[index]] = figure_svg(build_figure(self._plots[index]))
+        return {key: out[key] if key in out else future.result()
+                for key, future in zip(self._keys, self._svg)}
+
+    def close(self) -> None:
+        """Stop the worker (pending drawings are cancelled)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+            _PLOTS.clear()
+
+    def __enter__(self) -> FigureJobs:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
