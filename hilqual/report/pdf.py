@@ -77,12 +77,6 @@ class PlotImage:
             "Height": pixels.height, "ColorSpace": "/DeviceRGB", "BitsPerComponent": 8,
             "Interpolate": "true" if interpolate else "false", "Filter": "/FlateDecode"}))
 
-    def png_bytes(self) -> bytes:
-        """The plot as a PNG file (waits for its pixels)."""
-        from hilqual.report.figures import pixels_png
-
-        return pixels_png(self._pixels())
-
 
 def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None,
                laid_out: Callable[[], None] | None = None) -> Path:
