@@ -93,16 +93,18 @@ class OperatingPoint:
 
     @property
     def loop(self) -> Loop:
+        """The closed loop the run was prepared with."""
         return self.prepared.loop
 
     @property
     def period_steps(self) -> int:
-        return int(self.prepared.loop.timing.clock)
+        """Controller steps per amplifier period."""
+        return int(self.loop.timing.clock)
 
     @property
     def at_s(self) -> float:
         """Time of the operating point [s]."""
-        return self.k0 * self.prepared.loop.timing.dt
+        return self.k0 * self.loop.timing.dt
 
 
 @dataclass(frozen=True, eq=False)

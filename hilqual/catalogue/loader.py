@@ -188,7 +188,7 @@ class ResolvedCriterion:
     figure: str
     metric: str
     kind: str
-    check: Check
+    check: Check | UserCheck
     band: Any
 
     @property
