@@ -97,16 +97,13 @@ class EffortMetrics(MetricResult):
     frequency_hz: float = float("nan")
 
 
-def effort_share(t, effort, available: float, *, window=None,
-                 name: str = "effort") -> EffortMetrics:
+def effort_share(t, effort, available: float, *, window=None, name: str = "effort") -> EffortMetrics:
     """Peak and RMS share of ``available`` used by ``effort`` over a window.
 
     Parameters
     ----------
-    t : array_like
-        Time [s].
-    effort : array_like
-        Effort, e.g. torque command [N·m].
+    t, effort : array_like
+        Time [s] and effort, e.g. torque command [N·m].
     available : float
         Available effort, e.g. torque limit [same unit], > 0.
     window : (float or None, float or None), optional

@@ -51,10 +51,8 @@ def noise_share(t, y, full_scale: float, *, window=None, detrend: str = "constan
 
     Parameters
     ----------
-    t : array_like
-        Time [s].
-    y : array_like
-        Signal, e.g. torque command [N·m].
+    t, y : array_like
+        Time [s] and signal, e.g. torque command [N·m].
     full_scale : float
         Reference magnitude, e.g. the available torque [same unit], > 0.
     window : (float or None, float or None), optional

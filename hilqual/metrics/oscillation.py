@@ -91,10 +91,8 @@ def oscillation_metrics(t, y, *, window=None, final_window_s: float | None = Non
 
     Parameters
     ----------
-    t : array_like
-        Time [s].
-    y : array_like
-        Signal [any unit].
+    t, y : array_like
+        Time [s] and signal [any unit].
     window : (float or None, float or None), optional
         ``(start_s, end_s)`` to analyse; default the whole record.
     final_window_s : float, optional
