@@ -31,10 +31,11 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from hilqual._spec import at_least_one
 from hilqual._toml import read_toml
 from hilqual.errors import InputError
 
@@ -94,7 +95,8 @@ class IdentifySpec(_Model):
     held_out: tuple[str, ...] = ()
     seeds: tuple[int, ...] = (0,)
     held_out_seeds: tuple[int, ...] = (0, 1, 2)
-    budget: int
+    budget: Annotated[int, at_least_one("the budget must be at least 1 evaluation, got {value} "
+                                        "(zero budget: nothing to identify)")]
     optimiser: Literal[OPTIMISERS] = "cma"
     seed: int = Field(default=0, ge=0)
     sigma0: float = Field(default=0.3, gt=0.0, le=1.0)
@@ -124,14 +126,6 @@ class IdentifySpec(_Model):
     @classmethod
     def _seeds(cls, value: Any, info) -> tuple:
         return _seed_list(value, info.field_name)
-
-    @field_validator("budget")
-    @classmethod
-    def _budget(cls, value: int) -> int:
-        if value < 1:
-            raise ValueError(f"the budget must be at least 1 evaluation, got {value} "
-                             "(zero budget: nothing to identify)")
-        return value
 
     @field_validator("parameters")
     @classmethod

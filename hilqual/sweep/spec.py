@@ -39,6 +39,7 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
                       field_validator, model_validator)
 
+from hilqual._spec import at_least_one
 from hilqual._toml import read_toml
 from hilqual.errors import InputError
 
@@ -192,7 +193,8 @@ class SweepSpec(_Model):
     """A validated sweep spec (see the module docstring)."""
 
     experiment: str
-    samples: int = Field(default=1)
+    samples: Annotated[int, at_least_one("samples must be at least 1, got {value} (zero samples: "
+                                         "nothing to sweep)")] = 1
     seed: int = Field(default=0, ge=0)
     #: ``--seed N``: added to the spec's ``seed`` (already in ``seed``) and to the experiment's
     #: own seed (the noise seed when ``vary_noise_seed = false``), as ``run --seed`` adds it
@@ -204,14 +206,6 @@ class SweepSpec(_Model):
     title: str = ""
     notes: str = ""
     source: str = Field(default="<mapping>", exclude=True)
-
-    @field_validator("samples")
-    @classmethod
-    def _samples(cls, value: int) -> int:
-        if value < 1:
-            raise ValueError(f"samples must be at least 1, got {value} (zero samples: "
-                             "nothing to sweep)")
-        return value
 
     @property
     def random_keys(self) -> tuple[str, ...]:
