@@ -18,27 +18,26 @@ from hilqual import __version__
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
+#: sub-command name -> one-line help; the command is the module of its name ("-" read as "_")
+_HELP = {
+    "list": "list the experiments of the catalogue",
+    "run": "run chosen experiments and write their results",
+    "run-suite": "run the qualification suite; exit 0/1/2 for CI (the gate)",
+    "approve": "approve a full run's verdicts (reference_data/approved/), or --check a run against them",
+    "history": "metric values of past runs",
+    "report": "re-render report.html and report.pdf of a run folder",
+    "compare": "side-by-side report of two or more run folders",
+    "envelope": "envelope map: which rig can emulate which environment",
+    "analyze": "compute metrics of a recorded trace (CSV or .mat)",
+    "linearize": "linearise the twin at an instant of an experiment: modes, damping, loop margins, sensitivities",
+    "sweep": "sweep or Monte Carlo over uncertain parameters: distributions, pass probabilities, sensitivity",
+    "size": "size servo and gear motors for an environment (thesis ch. VI)",
+    "stimuli": "command profiles and a recording manifest for a real rig",
+    "identify": "calibrate the twin's declared uncertain parameters on training figures, judge it on held-out ones",
+}
 #: sub-command name -> (module implementing it, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "list": ("hilqual.cli.list", "list the experiments of the catalogue"),
-    "run": ("hilqual.cli.run", "run chosen experiments and write their results"),
-    "run-suite": ("hilqual.cli.run_suite",
-                  "run the qualification suite; exit 0/1/2 for CI (the gate)"),
-    "approve": ("hilqual.cli.approve", "approve a full run's verdicts (reference_data/"
-                "approved/), or --check a run against them"),
-    "history": ("hilqual.cli.history", "metric values of past runs"),
-    "report": ("hilqual.cli.report", "re-render report.html and report.pdf of a run folder"),
-    "compare": ("hilqual.cli.compare", "side-by-side report of two or more run folders"),
-    "envelope": ("hilqual.cli.envelope", "envelope map: which rig can emulate which environment"),
-    "analyze": ("hilqual.cli.analyze", "compute metrics of a recorded trace (CSV or .mat)"),
-    "linearize": ("hilqual.cli.linearize", "linearise the twin at an instant of an experiment: modes, "
-                  "damping, loop margins, sensitivities"),
-    "sweep": ("hilqual.cli.sweep", "sweep or Monte Carlo over uncertain parameters: "
-              "distributions, pass probabilities, sensitivity"),
-    "size": ("hilqual.cli.size", "size servo and gear motors for an environment (thesis ch. VI)"),
-    "stimuli": ("hilqual.cli.stimuli", "command profiles and a recording manifest for a real rig"),
-    "identify": ("hilqual.cli.identify", "calibrate the twin's declared uncertain parameters on training figures, judge it on held-out ones"),
-}
+    name: (f"hilqual.cli.{name.replace('-', '_')}", help_text) for name, help_text in _HELP.items()}
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
