@@ -57,14 +57,10 @@ class HealthProblem:
 
     Attributes
     ----------
-    check : str
-        ``oscillation`` | ``saturation`` | ``full_scale`` | ``nan`` | ``record``.
-    signal : str
-        The signal (trace column) it concerns.
-    reason : str
-        What was found, with the numbers.
-    t_start_s, t_end_s : float
-        The time range it concerns [s].
+    check : str  ``oscillation`` | ``saturation`` | ``full_scale`` | ``nan`` | ``record``
+    signal : str  the signal (trace column) it concerns
+    reason : str  what was found, with the numbers
+    t_start_s, t_end_s : float  the time range it concerns [s]
     """
 
     check: str
