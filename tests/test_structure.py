@@ -69,14 +69,21 @@ def test_every_module_imports_on_its_own():
     """Each hilqual module imported alone (an import that only works after another hilqual
     module happens to be loaded is an import-order bug).  A child process is forked per module
     from a parent that has loaded only the third-party libraries, so each child starts with no
-    hilqual module loaded."""
+    hilqual module loaded; one child per core at a time."""
     modules = sorted(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts)
                      .removesuffix(".__init__") for p in PACKAGE.rglob("*.py")
                      if p.name != "__main__.py")
     script = ("import os, sys, importlib\n"
               "import numpy, scipy.signal, scipy.io, pandas, numba, pint, pydantic, matplotlib\n"
-              "bad = []\n"
+              "bad, running = [], {}\n"
+              "def reap():\n"
+              "    pid, status = os.wait()\n"
+              "    if status != 0:\n"
+              "        bad.append(running[pid])\n"
+              "    del running[pid]\n"
               "for m in sys.argv[1:]:\n"
+              "    if len(running) >= (os.cpu_count() or 1):\n"
+              "        reap()\n"
               "    pid = os.fork()\n"
               "    if pid == 0:\n"
               "        try:\n"
@@ -85,9 +92,10 @@ def test_every_module_imports_on_its_own():
               "            print(m, type(exc).__name__, exc, file=sys.stderr)\n"
               "            os._exit(1)\n"
               "        os._exit(0)\n"
-              "    if os.waitpid(pid, 0)[1] != 0:\n"
-              "        bad.append(m)\n"
-              "print(bad)\n")
+              "    running[pid] = m\n"
+              "while running:\n"
+              "    reap()\n"
+              "print(sorted(bad))\n")
     result = subprocess.run([sys.executable, "-c", script, *modules], capture_output=True,
                             text=True, timeout=600)
     assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout + result.stderr

@@ -70,7 +70,7 @@ def test_run_command_and_list_and_history(run_cli, tmp_path):
 
 def test_summary_lists_every_figure_of_the_bundled_catalogue(run_cli, tmp_path):
     result = run_cli("run-suite", "--jobs", "2", "--no-report", "--out", tmp_path / "all",
-                     "--baseline", "none")
+                     "--baseline", "none", "--seed", "0")   # one seed lists every figure
     assert result.returncode in (0, 1), result.stderr
     table_figures = {line.split()[0] for line in result.stdout.splitlines() if line.strip()}
     expected = {f"P{i}" for i in range(1, 7)} | {f"Z{i}" for i in range(1, 5)} | \
