@@ -106,6 +106,7 @@ class _Context:
     trace: pd.DataFrame
     rig: RigView
     done: Mapping[str, Measurement]
+    memo: dict = field(default_factory=dict)   # results shared by the metrics of one measure()
 
     @property
     def t(self) -> np.ndarray:
@@ -325,7 +326,13 @@ def _oscillation(spec: MetricSpec, ctx: _Context) -> float:
     opts = spec.typed_options
     kwargs = {k: float(v) for k, v in (("noise_sigmas", opts.noise_sigmas),
                                        ("min_amplitude", opts.min_amplitude)) if v is not None}
-    result = oscillation_metrics(ctx.t, ctx.column(spec.output), window=spec.window, **kwargs)
+    # decay_time_s and frequency_hz of one signal and window are one fit: made once
+    window = None if spec.window is None else tuple(spec.window)
+    key = ("oscillation", spec.output, window, opts.smooth, tuple(sorted(kwargs.items())))
+    if key not in ctx.memo:
+        ctx.memo[key] = oscillation_metrics(ctx.t, ctx.column(spec.output), window=spec.window,
+                                            **kwargs)
+    result = ctx.memo[key]
     if opts.field == "decay_time_s":
         wn, zeta = 2 * math.pi * result.natural_frequency_hz, result.damping_ratio
         value = 1.0 / (zeta * wn) if zeta > 0 and wn > 0 else NAN
@@ -473,8 +480,11 @@ def _derived(spec: MetricSpec, done: Mapping[str, Measurement]) -> float:
 
 
 def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, rig: RigView,
-                done: Mapping[str, Measurement]) -> Measurement:
-    """One metric of ``trace``; a metric that cannot be measured is NaN with the reason."""
+                done: Mapping[str, Measurement], memo: dict | None = None) -> Measurement:
+    """One metric of ``trace``; a metric that cannot be measured is NaN with the reason.
+
+    ``memo``: results that the metrics of one trace share (:func:`measure` passes one)."""
+    memo = {} if memo is None else memo
     opts = spec.typed_options
     unit = metric_unit(spec.name)
     if opts.of is not None:
@@ -484,12 +494,12 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
             return Measurement(NAN, unit, f"{', '.join(missing)} not measured", clipped)
         value, note, detail = _derived(spec, done), "", None
     else:
-        ctx = _Context(experiment, trace, rig, done)
+        ctx = _Context(experiment, trace, rig, done, memo)
         clipped = _clipping(spec, ctx)
         if clipped is not None:
             return Measurement(NAN, unit, clipped, clipped=True)
         if opts.smooth is not None:
-            ctx = _Context(experiment, _smoothed(trace, spec), rig, done)
+            ctx = _Context(experiment, _smoothed(trace, spec), rig, done, memo)
         try:
             value = KIND_FUNCTIONS[spec.kind](spec, ctx)
         except (_Missing, MetricUndefined) as why:
@@ -509,6 +519,7 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
 def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView) -> dict[str, Measurement]:
     """Every ``[[metrics]]`` entry of ``experiment`` on ``trace``, in file order."""
     done: dict[str, Measurement] = {}
+    memo: dict = {}
     for spec in experiment.metrics:
-        done[spec.name] = measure_one(spec, experiment, trace, rig, done)
+        done[spec.name] = measure_one(spec, experiment, trace, rig, done, memo)
     return done
