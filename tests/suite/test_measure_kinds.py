@@ -158,3 +158,24 @@ def test_emulation_figure_unknown_quantity_is_refused_by_the_spec(context):
     """The options are typed: an unknown quantity fails when the spec is read, not later."""
     with pytest.raises(ValueError, match="options.quantity: Input should be 'loop_gain_ratio'"):
         MetricSpec(name="stiffness_ratio", kind="emulation", options={"quantity": "stiffness"})
+
+
+def test_frequency_and_decay_time_of_one_signal_share_one_fit(context):
+    """A damped sinusoid of known frequency and damping: ``frequency_hz`` and ``decay_time_s``
+    read one fit (one memo entry) and give what each gives alone."""
+    f, zeta = 4.0, 0.05
+    wn = 2 * math.pi * f / math.sqrt(1 - zeta**2)
+    t = np.arange(0, 6.0, 0.001)
+    y = np.where(t >= 1.0, np.exp(-zeta * wn * (t - 1.0)) * np.sin(2 * math.pi * f * (t - 1.0)), 0.0)
+    trace = pd.DataFrame({"time_s": t, "y": y})
+    specs = {name: dict(name=name, kind="oscillation", output="y", window=("1 s", "6 s"),
+                        options={"field": name}) for name in ("frequency_hz", "decay_time_s")}
+    memo, done = {}, {}
+    experiment, rig = context
+    shared = {name: measure_one(MetricSpec(**spec), experiment, trace, twin_view(rig), done, memo)
+              for name, spec in specs.items()}
+    alone = {name: _measure(context, trace, **spec) for name, spec in specs.items()}
+    assert len(memo) == 1
+    assert shared == alone
+    np.testing.assert_allclose(shared["frequency_hz"].value, f, rtol=0.01)
+    np.testing.assert_allclose(shared["decay_time_s"].value, 1 / (zeta * wn), rtol=0.05)
