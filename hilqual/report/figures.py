@@ -2,11 +2,12 @@
 
 A plot's figure is built once (:attr:`Plot.draw`) and written twice: as RGB pixels at
 :data:`PDF_DPI` for the PDF (WeasyPrint draws a raster image in a fraction of the time an
-SVG of a few thousand elements takes) and as the slimmed SVG of :func:`hilqual.report.html.
-plot_svg` for the page.  :class:`FigureJobs` does it in a forked worker process, every plot's pixels
-first (the PDF waits for them), then every SVG, so the parent lays out the PDF meanwhile;
-without ``fork``, on one core or with ``parallel=False`` everything is drawn here, in the
-same order.  The bytes are the same either way (matplotlib's Agg and SVG writers are
+SVG of a few thousand elements takes) and as the slimmed SVG (:func:`slim_svg`) for the
+page.  :class:`FigureJobs` does it in a forked worker process, every plot's pixels first
+(the PDF waits for them), then every SVG, so the parent lays out the PDF meanwhile, and
+draws itself what the worker has not started once it is free; without ``fork``, on one core
+or with ``parallel=False`` everything is drawn here, in the same order.  Reports without a
+PDF (compare, envelope) use it for their SVGs alone.  The bytes are the same either way (matplotlib's Agg and SVG writers are
 deterministic with the report's ``svg.hashsalt``).
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
+import re
 import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import NamedTuple
@@ -25,8 +27,11 @@ from matplotlib.figure import Figure
 
 from hilqual.report.plots import RC_PARAMS, Plot
 
-__all__ = ["PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png", "figure_svg",
-           "FigureJobs"]
+__all__ = ["PLOT_WIDTH_IN", "PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png",
+           "figure_svg", "slim_svg", "FigureJobs"]
+
+#: width of a plot on screen [in] (at 96 px/in about 830 px)
+PLOT_WIDTH_IN = 8.6
 
 #: resolution of the PDF's plots [1/in]: a plot 8.6 in wide printed 7.4 in wide on A4 is
 #: about 175 dots per inch on paper, the 7 pt tick labels sharp at 100 % zoom
@@ -46,8 +51,6 @@ class Pixels(NamedTuple):
 
 def build_figure(plot: Plot) -> Figure:
     """A new figure [``PLOT_WIDTH_IN`` x ``plot.height_in`` in] with ``plot`` drawn on it."""
-    from hilqual.report.html import PLOT_WIDTH_IN
-
     with matplotlib.rc_context(RC_PARAMS):
         fig = Figure(figsize=(PLOT_WIDTH_IN, plot.height_in))
         plot.draw(fig)
@@ -87,13 +90,43 @@ def pixels_png(pixels: Pixels) -> bytes:
 
 
 def figure_svg(fig: Figure) -> bytes:
-    """``fig`` as the report's slimmed SVG (:func:`hilqual.report.html.slim_svg`)."""
-    from hilqual.report.html import slim_svg
-
+    """``fig`` as the report's slimmed SVG (:func:`slim_svg`)."""
     with matplotlib.rc_context(RC_PARAMS):
         buf = io.BytesIO()
         fig.savefig(buf, format="svg", metadata={"Date": None})
     return slim_svg(buf.getvalue())
+
+
+_NAME_ONLY_GROUP = re.compile(r'^\s*<g id="[^"]*">\s*$')
+
+
+def slim_svg(svg: bytes) -> bytes:
+    """matplotlib's SVG without its ``<metadata>`` and the ``<g id=...>`` wrappers that only
+    name an artist (about half the elements): the same drawing, which WeasyPrint lays out in
+    about three quarters of the time.
+
+    matplotlib writes one tag per line; the lines of a name-only group's start and end tags
+    are dropped (a stack matches them).  Anything unexpected returns ``svg`` unchanged.
+    """
+    out, stack, in_metadata = [], [], False
+    for line in svg.decode("utf-8").split("\n"):
+        stripped = line.strip()
+        if stripped == "<metadata>":
+            in_metadata = True
+        if in_metadata:
+            in_metadata = stripped != "</metadata>"
+            continue
+        if stripped.startswith("<g") and not stripped.endswith("/>"):
+            stack.append(bool(_NAME_ONLY_GROUP.match(line)))
+            if stack[-1]:
+                continue
+        elif stripped == "</g>":
+            if not stack:
+                return svg
+            if stack.pop():
+                continue
+        out.append(line)
+    return svg if stack or in_metadata else "\n".join(out).encode("utf-8")
 
 
 _PLOTS: list[Plot] = []        # the plots a forked worker draws (set before the fork)

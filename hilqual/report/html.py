@@ -10,26 +10,17 @@ print style sheet, is what :mod:`hilqual.report.pdf` lays out as report.pdf.
 from __future__ import annotations
 
 import base64
-import io
-import os
 from pathlib import Path
-
-import re
 
 import jinja2
 import markupsafe
-import matplotlib
-from matplotlib.figure import Figure
 
 from hilqual.fileio import write_atomic
-from hilqual.report.plots import RC_PARAMS, Plot
+from hilqual.report.figures import PLOT_WIDTH_IN, FigureJobs, build_figure, figure_svg, slim_svg
+from hilqual.report.plots import Plot
 
 __all__ = ["render_page", "page_html", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
            "write_text", "PLOT_WIDTH_IN"]
-
-#: width of a plot on screen [in] (at 96 px/in about 830 px)
-PLOT_WIDTH_IN = 8.6
-
 
 #: names at least this long get line-break opportunities [characters]
 BREAKABLE_CHARS = 16
@@ -60,77 +51,16 @@ _ENV.filters["breakable"] = breakable
 _ENV.filters["anchor"] = _anchor
 
 
-_NAME_ONLY_GROUP = re.compile(r'^\s*<g id="[^"]*">\s*$')
-
-
-def slim_svg(svg: bytes) -> bytes:
-    """matplotlib's SVG without its ``<metadata>`` and the ``<g id=...>`` wrappers that only
-    name an artist (about half the elements): the same drawing, which WeasyPrint lays out in
-    about three quarters of the time.
-
-    matplotlib writes one tag per line; the lines of a name-only group's start and end tags
-    are dropped (a stack matches them).  Anything unexpected returns ``svg`` unchanged.
-    """
-    out, stack, in_metadata = [], [], False
-    for line in svg.decode("utf-8").split("\n"):
-        stripped = line.strip()
-        if stripped == "<metadata>":
-            in_metadata = True
-        if in_metadata:
-            in_metadata = stripped != "</metadata>"
-            continue
-        if stripped.startswith("<g") and not stripped.endswith("/>"):
-            stack.append(bool(_NAME_ONLY_GROUP.match(line)))
-            if stack[-1]:
-                continue
-        elif stripped == "</g>":
-            if not stack:
-                return svg
-            if stack.pop():
-                continue
-        out.append(line)
-    return svg if stack or in_metadata else "\n".join(out).encode("utf-8")
-
-
 def plot_svg(plot: Plot) -> bytes:
     """Draw one plot on a figure of its own and return the (slimmed) SVG."""
-    with matplotlib.rc_context(RC_PARAMS):
-        fig = Figure(figsize=(PLOT_WIDTH_IN, plot.height_in))
-        plot.draw(fig)
-        buf = io.BytesIO()
-        fig.savefig(buf, format="svg", metadata={"Date": None})
-    return slim_svg(buf.getvalue())
-
-
-_PENDING: list[Plot] = []  # the plots a forked worker draws (set before the fork)
-
-
-def _draw_pending(indices: list[int]) -> list[bytes]:
-    return [plot_svg(_PENDING[i]) for i in indices]
+    return figure_svg(build_figure(plot))
 
 
 def plot_svgs(plots: list[Plot], *, parallel: bool = True) -> dict[str, bytes]:
-    """The SVG of every plot, by key; with ``parallel``, every other plot in a forked process.
-
-    The plots hold closures (not picklable), so the child inherits them by ``fork``; where
-    that is not available, or on one core, everything is drawn here.
-    """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    forkable = "fork" in multiprocessing.get_all_start_methods()
-    if not parallel or len(plots) < 4 or (os.cpu_count() or 1) < 2 or not forkable:
-        return {p.key: plot_svg(p) for p in plots}
-    _PENDING[:] = plots
-    child = list(range(1, len(plots), 2))
-    try:
-        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
-            future = pool.submit(_draw_pending, child)
-            mine = {i: plot_svg(plots[i]) for i in range(0, len(plots), 2)}
-            theirs = dict(zip(child, future.result()))
-    finally:
-        _PENDING.clear()
-    return {plots[i].key: (mine.get(i) if i in mine else theirs[i]) for i in range(len(plots))}
+    """The SVG of every plot, by key; with ``parallel``, shared with a forked process
+    (:class:`hilqual.report.figures.FigureJobs`)."""
+    with FigureJobs(plots, pixels=False, parallel=parallel) as jobs:
+        return jobs.svgs()
 
 
 def svg_data_uri(svg: bytes) -> str:

@@ -95,9 +95,8 @@ def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None
     weasyprint = _weasyprint()
     for name in ("weasyprint", "fontTools"):
         logging.getLogger(name).setLevel(logging.ERROR)
-    images = dict(images or {})
     document = weasyprint.HTML(string=html, base_url=str(path.parent)).render(
-        cache=dict(images))
+        cache=dict(images or {}))
     if laid_out is not None:
         laid_out()
     # a unique temporary name beside path, fsynced, renamed: never a link placed at path
