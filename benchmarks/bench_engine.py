@@ -54,7 +54,7 @@ def speedup_vs_solve_ivp(rig) -> float:
     from test_rig_numerics import speed_step_scenario  # the same 2 s run as the test
     from scipy.integrate import solve_ivp
 
-    from hilqual.rig.plant import NAUX, NU, NX, U_BENCH_A, U_BENCH_B, U_MOOG, U_TQ_A, U_TQ_B, U_VALVE, initial_state, plant_params, plant_rhs
+    from hilqual.rig.plant import NAUX, NJ, NU, NX, U_BENCH_A, U_BENCH_B, U_MOOG, U_TQ_A, U_TQ_B, U_VALVE, initial_state, plant_params, plant_rhs
     from hilqual.rig.simulate import _supply_equilibrium
 
     scenario = speed_step_scenario(rig)
@@ -64,7 +64,7 @@ def speedup_vs_solve_ivp(rig) -> float:
     P = plant_params(rig)
     x = initial_state(rig)
     _supply_equilibrium(rig, x, rig["supply.flow_reference"])
-    dx, jac, aux, u = np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NU)
+    dx, jac, aux, u = np.zeros(NX), np.zeros(NJ), np.zeros(NAUX), np.zeros(NU)
     u[U_BENCH_A] = u[U_BENCH_B] = math.nan
 
     def rhs(_t, y):

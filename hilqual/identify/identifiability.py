@@ -22,7 +22,10 @@ the declared scales) each training criterion's readings become residuals in band
   the pressure dynamics).
 
 This is local (linear at ``z*``) identifiability; a criterion whose metric moves in steps
-(a settling time on the 1 ms grid) is seen only when the step ``h`` moves it.
+(a settling time on the 1 ms grid) is seen only when the step ``h`` moves it.  A reading
+that *jumps* across the difference instead (its slopes below and above ``z*`` differ by more
+than a factor 3 or in sign: a fit that changed its local minimum, a stick-slip event that moved)
+is no evidence of a parameter: that entry of ``J`` is set to 0 and listed in ``nonsmooth``.
 """
 
 from __future__ import annotations
@@ -83,6 +86,8 @@ class Identifiability:
     eigenvalues: list[float]
     weakest_direction: list[float]
     threshold: float
+    #: (reading / parameter) pairs whose sensitivity was a jump, not a slope (set to 0)
+    nonsmooth: list[str]
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
@@ -90,6 +95,16 @@ class Identifiability:
 
 def _finite_or_none(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
+
+
+def _jumps(minus: float, centre: float, plus: float, below: float, above: float) -> bool:
+    """Whether a reading jumps rather than slopes across a central difference: its one-sided
+    slopes differ by more than a factor 3 or in sign (a smooth reading's agree to within the
+    step's curvature).  A one-sided difference (at a bound) cannot tell: False."""
+    if below <= 0.0 or above <= 0.0 or not all(map(math.isfinite, (minus, centre, plus))):
+        return False
+    back, forward = (centre - minus) / below, (plus - centre) / above
+    return abs(forward - back) > 0.5 * (abs(forward) + abs(back))
 
 
 def analyse(names: Sequence[str], z_best: Sequence[float], best_terms: Sequence[dict],
@@ -100,13 +115,20 @@ def analyse(names: Sequence[str], z_best: Sequence[float], best_terms: Sequence[
     ``pairs[i]`` are the terms of the (plus, minus) points of :func:`difference_points`.
     """
     widths = {t["name"]: t["widths"] for t in best_terms}
-    rows = sorted(residuals(best_terms, widths))
-    columns = []
+    centre = residuals(best_terms, widths)
+    rows = sorted(centre)
+    columns, nonsmooth = [], []
     for i, (plus, minus) in enumerate(pairs):
         r_plus, r_minus = residuals(plus, widths), residuals(minus, widths)
         hi, lo = min(z_best[i] + step, 1.0), max(z_best[i] - step, 0.0)
-        columns.append([(r_plus.get(k, math.nan) - r_minus.get(k, math.nan)) / (hi - lo)
-                        for k in rows])
+        column = []
+        for k in rows:
+            slope = (r_plus.get(k, math.nan) - r_minus.get(k, math.nan)) / (hi - lo)
+            if _jumps(r_minus.get(k, math.nan), centre[k], r_plus.get(k, math.nan), z_best[i] - lo, hi - z_best[i]):
+                slope = 0.0
+                nonsmooth.append(f"{k[0]} seed#{k[1]} point#{k[2]} / {names[i]}")
+            column.append(slope)
+        columns.append(column)
     jacobian = np.array(columns, dtype=float).T.reshape(len(rows), len(names))
     keep = np.isfinite(jacobian).all(axis=1)
     j = jacobian[keep]
@@ -123,4 +145,4 @@ def analyse(names: Sequence[str], z_best: Sequence[float], best_terms: Sequence[
         sensitivity=np.sqrt(np.diag(hessian)).tolist(), standard_error=sigma.tolist(),
         correlation=correlation, determined=[bool(s <= threshold) for s in sigma],
         eigenvalues=eigenvalues.tolist(), weakest_direction=vectors[:, 0].tolist(),
-        threshold=threshold)
+        threshold=threshold, nonsmooth=nonsmooth)

@@ -42,6 +42,7 @@ from hilqual.rig.controllers import (
 )
 from hilqual.rig.plant import (
     NAUX,
+    NJ,
     NU,
     NX,
     P_A,
@@ -74,8 +75,8 @@ from hilqual.rig.plant import (
     X_Q_MOOG,
     P_GAL,
     PlantParams,
-    advance,
 )
+from hilqual.rig.integrator import SubStep, advance
 from hilqual.rig.sensors import quantize
 
 __all__ = ["TRACE_COLUMNS", "MAX_SIGNALS", "Timing", "Sensors", "Setup", "Loop", "StepInputs",
@@ -156,6 +157,7 @@ class Loop(NamedTuple):
     timing: Timing
     sensors: Sensors
     setup: Setup
+    substep: SubStep  # the plant's sub-step constants (plant.substep_constants(plant, dt / n_sub))
 
 
 class StepInputs(NamedTuple):
@@ -212,7 +214,7 @@ def copy_state(state: LoopState) -> LoopState:
 @njit(cache=True)
 def new_work():
     """Fresh scratch arrays for :func:`closed_loop_step`."""
-    return Work(np.zeros(NU), np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NAUX),
+    return Work(np.zeros(NU), np.zeros(NX), np.zeros(NJ), np.zeros(NAUX), np.zeros(NAUX),
                 np.zeros(5), np.zeros(MAX_SIGNALS), np.zeros(N_SIGNALS))
 
 
@@ -292,7 +294,7 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     -------
     bool : False if the plant state became non-finite.
     """
-    P, C, tables, timing, sensors, setup = loop
+    P, C, tables, timing, sensors, setup, _ = loop
     x, cs, fs, torque_ring, speed_ring, angle_prev, env_state = state
     u, dx, jac, aux, aux_scratch, measured, env_signals, sig = work
     noise, command = inputs.noise, inputs.command
@@ -341,7 +343,7 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     sig[G_CMD_A], sig[G_CMD_B], sig[G_MOOG], sig[G_Q_ORIFICE] = cmd_a, cmd_b, moog, q_orifice
     sig[G_TQ_AMP_A], sig[G_TQ_AMP_B] = u[U_TQ_A], u[U_TQ_B]
     # 5. integrate to t_{k+1}
-    ok = advance(x, u, P, dt / timing.n_sub, timing.n_sub, dx, jac, aux, aux_scratch)
+    ok = advance(x, u, P, loop.substep, timing.n_sub, dx, jac, aux, aux_scratch)
     # algebraic outputs at t_k with the inputs of step k (the first sub-step's)
     sig[G_PPORT_A], sig[G_PPORT_B] = aux[X_PPORT_A], aux[X_PPORT_B]
     sig[G_Q_A], sig[G_Q_B], sig[G_Q_MOOG] = aux[X_Q_A], aux[X_Q_B], aux[X_Q_MOOG]

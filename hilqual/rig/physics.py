@@ -14,6 +14,7 @@ from numba import njit
 __all__ = [
     "viscosity_ratio",
     "effective_bulk_modulus",
+    "bulk_modulus_slope",
     "displacement_factor",
     "leakage_factor",
     "regularized_orifice_flow",
@@ -58,6 +59,17 @@ def effective_bulk_modulus(pressure_abs, bulk_modulus, air_pressure):
     air_pressure : float  [Pa] absolute pressure scale of the softening
     """
     return bulk_modulus * (1.0 - math.exp(-pressure_abs / air_pressure))
+
+
+@njit(cache=True)
+def bulk_modulus_slope(pressure_abs, bulk_modulus, air_pressure):
+    """:func:`effective_bulk_modulus` and its slope d(beta_eff)/d(p_abs) [Pa, 1].
+
+    The slope enters the hose's Jacobian: ``p' = beta_eff(p) Q / V`` changes with p also
+    through the oil's stiffness, steeply at low pressure where the entrained air yields.
+    """
+    decay = math.exp(-pressure_abs / air_pressure)
+    return bulk_modulus * (1.0 - decay), bulk_modulus * decay / air_pressure
 
 
 @njit(cache=True)

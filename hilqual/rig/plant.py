@@ -2,11 +2,10 @@
 
 One dynamics signature (python-control ``nlsys`` style, STYLE.md example 8):
 ``plant_rhs(x, u, P, dx, jac, aux)`` writes the time derivatives of the state ``x`` for the
-held inputs ``u``, the diagonal of the Jacobian of the stiff pressure nodes, and algebraic
-outputs (flows, port pressures, heat).  :func:`advance` integrates it over one controller
-step with fixed sub-steps: linearly implicit Euler on the pressure nodes (stiff: sub-ms time
-constants of hose volumes behind orifices), semi-implicit (symplectic) Euler on the shafts and
-spools.  The same ``plant_rhs`` is what ``scipy.integrate.solve_ivp`` integrates in the
+held inputs ``u``, the Jacobian entries the integrator needs (the stiff pressure nodes'
+diagonal, the shafts' coupling to hose and torque), and algebraic outputs (flows, port
+pressures, heat).  :func:`advance` integrates it over one controller step with fixed
+sub-steps (:mod:`hilqual.rig.integrator`).  The same ``plant_rhs`` is what ``scipy.integrate.solve_ivp`` integrates in the
 numerical-honesty tests.
 
 Physics (thesis ch. IV-V, DESIGN.md §3):
@@ -36,6 +35,7 @@ from numba import njit
 from hilqual.rig.params import RigParameters
 from hilqual.rig.physics import (
     displacement_factor,
+    bulk_modulus_slope,
     effective_bulk_modulus,
     friction_levels,
     leakage_factor,
@@ -47,8 +47,8 @@ from hilqual.rig.physics import (
     viscosity_ratio,
 )
 
-__all__ = ["PlantParams", "plant_params", "plant_rhs", "advance", "initial_state", "hose_rates",
-           "STATE_NAMES", "AUX_NAMES", "NX", "NU", "NAUX", "PRESSURE_STATES", "VOID_STATES"]
+__all__ = ["PlantParams", "plant_params", "plant_rhs", "initial_state", "hose_rates",
+           "STATE_NAMES", "AUX_NAMES", "NX", "NU", "NAUX", "NJ", "PRESSURE_STATES", "VOID_STATES"]
 
 # --- state layout -------------------------------------------------------------------------
 W_A, TH_A, P_A, TQ_A, W_B, TH_B, P_B, TQ_B = 0, 1, 2, 3, 4, 5, 6, 7
@@ -66,12 +66,17 @@ STATE_NAMES = (
 )
 PRESSURE_STATES = (P_A, P_B, P_UP, P_GAL)
 VOID_STATES = (VOID_A, VOID_B)
-#: states stepped by linearly implicit Euler (stiff hose nodes) and by explicit Euler (the
-#: vapour voids too, floored at zero); the angles and the Moog spool position follow their
-#: rates semi-implicitly in ``advance``
-_IMPLICIT = PRESSURE_STATES
-_EXPLICIT = (W_A, TQ_A, W_B, TQ_B, SPOOL, MOOG_V, Q_TURB, TEMP, RC_A, RC_B, RC_UP, RC_GAL, COMP_A, COMP_B,
-             VOID_A, VOID_B)
+
+# --- Jacobian entries the integrator uses (``jac``, float64[NJ]): jac[i] of a pressure state
+# i is dp_i'/dp_i; then, per port, the couplings of its shaft, hose and compensator chamber
+# (0 where they vanish: a stuck shaft, a parted column, a compensator not metering)
+J_WP_A, J_WP_B = NX, NX + 1  # dw'/dp of the hose
+J_WT_A, J_WT_B = NX + 2, NX + 3  # dw'/dtau of the electric torque
+J_PC_A, J_PC_B = NX + 4, NX + 5  # dp'/dp_comp: the meter-in flow's dependence on the chamber
+J_CP_A, J_CP_B = NX + 6, NX + 7  # dp_comp'/dp: the compensator following the port pressure
+J_PW_A, J_PW_B = NX + 8, NX + 9  # dp'/dw: the motor's displacement flow out of the hose
+J_VW_A, J_VW_B = NX + 10, NX + 11  # dV_void'/dw: the same flow into a parted column's void
+NJ = NX + 12
 
 # --- inputs held over a controller step ---------------------------------------------------
 U_TQ_A, U_TQ_B, U_VALVE, U_MOOG, U_BENCH_A, U_BENCH_B = 0, 1, 2, 3, 4, 5
@@ -80,9 +85,11 @@ NU = 8
 
 # --- algebraic outputs --------------------------------------------------------------------
 X_Q_A, X_Q_B, X_PPORT_A, X_PPORT_B, X_Q_MOOG, X_Q_ORIF, X_Q_BYPASS, X_HEAT = 0, 1, 2, 3, 4, 5, 6, 7
-NAUX = 8
+X_DRIVE_A, X_DRIVE_B, X_STATIC_A, X_STATIC_B = 8, 9, 10, 11
+NAUX = 12
 AUX_NAMES = ("flow_a_m3_s", "flow_b_m3_s", "pressure_true_a_pa", "pressure_true_b_pa",
-             "supply_flow_m3_s", "flow_orifice_true_m3_s", "bypass_flow_m3_s", "heat_w")
+             "supply_flow_m3_s", "flow_orifice_true_m3_s", "bypass_flow_m3_s", "heat_w",
+             "drive_torque_a_nm", "drive_torque_b_nm", "static_friction_a_nm", "static_friction_b_nm")
 
 STICK_RELAX_S = 1e-3  # [s] decay of the residual speed once stuck (Karnopp, numerical)
 LAMINAR_FLOOR_SHARE = 1e-3  # [1] of the orifice's laminar resistance sqrt(dp_t)/k
@@ -217,18 +224,18 @@ def initial_state(rig: RigParameters, temperature_c: float | None = None) -> np.
 
 
 @njit(cache=True)
-def _port_flow(p_hose, p_comp, spool, toward_this_port, P, mu):
-    """Valve -> port flow [m^3/s], its slope d/d(p_hose), and whether it is meter-in.
+def _port_flow(p_hose, p_comp, opening, toward_this_port, P, mu):
+    """Valve -> port flow [m^3/s], its slope d/d(p_hose), and whether it is meter-in, at the
+    metering edges' ``opening`` [0..1] (:func:`~hilqual.rig.physics.spool_opening`).
 
     Meter-in (spool toward this port): the metering edge passes oil from the compensator's
     intermediate chamber (pressure ``p_comp``, a state) through the line to the hose; never
     back into P (the compensator is a check valve).  Meter-out: orifice and line to tank
     (anti-cavitation from tank when the hose is below gauge zero).
     """
-    a = spool_opening(spool, P.overlap, P.opening_exponent)
-    if a <= 0.0:
+    if opening <= 0.0:
         return 0.0, 0.0, False
-    k = (P.meter_in_coefficient if toward_this_port else P.meter_out_coefficient) * a
+    k = (P.meter_in_coefficient if toward_this_port else P.meter_out_coefficient) * opening
     # the laminar line loss keeps the slope finite at dp = 0; a small fraction of the orifice's
     # own laminar resistance is a floor for a rig file without line losses
     line_r = P.line_laminar * mu + LAMINAR_FLOOR_SHARE * math.sqrt(P.transition_pressure) / k
@@ -258,7 +265,8 @@ def _bench_source(p_hose, value, supply_pressure, P):
 
 @njit(cache=True)
 def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
-    """Rate of the compensator's intermediate pressure [Pa/s] (PVB section compensator).
+    """Rate of the compensator's intermediate pressure [Pa/s] (PVB section compensator) and
+    its coupling to the port pressure d(rate)/d(p_port) [1/s].
 
     The compensator spool holds the metering edge's drop at ``compensator_pressure`` with a
     first-order lag; it cannot raise the chamber above the P gallery (then it is wide open),
@@ -266,10 +274,10 @@ def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
     regulator" (thesis pp. 42, 76): a fast load-pressure rise briefly cuts the meter-in flow,
     which damps oscillations of the load.
     """
-    target = p_gallery
-    if metering:
-        target = min(p_port + P.compensator_pressure, p_gallery)
-    return (target - p_comp) / P.compensator_time_constant
+    rate = 1.0 / P.compensator_time_constant
+    if metering and p_port + P.compensator_pressure < p_gallery:
+        return (p_port + P.compensator_pressure - p_comp) * rate, rate
+    return (p_gallery - p_comp) * rate, 0.0
 
 
 @njit(cache=True)
@@ -295,13 +303,27 @@ def hose_rates(pressure, void_volume, net_inflow, capacitance, vapour_gauge):
     return net_inflow / capacitance, 0.0
 
 
-@njit(cache=True)
-def _motor_unit(x, iw, ith, ip, itq, ivoid, u_tq, q_port, slope_port, line, P, mu, dx, jac):
-    """Derivatives of one motor unit and its hose; returns (port pressure, heat [W]).
+@njit(cache=True, inline="always")
+def _stiffness(p, P):
+    """Effective bulk modulus at gauge ``p`` and its slope d/dp [Pa, 1] (0 at the vapour floor)."""
+    p_abs = p + P.atmospheric
+    floor = P.vapour_gauge + P.atmospheric
+    if p_abs <= floor:
+        return effective_bulk_modulus(floor, P.bulk_modulus, P.air_pressure), 0.0
+    return bulk_modulus_slope(p_abs, P.bulk_modulus, P.air_pressure)
 
-    ``line`` is 1 when the transducer sits at the valve port, 3 ft of hose from the motor
-    (p. 37), 0 when it sits at the motor (the bench of Fig. 12).
+
+@njit(cache=True)
+def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, jac):
+    """Derivatives of one motor unit and its hose; returns (port pressure [Pa], heat [W],
+    drive torque [N*m]: hydraulic less electric and viscous, static friction level [N*m]).
+
+    ``port`` 0 (A) or 1 (B); ``comp_slope`` d(q_port)/d(p_comp) [m^3/(s*Pa)] of the meter-in
+    flow.  ``line`` is 1 when the transducer sits at the valve port, 3 ft of hose from the
+    motor (p. 37), 0 when it sits at the motor (the bench of Fig. 12).
     """
+    iw, ith, ip, itq, ivoid = (W_A, TH_A, P_A, TQ_A, VOID_A) if port == 0 else (W_B, TH_B, P_B, TQ_B, VOID_B)
+    jwp, jwt = J_WP_A + port, J_WT_A + port
     w, th, p, tq = x[iw], x[ith], x[ip], x[itq]
     kd = P.displacement * displacement_factor(th, P.tooth_count, P.displacement_ripple, P.once_per_rev)
     leak_c = P.leakage / mu * leakage_factor(th, P.tooth_count, P.leakage_ripple, P.leakage_sharpness)
@@ -309,10 +331,16 @@ def _motor_unit(x, iw, ith, ip, itq, ivoid, u_tq, q_port, slope_port, line, P, m
     over = p - P.relief_pressure
     q_relief = P.relief_gain * smooth_positive(over, RELIEF_WIDTH_PA)
     relief_slope = P.relief_gain * 0.5 * (1.0 + over / math.sqrt(over * over + RELIEF_WIDTH_PA * RELIEF_WIDTH_PA))
-    beta = effective_bulk_modulus(max(p + P.atmospheric, P.vapour_gauge + P.atmospheric), P.bulk_modulus, P.air_pressure)
+    beta, beta_slope = _stiffness(p, P)
     cap = P.hose_volume / beta
-    dx[ip], dx[ivoid] = hose_rates(p, x[ivoid], q_port - kd * w - q_leak - q_relief, cap, P.vapour_gauge)
-    jac[ip] = (slope_port - leak_c - relief_slope) / cap
+    net = q_port - kd * w - q_leak - q_relief
+    dx[ip], dx[ivoid] = hose_rates(p, x[ivoid], net, cap, P.vapour_gauge)
+    jac[ip] = (slope_port - leak_c - relief_slope) / cap + net * beta_slope / P.hose_volume
+    if dx[ivoid] == 0.0:  # the column holds: the chamber and the shaft drive the hose's pressure
+        jac[J_PC_A + port] = comp_slope / cap
+        jac[J_PW_A + port] = -kd / cap
+    else:  # parted: the shaft's displacement flow opens or fills the void
+        jac[J_VW_A + port] = kd
     # shaft: the gear unit's torque on the port pressure drives w > 0 (motor absorbs oil)
     drive = kd * p - tq - P.viscous * mu * w
     kinetic, static = friction_levels(p, P.displacement, P.coulomb, P.pressure_friction, P.breakaway, P.stribeck, w)
@@ -322,17 +350,22 @@ def _motor_unit(x, iw, ith, ip, itq, ivoid, u_tq, q_port, slope_port, line, P, m
     else:
         direction = math.copysign(1.0, w) if abs(w) >= P.stick_speed else math.copysign(1.0, drive)
         dx[iw] = (drive - kinetic * direction) / P.inertia
+        jac[jwp], jac[jwt] = kd / P.inertia, -1.0 / P.inertia
         friction_power = kinetic * abs(w)
     dx[ith] = w
     dx[itq] = (u_tq - tq) / P.torque_time_constant
     p_port = p + line * (P.line_laminar * mu * q_port + P.line_turbulent * q_port * abs(q_port))
     heat = q_leak * p + abs((p_port - p) * q_port) + q_relief * p + friction_power + P.viscous * mu * w * w
-    return p_port, heat
+    return p_port, heat, drive, static
 
 
 @njit(cache=True)
 def plant_rhs(x, u, P, dx, jac, aux):
-    """Plant derivatives ``dx``, stiff diagonal ``jac`` and algebraic outputs ``aux``.
+    """Plant derivatives ``dx``, the Jacobian entries :func:`advance` uses ``jac`` and algebraic
+    outputs ``aux``.
+
+    ``jac`` (float64[NJ]): the pressure states' diagonal entries dp'/dp at their state index,
+    then the couplings ``J_*`` (shaft to hose and torque, hose to compensator chamber and back).
 
     Parameters
     ----------
@@ -343,23 +376,27 @@ def plant_rhs(x, u, P, dx, jac, aux):
     P : PlantParams
     """
     mu = viscosity_ratio(x[TEMP], P.reference_temperature, P.viscosity_coefficient)
-    for i in range(NX):
+    for i in range(NJ):
         jac[i] = 0.0
     spool = x[SPOOL]
     p_gal = x[P_GAL]
     # valve -> ports (spool > 0: P->A, B->T; spool < 0: P->B, A->T)
-    q_a, s_a, in_a = _port_flow(x[P_A], x[COMP_A], spool, spool > 0.0, P, mu)
-    q_b, s_b, in_b = _port_flow(x[P_B], x[COMP_B], spool, spool < 0.0, P, mu)
+    opening = spool_opening(spool, P.overlap, P.opening_exponent)  # both ports' edges
+    q_a, s_a, in_a = _port_flow(x[P_A], x[COMP_A], opening, spool > 0.0, P, mu)
+    q_b, s_b, in_b = _port_flow(x[P_B], x[COMP_B], opening, spool < 0.0, P, mu)
     if not math.isnan(u[U_BENCH_A]):
         (q_a, s_a), in_a = _bench_source(x[P_A], u[U_BENCH_A], u[U_BENCH_PS_A], P), False
     if not math.isnan(u[U_BENCH_B]):
         (q_b, s_b), in_b = _bench_source(x[P_B], u[U_BENCH_B], u[U_BENCH_PS_B], P), False
     line_a = 0.0 if u[U_BENCH_PS_A] > 0.0 and not math.isnan(u[U_BENCH_A]) else 1.0
     line_b = 0.0 if u[U_BENCH_PS_B] > 0.0 and not math.isnan(u[U_BENCH_B]) else 1.0
-    pport_a, heat_a = _motor_unit(x, W_A, TH_A, P_A, TQ_A, VOID_A, u[U_TQ_A], q_a, s_a, line_a, P, mu, dx, jac)
-    pport_b, heat_b = _motor_unit(x, W_B, TH_B, P_B, TQ_B, VOID_B, u[U_TQ_B], q_b, s_b, line_b, P, mu, dx, jac)
-    dx[COMP_A] = _compensator_rate(x[COMP_A], pport_a, p_gal, in_a and q_a > 0.0, P)
-    dx[COMP_B] = _compensator_rate(x[COMP_B], pport_b, p_gal, in_b and q_b > 0.0, P)
+    # a metering meter-in flow depends on the chamber as on the hose, with the opposite sign
+    cs_a = -s_a if in_a and q_a > 0.0 else 0.0
+    cs_b = -s_b if in_b and q_b > 0.0 else 0.0
+    pport_a, heat_a, aux[X_DRIVE_A], aux[X_STATIC_A] = _motor_unit(x, 0, u[U_TQ_A], q_a, s_a, cs_a, line_a, P, mu, dx, jac)
+    pport_b, heat_b, aux[X_DRIVE_B], aux[X_STATIC_B] = _motor_unit(x, 1, u[U_TQ_B], q_b, s_b, cs_b, line_b, P, mu, dx, jac)
+    dx[COMP_A], jac[J_CP_A] = _compensator_rate(x[COMP_A], pport_a, p_gal, in_a and q_a > 0.0, P)
+    dx[COMP_B], jac[J_CP_B] = _compensator_rate(x[COMP_B], pport_b, p_gal, in_b and q_b > 0.0, P)
     # open-centre inlet with load sensing: the gallery stays standby above the LS pressure
     p_ls = 0.0
     if in_a:
@@ -373,12 +410,13 @@ def plant_rhs(x, u, P, dx, jac, aux):
     # supply: Moog valve -> orifice meter -> gallery
     q_moog, s_moog = moog_flow(x[MOOG_X], P.source_pressure, x[P_UP], P.moog_gain, P.transition_pressure)
     q_orif, s_orif = regularized_orifice_flow(x[P_UP] - p_gal, P.orifice_coefficient, P.transition_pressure)
-    b_up = effective_bulk_modulus(max(x[P_UP] + P.atmospheric, P.vapour_gauge + P.atmospheric), P.bulk_modulus, P.air_pressure)
-    b_gal = effective_bulk_modulus(max(p_gal + P.atmospheric, P.vapour_gauge + P.atmospheric), P.bulk_modulus, P.air_pressure)
-    dx[P_UP] = b_up / P.volume_upstream * (q_moog - q_orif)
-    jac[P_UP] = b_up / P.volume_upstream * (s_moog - s_orif)
-    dx[P_GAL] = b_gal / P.volume_gallery * (q_orif - q_meter_in - q_bypass)
-    jac[P_GAL] = -b_gal / P.volume_gallery * (s_orif + bypass_slope)
+    b_up, bs_up = _stiffness(x[P_UP], P)
+    b_gal, bs_gal = _stiffness(p_gal, P)
+    net_up, net_gal = q_moog - q_orif, q_orif - q_meter_in - q_bypass
+    dx[P_UP] = b_up / P.volume_upstream * net_up
+    jac[P_UP] = (b_up * (s_moog - s_orif) + bs_up * net_up) / P.volume_upstream
+    dx[P_GAL] = b_gal / P.volume_gallery * net_gal
+    jac[P_GAL] = (-b_gal * (s_orif + bypass_slope) + bs_gal * net_gal) / P.volume_gallery
     for i in (P_UP, P_GAL):
         if x[i] <= P.vapour_gauge and dx[i] < 0.0:
             dx[i] = 0.0
@@ -410,35 +448,3 @@ def plant_rhs(x, u, P, dx, jac, aux):
     aux[X_Q_ORIF] = q_orif
     aux[X_Q_BYPASS] = q_bypass
     aux[X_HEAT] = heat
-
-
-@njit(cache=True)
-def advance(x, u, P, h, n_sub, dx, jac, aux, aux_scratch):
-    """Integrate the plant over ``n_sub`` sub-steps of ``h`` [s] with inputs ``u`` held.
-
-    Pressures: linearly implicit Euler ``p += h p' / (1 - h J_pp)`` (A-stable on the stiff
-    hose nodes), floored at vapour pressure.  Shafts and spools: semi-implicit Euler (speed
-    first, then angle).  ``aux`` is left holding the algebraic outputs at the start of the
-    step.  Returns False if the state became non-finite (divergence).
-    """
-    for j in range(n_sub):
-        plant_rhs(x, u, P, dx, jac, aux if j == 0 else aux_scratch)
-        for i in _IMPLICIT:
-            x[i] = max(x[i] + h * dx[i] / (1.0 - h * jac[i]), P.vapour_gauge)
-        for i in _EXPLICIT:
-            x[i] += h * dx[i]
-        for i in VOID_STATES:
-            x[i] = max(x[i], 0.0)  # a void refilled within the sub-step: the rest of the flow is lost
-        for iw in (W_A, W_B):
-            if abs(x[iw]) < 1e-30:
-                x[iw] = 0.0  # flush the stuck shaft's decaying residue (no denormals)
-        x[TH_A] += h * x[W_A]
-        x[TH_B] += h * x[W_B]
-        x[MOOG_X] += h * x[MOOG_V]
-        if x[MOOG_X] > 1.0:
-            x[MOOG_X], x[MOOG_V] = 1.0, 0.0
-        elif x[MOOG_X] < -1.0:
-            x[MOOG_X], x[MOOG_V] = -1.0, 0.0
-        if abs(x[SPOOL]) > 1.0:
-            x[SPOOL] = math.copysign(1.0, x[SPOOL])
-    return math.isfinite(np.sum(x))

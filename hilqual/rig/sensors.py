@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy import signal
 
 from hilqual.rig.params import RigParameters
 
@@ -27,6 +26,9 @@ DRIFT_CUTOFF_HZ = 2.0  # [Hz] corner of the low-frequency noise (Fig. 17)
 
 def pressure_noise(rig: RigParameters, n_samples: int, dt: float, seed: int) -> np.ndarray:
     """Additive noise of each pressure read-out [Pa], shape (4, n_samples).
+
+    The array is the transpose of a C-ordered (n_samples, 4) one: a step's four readings lie
+    together, as the engine reads them.
 
     Parameters
     ----------
@@ -42,23 +44,43 @@ def pressure_noise(rig: RigParameters, n_samples: int, dt: float, seed: int) -> 
     # broadband noise through the RC filter, as sampled (discrete first-order equivalent)
     pole = math.exp(-2.0 * math.pi * s["rc_cutoff"] * dt)
     white = rng.standard_normal((N_PRESSURE_SENSORS, n_samples))
-    broadband = signal.lfilter([1.0 - pole], [1.0, -pole], white, axis=1)
-    broadband *= s["pressure_noise"] * full_scale / math.sqrt((1.0 - pole) / (1.0 + pole))
     drift_pole = math.exp(-2.0 * math.pi * DRIFT_CUTOFF_HZ * dt)
-    drift = signal.lfilter([1.0 - drift_pole], [1.0, -drift_pole], rng.standard_normal((N_PRESSURE_SENSORS, n_samples)), axis=1)
-    drift *= s["drift_noise"] * full_scale / math.sqrt((1.0 - drift_pole) / (1.0 + drift_pole))
+    drift_white = rng.standard_normal((N_PRESSURE_SENSORS, n_samples))
     phases = rng.uniform(0.0, 2.0 * math.pi, size=(N_PRESSURE_SENSORS, 2))
-    noise = broadband
-    noise += drift
+    lines = np.empty((4, n_samples))  # sin and cos of the 24 Hz and the 75 Hz line
+    amplitudes = np.empty(2)
     for column, (frequency, key) in enumerate(((24.0, "line_24hz"), (75.0, "line_75hz"))):
         # sin(wt + phi) = sin(wt) cos(phi) + cos(wt) sin(phi): two sine evaluations per line
         arg = 2.0 * math.pi * frequency * t
-        sin_wt, cos_wt = np.sin(arg), np.cos(arg)
-        amplitude = s[key] * full_scale
-        for sensor in range(N_PRESSURE_SENSORS):
-            phi = phases[sensor, column]
-            noise[sensor] += amplitude * (math.cos(phi) * sin_wt + math.sin(phi) * cos_wt)
-    return np.ascontiguousarray(noise)
+        lines[2 * column], lines[2 * column + 1] = np.sin(arg), np.cos(arg)
+        amplitudes[column] = s[key] * full_scale
+    noise = np.empty((n_samples, N_PRESSURE_SENSORS))
+    _shape_noise(white, pole, s["pressure_noise"] * full_scale / math.sqrt((1.0 - pole) / (1.0 + pole)),
+                 drift_white, drift_pole, s["drift_noise"] * full_scale / math.sqrt((1.0 - drift_pole) / (1.0 + drift_pole)),
+                 lines, amplitudes, np.cos(phases), np.sin(phases), noise)
+    return noise.T
+
+
+@njit(cache=True)
+def _shape_noise(white, pole, gain, drift_white, drift_pole, drift_gain, lines, amplitudes, cos_phi, sin_phi, out):
+    """The read-out noise from its white sources [Pa] into ``out`` (n, 4): each sensor's white
+    noise through the RC filter's discrete first-order equivalent (``y_k = pole y_(k-1) +
+    (1 - pole) x_k``, as ``scipy.signal.lfilter`` computes it) times ``gain``, the same for
+    the drift, and the two spectral lines at their phases (Figs. 16-17)."""
+    for sensor in range(white.shape[0]):
+        y = 0.0
+        yd = 0.0
+        a24 = amplitudes[0]
+        a75 = amplitudes[1]
+        c24, s24 = cos_phi[sensor, 0], sin_phi[sensor, 0]
+        c75, s75 = cos_phi[sensor, 1], sin_phi[sensor, 1]
+        for k in range(white.shape[1]):
+            y = pole * y + (1.0 - pole) * white[sensor, k]
+            yd = drift_pole * yd + (1.0 - drift_pole) * drift_white[sensor, k]
+            v = y * gain + yd * drift_gain
+            v += a24 * (c24 * lines[0, k] + s24 * lines[1, k])
+            v += a75 * (c75 * lines[2, k] + s75 * lines[3, k])
+            out[k, sensor] = v
 
 
 @njit(cache=True)

@@ -47,7 +47,9 @@ from hilqual.rig.engine import (
     run_steps,
 )
 from hilqual.rig.params import RigParameters
-from hilqual.rig.plant import COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B, initial_state, plant_params
+from hilqual.rig.plant import (COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B,
+                               initial_state, plant_params)
+from hilqual.rig.integrator import substep_constants
 from hilqual.rig.sensors import pressure_noise
 from hilqual.series import per_step
 
@@ -295,7 +297,9 @@ def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Table
         noise=np.ascontiguousarray(pressure_noise(rig, n, dt, seed).T),
         command=np.full((n, N_COMMANDS), math.nan))
     env_state = np.asarray(env.initial_state(), float).copy() if env is not None else np.zeros(1)
-    loop = Loop(plant_params(rig), control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply))
+    plant = plant_params(rig)
+    loop = Loop(plant, control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply),
+                substep_constants(plant, timing.dt / timing.n_sub))
     return PreparedRun(loop, inputs, initial_loop_state(x, timing.ring, env_state), n, env)
 
 
@@ -307,7 +311,9 @@ def loop_with(loop: Loop, rig: RigParameters, environment=None) -> Loop:
     setup = loop.setup
     if environment is not None:
         setup = setup._replace(env_params=np.asarray(environment.params_array(), float))
-    return loop._replace(plant=plant_params(rig), control=control_params(rig), sensors=_sensors(rig), setup=setup)
+    plant = plant_params(rig)
+    return loop._replace(plant=plant, control=control_params(rig), sensors=_sensors(rig), setup=setup,
+                         substep=substep_constants(plant, loop.timing.dt / loop.timing.n_sub))
 
 
 def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParameters, seed: int,

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from hilqual.rig.physics import effective_bulk_modulus, smooth_positive
+from hilqual.rig.physics import effective_bulk_modulus, smooth_positive, spool_opening
 from hilqual.rig.plant import BYPASS_WIDTH_PA, RELIEF_WIDTH_PA, _compensator_rate, _port_flow
 from hilqual.servovalve.physics import land_flow, meter_pressure_drop, spool_acceleration
 
@@ -143,15 +143,16 @@ def plant_rhs(x, u, P, S, dx, jac, aux):
     for i in range(NX):
         jac[i] = 0.0
     spool, p_gal = x[SPOOL], x[P_GAL]
-    q_a, s_a, in_a = _port_flow(x[P_A], x[COMP_A], spool, spool > 0.0, P, mu)
-    q_b, s_b, in_b = _port_flow(x[P_B], x[COMP_B], spool, spool < 0.0, P, mu)
+    opening = spool_opening(spool, P.overlap, P.opening_exponent)
+    q_a, s_a, in_a = _port_flow(x[P_A], x[COMP_A], opening, spool > 0.0, P, mu)
+    q_b, s_b, in_b = _port_flow(x[P_B], x[COMP_B], opening, spool < 0.0, P, mu)
     qs_a, ss_a = _servo_pair(x[P_A], x[XS_A], x[XT_A], S, P)
     qs_b, ss_b = _servo_pair(x[P_B], x[XS_B], x[XT_B], S, P)
     _hose(x, P_A, q_a, s_a, qs_a, ss_a, P, dx, jac)
     _hose(x, P_B, q_b, s_b, qs_b, ss_b, P, dx, jac)
     pport_a, pport_b = _port_pressure(x[P_A], q_a, P, mu), _port_pressure(x[P_B], q_b, P, mu)
-    dx[COMP_A] = _compensator_rate(x[COMP_A], pport_a, p_gal, in_a and q_a > 0.0, P)
-    dx[COMP_B] = _compensator_rate(x[COMP_B], pport_b, p_gal, in_b and q_b > 0.0, P)
+    dx[COMP_A], _ = _compensator_rate(x[COMP_A], pport_a, p_gal, in_a and q_a > 0.0, P)
+    dx[COMP_B], _ = _compensator_rate(x[COMP_B], pport_b, p_gal, in_b and q_b > 0.0, P)
     p_ls = pport_a if in_a else (pport_b if in_b else 0.0)
     q_meter_in = (q_a if in_a else 0.0) + (q_b if in_b else 0.0)
     aux[X_BYPASS] = _gallery(x, p_ls, q_meter_in, u[U_PUMP], P, dx, jac)

@@ -56,7 +56,7 @@ from hilqual.environments import (
     make_environment,
 )
 from hilqual.errors import InputError, SimulationError
-from hilqual.rig.physics import effective_bulk_modulus, smooth_positive, viscosity_ratio
+from hilqual.rig.physics import effective_bulk_modulus, smooth_positive, spool_opening, viscosity_ratio
 from hilqual.rig.plant import RELIEF_WIDTH_PA, PlantParams, _compensator_rate, _port_flow, plant_params
 from hilqual.sizing.equations import shaft_torque_history_nm
 
@@ -143,8 +143,9 @@ def _valve_step(x, q_act_a, q_act_b, command, P, mu, supply_flow, h, rec):
     spool]`` updated in place; ``rec`` gets the valve and relief flows [m³/s]."""
     p_a, p_b, comp_a, comp_b, spool = x[0], x[1], x[2], x[3], x[4]
     # valve -> chambers (spool > 0: P->A, B->T; spool < 0: P->B, A->T), the rig's edges
-    q_a, s_a, in_a = _port_flow(p_a, comp_a, spool, spool > 0.0, P, mu)
-    q_b, s_b, in_b = _port_flow(p_b, comp_b, spool, spool < 0.0, P, mu)
+    opening = spool_opening(spool, P.overlap, P.opening_exponent)
+    q_a, s_a, in_a = _port_flow(p_a, comp_a, opening, spool > 0.0, P, mu)
+    q_b, s_b, in_b = _port_flow(p_b, comp_b, opening, spool < 0.0, P, mu)
     if in_a and q_a > supply_flow:
         q_a, s_a = supply_flow, 0.0  # the supply delivers no more
     if in_b and q_b > supply_flow:
@@ -158,8 +159,8 @@ def _valve_step(x, q_act_a, q_act_b, command, P, mu, supply_flow, h, rec):
         p_ls, q_in = port_b, q_b
     # load-sensing open-centre inlet: standby above the LS pressure, plus the bypassed flow
     gallery = min(p_ls + P.standby + max(supply_flow - q_in, 0.0) / P.bypass_gain, P.source_pressure)
-    rate_a = _compensator_rate(comp_a, port_a, gallery, in_a and q_a > 0.0, P)
-    rate_b = _compensator_rate(comp_b, port_b, gallery, in_b and q_b > 0.0, P)
+    rate_a, _ = _compensator_rate(comp_a, port_a, gallery, in_a and q_a > 0.0, P)
+    rate_b, _ = _compensator_rate(comp_b, port_b, gallery, in_b and q_b > 0.0, P)
     x[0], rec[0] = _chamber_step(p_a, q_a, s_a, q_act_a, P, h)
     x[1], rec[1] = _chamber_step(p_b, q_b, s_b, q_act_b, P, h)
     x[2] = comp_a + h * rate_a

@@ -12,6 +12,7 @@ from hilqual.analysis import linearize, model_at, operating_point
 from hilqual.analysis.linearize import operating_points
 from hilqual.analysis.modes import modes, motor_hose_mode
 from hilqual.errors import InputError
+from hilqual.rig.integrator import ROS_GAMMA
 
 linearize_module = importlib.import_module("hilqual.analysis.linearize")  # (the package exports the function)
 AT_S = 0.3  # [s] operating time on the linear rig (any: its Jacobian does not depend on it)
@@ -23,9 +24,9 @@ def linear_model(linear_rig, linear_tables):
 
 
 def test_motor_hose_poles_match_the_analytic_second_order_model(linear_rig, linear_model):
-    """Within 1 % of |s|: the engine integrates the shaft-hose coupling explicitly on 0.25 ms
-    sub-steps, which moves the real part by about omega^2 h / 2 = 0.18 1/s (0.5 % of |s| at
-    6 Hz); the damping ratio of so light a mode (0.016) moves by a quarter, see the next test."""
+    """Within 1 % of |s|: the engine's symplectic step of the shaft-hose coupling keeps the
+    pair's energy, so only the frequency moves, by about (omega h)^2 / 24 (3e-6 at 6 Hz and
+    h = 1 ms); the next test checks the map itself."""
     mode = motor_hose_mode(modes(linear_model)[0], "a")
     expected = analytic_motor_hose_poles(linear_rig)[0]
     expected = expected if expected.imag > 0 else expected.conjugate()
@@ -34,18 +35,21 @@ def test_motor_hose_poles_match_the_analytic_second_order_model(linear_rig, line
 
 
 def test_period_map_equals_the_integrators_own_map(linear_rig, linear_model):
-    """The Jacobian is the engine's discrete map itself: per sub-step, linearly implicit Euler
-    on the hose pressure and explicit Euler on the speed, both from the old values
-    (hilqual.rig.plant.advance); 16 sub-steps per 4 ms period.  Central differences of a
-    linear map are exact up to rounding: rtol 1e-6."""
+    """The Jacobian is the engine's discrete map itself: per sub-step the shaft-hose block's
+    Rosenbrock step ``y += (I - g hK)^-2 (I - g^2 hK) h A y`` (hilqual.rig.plant.
+    _motor_hose_step: K the block's couplings and the hose's diagonal, A the whole linear
+    right-hand side, the viscous term explicit), over the 4 ms period's sub-steps.  Central
+    differences of a linear map are exact up to rounding: rtol 1e-6."""
     j = linear_rig["motor.rotor_inertia"] + linear_rig["motor.coupling_inertia"] + linear_rig["gear_motor.inertia"]
     kd, b = linear_rig["gear_motor.displacement"], linear_rig["gear_motor.viscous_friction"]
     cap = linear_rig["hose.volume"] / linear_rig["hose.bulk_modulus"]
     c = linear_rig["gear_motor.leakage_coefficient"]
     h = linear_rig["timing.plant_substep"]
-    implicit = 1.0 + h * c / cap
-    sub = np.array([[1.0 - h * b / j, h * kd / j],
-                    [-h * kd / cap / implicit, 1.0 - h * c / cap / implicit]])
+    a = np.array([[-b / j, kd / j], [-kd / cap, -c / cap]])  # (w, p)
+    k = np.array([[0.0, kd / j], [-kd / cap, -c / cap]])
+    g = ROS_GAMMA
+    w = np.linalg.inv(np.eye(2) - g * h * k)
+    sub = np.eye(2) + w @ w @ (np.eye(2) - g * g * h * k) @ (h * a)
     steps = round(linear_model.period_s / h)
     expected = np.linalg.eigvals(np.linalg.matrix_power(sub, steps))
     expected = expected[np.argmax(expected.imag)]

@@ -70,7 +70,9 @@ def test_flow_to_pressure_quiet_when_virtual_mass_is_light_on_the_shaft(rig):
     """The inverse-dynamics loop gain is the virtual mass reflected to the rod motor's shaft
     over the shaft's own inertia (docs/ENVIRONMENTS.md): with the same valve steps, a
     virtual mass reflected at a tenth of the unit's inertia stays quiet, the thesis's
-    30,000 lb (reflected at ~23x) does not."""
+    30,000 lb (reflected at ~23x) does not.  Quiet: the light mass's torque noise share is
+    0.153-0.155 at 0.125-1 ms sub-steps (the first-order scheme before gave 0.11-0.15, moving
+    with the sub-step); the heavy one's more than three times that."""
     unit_inertia = rig["motor.rotor_inertia"] + rig["motor.coupling_inertia"] + rig["gear_motor.inertia"]
     light = environment(rig, "infinite_cylinder_flow_to_pressure", mass="130 lbf*s/normalized")
     heavy = environment(rig, "infinite_cylinder_flow_to_pressure")
@@ -79,7 +81,7 @@ def test_flow_to_pressure_quiet_when_virtual_mass_is_light_on_the_shaft(rig):
     valve = cylinder_valve(10000)
     quiet, loud = (torque_noise_share(run(rig, env, valve, 10.0), window=slice(4000, 6000))
                    for env in (light, heavy))
-    assert quiet < 0.15
+    assert quiet < 0.2
     assert loud > 3 * quiet
 
 

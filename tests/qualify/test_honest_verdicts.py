@@ -1,6 +1,5 @@
 """Verdicts over seeds, health, provenance and the requirement rows (issue "Honest verdicts")."""
 
-import math
 import os
 import re
 from pathlib import Path

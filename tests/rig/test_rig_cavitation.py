@@ -14,10 +14,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
+from hilqual.rig.integrator import advance, substep_constants
 from hilqual.rig.physics import effective_bulk_modulus
 from hilqual.rig.plant import (
     NAUX,
-    advance,
+    NJ,
     NU,
     NX,
     P_A,
@@ -92,9 +93,10 @@ def test_a_motor_that_drains_a_closed_hose_gets_its_oil_back_only_by_refilling_t
     constant, and the pressure sits at the floor for as long as a void is left.
 
     No leakage, relief or displacement ripple (their flows would enter the balance).  Tolerance:
-    2 % of the largest void -- the refill step drops the part of one sub-step's flow that
-    overshoots the void (<= k_d * w * h = 1.5e-6 m^3/rad * 60 rad/s * 0.25 ms ~ 2e-8 m^3) and the
-    semi-implicit Euler step is first order, not exact.
+    2 % of the largest void (the integrator keeps it to about 0.3 % at 1 ms sub-steps: a void
+    takes the displacement flow of the mean speed, as the angle does; a void that refills
+    within a sub-step hands the rest of its inflow to the pressure; the oil's stiffness enters
+    the hose's Jacobian; what is left is the steps' own error on the nonlinear stiffness).
     """
     P = plant_params(rig)._replace(leakage=0.0, relief_gain=0.0, displacement_ripple=0.0,
                                    once_per_rev=0.0, leakage_ripple=0.0)
@@ -104,14 +106,14 @@ def test_a_motor_that_drains_a_closed_hose_gets_its_oil_back_only_by_refilling_t
     u = np.zeros(NU)
     u[U_VALVE] = P.valve_neutral
     u[U_BENCH_A] = u[U_BENCH_B] = math.nan
-    dx, jac, aux, aux2 = np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NAUX)
+    dx, jac, aux, aux2 = np.zeros(NX), np.zeros(NJ), np.zeros(NAUX), np.zeros(NAUX)
     balance0 = _stored_oil(x[P_A], P) - x[VOID_A] + P.displacement * x[TH_A]
     balances, voids, pressures, speeds = [], [], [], []
     steps = round(0.4 / h)  # 0.4 s
     for k in range(steps):
         # drain for 0.1 s (the electric torque drives the shaft to absorb), then turn it back
         u[U_TQ_A] = -3.0 if k < steps // 4 else 3.0
-        assert advance(x, u, P, h, 1, dx, jac, aux, aux2)
+        assert advance(x, u, P, substep_constants(P, h), 1, dx, jac, aux, aux2)
         balances.append(_stored_oil(x[P_A], P) - x[VOID_A] + P.displacement * x[TH_A] - balance0)
         voids.append(x[VOID_A])
         pressures.append(x[P_A])

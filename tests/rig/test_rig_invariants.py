@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from hilqual.rig import PortSetup, Scenario, simulate
-from hilqual.rig.plant import NAUX, NU, NX, P_A, TH_A, TQ_A, U_BENCH_A, U_BENCH_B, U_TQ_A, U_VALVE, W_A, advance, initial_state, plant_params, plant_rhs
+from hilqual.rig.integrator import advance, substep_constants
+from hilqual.rig.plant import (NAUX, NJ, NU, NX, P_A, TH_A, TQ_A, U_BENCH_A, U_BENCH_B, U_TQ_A, U_VALVE, W_A, initial_state,
+                               plant_params, plant_rhs)
 from hilqual.rig.physics import displacement_factor, effective_bulk_modulus, leakage_factor, viscosity_ratio
 
 from hilqual.units import gpm_to_m3_s, psi_to_pa
@@ -62,7 +64,7 @@ def test_volume_continuity_of_a_hose(rig):
     u[U_BENCH_A] = 2e-5
     u[U_BENCH_B] = math.nan
     u[U_TQ_A] = x[TQ_A] = 12.0  # [N*m] the electric torque pushes the shaft to pump into the hose
-    dx, jac, aux, scratch = np.zeros(NX), np.zeros(NX), np.zeros(NAUX), np.zeros(NAUX)
+    dx, jac, aux, scratch = np.zeros(NX), np.zeros(NJ), np.zeros(NAUX), np.zeros(NAUX)
     h = rig["timing.plant_substep"]
     inflow = stored = moved = 0.0
     for _ in range(4000):
@@ -72,7 +74,7 @@ def test_volume_continuity_of_a_hose(rig):
         leak = P.leakage / mu * leakage_factor(x[TH_A], P.tooth_count, P.leakage_ripple, P.leakage_sharpness) * x[P_A]
         net = u[U_BENCH_A] - kd * x[W_A] - leak
         p_before = x[P_A]
-        advance(x, u, P, h, 1, dx, jac, aux, scratch)
+        advance(x, u, P, substep_constants(P, h), 1, dx, jac, aux, scratch)
         p_mid = 0.5 * (p_before + x[P_A])
         beta = effective_bulk_modulus(p_mid + P.atmospheric, P.bulk_modulus, P.air_pressure)
         inflow += net * h

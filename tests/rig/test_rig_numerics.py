@@ -7,7 +7,7 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 
 from hilqual.rig import PortSetup, Scenario, calibrated_tables, simulate
-from hilqual.rig.plant import NAUX, NU, NX, U_BENCH_A, U_BENCH_B, U_MOOG, U_TQ_A, U_TQ_B, U_VALVE, initial_state, plant_params, plant_rhs
+from hilqual.rig.plant import NAUX, NJ, NU, NX, U_BENCH_A, U_BENCH_B, U_MOOG, U_TQ_A, U_TQ_B, U_VALVE, initial_state, plant_params, plant_rhs
 from hilqual.rig.sensors import pressure_noise
 from hilqual.rig.simulate import _supply_equilibrium
 
@@ -29,11 +29,22 @@ def relative_rms(a, b):
 
 
 def test_halving_the_substep_changes_the_trace_by_less_than_0_1_percent(rig):
-    """Convergence: 0.25 ms -> 0.125 ms sub-steps, the same tables (no recalibration)."""
+    """Convergence: the rig's sub-step (1 ms) against 0.125 ms sub-steps, the same tables (no
+    recalibration)."""
     tables = calibrated_tables(rig)
     scenario = speed_step_scenario(rig)
     coarse = simulate(rig, scenario, tables=tables)
     fine = simulate(rig.with_overrides({"timing.plant_substep": "0.125 ms"}), scenario, tables=tables)
+    assert relative_rms(coarse["speed_a_rad_s"].to_numpy(), fine["speed_a_rad_s"].to_numpy()) < 1e-3
+
+
+def test_the_rigs_substep_halved_changes_the_trace_by_less_than_0_1_percent(rig):
+    """Convergence by halving the rig's own sub-step (1 ms -> 0.5 ms), on the same run."""
+    tables = calibrated_tables(rig)
+    scenario = speed_step_scenario(rig)
+    coarse = simulate(rig, scenario, tables=tables)
+    half = 0.5 * rig["timing.plant_substep"]
+    fine = simulate(rig.with_overrides({"timing.plant_substep": f"{half} s"}), scenario, tables=tables)
     assert relative_rms(coarse["speed_a_rad_s"].to_numpy(), fine["speed_a_rad_s"].to_numpy()) < 1e-3
 
 
@@ -46,7 +57,7 @@ def test_engine_agrees_with_solve_ivp(rig):
     P = plant_params(rig)
     x = initial_state(rig)
     _supply_equilibrium(rig, x, rig["supply.flow_reference"])
-    dx, jac, aux = np.zeros(NX), np.zeros(NX), np.zeros(NAUX)
+    dx, jac, aux = np.zeros(NX), np.zeros(NJ), np.zeros(NAUX)
     u = np.zeros(NU)
     u[U_BENCH_A] = u[U_BENCH_B] = math.nan
 
