@@ -80,7 +80,7 @@ class Tables(NamedTuple):
     orifice_coefficient: float  # calibrated Q / sqrt(dp) of the orifice meter
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _interval(grid, value):
     """Index i and weight w so that value ~ grid[i]*(1-w) + grid[i+1]*w (clamped)."""
     n = grid.shape[0]
@@ -98,7 +98,7 @@ def _interval(grid, value):
     return lo, (value - grid[lo]) / (grid[lo + 1] - grid[lo])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _highest_holding_speed(speed_grid, floor_pressure, pressure):
     """The highest absorbing speed [rad/s] at which ``pressure`` [Pa] was held in calibration.
 
@@ -121,7 +121,7 @@ def _highest_holding_speed(speed_grid, floor_pressure, pressure):
     return np.inf
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def lookup_torque(tables, pressure, speed, temperature):
     """Steady-state torque for (desired pressure [Pa], speed [rad/s], temperature [degC]).
 
@@ -147,14 +147,14 @@ def lookup_torque(tables, pressure, speed, temperature):
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _low_speed_adjustment(tables, pressure):
     ip, wp = _interval(tables.pressure_grid, pressure)
     adj = tables.low_speed_adjustment
     return adj[ip] * (1.0 - wp) + adj[ip + 1] * wp
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _butterworth(pole, y_prev, x, x_prev):
     """One step of a first-order Butterworth low-pass by the bilinear transform [unit of x].
 
@@ -165,12 +165,12 @@ def _butterworth(pole, y_prev, x, x_prev):
     return pole * y_prev + 0.5 * (1.0 - pole) * (x + x_prev)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _clip(value, limit):
     return min(limit, max(-limit, value))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def speed_control(C, tables, cs, speed_ref, speed_meas, pressure_meas):
     """Speed PID with leakage compensation and anti-windup (Fig. 32) -> torque [N*m].
 
@@ -194,7 +194,7 @@ def speed_control(C, tables, cs, speed_ref, speed_meas, pressure_meas):
     return -_clip(unsat, C.torque_limit)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def pressure_control(C, tables, cs, design, pulse_on, pressure_ref, pressure_meas, speed_meas, temperature):
     """Pressure controller of design P1, P2 or P3 (Figs. 13-15, 20-23) -> torque [N*m].
 
@@ -240,7 +240,7 @@ def pressure_control(C, tables, cs, design, pulse_on, pressure_ref, pressure_mea
     return _clip(torque, C.torque_limit)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def flow_control(C, tables, fs, flow_ref, p_upstream_meas, p_gallery_meas, turbine_meas):
     """Supply flow regulation with the Moog valve (Fig. 39) -> Moog command [-1..1].
 

@@ -211,14 +211,14 @@ def copy_state(state: LoopState) -> LoopState:
     return LoopState(*(np.array(a, copy=True) for a in state))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_work():
     """Fresh scratch arrays for :func:`closed_loop_step`."""
     return Work(np.zeros(NU), np.zeros(NX), np.zeros(NJ), np.zeros(NAUX), np.zeros(NAUX),
                 np.zeros(5), np.zeros(MAX_SIGNALS), np.zeros(N_SIGNALS))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _quantized(value, quantum):
     """``quantize`` for a positive quantum; the identity for 0 (for a Jacobian)."""
     if quantum > 0.0:
@@ -226,14 +226,14 @@ def _quantized(value, quantum):
     return value
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _read_pressure(true_filtered, noise, full_scale, quantum):
     """Transducer read-out: range 0..full scale, then the A/D quantum [Pa]."""
     v = min(max(true_filtered + noise, 0.0), full_scale)
     return _quantized(v, quantum)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _controller(mode, C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp):
     if mode == MODE_PRESSURE:
         return pressure_control(C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp)
@@ -244,13 +244,13 @@ def _controller(mode, C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp
     return 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _override(own, value):
     """The command applied: ``value`` when given (an opened loop), else the controller's own."""
     return own if math.isnan(value) else value
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _sample_encoders(timing, speed_quantum, k, x, angle_prev, speed_ring):
     """Amplifier clock: at its sample instant the speed word enters the speed ring (p. 57)."""
     n_clk, n_spd, ring = timing.clock, timing.speed_latency, timing.ring
@@ -263,7 +263,7 @@ def _sample_encoders(timing, speed_quantum, k, x, angle_prev, speed_ring):
                 speed_ring[port, (k + n_spd + j) % ring] = sample
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _latch_torques(timing, k, torque_ring, cmd_a, cmd_b):
     """Amplifier tick: latch both commands, applied after the command latency."""
     n_clk, n_cmd, ring = timing.clock, timing.command_latency, timing.ring
@@ -276,7 +276,7 @@ def _latch_torques(timing, k, torque_ring, cmd_a, cmd_b):
 # No array is allocated here, so the step runs without numba's reference counting
 # (``_nrt=False``, as numba's own hot string helpers do): with it, unpacking the tuples'
 # arrays every step cost a quarter of the run time (benchmarks/bench_engine.py).
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, error_model="numpy")
 def closed_loop_step(loop, inputs, i, k, state, work):
     """Advance the closed loop by one controller step (sensors -> environment -> controllers
     -> amplifier -> plant).
@@ -350,7 +350,7 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     return ok
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _record_state(row, t, x):
     """The trace row's plant-state part, at t_k before the step [SI]."""
     row[C_T] = t
@@ -360,7 +360,7 @@ def _record_state(row, t, x):
     row[C_S], row[C_PS] = x[SPOOL], x[P_GAL]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _record_signals(row, sig, modes, valve):
     """The trace row's measured, commanded and algebraic part (after the step) [SI]."""
     row[C_PA], row[C_PB] = sig[G_P_A], sig[G_P_B]
@@ -380,7 +380,7 @@ def _record_signals(row, sig, modes, valve):
     row[C_QS] = sig[G_Q_MOOG]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_steps(loop, inputs, k_start, state, out, env_out):
     """Run ``out.shape[0]`` controller steps from step ``k_start``, recording the trace.
 

@@ -67,14 +67,14 @@ __all__ = ["SubStep", "substep_constants", "advance", "ROS_GAMMA"]
 _EXPLICIT = (SPOOL, TEMP, VOID_A, VOID_B)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lag_factor(h, time_constant):
     """Exact step of a first-order lag ``x' = (target - x)/T`` over ``h`` with its rate held:
     ``x += factor * x'``, ``factor = T (1 - exp(-h/T))`` [s] (``h`` for T -> infinity)."""
     return -time_constant * math.expm1(-h / time_constant)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _oscillator_step(wn, zeta, h):
     """Transition of ``e'' + 2 zeta wn e' + wn^2 e = 0`` over ``h`` [s] (exact, any zeta >= 0).
 
@@ -109,7 +109,7 @@ class SubStep(NamedTuple):
     moog: tuple  # (f00, f01, f10, f11) the Moog spool's transition (see _oscillator_step)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def substep_constants(P, h):
     """The :class:`SubStep` of plant ``P`` for sub-steps of ``h`` [s]."""
     g_tq = _lag_factor(h, P.torque_time_constant)
@@ -120,7 +120,7 @@ def substep_constants(P, h):
                    _oscillator_step(P.moog_wn, P.moog_zeta, h))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _implicit_pressure(x, i, dx, jac, h, floor):
     """Linearly implicit Euler step of pressure state ``i``, floored; returns its change [Pa]."""
     old = x[i]
@@ -132,7 +132,7 @@ def _implicit_pressure(x, i, dx, jac, h, floor):
 ROS_GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _block_solve(c_wp, c_pw, c_pp, c_pc, c_cp, c_cc, rw, rp, rc):
     """Solve ``(I - C) d = r`` for the (w, p, c) block whose C has the sparsity of the motor
     unit's Jacobian (w couples to p only); returns (dw, dp, dc)."""
@@ -145,7 +145,7 @@ def _block_solve(c_wp, c_pw, c_pp, c_pc, c_cp, c_cc, rw, rp, rc):
     return rw + c_wp * dp, dp, dc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _motor_hose_step(x, port, dx, jac, S, floor):
     """One sub-step of a port's shaft speed, hose pressure and compensator chamber together.
 
@@ -182,7 +182,7 @@ def _motor_hose_step(x, port, dx, jac, S, floor):
     return x[ip] - old
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _stick_or_slip(x, port, w_old, dp, dx, jac, out, S, P):
     """Karnopp friction's events within a sub-step, for a shaft of speed ``w_old`` at its start
     whose hose pressure moved by ``dp`` [Pa].
@@ -220,7 +220,7 @@ def _stick_or_slip(x, port, w_old, dp, dx, jac, out, S, P):
             x[iw] += math.copysign(2.0 * static * (1.0 - at) * S.h / P.inertia, w_old)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _refill(x, ip, ivoid, P):
     """A void that refilled within the sub-step: the rest of its inflow compresses the hose
     (mass kept: ``dp = dV / (V/beta_eff)`` at the floor's bulk modulus)."""
@@ -229,7 +229,7 @@ def _refill(x, ip, ivoid, P):
         x[ivoid] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _moog_step(x, cmd, transition):
     """The Moog spool's exact step toward its held command ``cmd``, stopped at its ends."""
     f00, f01, f10, f11 = transition
@@ -241,7 +241,7 @@ def _moog_step(x, cmd, transition):
         x[MOOG_X], x[MOOG_V] = -1.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(x, u, P, S, n_sub, dx, jac, aux, aux_scratch):
     """Integrate the plant over ``n_sub`` sub-steps ``S`` (:class:`SubStep`) with inputs ``u`` held.
 

@@ -28,7 +28,7 @@ __all__ = [
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def viscosity_ratio(temperature_c, reference_temperature_c, temperature_coefficient):
     """Oil viscosity relative to its value at the reference temperature [-].
 
@@ -43,7 +43,7 @@ def viscosity_ratio(temperature_c, reference_temperature_c, temperature_coeffici
     return math.exp(-temperature_coefficient * (temperature_c - reference_temperature_c))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def effective_bulk_modulus(pressure_abs, bulk_modulus, air_pressure):
     """Effective bulk modulus of oil with entrained air in a hose [Pa].
 
@@ -61,7 +61,7 @@ def effective_bulk_modulus(pressure_abs, bulk_modulus, air_pressure):
     return bulk_modulus * (1.0 - math.exp(-pressure_abs / air_pressure))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bulk_modulus_slope(pressure_abs, bulk_modulus, air_pressure):
     """:func:`effective_bulk_modulus` and its slope d(beta_eff)/d(p_abs) [Pa, 1].
 
@@ -72,7 +72,7 @@ def bulk_modulus_slope(pressure_abs, bulk_modulus, air_pressure):
     return bulk_modulus * (1.0 - decay), bulk_modulus * decay / air_pressure
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def displacement_factor(shaft_angle, tooth_count, ripple_peak_to_peak, once_per_rev):
     """Instantaneous displacement of an external gear unit relative to its mean [-].
 
@@ -96,7 +96,7 @@ def displacement_factor(shaft_angle, tooth_count, ripple_peak_to_peak, once_per_
     return 1.0 + ripple_peak_to_peak * 4.0 * parabola + once_per_rev * math.cos(shaft_angle)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def leakage_factor(shaft_angle, tooth_count, extra_leakage, sharpness):
     """Leakage of the gear unit relative to its mean-position value [-].
 
@@ -111,7 +111,7 @@ def leakage_factor(shaft_angle, tooth_count, extra_leakage, sharpness):
     return 1.0 + extra_leakage * math.exp(-sharpness * math.pi * math.pi * d * d)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def regularized_orifice_flow(pressure_drop, coefficient, transition_pressure):
     """Turbulent orifice flow ``Q = k sqrt(dp)`` made smooth and laminar near zero.
 
@@ -136,7 +136,7 @@ def regularized_orifice_flow(pressure_drop, coefficient, transition_pressure):
     return flow, slope
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def series_restriction_flow(pressure_drop, orifice_coefficient, laminar_resistance, turbulent_coefficient):
     """Flow through an orifice in series with a hose line, given the total drop.
 
@@ -168,7 +168,7 @@ def series_restriction_flow(pressure_drop, orifice_coefficient, laminar_resistan
     return q, slope
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def spool_opening(spool_position, overlap, exponent):
     """Opening of the metering edges of a proportional spool [0..1].
 
@@ -184,7 +184,7 @@ def spool_opening(spool_position, overlap, exponent):
     return x ** exponent
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def moog_flow(spool, supply_pressure, outlet_pressure, flow_gain, transition_pressure):
     """Servo-valve flow ``Q = K x sqrt(dp)`` (Merritt 1967, eq. 5-1), used as a 3-way valve.
 
@@ -202,7 +202,7 @@ def moog_flow(spool, supply_pressure, outlet_pressure, flow_gain, transition_pre
     return -q, -s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def friction_levels(pressure, displacement, coulomb_torque, pressure_friction, breakaway_ratio,
                     stribeck_speed, speed):
     """Kinetic and static friction torque magnitudes of the motor pair [N*m].
@@ -224,7 +224,7 @@ def friction_levels(pressure, displacement, coulomb_torque, pressure_friction, b
     return kinetic, static
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def smooth_positive(x, width):
     """``max(x, 0)`` rounded over ``width`` (same units as x): a soft relief or bypass edge.
 

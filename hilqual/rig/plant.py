@@ -223,7 +223,7 @@ def initial_state(rig: RigParameters, temperature_c: float | None = None) -> np.
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _port_flow(p_hose, p_comp, opening, toward_this_port, P, mu):
     """Valve -> port flow [m^3/s], its slope d/d(p_hose), and whether it is meter-in, at the
     metering edges' ``opening`` [0..1] (:func:`~hilqual.rig.physics.spool_opening`).
@@ -248,7 +248,7 @@ def _port_flow(p_hose, p_comp, opening, toward_this_port, P, mu):
     return -q, -slope, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bench_source(p_hose, value, supply_pressure, P):
     """Flow of the calibration bench into a port [m^3/s] and its slope d/d(p_hose).
 
@@ -263,7 +263,7 @@ def _bench_source(p_hose, value, supply_pressure, P):
     return q, -slope
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
     """Rate of the compensator's intermediate pressure [Pa/s] (PVB section compensator) and
     its coupling to the port pressure d(rate)/d(p_port) [1/s].
@@ -280,7 +280,7 @@ def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
     return (p_gallery - p_comp) * rate, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hose_rates(pressure, void_volume, net_inflow, capacitance, vapour_gauge):
     """Rates of a hose's pressure [Pa/s] and vapour void [m^3/s] for a net inflow [m^3/s].
 
@@ -303,7 +303,7 @@ def hose_rates(pressure, void_volume, net_inflow, capacitance, vapour_gauge):
     return net_inflow / capacitance, 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _stiffness(p, P):
     """Effective bulk modulus at gauge ``p`` and its slope d/dp [Pa, 1] (0 at the vapour floor)."""
     p_abs = p + P.atmospheric
@@ -313,7 +313,7 @@ def _stiffness(p, P):
     return bulk_modulus_slope(p_abs, P.bulk_modulus, P.air_pressure)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, jac):
     """Derivatives of one motor unit and its hose; returns (port pressure [Pa], heat [W],
     drive torque [N*m]: hydraulic less electric and viscous, static friction level [N*m]).
@@ -359,7 +359,7 @@ def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, 
     return p_port, heat, drive, static
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def plant_rhs(x, u, P, dx, jac, aux):
     """Plant derivatives ``dx``, the Jacobian entries :func:`advance` uses ``jac`` and algebraic
     outputs ``aux``.

@@ -61,7 +61,7 @@ def pressure_noise(rig: RigParameters, n_samples: int, dt: float, seed: int) -> 
     return noise.T
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _shape_noise(white, pole, gain, drift_white, drift_pole, drift_gain, lines, amplitudes, cos_phi, sin_phi, out):
     """The read-out noise from its white sources [Pa] into ``out`` (n, 4): each sensor's white
     noise through the RC filter's discrete first-order equivalent (``y_k = pole y_(k-1) +
@@ -83,7 +83,7 @@ def _shape_noise(white, pole, gain, drift_white, drift_pole, drift_gain, lines, 
             out[k, sensor] = v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quantize(value, quantum):
     """Round ``value`` to the nearest multiple of ``quantum`` (A/D or digital word)."""
     return math.floor(value / quantum + 0.5) * quantum
