@@ -251,26 +251,38 @@ def _override(own, value):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _sample_encoders(timing, speed_quantum, k, x, angle_prev, speed_ring):
-    """Amplifier clock: at its sample instant the speed word enters the speed ring (p. 57)."""
-    n_clk, n_spd, ring = timing.clock, timing.speed_latency, timing.ring
-    if k >= timing.speed_offset and (k - timing.speed_offset) % n_clk == 0:
+def _ring_fill(ring_row, start, count, value):
+    """``ring_row[(start + j) % len] = value`` for j < count, ``0 <= start < len`` (no division)."""
+    n = ring_row.shape[0]
+    slot = start
+    for _ in range(count):
+        ring_row[slot] = value
+        slot += 1
+        if slot == n:
+            slot = 0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _sample_encoders(timing, speed_quantum, k, phase, slot, x, angle_prev, speed_ring):
+    """Amplifier clock: at its sample instant the speed word enters the speed ring (p. 57).
+    ``phase = k % clock``, ``slot = k % ring``."""
+    n_clk, ring = timing.clock, timing.ring
+    if k >= timing.speed_offset and phase == timing.speed_offset % n_clk:
+        start = (slot + timing.speed_latency) % ring
         for port, ith in ((0, TH_A), (1, TH_B)):
             # digital speed: encoder angle increment over the amplifier cycle
             sample = _quantized((x[ith] - angle_prev[port]) / (n_clk * timing.dt), speed_quantum)
             angle_prev[port] = x[ith]
-            for j in range(n_clk):
-                speed_ring[port, (k + n_spd + j) % ring] = sample
+            _ring_fill(speed_ring[port], start, n_clk, sample)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _latch_torques(timing, k, torque_ring, cmd_a, cmd_b):
+def _latch_torques(timing, phase, slot, torque_ring, cmd_a, cmd_b):
     """Amplifier tick: latch both commands, applied after the command latency."""
-    n_clk, n_cmd, ring = timing.clock, timing.command_latency, timing.ring
-    if k % n_clk == 0:
-        for j in range(n_clk):
-            torque_ring[0, (k + n_cmd + j) % ring] = cmd_a
-            torque_ring[1, (k + n_cmd + j) % ring] = cmd_b
+    if phase == 0:
+        start = (slot + timing.command_latency) % timing.ring
+        _ring_fill(torque_ring[0], start, timing.clock, cmd_a)
+        _ring_fill(torque_ring[1], start, timing.clock, cmd_b)
 
 
 # No array is allocated here, so the step runs without numba's reference counting
@@ -308,9 +320,10 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     p_gal = _read_pressure(x[RC_GAL], noise[i, 3], full_scale, p_quantum)
     temp = _quantized(x[TEMP], sensors.temperature_quantum)
     turbine = x[Q_TURB]
-    _sample_encoders(timing, sensors.speed_quantum, k, x, angle_prev, speed_ring)
-    w_a = speed_ring[0, k % ring]
-    w_b = speed_ring[1, k % ring]
+    phase, slot = k % timing.clock, k % ring
+    _sample_encoders(timing, sensors.speed_quantum, k, phase, slot, x, angle_prev, speed_ring)
+    w_a = speed_ring[0, slot]
+    w_b = speed_ring[1, slot]
     # 2. environment
     valve = inputs.valve[i]
     ra, rb = inputs.ref_a[i], inputs.ref_b[i]
@@ -329,9 +342,9 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     if setup.supply_on:
         moog, q_orifice = flow_control(C, tables, fs, inputs.flow_ref[i], p_up, p_gal, turbine)
     # 4. amplifier: latch on its tick, apply after the command latency
-    _latch_torques(timing, k, torque_ring, _override(cmd_a, command[i, CMD_A]), _override(cmd_b, command[i, CMD_B]))
-    u[U_TQ_A] = torque_ring[0, k % ring]
-    u[U_TQ_B] = torque_ring[1, k % ring]
+    _latch_torques(timing, phase, slot, torque_ring, _override(cmd_a, command[i, CMD_A]), _override(cmd_b, command[i, CMD_B]))
+    u[U_TQ_A] = torque_ring[0, slot]
+    u[U_TQ_B] = torque_ring[1, slot]
     u[U_VALVE] = valve
     u[U_MOOG] = _override(moog, command[i, CMD_MOOG])
     u[U_BENCH_A] = inputs.bench_a[i]

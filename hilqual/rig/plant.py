@@ -223,7 +223,7 @@ def initial_state(rig: RigParameters, temperature_c: float | None = None) -> np.
     return x
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _port_flow(p_hose, p_comp, opening, toward_this_port, P, mu):
     """Valve -> port flow [m^3/s], its slope d/d(p_hose), and whether it is meter-in, at the
     metering edges' ``opening`` [0..1] (:func:`~hilqual.rig.physics.spool_opening`).
@@ -248,7 +248,7 @@ def _port_flow(p_hose, p_comp, opening, toward_this_port, P, mu):
     return -q, -slope, False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _bench_source(p_hose, value, supply_pressure, P):
     """Flow of the calibration bench into a port [m^3/s] and its slope d/d(p_hose).
 
@@ -263,7 +263,7 @@ def _bench_source(p_hose, value, supply_pressure, P):
     return q, -slope
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _compensator_rate(p_comp, p_port, p_gallery, metering, P):
     """Rate of the compensator's intermediate pressure [Pa/s] (PVB section compensator) and
     its coupling to the port pressure d(rate)/d(p_port) [1/s].
@@ -313,7 +313,7 @@ def _stiffness(p, P):
     return bulk_modulus_slope(p_abs, P.bulk_modulus, P.air_pressure)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, jac):
     """Derivatives of one motor unit and its hose; returns (port pressure [Pa], heat [W],
     drive torque [N*m]: hydraulic less electric and viscous, static friction level [N*m]).
@@ -359,7 +359,7 @@ def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, 
     return p_port, heat, drive, static
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def plant_rhs(x, u, P, dx, jac, aux):
     """Plant derivatives ``dx``, the Jacobian entries :func:`advance` uses ``jac`` and algebraic
     outputs ``aux``.
