@@ -6,8 +6,9 @@ identification call it.
 
 A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is a plain
 function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
-(the calibrated tables come from the disk cache that :func:`prepare_rig` filled), runs the
-experiment, writes the trace CSV (first seed only) and the frequency responses of its chirp
+(the calibrated tables come from the disk cache that :func:`prepare_rig` filled) and the
+experiment (once per worker process and run: the seeds and experiments of a run share them),
+runs the experiment, writes the trace CSV (first seed only) and the frequency responses of its chirp
 metrics, and returns what it measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
@@ -21,6 +22,7 @@ import hashlib
 import json
 import math
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -32,7 +34,7 @@ from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
 from hilqual.fileio import atomic_file, write_atomic
 from hilqual.metrics.health import HealthMetrics
-from hilqual.qualify.figures import FigureTable
+from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
@@ -194,16 +196,60 @@ def _finite(value) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def run_task(task: Task) -> TaskResult:
-    """Run one task: simulate, write the trace, measure.  Never raises for a run problem."""
-    start = time.perf_counter()
-    result = TaskResult(task.experiment_id, task.point, task.run_seed)
-    try:
-        from hilqual import citations
+class _Loaded:
+    """What the tasks of one run load alike, loaded once per process instead of once per task.
+
+    The reference figures, each experiment (by file and overrides) and each twin adapter (by
+    ``--rig`` value and overrides: a frozen rig, its tables read from the disk cache at each
+    run).  Every one is immutable, so a task given a loaded one runs exactly as on a fresh
+    load.  An FMU or recorded rig holds state (an FMU instance, a folder listing): those are
+    made afresh for each task.
+    """
+
+    def __init__(self) -> None:
+        self._figures = None
+        self._experiments: dict[tuple, Experiment] = {}
+        self._adapters: dict[tuple, Any] = {}
+
+    def experiment(self, source: str, overrides: Mapping[str, Any]) -> Experiment:
+        key = (source, _frozen(overrides))
+        if key not in self._experiments:
+            if self._figures is None:
+                self._figures = load_figures()
+            self._experiments[key] = load_experiment(source, figures=self._figures,
+                                                     overrides=overrides)
+        return self._experiments[key]
+
+    def adapter(self, rig_path: str, overrides: Mapping[str, Any]):
         from hilqual.adapters import make_adapter
 
-        experiment = load_experiment(task.source, overrides=task.experiment_overrides)
-        adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
+        key = (rig_path, _frozen(overrides))
+        if key in self._adapters:
+            return self._adapters[key]
+        adapter = make_adapter(rig_path, overrides=dict(overrides) or None)
+        if adapter.kind == "twin":
+            self._adapters[key] = adapter
+        return adapter
+
+
+def _frozen(mapping: Mapping[str, Any]) -> str:
+    """A mapping of plain values (overrides) as a key."""
+    return json.dumps(mapping, sort_keys=True, default=repr)
+
+
+def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
+    """Run one task: simulate, write the trace, measure.  Never raises for a run problem.
+
+    ``loaded``: what the tasks of the same run share (default: load everything afresh).
+    """
+    start = time.perf_counter()
+    result = TaskResult(task.experiment_id, task.point, task.run_seed)
+    loaded = _Loaded() if loaded is None else loaded
+    try:
+        from hilqual import citations
+
+        experiment = loaded.experiment(task.source, task.experiment_overrides)
+        adapter = loaded.adapter(task.rig_path, task.rig_overrides)
         with citations.collecting() as used:  # the models and metrics that ran say who they follow
             run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
         result.citations = list(used)
@@ -235,9 +281,19 @@ def write_trace(trace, path: str | Path) -> None:
                    header=",".join(trace.columns), comments="")
 
 
-def _run_task_item(context, task: Task | LinearTask) -> TaskResult | LinearResult:
-    """The executors' calling form (a shared context, an item): the suite has no context."""
-    return run_linear_task(task) if isinstance(task, LinearTask) else run_task(task)
+#: per-process cache of the run being executed: run fingerprint -> what its tasks loaded
+_LOADED: dict[str, _Loaded] = {}
+
+
+def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:
+    """The executors' calling form (a shared context, an item): the context is the run's
+    fingerprint, which keys the worker's :class:`_Loaded` (one run at a time per process)."""
+    if isinstance(task, LinearTask):
+        return run_linear_task(task)
+    if context not in _LOADED:
+        _LOADED.clear()
+        _LOADED[context] = _Loaded()
+    return run_task(task, _LOADED[context])
 
 
 def _key(item) -> tuple:
@@ -273,8 +329,9 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
     index = {_key(t): i for i, t in enumerate(tasks)}
     order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
     results: list = [None] * len(tasks)
+    fingerprint = uuid.uuid4().hex  # a new run: nothing loaded by an earlier one is reused
     try:
-        for result in executor.imap_unordered(_run_task_item, None, order):
+        for result in executor.imap_unordered(_run_task_item, fingerprint, order):
             i = index[_key(result)]
             results[i] = result
             if progress:
@@ -291,6 +348,8 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
     except BaseException:
         getattr(executor, "abort", executor.close)()
         raise
+    finally:
+        _LOADED.pop(fingerprint, None)  # what --jobs 1 loaded in this process
     executor.close()
     return results  # type: ignore[return-value]
 
