@@ -271,14 +271,17 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
 def write_trace(trace, path: str | Path) -> None:
     """The trace as CSV, ``time_s`` first, 7 significant digits (NaN written ``nan``).
 
-    numpy's writer: about twice as fast as ``DataFrame.to_csv`` on a 35-column trace, and
-    the CSV writing is most of a task's time (the simulation itself runs ~400x real time).
-    Written through :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the
-    old file or none, never a truncated trace, and a symlink at ``path`` is replaced.
+    The bytes of ``numpy.savetxt(..., fmt="%.7g", delimiter=",")`` with the column names as
+    header, formatted by compiled code (:func:`hilqual.csvformat.csv_bytes`): numpy's own
+    writer formats row by row in Python, which was most of a task's time.  Written through
+    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none,
+    never a truncated trace, and a symlink at ``path`` is replaced.
     """
+    from hilqual.csvformat import csv_bytes
+
+    data = csv_bytes(trace.to_numpy(dtype=float), ",".join(trace.columns))
     with atomic_file(path, "wb") as handle:
-        np.savetxt(handle, trace.to_numpy(dtype=float), fmt="%.7g", delimiter=",",
-                   header=",".join(trace.columns), comments="")
+        handle.write(data)
 
 
 #: per-process cache of the run being executed: run fingerprint -> what its tasks loaded
