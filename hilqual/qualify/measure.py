@@ -58,6 +58,8 @@ STEP_LEAD_S = 0.5
 #: centred moving average that gives "the highest pressure reached" on the settled parts of
 #: the stairs (Q1's holdable stairs) [s]
 REACHED_SMOOTH_S = 0.05
+#: the memo key of the experiment's environment built on the rig (emulation metrics)
+_ENVIRONMENT = "environment"
 
 
 @dataclass(frozen=True)
@@ -401,8 +403,11 @@ def _emulation(spec: MetricSpec, ctx: _Context) -> float:
         raise _Missing("the experiment has no [environment]")
     if ctx.rig.rig is None:
         raise _Missing("closed-form emulation figures need the twin's rig file")
-    environment = make_environment_on_rig(spec_env.kind, spec_env.parameters, ctx.rig.rig,
-                                          file=ctx.experiment.source)
+    environment = ctx.memo.get(_ENVIRONMENT)
+    if environment is None:
+        environment = make_environment_on_rig(spec_env.kind, spec_env.parameters, ctx.rig.rig,
+                                              file=ctx.experiment.source)
+        ctx.memo[_ENVIRONMENT] = environment
     arm = None
     if opts.at is not None:
         index = int(np.searchsorted(ctx.t, opts.at))
@@ -516,10 +521,15 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
     return Measurement(float(value), unit, note=note, detail=detail)
 
 
-def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView) -> dict[str, Measurement]:
-    """Every ``[[metrics]]`` entry of ``experiment`` on ``trace``, in file order."""
+def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView, *,
+            environment=None) -> dict[str, Measurement]:
+    """Every ``[[metrics]]`` entry of ``experiment`` on ``trace``, in file order.
+
+    ``environment``: the experiment's environment built on ``rig.rig`` (the one the run's
+    scenario held), so the ``emulation`` metrics need not build it again.
+    """
     done: dict[str, Measurement] = {}
-    memo: dict = {}
+    memo: dict = {} if environment is None else {_ENVIRONMENT: environment}
     for spec in experiment.metrics:
         done[spec.name] = measure_one(spec, experiment, trace, rig, done, memo)
     return done

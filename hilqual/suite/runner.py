@@ -140,7 +140,9 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     view = rig_view(adapter) if view is None else view
     scenario = build_scenario(experiment, adapter.parameters)
     trace = adapter.run(name or experiment.id, scenario, seed)
-    return ExperimentRun(trace, measure(experiment, trace, view),
+    # the scenario's environment was built on the rig the view describes: measured, not rebuilt
+    environment = scenario.environment if view.rig is adapter.parameters else None
+    return ExperimentRun(trace, measure(experiment, trace, view, environment=environment),
                          experiment_health(experiment, trace, view))
 
 
