@@ -1,8 +1,8 @@
 """A table of floats as CSV text, each value as ``"%.7g" % value``, compiled.
 
 :func:`csv_bytes` gives exactly the bytes of ``numpy.savetxt(handle, values, fmt="%.7g",
-delimiter=",", header=header, comments="")`` (the suite's trace files), about ten times
-faster: numpy formats row by row through Python's ``%`` operator, which is most of a suite
+delimiter=",", header=header, comments="")`` (the suite's trace files), about four times
+faster: numpy formats row by row through Python's ``%`` operator, which was most of a suite
 task's time for a 35-column, 1 kHz trace.
 
 How a value is written (Python's ``%g`` at precision 7): round the value to 7 significant
@@ -14,9 +14,10 @@ is left after it.  ``nan``, ``inf``, ``-inf``; ``-0`` for negative zero.
 The rounding is exact, not approximate: the value is scaled to ``[1e6, 1e7)`` by an exact
 power of ten in one correctly rounded multiplication or division (error under 1e-9 there),
 so its rounding to an integer is certain unless its fraction is within :data:`TIE_MARGIN`
-of one half.  Those values (ties and near-ties, about one in a million), and values whose
-scale would need a power of ten beyond ``1e22`` (below ~1e-16 or above ~1e29 in size), are
-formatted by Python's ``%`` operator itself and copied in.
+of one half.  Those values (ties and near-ties: decimal values such as a sensor's quantum
+steps, 0.4 % of a suite's trace values), and values whose scale would need a power of ten
+beyond ``1e22`` (below ~1e-16 or above ~1e29 in size), are formatted by Python's ``%``
+operator itself and put in their place.
 """
 
 from __future__ import annotations
@@ -42,8 +43,9 @@ _LONGEST = 14
 @numba.njit(cache=True)
 def _scaled(a, powers):
     """(7-digit integer, decimal exponent, exact) of a positive finite value ``a``."""
-    exponent = int(math.floor(math.log10(a)))
-    for _ in range(3):  # log10 may be one off near a power of ten
+    # log10(2) * the binary exponent: the decimal exponent or one below it
+    exponent = int(math.floor((math.frexp(a)[1] - 1) * 0.30102999566398120))
+    for _ in range(3):  # at most one step up (and one more near a power of ten)
         k = exponent - (DIGITS - 1)
         if k > 22 or k < -22:
             return 0, 0, False
@@ -62,25 +64,6 @@ def _scaled(a, powers):
                 return 1_000_000, exponent + 1, True
             return digits, exponent, True
     return 0, 0, False
-
-
-@numba.njit(cache=True)
-def _needs_python(values, powers):
-    """Which finite, non-zero values :func:`_scaled` cannot round exactly."""
-    flat = values.ravel()
-    out = np.zeros(flat.size, dtype=np.bool_)
-    for i in range(flat.size):
-        x = flat[i]
-        if math.isfinite(x) and x != 0.0:
-            out[i] = not _scaled(abs(x), powers)[2]
-    return out
-
-
-@numba.njit(cache=True)
-def _put(buffer, at, text):
-    for j in range(len(text)):
-        buffer[at + j] = text[j]
-    return at + len(text)
 
 
 @numba.njit(cache=True)
@@ -137,10 +120,13 @@ def _put_number(buffer, at, x, digits, exponent, text):
 
 
 @numba.njit(cache=True)
-def _body(values, python_text, python_ends, powers):
-    """The CSV rows; the k-th value flagged by :func:`_needs_python` is the k-th text."""
+def _body(values, powers):
+    """The CSV rows, but for the values :func:`_scaled` cannot round exactly: (text, the
+    flat index of each such value, where its text goes)."""
     rows, columns = values.shape
     buffer = np.empty(rows * columns * (_LONGEST + 1), dtype=np.uint8)
+    left_index = np.empty(rows * columns, dtype=np.int64)
+    left_at = np.empty(rows * columns, dtype=np.int64)
     at, k = 0, 0
     text = np.empty(DIGITS, dtype=np.uint8)
     for i in range(rows):
@@ -168,22 +154,23 @@ def _body(values, python_text, python_ends, powers):
                 digits, exponent, exact = _scaled(abs(x), powers)
                 if exact:
                     at = _put_number(buffer, at, x, digits, exponent, text)
-                else:  # formatted by Python beforehand
-                    start = python_ends[k - 1] if k else 0
-                    at = _put(buffer, at, python_text[start:python_ends[k]])
+                else:  # left to Python
+                    left_index[k], left_at[k] = i * columns + j, at
                     k += 1
         buffer[at] = 10  # '\n'
         at += 1
-    return buffer[:at]
+    return buffer[:at], left_index[:k], left_at[:k]
 
 
 def csv_bytes(values: np.ndarray, header: str) -> bytes:
     """``header`` and the rows of ``values`` (2-D float) as ``numpy.savetxt`` writes them with
     ``fmt="%.7g"``, ``delimiter=","`` and ``comments=""`` (the header encoded as latin-1)."""
     values = np.ascontiguousarray(values, dtype=np.float64)
-    odd = values.ravel()[_needs_python(values, _POWERS)]
-    texts = [("%.7g" % value).encode("ascii") for value in odd.tolist()]
-    python_text = np.frombuffer(b"".join(texts) or b" ", dtype=np.uint8)
-    python_ends = np.cumsum([len(t) for t in texts], dtype=np.int64)
-    body = _body(values, python_text, python_ends, _POWERS)
-    return (header + "\n").encode("latin-1") + body.tobytes()
+    buffer, left_index, left_at = _body(values, _POWERS)
+    text = buffer.tobytes()
+    parts, done = [(header + "\n").encode("latin-1")], 0
+    for value, at in zip(values.ravel()[left_index].tolist(), left_at.tolist()):
+        parts += [text[done:at], ("%.7g" % value).encode("ascii")]
+        done = at
+    parts.append(text[done:])
+    return b"".join(parts)
