@@ -8,12 +8,14 @@ FMU) and what ``hilqual stimuli export`` writes for a real rig.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from hilqual.catalogue.schema import Experiment
 from hilqual.rig.simulate import PortSetup, Scenario
 
-__all__ = ["build_scenario"]
+__all__ = ["build_scenario", "environment_on_rig", "environment_key"]
 
 
 def _samples(spec, n: int, dt: float) -> np.ndarray:
@@ -29,20 +31,21 @@ def _port(experiment: Experiment, name: str, n: int, dt: float) -> PortSetup:
     return PortSetup(port.mode, reference, initial_pressure=initial)
 
 
-def build_scenario(experiment: Experiment, rig) -> Scenario:
-    """The rig Scenario an experiment spec describes (references sampled per 1 ms step)."""
+def build_scenario(experiment: Experiment, rig, *, environment=None) -> Scenario:
+    """The rig Scenario an experiment spec describes (references sampled per 1 ms step).
+
+    ``environment``: the experiment's environment already built on ``rig``
+    (:func:`environment_on_rig`; default: built here).
+    """
     dt = rig["timing.controller_step"]
     n = int(round(experiment.duration / dt))
     setup = experiment.setup
     pulse = setup.pulse_compensation
     pulse = bool(pulse) if isinstance(pulse, bool) else _samples(pulse, n, dt)
-    environment = None
-    if experiment.environment is not None:
-        from hilqual.environments.dispatch import make_environment_on_rig
-
-        environment = make_environment_on_rig(experiment.environment.kind,
-                                              experiment.environment.parameters, rig,
-                                              file=experiment.source)
+    if experiment.environment is None:
+        environment = None
+    elif environment is None:
+        environment = environment_on_rig(experiment, rig)
     bench = {}
     if experiment.bench is not None:  # the circuit of thesis Fig. 12 on that port
         port = experiment.bench.port
@@ -55,3 +58,24 @@ def build_scenario(experiment: Experiment, rig) -> Scenario:
         pressure_design=setup.pressure_controller, pulse_compensation=pulse,
         supply=setup.supply, supply_flow=setup.supply_flow, environment=environment,
         initial_temperature_c=setup.oil_temperature, **bench)
+
+
+def environment_on_rig(experiment: Experiment, rig):
+    """The experiment's environment (None without one) built on ``rig``: what it depends on is
+    :func:`environment_key`."""
+    if experiment.environment is None:
+        return None
+    from hilqual.environments.dispatch import make_environment_on_rig
+
+    return make_environment_on_rig(experiment.environment.kind, experiment.environment.parameters,
+                                   rig, file=experiment.source)
+
+
+def environment_key(experiment: Experiment, rig) -> tuple:
+    """What :func:`environment_on_rig` reads: the environment's kind and parameters and the
+    rig's displacement and nominal speed (the units per normalized speed); equal keys give
+    equal environments."""
+    spec = experiment.environment
+    parameters = None if spec is None else json.dumps(spec.parameters, sort_keys=True, default=repr)
+    return (None if spec is None else spec.kind, parameters, str(experiment.source),
+            rig["gear_motor.displacement"], rig["motor.nominal_speed"])

@@ -38,7 +38,7 @@ from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
-from hilqual.catalogue.scenario import build_scenario
+from hilqual.catalogue.scenario import build_scenario, environment_key, environment_on_rig
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 
@@ -117,7 +117,8 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
 
 
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
-                   view: RigView | None = None, name: str | None = None) -> ExperimentRun:
+                   view: RigView | None = None, name: str | None = None,
+                   environment=None) -> ExperimentRun:
     """Run ``experiment`` on a rig at noise ``seed``: its trace, metrics and health.
 
     Parameters
@@ -129,6 +130,8 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     tables : Tables, optional  the twin's controller tables (default: calibrated on ``rig``)
     view : RigView, optional  what the qualification knows of the rig (default: the adapter's)
     name : str, optional  the run's name for a recorded rig (``<id>_p<k>`` at a sweep point)
+    environment : Environment, optional  the experiment's environment already built on the
+        rig (:func:`hilqual.catalogue.scenario.environment_on_rig`; default: built here)
 
     Raises
     ------
@@ -138,7 +141,7 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
 
     adapter = rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
     view = rig_view(adapter) if view is None else view
-    scenario = build_scenario(experiment, adapter.parameters)
+    scenario = build_scenario(experiment, adapter.parameters, environment=environment)
     trace = adapter.run(name or experiment.id, scenario, seed)
     # the scenario's environment was built on the rig the view describes: measured, not rebuilt
     environment = scenario.environment if view.rig is adapter.parameters else None
@@ -201,17 +204,25 @@ def _finite(value) -> float | None:
 class _Loaded:
     """What the tasks of one run load alike, loaded once per process instead of once per task.
 
-    The reference figures, each experiment (by file and overrides) and each twin adapter (by
+    The reference figures, each experiment (by file and overrides), each twin adapter (by
     ``--rig`` value and overrides: a frozen rig, its tables read from the disk cache at each
-    run).  Every one is immutable, so a task given a loaded one runs exactly as on a fresh
-    load.  An FMU or recorded rig holds state (an FMU instance, a folder listing): those are
-    made afresh for each task.
+    run) and each experiment's environment on its rig (by
+    :func:`~hilqual.catalogue.scenario.environment_key`).  Every one is immutable, so a task
+    given a loaded one runs exactly as on a fresh load.  An FMU or recorded rig holds state
+    (an FMU instance, a folder listing): those are made afresh for each task.
     """
 
     def __init__(self) -> None:
         self._figures = None
         self._experiments: dict[tuple, Experiment] = {}
         self._adapters: dict[tuple, Any] = {}
+        self._environments: dict[tuple, Any] = {}
+
+    def environment(self, experiment: Experiment, rig):
+        key = environment_key(experiment, rig)
+        if key not in self._environments:
+            self._environments[key] = environment_on_rig(experiment, rig)
+        return self._environments[key]
 
     def experiment(self, source: str, overrides: Mapping[str, Any]) -> Experiment:
         key = (source, _frozen(overrides))
@@ -253,7 +264,9 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
         experiment = loaded.experiment(task.source, task.experiment_overrides)
         adapter = loaded.adapter(task.rig_path, task.rig_overrides)
         with citations.collecting() as used:  # the models and metrics that ran say who they follow
-            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+            environment = loaded.environment(experiment, adapter.parameters)
+            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None,
+                                 environment=environment)
         result.citations = list(used)
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:

@@ -89,7 +89,8 @@ class SampleResult:
     trace: str | None = None
 
 
-#: per-process cache: fingerprint → (figures, nominal rig, unmodified experiment)
+#: per-process cache: fingerprint → (figures, nominal rig, unmodified experiment,
+#: environments built by :func:`_environment`)
 _CACHE: dict[str, tuple] = {}
 
 
@@ -102,8 +103,27 @@ def _shared(context: SweepContext) -> tuple:
         figures = load_figures(context.figures_path)
         _CACHE.clear()  # one sweep at a time per process: keep memory flat
         _CACHE[context.fingerprint] = (figures, load_rig(context.rig_path),
-                                       load_experiment(context.experiment_source, figures=figures))
+                                       load_experiment(context.experiment_source, figures=figures),
+                                       {})
     return _CACHE[context.fingerprint]
+
+
+def _environment(experiment, rig, built: dict):
+    """The experiment's environment on the sample's rig, built once per sweep and process for
+    each :func:`~hilqual.catalogue.scenario.environment_key` (most samples change rig values
+    it does not read, and it is a frozen value)."""
+    from hilqual.catalogue.scenario import environment_key, environment_on_rig
+
+    key = environment_key(experiment, rig)
+    if key not in built:
+        if len(built) >= _ENVIRONMENTS_KEPT:
+            built.clear()
+        built[key] = environment_on_rig(experiment, rig)
+    return built[key]
+
+
+#: environments kept per process (a sweep of the displacement builds one per sample)
+_ENVIRONMENTS_KEPT = 64
 
 
 def _evaluate(context: SweepContext, result: SampleResult) -> None:
@@ -127,7 +147,7 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
     result = SampleResult(sample.index, sample.grid_point, sample.noise_seed,
                           dict(sample.overrides), dict(sample.values))
     try:
-        figures, nominal_rig, nominal_experiment = _shared(context)
+        figures, nominal_rig, nominal_experiment, environments = _shared(context)
         rig_overrides, experiment_overrides = split_overrides(sample.overrides)
         rig = nominal_rig.with_overrides(rig_overrides)
         experiment = (load_experiment(context.experiment_source, figures=figures,
@@ -138,7 +158,8 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
             from hilqual.rig import calibrated_tables
 
             tables = calibrated_tables(rig)
-        run = run_experiment(experiment, rig, seed=sample.noise_seed, tables=tables)
+        run = run_experiment(experiment, rig, seed=sample.noise_seed, tables=tables,
+                             environment=_environment(experiment, rig, environments))
         if context.traces_dir is not None:
             path = Path(context.traces_dir) / f"sample_{sample.index:06d}.csv"
             path.parent.mkdir(parents=True, exist_ok=True)
