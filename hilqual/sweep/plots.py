@@ -10,7 +10,11 @@
 from __future__ import annotations
 
 import math
+import multiprocessing
+import os
 import sqlite3
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import numpy as np
@@ -133,22 +137,59 @@ def _sensitivity_figure(plt, summary: dict):
     return fig
 
 
-def plot_summary(out: Path, summary: dict) -> list[Path]:
-    """Draw the three plots of a sweep from its database and summary; return the files."""
+def _figure(plt, name: str, summary: dict, data: dict):
+    """The figure ``name`` of :data:`PLOT_NAMES` (None when it has nothing to show)."""
+    if name == "metrics":
+        return _metrics_figure(plt, summary, data)
+    if name == "pass_probability":
+        return _probability_figure(plt, summary) if summary["criteria"] else None
+    return _sensitivity_figure(plt, summary)
+
+
+def _draw(name: str, summary: dict, data: dict, folder: Path) -> list[Path]:
+    """Draw and save one plot; the files written."""
     plt = _pyplot()
+    fig = _figure(plt, name, summary, data)
+    if fig is None:
+        return []
+    try:
+        return _save(fig, folder, name)
+    finally:
+        plt.close(fig)
+
+
+_FORKED: dict = {}   # what a forked worker draws (set before the fork)
+
+
+def _draw_forked(name: str) -> list[Path]:
+    return _draw(name, _FORKED["summary"], _FORKED["data"], _FORKED["folder"])
+
+
+def plot_summary(out: Path, summary: dict, *, parallel: bool = True) -> list[Path]:
+    """Draw the three plots of a sweep from its database and summary; return the files.
+
+    The metric histograms (half the drawing time) are drawn in a forked process while this
+    one draws the other two, where ``fork`` exists, there is more than one core and
+    ``parallel``; the files are the same either way.
+    """
     connection = sqlite3.connect(Path(out) / store.DB_NAME)
     try:
         data = columns(connection, list(summary["parameters"]))
     finally:
         connection.close()
     folder = Path(out) / "plots"
-    written: list[Path] = []
-    for name, make in (("metrics", lambda: _metrics_figure(plt, summary, data)),
-                       ("pass_probability", lambda: _probability_figure(plt, summary)
-                        if summary["criteria"] else None),
-                       ("sensitivity", lambda: _sensitivity_figure(plt, summary))):
-        fig = make()
-        if fig is not None:
-            written += _save(fig, folder, name)
-            plt.close(fig)
-    return written
+    forkable = "fork" in multiprocessing.get_all_start_methods()
+    if not (parallel and forkable and (os.cpu_count() or 1) > 1):
+        return [path for name in PLOT_NAMES for path in _draw(name, summary, data, folder)]
+    _pyplot()  # imported once, before the fork
+    _FORKED.update(summary=summary, data=data, folder=folder)
+    try:
+        with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+            first = pool.submit(_draw_forked, PLOT_NAMES[0])
+            rest = [path for name in PLOT_NAMES[1:] for path in _draw(name, summary, data, folder)]
+            try:
+                return first.result() + rest
+            except BrokenProcessPool:  # the worker died (killed, out of memory): drawn here
+                return _draw(PLOT_NAMES[0], summary, data, folder) + rest
+    finally:
+        _FORKED.clear()
