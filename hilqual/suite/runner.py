@@ -345,7 +345,8 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
 
     executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
     index = {_key(t): i for i, t in enumerate(tasks)}
-    order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
+    known: dict[str, float] = {}
+    order = sorted(tasks, key=lambda t: -_cost(t, known)) if executor.workers > 1 else tasks
     results: list = [None] * len(tasks)
     fingerprint = uuid.uuid4().hex  # a new run: nothing loaded by an earlier one is reused
     try:
@@ -372,12 +373,20 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
     return results  # type: ignore[return-value]
 
 
-def _cost(task: Task | LinearTask) -> float:
-    """Longest first keeps both workers busy to the end (duration is read cheaply)."""
+def _cost(task: Task | LinearTask, known: dict[str, float]) -> float:
+    """Longest first keeps both workers busy to the end (duration is read cheaply, once per
+    experiment file: ``known``)."""
+    if task.source not in known:
+        known[task.source] = _duration_s(task.source)
+    return known[task.source]
+
+
+def _duration_s(source: str) -> float:
+    """The ``duration`` an experiment file states [s] (inf when it cannot be read)."""
     try:
         import tomllib
 
-        raw = tomllib.loads(Path(task.source).read_text(encoding="utf-8"))
+        raw = tomllib.loads(Path(source).read_text(encoding="utf-8"))
         from hilqual.units import parse_any_quantity
 
         return float(parse_any_quantity(raw.get("duration", "1 s"))[0])
