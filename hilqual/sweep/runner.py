@@ -24,7 +24,7 @@ from hilqual import store
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
 from hilqual.rig.params import split_overrides
-from hilqual.sweep.task import SweepContext, SweepCriterion, load_shared, run_sample
+from hilqual.sweep.task import SweepContext, SweepCriterion, run_sample
 from hilqual.paths import DEFAULT_CATALOGUE as CATALOGUE_DIR
 
 __all__ = ["PreparedSweep", "SweepRun", "prepare_sweep", "run_sweep", "resolve_experiment"]
@@ -278,8 +278,6 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     executor = make_executor(jobs, scheduler)  # an unreachable scheduler raises here
     total = spec.total_samples
     try:
-        if executor.name == "local":  # its workers fork at the first sample: they inherit it
-            load_shared(prepared.context)
         connection = store.open_store(out)
         store.write_meta(connection, {
             "fingerprint": prepared.fingerprint, "experiment": prepared.experiment_id,

@@ -25,7 +25,7 @@ from typing import Any
 from hilqual.errors import failure_text
 from hilqual.sweep.sampling import Sample
 
-__all__ = ["SweepCriterion", "SweepContext", "SampleResult", "run_sample", "load_shared"]
+__all__ = ["SweepCriterion", "SweepContext", "SampleResult", "run_sample"]
 
 
 @dataclass(frozen=True)
@@ -106,16 +106,6 @@ def _shared(context: SweepContext) -> tuple:
                                        load_experiment(context.experiment_source, figures=figures),
                                        {})
     return _CACHE[context.fingerprint]
-
-
-def load_shared(context: SweepContext) -> None:
-    """Load in this process what every sample of the sweep shares -- the figures, the nominal
-    rig and experiment, the compiled engine -- so that workers forked from it inherit them
-    instead of each loading them before its first sample."""
-    from hilqual.rig import Scenario, simulate
-
-    _, rig, _, _ = _shared(context)
-    simulate(rig, Scenario(0.01), seed=0, tables=context.tables)
 
 
 def _environment(experiment, rig, built: dict):
