@@ -8,8 +8,8 @@ A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is
 function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
 (the calibrated tables come from the disk cache that :func:`prepare_rig` filled) and the
 experiment (once per worker process and run: the seeds and experiments of a run share them),
-runs the experiment, writes the trace CSV (first seed only) and the frequency responses of its chirp
-metrics, and returns what it measured.  Any exception of one task becomes that task's error
+runs the experiment, writes the trace CSV (first seed only) and the frequency responses of its
+chirp metrics, and returns what it measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
 what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
@@ -144,8 +144,8 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     scenario = build_scenario(experiment, adapter.parameters, environment=environment)
     trace = adapter.run(name or experiment.id, scenario, seed)
     # the scenario's environment was built on the rig the view describes: measured, not rebuilt
-    environment = scenario.environment if view.rig is adapter.parameters else None
-    return ExperimentRun(trace, measure(experiment, trace, view, environment=environment),
+    built = scenario.environment if view.rig is adapter.parameters else None
+    return ExperimentRun(trace, measure(experiment, trace, view, environment=built),
                          experiment_health(experiment, trace, view))
 
 
