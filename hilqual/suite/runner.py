@@ -6,9 +6,10 @@ identification call it.
 
 A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is a plain
 function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
-(the calibrated tables come from the disk cache that :func:`prepare_rig` filled), runs the
-experiment, writes the trace CSV (first seed only) and the frequency responses of its chirp
-metrics, and returns what it measured.  Any exception of one task becomes that task's error
+(the calibrated tables come from the disk cache that :func:`prepare_rig` filled) and the
+experiment (once per worker process and run: the seeds and experiments of a run share them),
+runs the experiment, writes the trace CSV (first seed only) and the frequency responses of its
+chirp metrics, and returns what it measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
 what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
@@ -21,6 +22,7 @@ import hashlib
 import json
 import math
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -32,11 +34,11 @@ from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
 from hilqual.fileio import atomic_file, write_atomic
 from hilqual.metrics.health import HealthMetrics
-from hilqual.qualify.figures import FigureTable
+from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
-from hilqual.catalogue.scenario import build_scenario
+from hilqual.catalogue.scenario import build_scenario, environment_key, environment_on_rig
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 
@@ -115,7 +117,8 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
 
 
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
-                   view: RigView | None = None, name: str | None = None) -> ExperimentRun:
+                   view: RigView | None = None, name: str | None = None,
+                   environment=None) -> ExperimentRun:
     """Run ``experiment`` on a rig at noise ``seed``: its trace, metrics and health.
 
     Parameters
@@ -127,6 +130,8 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     tables : Tables, optional  the twin's controller tables (default: calibrated on ``rig``)
     view : RigView, optional  what the qualification knows of the rig (default: the adapter's)
     name : str, optional  the run's name for a recorded rig (``<id>_p<k>`` at a sweep point)
+    environment : Environment, optional  the experiment's environment already built on the
+        rig (:func:`hilqual.catalogue.scenario.environment_on_rig`; default: built here)
 
     Raises
     ------
@@ -136,9 +141,11 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
 
     adapter = rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
     view = rig_view(adapter) if view is None else view
-    scenario = build_scenario(experiment, adapter.parameters)
+    scenario = build_scenario(experiment, adapter.parameters, environment=environment)
     trace = adapter.run(name or experiment.id, scenario, seed)
-    return ExperimentRun(trace, measure(experiment, trace, view),
+    # the scenario's environment was built on the rig the view describes: measured, not rebuilt
+    built = scenario.environment if view.rig is adapter.parameters else None
+    return ExperimentRun(trace, measure(experiment, trace, view, environment=built),
                          experiment_health(experiment, trace, view))
 
 
@@ -194,18 +201,72 @@ def _finite(value) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def run_task(task: Task) -> TaskResult:
-    """Run one task: simulate, write the trace, measure.  Never raises for a run problem."""
-    start = time.perf_counter()
-    result = TaskResult(task.experiment_id, task.point, task.run_seed)
-    try:
-        from hilqual import citations
+class _Loaded:
+    """What the tasks of one run load alike, loaded once per process instead of once per task.
+
+    The reference figures, each experiment (by file and overrides), each twin adapter (by
+    ``--rig`` value and overrides: a frozen rig, its tables read from the disk cache at each
+    run) and each experiment's environment on its rig (by
+    :func:`~hilqual.catalogue.scenario.environment_key`).  Every one is immutable, so a task
+    given a loaded one runs exactly as on a fresh load.  An FMU or recorded rig holds state
+    (an FMU instance, a folder listing): those are made afresh for each task.
+    """
+
+    def __init__(self) -> None:
+        self._figures = None
+        self._experiments: dict[tuple, Experiment] = {}
+        self._adapters: dict[tuple, Any] = {}
+        self._environments: dict[tuple, Any] = {}
+
+    def environment(self, experiment: Experiment, rig):
+        key = environment_key(experiment, rig)
+        if key not in self._environments:
+            self._environments[key] = environment_on_rig(experiment, rig)
+        return self._environments[key]
+
+    def experiment(self, source: str, overrides: Mapping[str, Any]) -> Experiment:
+        key = (source, _frozen(overrides))
+        if key not in self._experiments:
+            if self._figures is None:
+                self._figures = load_figures()
+            self._experiments[key] = load_experiment(source, figures=self._figures,
+                                                     overrides=overrides)
+        return self._experiments[key]
+
+    def adapter(self, rig_path: str, overrides: Mapping[str, Any]):
         from hilqual.adapters import make_adapter
 
-        experiment = load_experiment(task.source, overrides=task.experiment_overrides)
-        adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
+        key = (rig_path, _frozen(overrides))
+        if key in self._adapters:
+            return self._adapters[key]
+        adapter = make_adapter(rig_path, overrides=dict(overrides) or None)
+        if adapter.kind == "twin":
+            self._adapters[key] = adapter
+        return adapter
+
+
+def _frozen(mapping: Mapping[str, Any]) -> str:
+    """A mapping of plain values (overrides) as a key."""
+    return json.dumps(mapping, sort_keys=True, default=repr)
+
+
+def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
+    """Run one task: simulate, write the trace, measure.  Never raises for a run problem.
+
+    ``loaded``: what the tasks of the same run share (default: load everything afresh).
+    """
+    start = time.perf_counter()
+    result = TaskResult(task.experiment_id, task.point, task.run_seed)
+    loaded = _Loaded() if loaded is None else loaded
+    try:
+        from hilqual import citations
+
+        experiment = loaded.experiment(task.source, task.experiment_overrides)
+        adapter = loaded.adapter(task.rig_path, task.rig_overrides)
         with citations.collecting() as used:  # the models and metrics that ran say who they follow
-            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None)
+            environment = loaded.environment(experiment, adapter.parameters)
+            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None,
+                                 environment=environment)
         result.citations = list(used)
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
@@ -225,19 +286,32 @@ def run_task(task: Task) -> TaskResult:
 def write_trace(trace, path: str | Path) -> None:
     """The trace as CSV, ``time_s`` first, 7 significant digits (NaN written ``nan``).
 
-    numpy's writer: about twice as fast as ``DataFrame.to_csv`` on a 35-column trace, and
-    the CSV writing is most of a task's time (the simulation itself runs ~400x real time).
-    Written through :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the
-    old file or none, never a truncated trace, and a symlink at ``path`` is replaced.
+    The bytes of ``numpy.savetxt(..., fmt="%.7g", delimiter=",")`` with the column names as
+    header, formatted by compiled code (:func:`hilqual.csvformat.csv_bytes`): numpy's own
+    writer formats row by row in Python, which was most of a task's time.  Written through
+    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none,
+    never a truncated trace, and a symlink at ``path`` is replaced.
     """
+    from hilqual.csvformat import csv_bytes
+
+    data = csv_bytes(trace.to_numpy(dtype=float), ",".join(trace.columns))
     with atomic_file(path, "wb") as handle:
-        np.savetxt(handle, trace.to_numpy(dtype=float), fmt="%.7g", delimiter=",",
-                   header=",".join(trace.columns), comments="")
+        handle.write(data)
 
 
-def _run_task_item(context, task: Task | LinearTask) -> TaskResult | LinearResult:
-    """The executors' calling form (a shared context, an item): the suite has no context."""
-    return run_linear_task(task) if isinstance(task, LinearTask) else run_task(task)
+#: per-process cache of the run being executed: run fingerprint -> what its tasks loaded
+_LOADED: dict[str, _Loaded] = {}
+
+
+def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:
+    """The executors' calling form (a shared context, an item): the context is the run's
+    fingerprint, which keys the worker's :class:`_Loaded` (one run at a time per process)."""
+    if isinstance(task, LinearTask):
+        return run_linear_task(task)
+    if context not in _LOADED:
+        _LOADED.clear()
+        _LOADED[context] = _Loaded()
+    return run_task(task, _LOADED[context])
 
 
 def _key(item) -> tuple:
@@ -271,10 +345,12 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
 
     executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
     index = {_key(t): i for i, t in enumerate(tasks)}
-    order = sorted(tasks, key=lambda t: -_cost(t)) if executor.workers > 1 else tasks
+    known: dict[str, float] = {}
+    order = sorted(tasks, key=lambda t: -_cost(t, known)) if executor.workers > 1 else tasks
     results: list = [None] * len(tasks)
+    fingerprint = uuid.uuid4().hex  # a new run: nothing loaded by an earlier one is reused
     try:
-        for result in executor.imap_unordered(_run_task_item, None, order):
+        for result in executor.imap_unordered(_run_task_item, fingerprint, order):
             i = index[_key(result)]
             results[i] = result
             if progress:
@@ -291,16 +367,26 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
     except BaseException:
         getattr(executor, "abort", executor.close)()
         raise
+    finally:
+        _LOADED.pop(fingerprint, None)  # what --jobs 1 loaded in this process
     executor.close()
     return results  # type: ignore[return-value]
 
 
-def _cost(task: Task | LinearTask) -> float:
-    """Longest first keeps both workers busy to the end (duration is read cheaply)."""
+def _cost(task: Task | LinearTask, known: dict[str, float]) -> float:
+    """Longest first keeps both workers busy to the end (duration is read cheaply, once per
+    experiment file: ``known``)."""
+    if task.source not in known:
+        known[task.source] = _duration_s(task.source)
+    return known[task.source]
+
+
+def _duration_s(source: str) -> float:
+    """The ``duration`` an experiment file states [s] (inf when it cannot be read)."""
     try:
         import tomllib
 
-        raw = tomllib.loads(Path(task.source).read_text(encoding="utf-8"))
+        raw = tomllib.loads(Path(source).read_text(encoding="utf-8"))
         from hilqual.units import parse_any_quantity
 
         return float(parse_any_quantity(raw.get("duration", "1 s"))[0])
