@@ -47,7 +47,9 @@ def test_failing_experiments_err_and_the_others_run(run_cli, tmp_path, catalogue
     assert status["K3-speed-chirp-short"]["status"] == "pass"
     calibration = status["S3-near-zero-inertia"]
     assert calibration["status"] == "error"
-    assert "calibration of near-zero-inertia.toml failed: ZeroDivisionError" in calibration["error"]
+    # the compiled engine divides with numpy's error model: a shaft without inertia diverges
+    assert ("calibration of near-zero-inertia.toml failed: SimulationError: the simulation diverged"
+            in calibration["error"])
     running = status["S3-supply-flow-too-high"]
     assert running["status"] == "error"
     assert "ValueError: math domain error" in running["error"]
@@ -56,4 +58,4 @@ def test_failing_experiments_err_and_the_others_run(run_cli, tmp_path, catalogue
         assert entry["health"]["outcome"] == "error" and entry["error"] in entry["health"]["reason"]
     counted = {(r["experiment"], r["figure"]) for r in document["gate"]["counted"]}
     assert counted == {("S3-near-zero-inertia", "H1"), ("S3-supply-flow-too-high", "H1")}
-    assert "ZeroDivisionError" in result.stdout and "math domain error" in result.stdout
+    assert "the simulation diverged" in result.stdout and "math domain error" in result.stdout

@@ -50,7 +50,7 @@ def test_dask_local_cluster_equals_local_pool(spec, local_pool_rows, tmp_path):
     """Issue 7: a Dask LocalCluster with 2 workers gets metrics identical to the local pool."""
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:  # any free port
         run = run_sweep(spec, tmp_path, scheduler=cluster.scheduler_address, plots=False)
         assert run.executor == "dask"
     assert run.computed == spec.total_samples
@@ -60,7 +60,7 @@ def test_dask_local_cluster_equals_local_pool(spec, local_pool_rows, tmp_path):
 def test_dask_from_the_environment_variable(spec, local_pool_rows, tmp_path, monkeypatch):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, processes=True, threads_per_worker=1,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:  # any free port
         monkeypatch.setenv("HILQUAL_DASK_SCHEDULER", cluster.scheduler_address)
         run = run_sweep(spec, tmp_path, jobs=2, plots=False)
         assert run.executor == "dask"
