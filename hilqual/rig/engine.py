@@ -233,7 +233,7 @@ def _read_pressure(true_filtered, noise, full_scale, quantum):
     return _quantized(v, quantum)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _controller(mode, C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp):
     if mode == MODE_PRESSURE:
         return pressure_control(C, tables, cs, design, pulse_on, ref, p_meas, w_meas, temp)
