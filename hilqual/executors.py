@@ -35,7 +35,7 @@ from typing import Callable, Iterable, Iterator
 from hilqual.errors import InputError
 
 __all__ = ["InlineExecutor", "LocalPoolExecutor", "DaskExecutor", "make_executor",
-           "SCHEDULER_ENV"]
+           "SCHEDULER_ENV", "per_run", "forget_run"]
 
 #: Environment variable naming the Dask scheduler when ``--scheduler`` is not given.
 SCHEDULER_ENV = "HILQUAL_DASK_SCHEDULER"
@@ -209,6 +209,25 @@ class DaskExecutor:
 
     def abort(self) -> None:
         self.client.close()
+
+
+#: what the items of the run being executed share in this process: fingerprint -> value
+_RUN_SHARED: dict = {}
+
+
+def per_run(fingerprint: str, build: Callable):
+    """What the items of one run share in this process (a worker of the pool, or the parent at
+    ``--jobs 1``), built by ``build()`` for the run's first item here.  One run at a time per
+    process: another fingerprint drops the last run's, so memory stays flat."""
+    if fingerprint not in _RUN_SHARED:
+        _RUN_SHARED.clear()
+        _RUN_SHARED[fingerprint] = build()
+    return _RUN_SHARED[fingerprint]
+
+
+def forget_run(fingerprint: str) -> None:
+    """Drop what :func:`per_run` holds for ``fingerprint`` in this process."""
+    _RUN_SHARED.pop(fingerprint, None)
 
 
 def make_executor(jobs: int = 1, scheduler: str | None = None):

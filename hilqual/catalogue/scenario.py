@@ -15,7 +15,7 @@ import numpy as np
 from hilqual.catalogue.schema import Experiment
 from hilqual.rig.simulate import PortSetup, Scenario
 
-__all__ = ["build_scenario", "environment_on_rig", "environment_key"]
+__all__ = ["build_scenario", "environment_on_rig", "environment_key", "EnvironmentMemo"]
 
 
 def _samples(spec, n: int, dt: float) -> np.ndarray:
@@ -79,3 +79,21 @@ def environment_key(experiment: Experiment, rig) -> tuple:
     parameters = None if spec is None else json.dumps(spec.parameters, sort_keys=True, default=repr)
     return (None if spec is None else spec.kind, parameters, str(experiment.source),
             rig["gear_motor.displacement"], rig["motor.nominal_speed"])
+
+
+class EnvironmentMemo:
+    """Environments on rigs, each built once per :func:`environment_key` (a frozen value):
+    ``memo(experiment, rig)`` is :func:`environment_on_rig`'s result.  At most ``kept`` are
+    held (a sweep over the displacement builds one per sample)."""
+
+    def __init__(self, kept: int = 64) -> None:
+        self._built: dict[tuple, object] = {}
+        self._kept = kept
+
+    def __call__(self, experiment: Experiment, rig):
+        key = environment_key(experiment, rig)
+        if key not in self._built:
+            if len(self._built) >= self._kept:
+                self._built.clear()
+            self._built[key] = environment_on_rig(experiment, rig)
+        return self._built[key]

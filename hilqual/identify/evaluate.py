@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from hilqual.errors import HilqualError, failure_text
+from hilqual.executors import per_run
 
 __all__ = ["IdentifyContext", "Candidate", "Evaluation", "evaluate_candidate", "vector_key"]
 
@@ -90,21 +91,19 @@ class Evaluation:
     wall_s: float = 0.0
 
 
-#: per-process cache: fingerprint → (figures, nominal rig, experiments by source)
-_CACHE: dict[str, tuple] = {}
-
-
 def _shared(context: IdentifyContext) -> tuple:
-    if context.fingerprint not in _CACHE:
+    """(figures, nominal rig, experiments by source): loaded once per identification and
+    process (:func:`hilqual.executors.per_run`)."""
+    def load() -> tuple:
         from hilqual.catalogue.loader import load_experiment
         from hilqual.qualify.figures import load_figures
         from hilqual.rig import load_rig
 
         figures = load_figures(context.figures_path)
-        experiments = {s: load_experiment(s, figures=figures) for s in context.sources}
-        _CACHE.clear()  # one identification at a time per process: memory stays flat
-        _CACHE[context.fingerprint] = (figures, load_rig(context.rig_path), experiments)
-    return _CACHE[context.fingerprint]
+        return (figures, load_rig(context.rig_path),
+                {s: load_experiment(s, figures=figures) for s in context.sources})
+
+    return per_run(context.fingerprint, load)
 
 
 def _run_points(experiment, source, figures, rig, overrides, context, perturbed):

@@ -278,6 +278,12 @@ def _setup(scenario: Scenario, bench_supply: np.ndarray) -> Setup:
                  bench_supply=bench_supply, env_kind=env_kind, env_params=env_params)
 
 
+def _plant(rig: RigParameters, timing: Timing):
+    """The compiled plant's parameters and its sub-step constants (they go together)."""
+    plant = plant_params(rig)
+    return plant, substep_constants(plant, timing.dt / timing.n_sub)
+
+
 def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Tables) -> PreparedRun:
     """Everything the compiled loop needs for ``scenario``, at t = 0 (see :func:`run_scenario`)."""
     dt = rig["timing.controller_step"]
@@ -297,9 +303,8 @@ def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Table
         noise=np.ascontiguousarray(pressure_noise(rig, n, dt, seed).T),
         command=np.full((n, N_COMMANDS), math.nan))
     env_state = np.asarray(env.initial_state(), float).copy() if env is not None else np.zeros(1)
-    plant = plant_params(rig)
-    loop = Loop(plant, control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply),
-                substep_constants(plant, timing.dt / timing.n_sub))
+    plant, substep = _plant(rig, timing)
+    loop = Loop(plant, control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply), substep)
     return PreparedRun(loop, inputs, initial_loop_state(x, timing.ring, env_state), n, env)
 
 
@@ -311,9 +316,9 @@ def loop_with(loop: Loop, rig: RigParameters, environment=None) -> Loop:
     setup = loop.setup
     if environment is not None:
         setup = setup._replace(env_params=np.asarray(environment.params_array(), float))
-    plant = plant_params(rig)
+    plant, substep = _plant(rig, loop.timing)
     return loop._replace(plant=plant, control=control_params(rig), sensors=_sensors(rig), setup=setup,
-                         substep=substep_constants(plant, loop.timing.dt / loop.timing.n_sub))
+                         substep=substep)
 
 
 def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParameters, seed: int,

@@ -38,7 +38,8 @@ from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
-from hilqual.catalogue.scenario import build_scenario, environment_key, environment_on_rig
+from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
+from hilqual.executors import forget_run, per_run
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 
@@ -216,13 +217,8 @@ class _Loaded:
         self._figures = None
         self._experiments: dict[tuple, Experiment] = {}
         self._adapters: dict[tuple, Any] = {}
-        self._environments: dict[tuple, Any] = {}
+        self.environment = EnvironmentMemo()
 
-    def environment(self, experiment: Experiment, rig):
-        key = environment_key(experiment, rig)
-        if key not in self._environments:
-            self._environments[key] = environment_on_rig(experiment, rig)
-        return self._environments[key]
 
     def experiment(self, source: str, overrides: Mapping[str, Any]) -> Experiment:
         key = (source, _frozen(overrides))
@@ -299,19 +295,12 @@ def write_trace(trace, path: str | Path) -> None:
         handle.write(data)
 
 
-#: per-process cache of the run being executed: run fingerprint -> what its tasks loaded
-_LOADED: dict[str, _Loaded] = {}
-
-
 def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:
     """The executors' calling form (a shared context, an item): the context is the run's
     fingerprint, which keys the worker's :class:`_Loaded` (one run at a time per process)."""
     if isinstance(task, LinearTask):
         return run_linear_task(task)
-    if context not in _LOADED:
-        _LOADED.clear()
-        _LOADED[context] = _Loaded()
-    return run_task(task, _LOADED[context])
+    return run_task(task, per_run(context, _Loaded))
 
 
 def _key(item) -> tuple:
@@ -368,7 +357,7 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
         getattr(executor, "abort", executor.close)()
         raise
     finally:
-        _LOADED.pop(fingerprint, None)  # what --jobs 1 loaded in this process
+        forget_run(fingerprint)  # what --jobs 1 loaded in this process
     executor.close()
     return results  # type: ignore[return-value]
 

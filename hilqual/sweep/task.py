@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from hilqual.errors import failure_text
+from hilqual.executors import per_run
 from hilqual.sweep.sampling import Sample
 
 __all__ = ["SweepCriterion", "SweepContext", "SampleResult", "run_sample"]
@@ -89,41 +90,20 @@ class SampleResult:
     trace: str | None = None
 
 
-#: per-process cache: fingerprint → (figures, nominal rig, unmodified experiment,
-#: environments built by :func:`_environment`)
-_CACHE: dict[str, tuple] = {}
-
-
 def _shared(context: SweepContext) -> tuple:
-    if context.fingerprint not in _CACHE:
+    """(figures, nominal rig, unmodified experiment, environment memo): loaded once per sweep
+    and process (:func:`hilqual.executors.per_run`)."""
+    def load() -> tuple:
         from hilqual.catalogue.loader import load_experiment
+        from hilqual.catalogue.scenario import EnvironmentMemo
         from hilqual.qualify.figures import load_figures
         from hilqual.rig import load_rig
 
         figures = load_figures(context.figures_path)
-        _CACHE.clear()  # one sweep at a time per process: keep memory flat
-        _CACHE[context.fingerprint] = (figures, load_rig(context.rig_path),
-                                       load_experiment(context.experiment_source, figures=figures),
-                                       {})
-    return _CACHE[context.fingerprint]
+        return (figures, load_rig(context.rig_path),
+                load_experiment(context.experiment_source, figures=figures), EnvironmentMemo())
 
-
-def _environment(experiment, rig, built: dict):
-    """The experiment's environment on the sample's rig, built once per sweep and process for
-    each :func:`~hilqual.catalogue.scenario.environment_key` (most samples change rig values
-    it does not read, and it is a frozen value)."""
-    from hilqual.catalogue.scenario import environment_key, environment_on_rig
-
-    key = environment_key(experiment, rig)
-    if key not in built:
-        if len(built) >= _ENVIRONMENTS_KEPT:
-            built.clear()
-        built[key] = environment_on_rig(experiment, rig)
-    return built[key]
-
-
-#: environments kept per process (a sweep of the displacement builds one per sample)
-_ENVIRONMENTS_KEPT = 64
+    return per_run(context.fingerprint, load)
 
 
 def _evaluate(context: SweepContext, result: SampleResult) -> None:
@@ -159,7 +139,7 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
 
             tables = calibrated_tables(rig)
         run = run_experiment(experiment, rig, seed=sample.noise_seed, tables=tables,
-                             environment=_environment(experiment, rig, environments))
+                             environment=environments(experiment, rig))
         if context.traces_dir is not None:
             path = Path(context.traces_dir) / f"sample_{sample.index:06d}.csv"
             path.parent.mkdir(parents=True, exist_ok=True)
