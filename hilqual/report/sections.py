@@ -100,6 +100,19 @@ def _health(exp: dict, first_seed) -> dict:
             "spans": spans}
 
 
+#: what a criterion's reason says instead of repeating its experiment's health problem
+HEALTH_SHOWN_ABOVE = "the record fails H1 (Health, above)"
+
+
+def _health_named(row: dict, health_reason: str) -> dict:
+    """``row`` with the experiment's health problem, which the section shows once above its
+    criteria, named instead of repeated (a verdict that errs because its record is unhealthy
+    carries that problem as its reason: "seed 0, 1: unstable: ...")."""
+    if health_reason and row["outcome"] == "error" and row["reason"].endswith(health_reason):
+        row["reason"] = row["reason"][:-len(health_reason)] + HEALTH_SHOWN_ABOVE
+    return row
+
+
 def _problem_rows(problems) -> list[dict]:
     """One row per (check, signal, sweep point, time range) over the seeds: the seeds that
     show it and the first one's reason (each seed's own numbers stay in results.json)."""
@@ -197,7 +210,8 @@ def experiment_section(run: RunData, exp: dict, frame, trace_error: str, figure_
     exp_plots, plot_error = _plots(run, exp, frame, health)
     linear = linear_section(exp)
     swept = sweep_points(exp)
-    rows = [criterion_row(exp, c, unit_of(exp["id"], c.get("metric", "")), anchor(exp["id"]))
+    rows = [_health_named(criterion_row(exp, c, unit_of(exp["id"], c.get("metric", "")),
+                                        anchor(exp["id"])), health["reason"])
             for c in exp.get("criteria") or [] if isinstance(c, dict)]
     return {
         "id": exp["id"], "anchor": anchor(exp["id"]), "title": str(exp.get("title", "")),

@@ -131,3 +131,21 @@ def test_health_problems_are_one_row_per_check_and_signal_over_the_seeds():
     assert rows[0]["reason"].startswith("does not decay (seed 0)")
     assert "at seed 0; the others alike" in rows[0]["reason"]
     assert rows[1]["reason"] == "does not decay (seed 0)"
+
+
+def test_a_criterion_that_errs_on_its_records_health_names_it_instead_of_repeating_it():
+    """The section shows the health problem once, above its criteria: an erring criterion
+    whose reason is that problem says so; any other reason stays as written."""
+    from hilqual.report.sections import HEALTH_SHOWN_ABOVE, _health_named
+
+    health = "unstable: pressure_a_pa does not decay after 3.5 s (t = 4.00-6.00 s)"
+
+    def row(outcome, reason):
+        return {"outcome": outcome, "reason": reason}
+
+    assert _health_named(row("error", f"seed 0, 1: {health}"), health)["reason"] == \
+        f"seed 0, 1: {HEALTH_SHOWN_ABOVE}"
+    for kept in (row("error", "seed 2: metric not computed: no step"),
+                 row("fail", f"seed 0: {health}")):
+        assert _health_named(dict(kept), health) == kept
+    assert _health_named(row("error", "seed 0: x"), "")["reason"] == "seed 0: x"
