@@ -12,6 +12,11 @@ process: imports, reading results.json, every trace and frequency-response file,
 HTML page and its PDF laid out by WeasyPrint), best of ``--repeat`` runs.  The suite run
 itself is not timed.  ``report_cpu_s`` is the CPU time of that process and its children
 (on a machine shared with other work, the wall time moves with the load; the CPU time less).
+
+To compare two versions of hilqual, render the *same* run folder with each (``RUN_DIR``,
+alternating the runs): without it the default mode also compares what each version's suite
+writes -- more seeds, more health problems, new sections make a longer report, not a slower
+renderer.
 """
 
 from __future__ import annotations
