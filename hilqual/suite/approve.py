@@ -22,7 +22,7 @@ from hilqual.qualify.figures import load_figures
 from hilqual.paths import APPROVED_DIR
 
 __all__ = ["APPROVED_DIR", "approved_path", "approved_document", "write_approved",
-           "check_approved", "read_run"]
+           "check_approved", "read_run", "verdict_keys"]
 
 
 def approved_path(rig_name: str, directory: Path | None = None) -> Path:
@@ -44,7 +44,7 @@ def read_run(run_dir: Path) -> dict:
     return document
 
 
-def _verdict_keys(document: dict) -> dict[str, str]:
+def verdict_keys(document: dict) -> dict[str, str]:
     """'<experiment> :: <figure> <metric> #n' -> 'pass fail pass' (one verdict per seed)."""
     out = {}
     for exp in document["experiments"]:
@@ -86,7 +86,7 @@ def approved_document(document: dict) -> dict:
             "catalogue_sha256": document["catalogue"]["sha256"],
             "rig": {"name": document["rig"]["name"], "file_sha256": document["rig"]["file_sha256"]},
             "seeds": document["seeds"], "gate": document["gate"]["verdict"],
-            "verdicts": _verdict_keys(document), "metrics": _metric_keys(document)}
+            "verdicts": verdict_keys(document), "metrics": _metric_keys(document)}
 
 
 def write_approved(document: dict, path: Path) -> tuple[Path, list[str]]:
@@ -125,7 +125,7 @@ def check_approved(document: dict, approved: dict, figures_file: Path | None = N
                             f"{run_value}): re-approve with `hilqual approve RUN_DIR`")
     if problems:
         return problems
-    run_verdicts, ok_verdicts = _verdict_keys(document), approved["verdicts"]
+    run_verdicts, ok_verdicts = verdict_keys(document), approved["verdicts"]
     for key in sorted(set(run_verdicts) | set(ok_verdicts)):
         if run_verdicts.get(key) != ok_verdicts.get(key):
             problems.append(f"verdict changed: {key}: approved {ok_verdicts.get(key, '(none)')}, "
