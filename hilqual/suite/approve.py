@@ -22,7 +22,7 @@ from hilqual.qualify.figures import load_figures
 from hilqual.paths import APPROVED_DIR
 
 __all__ = ["APPROVED_DIR", "approved_path", "approved_document", "write_approved",
-           "check_approved", "read_run", "verdict_keys"]
+           "check_approved", "read_run", "verdict_keys", "metric_values"]
 
 
 def approved_path(rig_name: str, directory: Path | None = None) -> Path:
@@ -60,18 +60,23 @@ def verdict_keys(document: dict) -> dict[str, str]:
     return out
 
 
-def _metric_keys(document: dict) -> dict[str, float | None]:
+def metric_values(document: dict) -> dict[str, float | None]:
+    """``'<experiment> | <point> | <seed> | <metric>'`` -> the value of a results.json (None:
+    not computed)."""
     out = {}
     for exp in document["experiments"]:
         for name, entry in exp["metrics"].items():
             for seed, value in zip(document["seeds"], entry["per_seed"]):
-                values = value if isinstance(value, list) else [value]
-                for point, v in enumerate(values):
-                    # 6 significant digits: far below every regression tolerance, and a
-                    # change that small does not show in an approval's diff
-                    out[f"{exp['id']} | {point} | {seed} | {name}"] = (
-                        None if v is None else float(f"{v:.6g}"))
+                for point, v in enumerate(value if isinstance(value, list) else [value]):
+                    out[f"{exp['id']} | {point} | {seed} | {name}"] = None if v is None else float(v)
     return out
+
+
+def _metric_keys(document: dict) -> dict[str, float | None]:
+    # 6 significant digits: far below every regression tolerance, and a change that small
+    # does not show in an approval's diff
+    return {key: None if v is None else float(f"{v:.6g}")
+            for key, v in metric_values(document).items()}
 
 
 def approved_document(document: dict) -> dict:

@@ -20,20 +20,9 @@ import sys
 from pathlib import Path
 
 from hilqual.errors import InputError
-from hilqual.suite.approve import read_run, verdict_keys
+from hilqual.suite.approve import metric_values, read_run, verdict_keys
 
 __all__ = ["metric_values", "differences", "main"]
-
-
-def metric_values(document: dict) -> dict[str, float | None]:
-    """``'<experiment> | <point> | <seed> | <metric>'`` -> the value of a results.json."""
-    out = {}
-    for exp in document["experiments"]:
-        for name, entry in exp["metrics"].items():
-            for seed, value in zip(document["seeds"], entry["per_seed"]):
-                for point, v in enumerate(value if isinstance(value, list) else [value]):
-                    out[f"{exp['id']} | {point} | {seed} | {name}"] = None if v is None else float(v)
-    return out
 
 
 def _same(a: float | None, b: float | None) -> bool:
