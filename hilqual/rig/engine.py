@@ -157,7 +157,7 @@ class Loop(NamedTuple):
     timing: Timing
     sensors: Sensors
     setup: Setup
-    substep: SubStep  # the plant's sub-step constants (plant.substep_constants(plant, dt / n_sub))
+    substep: SubStep  # the plant's sub-step constants (integrator.substep_constants(plant, dt / n_sub))
 
 
 class StepInputs(NamedTuple):

@@ -72,7 +72,6 @@ class SubStep(NamedTuple):
     torque_mean: float  # [s^2] its rate's weight in the torque's integral over the sub-step
     rc: float  # [s] the sensors' RC filters
     rc_ramp: float  # [-] their input's change's weight (first-order hold: 1 - rc/h)
-    compensator_time_constant: float  # [s] the section compensators' lag
     turbine: float  # [s] the turbine meter
     moog: tuple  # (f00, f01, f10, f11) the Moog spool's transition (see _oscillator_step)
 
@@ -84,7 +83,7 @@ def substep_constants(P, h):
     # int_0^h (tq - tq_0) dt = torque_mean * tq'_0 for the lag toward a held command
     g_rc = _lag_factor(h, 1.0 / P.rc_omega)
     return SubStep(h, g_tq, (h - g_tq) * P.torque_time_constant, g_rc, 1.0 - g_rc / h,
-                   P.compensator_time_constant, _lag_factor(h, P.turbine_time_constant),
+                   _lag_factor(h, P.turbine_time_constant),
                    _oscillator_step(P.moog_wn, P.moog_zeta, h))
 
 
@@ -131,7 +130,7 @@ def _motor_hose_step(x, port, dx, jac, S, floor):
     h = S.h
     iw, ip, itq, ic = (W_A, P_A, TQ_A, COMP_A) if port == 0 else (W_B, P_B, TQ_B, COMP_B)
     a_wp, a_pw, a_pp = jac[J_WP_A + port], jac[J_PW_A + port], jac[ip]
-    a_pc, a_cp, a_cc = jac[J_PC_A + port], jac[J_CP_A + port], -1.0 / S.compensator_time_constant
+    a_pc, a_cp, a_cc = jac[J_PC_A + port], jac[J_CP_A + port], jac[ic]
     fw = h * dx[iw] + S.torque_mean * dx[itq] * jac[J_WT_A + port]
     fp, fc = h * dx[ip], h * dx[ic]
     # (I - g^2 hJ) h f

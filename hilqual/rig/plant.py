@@ -4,9 +4,8 @@ One dynamics signature (python-control ``nlsys`` style, STYLE.md example 8):
 ``plant_rhs(x, u, P, dx, jac, aux)`` writes the time derivatives of the state ``x`` for the
 held inputs ``u``, the Jacobian entries the integrator needs (the stiff pressure nodes'
 diagonal, the shafts' coupling to hose and torque), and algebraic outputs (flows, port
-pressures, heat).  :func:`advance` integrates it over one controller step with fixed
-sub-steps (:mod:`hilqual.rig.integrator`).  The same ``plant_rhs`` is what ``scipy.integrate.solve_ivp`` integrates in the
-numerical-honesty tests.
+pressures, heat).  :func:`hilqual.rig.integrator.advance` steps it in fixed sub-steps; the
+numerical-honesty tests integrate the same ``plant_rhs`` with ``scipy.integrate.solve_ivp``.
 
 Physics (thesis ch. IV-V, DESIGN.md §3):
 
@@ -364,8 +363,8 @@ def plant_rhs(x, u, P, dx, jac, aux):
     """Plant derivatives ``dx``, the Jacobian entries :func:`advance` uses ``jac`` and algebraic
     outputs ``aux``.
 
-    ``jac`` (float64[NJ]): the pressure states' diagonal entries dp'/dp at their state index,
-    then the couplings ``J_*`` (shaft to hose and torque, hose to compensator chamber and back).
+    ``jac`` (float64[NJ]): the pressure states' and compensator chambers' diagonal entries
+    dp'/dp at their state index, then the couplings ``J_*`` (shaft to hose and torque, hose to compensator chamber and back).
 
     Parameters
     ----------
@@ -397,6 +396,7 @@ def plant_rhs(x, u, P, dx, jac, aux):
     pport_b, heat_b, aux[X_DRIVE_B], aux[X_STATIC_B] = _motor_unit(x, 1, u[U_TQ_B], q_b, s_b, cs_b, line_b, P, mu, dx, jac)
     dx[COMP_A], jac[J_CP_A] = _compensator_rate(x[COMP_A], pport_a, p_gal, in_a and q_a > 0.0, P)
     dx[COMP_B], jac[J_CP_B] = _compensator_rate(x[COMP_B], pport_b, p_gal, in_b and q_b > 0.0, P)
+    jac[COMP_A] = jac[COMP_B] = -1.0 / P.compensator_time_constant  # the chamber's own lag
     # open-centre inlet with load sensing: the gallery stays standby above the LS pressure
     p_ls = 0.0
     if in_a:

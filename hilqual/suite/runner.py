@@ -219,7 +219,6 @@ class _Loaded:
         self._adapters: dict[tuple, Any] = {}
         self.environment = EnvironmentMemo()
 
-
     def experiment(self, source: str, overrides: Mapping[str, Any]) -> Experiment:
         key = (source, _frozen(overrides))
         if key not in self._experiments:

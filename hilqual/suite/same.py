@@ -22,28 +22,35 @@ from pathlib import Path
 from hilqual.errors import InputError
 from hilqual.suite.approve import metric_values, read_run, verdict_keys
 
-__all__ = ["metric_values", "differences", "main"]
+__all__ = ["differences", "main"]
 
 
-def _same(a: float | None, b: float | None) -> bool:
-    if a is None or b is None:
-        return a is b
-    return a == b or (math.isnan(a) and math.isnan(b))
+def _keyed(document: dict) -> tuple[dict, dict]:
+    """(metric values, verdicts) of a results.json by their keys."""
+    return metric_values(document), verdict_keys(document)
+
+
+def _same(a, b) -> bool:
+    """Equal values; NaN equals NaN (None, not computed, equals only itself)."""
+    return a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
+
+
+def _compare(seeds: tuple, before: tuple[dict, dict], after: tuple[dict, dict]) -> list[str]:
+    if seeds[0] != seeds[1]:
+        return [f"the runs have other seeds: {seeds[0]} and {seeds[1]}"]
+    out = []
+    for what, old, new in zip(("metric", "verdict"), before, after):
+        for key in sorted(set(old) | set(new)):
+            if key not in old or key not in new:
+                out.append(f"{what} only in the {'second' if key in new else 'first'} run: {key}")
+            elif not _same(old[key], new[key]):
+                out.append(f"{what} {key}: {old[key]!r} -> {new[key]!r}")
+    return out
 
 
 def differences(before: dict, after: dict) -> list[str]:
     """Every metric value and verdict of ``after`` that is not that of ``before``."""
-    out = []
-    if before["seeds"] != after["seeds"]:
-        return [f"the runs have other seeds: {before['seeds']} and {after['seeds']}"]
-    for what, old, new in (("metric", metric_values(before), metric_values(after)),
-                           ("verdict", verdict_keys(before), verdict_keys(after))):
-        for key in sorted(set(old) | set(new)):
-            if key not in old or key not in new:
-                out.append(f"{what} only in the {'second' if key in new else 'first'} run: {key}")
-            elif not (_same(old[key], new[key]) if what == "metric" else old[key] == new[key]):
-                out.append(f"{what} {key}: {old[key]!r} -> {new[key]!r}")
-    return out
+    return _compare((before["seeds"], after["seeds"]), _keyed(before), _keyed(after))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,12 +63,12 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"hilqual: error: {exc}", file=sys.stderr)
         return 2
-    found = differences(before, after)
+    metrics, verdicts = keyed = _keyed(after)
+    found = _compare((before["seeds"], after["seeds"]), _keyed(before), keyed)
     for line in found:
         print(line)
-    count = len(metric_values(after))
-    print(f"{len(found)} difference(s); {count} metric values and "
-          f"{len(verdict_keys(after))} verdicts compared")
+    print(f"{len(found)} difference(s); {len(metrics)} metric values and {len(verdicts)} "
+          "verdicts compared")
     return 1 if found else 0
 
 
