@@ -13,18 +13,15 @@ from __future__ import annotations
 import copy
 import fnmatch
 import itertools
-import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 from pydantic import ValidationError
 
+from hilqual.catalogue.index import catalogue_files, fail, read_toml
 from hilqual.catalogue.schema import SECTION_EXAMPLES, Experiment, consistency_problems
 from hilqual.catalogue.signals import SIGNAL_EXAMPLES, catalogue_error_from_validation
-from hilqual.errors import CatalogueError
-from hilqual.fileio import read_regular
 from hilqual.qualify.criteria import Approx, AtLeast, AtMost, Between, Trend
 from hilqual.qualify.figures import Check, FigureTable, load_figures
 from hilqual.units import parse_any_quantity
@@ -46,46 +43,11 @@ __all__ = [
 #: Where rig names resolve: ``rig = "gatech-2005"`` → ``reference_data/rigs/gatech-2005.toml``.
 
 
-def _fail(problem: str, file, experiment: str | None, key: str | None,
-          example: str | None = None) -> CatalogueError:
-    who = f"experiment {experiment!r}" if experiment else "experiment (no id)"
-    text = f"{who}: {problem}"
-    if example:
-        text += f". Example of a valid entry: {example}"
-    return CatalogueError(text, file=str(file), key=key)
-
-
 def _example_for_key(key: str | None) -> str | None:
     if not key:
         return None
     top = key.split(".")[0].split("[")[0]
     return SECTION_EXAMPLES.get(top)
-
-
-def _read_toml(path: Path) -> dict:
-    """The TOML of one experiment file: a regular UTF-8 file (a FIFO is refused, not read)."""
-    try:
-        raw = read_regular(path)
-    except OSError as exc:
-        raise _fail(f"cannot read the file: {exc.strerror or exc}", path, None, None) from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw[:exc.start].count(b"\n") + 1
-        raise _fail(f"not UTF-8 text: byte 0x{raw[exc.start]:02x} at line {line} (save the "
-                    "file as UTF-8)", path, None, f"line {line}") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        match = re.search(r'^[ \t]*id[ \t]*=[ \t]*"([^"\n]*)"', text, re.MULTILINE)
-        line = re.search(r"line (\d+)", str(exc))
-        key = None
-        if line:
-            source = text.splitlines()[int(line.group(1)) - 1:int(line.group(1))] or [""]
-            key = source[0].split("=")[0].strip().strip("[]") or f"line {line.group(1)}"
-        raise _fail(f"TOML syntax error: {exc}", path, match.group(1) if match else None,
-                    key, 'duration = "12 s"  (strings in double quotes, tables in [brackets])'
-                    ) from None
 
 
 def apply_overrides(data: dict, overrides: Mapping[str, Any] | None) -> dict:
@@ -127,17 +89,17 @@ def _check_sweep(data: dict, path: Path, exp_id: str) -> None:
         try:
             base = _lookup(data, key)
         except KeyError:
-            raise _fail(f"sweep key {key!r} names no value of this experiment (rig keys "
+            raise fail(f"sweep key {key!r} names no value of this experiment (rig keys "
                         "start with 'rig.')", path, exp_id, f"sweep.{key}",
                         SECTION_EXAMPLES["sweep"]) from None
         for value in values:
             try:
                 same = _dimension(value) == _dimension(base)
             except (ValueError, TypeError) as exc:
-                raise _fail(str(exc), path, exp_id, f"sweep.{key}",
+                raise fail(str(exc), path, exp_id, f"sweep.{key}",
                             SECTION_EXAMPLES["sweep"]) from None
             if not same:
-                raise _fail(f"sweep value {value!r} has not the dimension of {base!r}", path,
+                raise fail(f"sweep value {value!r} has not the dimension of {base!r}", path,
                             exp_id, f"sweep.{key}", SECTION_EXAMPLES["sweep"])
 
 
@@ -293,22 +255,22 @@ def _signal_example(data: dict, loc: tuple) -> str | None:
 def _cross_check(exp: Experiment, data: dict, path: Path, figures: FigureTable,
                  rigs_dir: Path | None) -> Experiment:
     for key, problem in consistency_problems(exp):
-        raise _fail(problem, path, exp.id, key, _example_for_key(key))
+        raise fail(problem, path, exp.id, key, _example_for_key(key))
     for n, figure in enumerate(exp.figures):
         if figure not in figures:
-            raise _fail(f"figure {figure!r} is not in {figures.source}", path, exp.id,
+            raise fail(f"figure {figure!r} is not in {figures.source}", path, exp.id,
                         f"figures[{n}]", SECTION_EXAMPLES["figures"])
     try:
         resolve_criteria(exp, figures)
     except _CriterionProblem as problem:
-        raise _fail(str(problem), path, exp.id, problem.key,
+        raise fail(str(problem), path, exp.id, problem.key,
                     SECTION_EXAMPLES["criteria"]) from None
     _check_sweep(data, path, exp.id)
     try:
         rig_path = resolve_rig(exp.rig, path, rigs_dir)
     except KeyError:
         where = RIGS_DIR if rigs_dir is None else rigs_dir
-        raise _fail(f"unknown rig {exp.rig!r}: no {exp.rig}.toml in {where} and no such "
+        raise fail(f"unknown rig {exp.rig!r}: no {exp.rig}.toml in {where} and no such "
                     "file", path, exp.id, "rig", SECTION_EXAMPLES["rig"]) from None
     exp._source = Path(path)
     exp._rig_path = rig_path
@@ -334,11 +296,11 @@ def load_experiment(path: str | Path, *, figures: FigureTable | None = None,
     """
     path = Path(path)
     figures = load_figures() if figures is None else figures
-    data = _read_toml(path)
+    data = read_toml(path)
     try:
         data = apply_overrides(data, overrides)
     except ValueError as exc:
-        raise _fail(str(exc), path, data.get("id"), None) from None
+        raise fail(str(exc), path, data.get("id"), None) from None
     exp = _validate(data, path)
     return _cross_check(exp, data, path, figures, None if rigs_dir is None else Path(rigs_dir))
 
@@ -384,19 +346,14 @@ def load_catalogue(directory: str | Path, *, figures: FigureTable | None = None,
         (both files named), or an empty catalogue.
     """
     directory = Path(directory)
-    if not directory.is_dir():
-        raise _fail("catalogue directory does not exist", directory, None, None)
-    files = sorted(directory.glob("*.toml"))
-    if not files:
-        raise _fail("empty catalogue: no *.toml experiment files", directory, None, None,
-                    SECTION_EXAMPLES["id"])
+    files = catalogue_files(directory)
     figures = load_figures() if figures is None else figures
     seen: dict[str, Path] = {}
     experiments = []
     for path in files:
         experiment = load_experiment(path, figures=figures, rigs_dir=rigs_dir)
         if experiment.id in seen:
-            raise _fail(f"duplicate id: also defined in {seen[experiment.id]}", path,
+            raise fail(f"duplicate id: also defined in {seen[experiment.id]}", path,
                         experiment.id, "id")
         seen[experiment.id] = path
         experiments.append(experiment)

@@ -81,6 +81,7 @@ from pydantic import (
     model_validator,
 )
 
+from hilqual.catalogue.index import EXAMPLES
 from hilqual.catalogue.signals import VALVE_COMMAND_RANGE_V, signal_type, tag_of
 from hilqual.qualify.figures import metric_unit, parse_band
 from hilqual.qualify.options import parse_options
@@ -128,9 +129,7 @@ MAX_DURATION_S = 1200.0
 
 #: One valid entry per top-level key, shown in parse errors.
 SECTION_EXAMPLES = {
-    "id": 'id = "S1-speed-chirp"',
-    "title": 'title = "Speed chirp, 0.03 about 0.1 normalized"',
-    "figures": 'figures = ["S1", "S2"]',
+    **EXAMPLES,
     "rig": 'rig = "gatech-2005"',
     "duration": 'duration = "12 s"',
     "seed": "seed = 0",

@@ -1,4 +1,8 @@
-"""``hilqual list [--json]``: the experiments of the catalogue (id, title, figures)."""
+"""``hilqual list [--json]``: the experiments of the catalogue (id, title, figures).
+
+Reads only those three keys of each file (:mod:`hilqual.catalogue.index`): listing never
+imports the schema, the units or the rig, so it answers at once.  A run validates the rest.
+"""
 
 from __future__ import annotations
 
@@ -16,10 +20,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from hilqual.catalogue.loader import load_catalogue
+    from hilqual.catalogue.index import catalogue_index
 
-    catalogue = load_catalogue(args.catalogue)
-    entries = [{"id": e.id, "title": e.title, "figures": list(e.figures)} for e in catalogue]
+    entries = catalogue_index(args.catalogue)
     if args.json:
         print(json.dumps(entries, indent=2, ensure_ascii=False))
         return 0
