@@ -28,11 +28,13 @@ The registry is private to hilqual: pint's application registry is not touched.
 from __future__ import annotations
 
 import math
+import pickle
 import re
 
 import numpy as np
 import pint
 
+from hilqual._jit_cache import cache_root
 from hilqual.errors import InputError
 
 __all__ = [
@@ -65,8 +67,22 @@ __all__ = [
     "cylinder_to_per_normalized",
 ]
 
+
+
+def _registry() -> pint.UnitRegistry:
+    """A new registry, its parsed definitions read from hilqual's cache when there (a fifth
+    of the time of parsing pint's definition files).  The folder is per pint version; a cache
+    that cannot be read or written (a half-written file of a concurrent first run, a
+    read-only home) is left aside and the definitions are parsed."""
+    folder = cache_root() / f"pint-{pint.__version__}"
+    try:
+        return pint.UnitRegistry(cache_folder=folder)
+    except (OSError, EOFError, ValueError, AttributeError, ImportError, pickle.PickleError):
+        return pint.UnitRegistry(cache_folder=None)
+
+
 #: The package's unit registry (not pint's application registry).
-ureg = pint.UnitRegistry(cache_folder=None)
+ureg = _registry()
 ureg.define("normalized = 3000 * revolution / minute = _ = normalized_speed = unit_speed")
 ureg.define("gpm = gallon / minute = GPM")
 ureg.define("@alias revolution = rev")

@@ -1,6 +1,8 @@
 """``hilqual report RUN_DIR``: re-render report.html and report.pdf from a run folder.
 
-Reads ``results.json``, the traces and the files the run wrote; nothing is simulated.  A sweep folder
+Reads ``results.json``, the traces and the files the run wrote; nothing is simulated.  Plots
+drawn before with the same data come from the plot cache (``--no-cache``: every plot drawn);
+each step is said on stderr (``--quiet``: nothing).  A sweep folder
 (``summary.json``, no ``results.json``) gets its ``sweep.html`` re-rendered instead.  Exit 0
 when the reports were written, 1 when report.pdf could not be written (WeasyPrint or its
 system libraries missing; report.html is written), 2 when the folder or its results cannot
@@ -23,6 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a run folder with results.json, or a sweep folder with summary.json")
     parser.add_argument("--no-pdf", action="store_true", help="write report.html only")
     parser.add_argument("--no-html", action="store_true", help="write report.pdf only")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="draw every plot (do not read or fill the plot cache)")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -33,11 +38,14 @@ def run(args: argparse.Namespace) -> int:
 
         print(render_sweep_html(folder))
         return 0
+    from hilqual.cli.progress import Progress
     from hilqual.report import build_reports
     from hilqual.report.pdf import PdfUnavailable
 
+    progress = Progress("report", str, -1 if args.quiet else 0)
     try:
-        paths = build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf)
+        paths = build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf,
+                              cache=not args.no_cache, stage=progress.stage)
     except PdfUnavailable as exc:
         if not args.no_html:
             print(Path(args.run_dir) / "report.html")

@@ -9,20 +9,24 @@ and writes one HTML page and its PDF (the same page laid out by WeasyPrint).
 Modules: :mod:`.run` (reading the run folder), :mod:`.verdicts` (the gate, the fidelity
 score, criterion rows and margins), :mod:`.sections` (experiments and sweeps),
 :mod:`.backhoe` (the real-backhoe records), :mod:`.content` (everything the report says),
-:mod:`.plots` and :mod:`.series` (drawing), :mod:`.html` and :mod:`.pdf` (the writers),
-:mod:`.sweep` (a sweep folder's page).
+:mod:`.plots` and :mod:`.series` (drawing), :mod:`.figures` (each plot drawn once, in a
+worker process while the PDF is laid out), :mod:`.plotcache` (plots drawn before with the same
+data, read back), :mod:`.html` and :mod:`.pdf` (the writers), :mod:`.sweep` (a sweep folder's
+page).
 """
 
 from __future__ import annotations
 
 from functools import partial
 from pathlib import Path
+from typing import Callable
 
 __all__ = ["build_reports"]
 
 
 def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
-                  parallel: bool = True) -> list[Path]:
+                  parallel: bool = True, cache: bool = True,
+                  stage: Callable[[str], None] | None = None) -> list[Path]:
     """Write ``report.html`` and ``report.pdf`` into ``run_dir``; return their paths.
 
     Parameters
@@ -34,6 +38,11 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     parallel : bool, default True
         Draw the plots in a forked process while the PDF is laid out (where ``fork`` exists
         and there is more than one core).
+    cache : bool, default True
+        Read the plots drawn before with the same data from the plot cache
+        (:mod:`hilqual.report.plotcache`) and keep those drawn now in it.
+    stage : callable, optional
+        ``stage(text)`` is called before each step (reading, plots, layout, writing).
 
     Raises
     ------
@@ -45,22 +54,29 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     """
     from hilqual.report.content import build_content
     from hilqual.report.figures import FigureJobs
+    from hilqual.report.plotcache import PlotCache
 
+    stage = stage or (lambda text: None)
     run_dir = Path(run_dir)
+    stage(f"reading {run_dir} (results.json, traces, history)")
     content = build_content(run_dir)
     plots = content.all_plots()
     written = []
-    with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel) as jobs:
+    with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel,
+                    cache=PlotCache() if cache else None) as jobs:
+        stage(f"{len(plots)} plots: {jobs.to_draw} to draw, {len(plots) - jobs.to_draw} "
+              "from the plot cache")
         try:
             if pdf:
-                written.append(_write_pdf(content, plots, jobs, run_dir / "report.pdf"))
+                written.append(_write_pdf(content, plots, jobs, run_dir / "report.pdf", stage))
         finally:  # report.html also when the PDF cannot be made
             if html:
+                stage(f"writing {run_dir / 'report.html'}")
                 written.insert(0, _write_html(content, jobs, run_dir / "report.html"))
     return written
 
 
-def _write_pdf(content, plots, jobs, path: Path) -> Path:
+def _write_pdf(content, plots, jobs, path: Path, stage) -> Path:
     """The PDF of the page with every plot's pixels (laid out while they are drawn)."""
     from hilqual.report.html import PLOT_WIDTH_IN, page_html
     from hilqual.report.pdf import PLOT_SCHEME, PlotImage, render_pdf
@@ -68,7 +84,13 @@ def _write_pdf(content, plots, jobs, path: Path) -> Path:
     images = {f"{PLOT_SCHEME}{p.key}": PlotImage(p.key, PLOT_WIDTH_IN, p.height_in,
                                                   partial(jobs.pixels, p.key)) for p in plots}
     page = page_html(content, {p.key: f"{PLOT_SCHEME}{p.key}" for p in plots})
-    return render_pdf(page, path, images, laid_out=jobs.take_pixels)
+    stage(f"laying out {path} (WeasyPrint)")
+
+    def laid_out() -> None:
+        jobs.take_pixels()
+        stage(f"writing {path}")
+
+    return render_pdf(page, path, images, laid_out=laid_out)
 
 
 def _write_html(content, jobs, path: Path) -> Path:

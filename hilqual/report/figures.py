@@ -130,6 +130,8 @@ def slim_svg(svg: bytes) -> bytes:
 
 
 _PLOTS: list[Plot] = []        # the plots a forked worker draws (set before the fork)
+_PRINTS: list = []             # their fingerprints (None: not cached)
+_CACHE: list = [None]          # the PlotCache the worker writes into, or None
 _FIGURES: dict[int, Figure] = {}   # in the worker: figures built for the pixels, kept for the SVG
 
 
@@ -140,12 +142,17 @@ def _figure(index: int) -> Figure:
 
 
 def _pixels_task(index: int) -> Pixels:
-    return figure_pixels(_figure(index))
+    pixels = figure_pixels(_figure(index))
+    if _CACHE[0] is not None:
+        _CACHE[0].put_pixels(_PRINTS[index], pixels)
+    return pixels
 
 
 def _svg_task(index: int) -> bytes:
     svg = figure_svg(_figure(index))
-    del _FIGURES[index]
+    _FIGURES.pop(index, None)
+    if _CACHE[0] is not None:
+        _CACHE[0].put_svg(_PRINTS[index], svg)
     return svg
 
 
@@ -155,30 +162,66 @@ def _done(value) -> Future:
     return future
 
 
+def _cached(plots, cache, pixels: bool, svg: bool):
+    """(fingerprints, cached pixels, cached SVGs) of ``plots``; None where not cached."""
+    from hilqual.report.plotcache import drawing_version, fingerprint
+
+    if cache is None:
+        return [None] * len(plots), [None] * len(plots), [None] * len(plots)
+    version = drawing_version((sorted(RC_PARAMS.items()), PLOT_WIDTH_IN, PDF_DPI, ZLIB_LEVEL))
+    prints = [fingerprint(p, version) for p in plots]
+    return (prints, [cache.pixels(k) if pixels else None for k in prints],
+            [cache.svg(k) if svg else None for k in prints])
+
+
 class FigureJobs:
     """The pixels and SVGs of ``plots``, drawn in a forked worker (or here): a context manager.
 
     ``pixels(key)`` waits for a plot's :class:`Pixels`, ``svgs()`` for every SVG; both, and
     ``take_pixels()``, draw here what the worker has not started.  With ``pixels=False`` or
-    ``svg=False`` that output is not drawn.
+    ``svg=False`` that output is not drawn.  With a ``cache``
+    (:class:`hilqual.report.plotcache.PlotCache`) a plot drawn before with the same data is
+    read from it, and what is drawn is written into it.
     """
 
     def __init__(self, plots: list[Plot], *, pixels: bool = True, svg: bool = True,
-                 parallel: bool = True):
-        self._plots, self._keys = list(plots), [p.key for p in plots]
+                 parallel: bool = True, cache=None):
+        self._plots, self._keys, self._cache = list(plots), [p.key for p in plots], cache
         self._pool = None
+        self._prints, hit_pixels, hit_svg = _cached(self._plots, cache, pixels, svg)
+        self._pixels = [_done(h) if h is not None else None for h in hit_pixels] if pixels else []
+        self._svg = [_done(h) if h is not None else None for h in hit_svg] if svg else []
+        todo = [i for i in range(len(plots)) if (pixels and self._pixels[i] is None)
+                or (svg and self._svg[i] is None)]
+        #: how many plots are drawn (not all read from the cache)
+        self.to_draw = len(todo)
         forkable = "fork" in multiprocessing.get_all_start_methods()
-        if parallel and plots and forkable and (os.cpu_count() or 1) > 1:
-            _PLOTS[:] = plots
-            _FIGURES.clear()
-            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
-            indices = range(len(plots))
-            self._pixels = [self._pool.submit(_pixels_task, i) for i in indices] if pixels else []
-            self._svg = [self._pool.submit(_svg_task, i) for i in indices] if svg else []
+        if parallel and todo and forkable and (os.cpu_count() or 1) > 1:
+            self._start_worker()
             return
-        figures = [build_figure(p) for p in plots]
-        self._pixels = [_done(figure_pixels(f)) for f in figures] if pixels else []
-        self._svg = [_done(figure_svg(f)) for f in figures] if svg else []
+        for index in todo:
+            self._draw_here(index, pixels=pixels and self._pixels[index] is None,
+                            svg=svg and self._svg[index] is None)
+
+    def _start_worker(self) -> None:
+        _PLOTS[:], _PRINTS[:], _CACHE[0] = self._plots, self._prints, self._cache
+        _FIGURES.clear()
+        self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+        for outputs, task in ((self._pixels, _pixels_task), (self._svg, _svg_task)):
+            for index, future in enumerate(outputs):
+                if future is None:
+                    outputs[index] = self._pool.submit(task, index)
+
+    def _draw_here(self, index: int, *, pixels: bool, svg: bool) -> None:
+        figure = build_figure(self._plots[index])
+        if pixels:
+            self._pixels[index] = _done(figure_pixels(figure))
+            if self._cache is not None:
+                self._cache.put_pixels(self._prints[index], self._pixels[index].result())
+        if svg:
+            self._svg[index] = _done(figure_svg(figure))
+            if self._cache is not None:
+                self._cache.put_svg(self._prints[index], self._svg[index].result())
 
     def pixels(self, key: str) -> Pixels:
         """The :class:`Pixels` of the plot ``key`` (waits for the worker)."""
@@ -189,23 +232,25 @@ class FigureJobs:
         goes on from the first)."""
         for index in reversed(range(len(self._pixels))):
             if self._pixels[index].cancel():
-                self._pixels[index] = _done(figure_pixels(build_figure(self._plots[index])))
+                self._draw_here(index, pixels=True, svg=False)
 
     def svgs(self) -> dict[str, bytes]:
         """Every plot's SVG by key; those the worker has not started are drawn here."""
-        out = {}
         for index in reversed(range(len(self._svg))):
             if self._svg[index].cancel():
-                out[self._keys[index]] = figure_svg(build_figure(self._plots[index]))
-        return {key: out[key] if key in out else future.result()
-                for key, future in zip(self._keys, self._svg)}
+                self._draw_here(index, pixels=False, svg=True)
+        return {key: future.result() for key, future in zip(self._keys, self._svg)}
 
     def close(self) -> None:
-        """Stop the worker (pending drawings are cancelled)."""
+        """Stop the worker (pending drawings are cancelled); prune the cache if it grew."""
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
             _PLOTS.clear()
+            _PRINTS.clear()
+            _CACHE[0] = None
+        if self._cache is not None:
+            self._cache.prune()
 
     def __enter__(self) -> FigureJobs:
         return self

@@ -93,6 +93,11 @@ def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None
     from hilqual.fileio import atomic_file
 
     weasyprint = _weasyprint()
+    # WeasyPrint draws <wbr> as its user-agent style sheet says, ``wbr::before { content:
+    # "\200B" }``: the same zero-width space, typed in, is the same text and the same break
+    # opportunity without an element and a pseudo-element box each (a full report has over a
+    # thousand; they took a fifth of its layout time)
+    html = html.replace("<wbr>", "\u200b")
     for name in ("weasyprint", "fontTools"):
         logging.getLogger(name).setLevel(logging.ERROR)
     document = weasyprint.HTML(string=html, base_url=str(path.parent)).render(
