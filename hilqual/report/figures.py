@@ -17,6 +17,7 @@ import io
 import multiprocessing
 import os
 import re
+import struct
 import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import NamedTuple
@@ -143,17 +144,32 @@ def _figure(index: int) -> Figure:
 
 def _pixels_task(index: int) -> Pixels:
     pixels = figure_pixels(_figure(index))
-    if _CACHE[0] is not None:
-        _CACHE[0].put_pixels(_PRINTS[index], pixels)
+    _keep(_CACHE[0], _PRINTS[index], pixels=pixels)
     return pixels
 
 
 def _svg_task(index: int) -> bytes:
     svg = figure_svg(_figure(index))
     _FIGURES.pop(index, None)
-    if _CACHE[0] is not None:
-        _CACHE[0].put_svg(_PRINTS[index], svg)
+    _keep(_CACHE[0], _PRINTS[index], svg=svg)
     return svg
+
+
+def _keep(cache, key, *, pixels: Pixels | None = None, svg: bytes | None = None) -> None:
+    """Put a plot's pixels (width, height, rows) or SVG into the plot cache, if any."""
+    if cache is None:
+        return
+    if pixels is not None:
+        cache.put(key, "pix", struct.pack("<II", pixels.width, pixels.height) + pixels.rows)
+    if svg is not None:
+        cache.put(key, "svg", svg)
+
+
+def _cached_pixels(cache, key) -> Pixels | None:
+    payload = cache.get(key, "pix")
+    if payload is None or len(payload) < 8:
+        return None
+    return Pixels(*struct.unpack("<II", payload[:8]), payload[8:])
 
 
 def _done(value) -> Future:
@@ -170,8 +186,8 @@ def _cached(plots, cache, pixels: bool, svg: bool):
         return [None] * len(plots), [None] * len(plots), [None] * len(plots)
     version = drawing_version((sorted(RC_PARAMS.items()), PLOT_WIDTH_IN, PDF_DPI, ZLIB_LEVEL))
     prints = [fingerprint(p, version) for p in plots]
-    return (prints, [cache.pixels(k) if pixels else None for k in prints],
-            [cache.svg(k) if svg else None for k in prints])
+    return (prints, [_cached_pixels(cache, k) if pixels else None for k in prints],
+            [cache.get(k, "svg") if svg else None for k in prints])
 
 
 class FigureJobs:
@@ -216,12 +232,10 @@ class FigureJobs:
         figure = build_figure(self._plots[index])
         if pixels:
             self._pixels[index] = _done(figure_pixels(figure))
-            if self._cache is not None:
-                self._cache.put_pixels(self._prints[index], self._pixels[index].result())
+            _keep(self._cache, self._prints[index], pixels=self._pixels[index].result())
         if svg:
             self._svg[index] = _done(figure_svg(figure))
-            if self._cache is not None:
-                self._cache.put_svg(self._prints[index], self._svg[index].result())
+            _keep(self._cache, self._prints[index], svg=self._svg[index].result())
 
     def pixels(self, key: str) -> Pixels:
         """The :class:`Pixels` of the plot ``key`` (waits for the worker)."""

@@ -10,8 +10,8 @@ always drawn.  The same fingerprint draws the same bytes (matplotlib's Agg and S
 deterministic with the report's ``svg.hashsalt``), so a cached plot is the plot.
 
 The cache is ``$HILQUAL_CACHE_DIR/report-plots`` (``~/.cache/hilqual`` by default), two files
-per plot: ``<fingerprint>.pix`` (:class:`~hilqual.report.figures.Pixels` for report.pdf) and
-``<fingerprint>.svg`` (for report.html), each with a digest of its contents, written to a
+per plot: ``<fingerprint>.pix`` (the pixels of report.pdf) and ``<fingerprint>.svg`` (for
+report.html), each with a digest of its contents, written to a
 temporary name and renamed (a concurrent reader sees a whole file or none; a torn file fails
 its digest and is drawn again).  The least recently used files go once the folder passes
 :data:`MAX_BYTES`.
@@ -23,7 +23,6 @@ import dataclasses
 import functools
 import hashlib
 import os
-import struct
 import tempfile
 import types
 from pathlib import Path
@@ -180,32 +179,17 @@ class PlotCache:
     def __init__(self, folder: str | Path | None = None):
         self.folder = Path(folder) if folder is not None else cache_root() / "report-plots"
 
-    def pixels(self, key: str | None):
-        """The cached :class:`~hilqual.report.figures.Pixels` of fingerprint ``key``, or None."""
-        from hilqual.report.figures import Pixels
+    def get(self, key: str | None, kind: str) -> bytes | None:
+        """The cached ``kind`` (``"pix"``, ``"svg"``) of fingerprint ``key``, or None."""
+        return _read(self.folder / f"{key}.{kind}") if key else None
 
-        payload = _read(self.folder / f"{key}.pix") if key else None
-        if payload is None or len(payload) < 8:
-            return None
-        width, height = struct.unpack("<II", payload[:8])
-        return Pixels(width, height, payload[8:])
-
-    def svg(self, key: str | None) -> bytes | None:
-        """The cached SVG of fingerprint ``key``, or None."""
-        return _read(self.folder / f"{key}.svg") if key else None
-
-    def put_pixels(self, key: str | None, pixels) -> None:
-        self._put(key, "pix", struct.pack("<II", pixels.width, pixels.height) + pixels.rows)
-
-    def put_svg(self, key: str | None, svg: bytes) -> None:
-        self._put(key, "svg", svg)
-
-    def _put(self, key: str | None, suffix: str, payload: bytes) -> None:
+    def put(self, key: str | None, kind: str, payload: bytes) -> None:
+        """Keep ``payload`` as the ``kind`` of fingerprint ``key`` (nothing when key is None)."""
         if not key:
             return
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
-            _write(self.folder / f"{key}.{suffix}", payload)
+            _write(self.folder / f"{key}.{kind}", payload)
         except OSError:
             pass
 
