@@ -17,28 +17,30 @@ def experiments_dir():
     return EXPERIMENTS
 
 
-@pytest.fixture(scope="session")
-def fmu_folder(tmp_path_factory):
-    return tmp_path_factory.mktemp("fmus")
+def shared_fmu(built_once, name: str, **spec) -> Path:
+    """An FMU built once per test session (shared by the pytest-xdist workers, read only)."""
+    folder = built_once(f"fmu-{name}", lambda folder: build_fmu(folder, **spec))
+    (fmu,) = folder.glob("*.fmu")
+    return fmu
 
 
 # pythonfmu imports each model's script as a module named after it, once per process:
 # every variant needs its own class name.
 @pytest.fixture(scope="session")
-def fmu2(fmu_folder):
-    return build_fmu(fmu_folder / "fmi2", version="2.0", class_name="KnownRig2")
+def fmu2(built_once):
+    return shared_fmu(built_once, "fmi2", version="2.0", class_name="KnownRig2")
 
 
 @pytest.fixture(scope="session")
-def fmu3(fmu_folder):
-    return build_fmu(fmu_folder / "fmi3", version="3.0", class_name="KnownRig3")
+def fmu3(built_once):
+    return shared_fmu(built_once, "fmi3", version="3.0", class_name="KnownRig3")
 
 
 @pytest.fixture(scope="session")
-def fmu_speed_only(fmu_folder):
+def fmu_speed_only(built_once):
     """An FMU without pressure outputs: their columns are absent from its traces."""
-    return build_fmu(fmu_folder / "speed_only", version="2.0", class_name="SpeedOnlyRig",
-                     outputs=("speed_meas_a_rad_s", "speed_meas_b_rad_s", "torque_cmd_a_nm"))
+    return shared_fmu(built_once, "speed_only", version="2.0", class_name="SpeedOnlyRig",
+                      outputs=("speed_meas_a_rad_s", "speed_meas_b_rad_s", "torque_cmd_a_nm"))
 
 
 @pytest.fixture(scope="session")

@@ -16,13 +16,16 @@ EXPERIMENTS = ("P4-pressure-chirp-flow", "Z2-pressure-steps-zero-flow", "C4-pres
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """Two small runs of the same experiments: the motor rig and the servo-valve rig."""
-    root = tmp_path_factory.mktemp("runs")
-    for name, rig in (("motor", "gatech-2005"), ("servo", "servo-valve-ramden")):
-        code = main(["run", *EXPERIMENTS, "--rig", rig, "--seed", "0", "--out", str(root / name),
-                     "--no-report"])
-        assert code in (0, 1)
+def runs(built_once):
+    """Two small runs of the same experiments: the motor rig and the servo-valve rig (shared,
+    read only)."""
+    def build(root):
+        for name, rig in (("motor", "gatech-2005"), ("servo", "servo-valve-ramden")):
+            code = main(["run", *EXPERIMENTS, "--rig", rig, "--seed", "0", "--out",
+                         str(root / name), "--no-report"])
+            assert code in (0, 1)
+
+    root = built_once("compare-runs", build)
     return root / "motor", root / "servo"
 
 

@@ -44,6 +44,9 @@ def plugin_catalogue(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def plugin_fmu(tmp_path_factory):
+def plugin_fmu(built_once):
     # pythonfmu imports the model script by its class name once per process: a name of its own
-    return build_fmu(tmp_path_factory.mktemp("plugin_fmu"), version="2.0", class_name="PluginRig")
+    folder = built_once("fmu-plugin", lambda folder: build_fmu(folder, version="2.0",
+                                                                class_name="PluginRig"))
+    (fmu,) = folder.glob("*.fmu")
+    return fmu

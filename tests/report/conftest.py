@@ -12,25 +12,27 @@ from demo_run import write_demo_run  # noqa: E402
 from hilqual.report import build_reports  # noqa: E402
 
 
+def _rendered(built_once, name: str, pdf: bool = True, **demo) -> Path:
+    def build(folder):
+        write_demo_run(folder / "run", **demo)
+        build_reports(folder / "run", pdf=pdf)
+
+    return built_once(name, build) / "run"
+
+
 @pytest.fixture(scope="session")
-def rendered_run(tmp_path_factory):
+def rendered_run(built_once):
     """A failing-gate run folder with report.html and report.pdf written (shared, read only)."""
-    run_dir = write_demo_run(tmp_path_factory.mktemp("demo") / "run")
-    build_reports(run_dir)
-    return run_dir
+    return _rendered(built_once, "report-demo")
 
 
 @pytest.fixture(scope="session")
-def hostile_run(tmp_path_factory):
+def hostile_run(built_once):
     """A run whose user text holds HTML and script (demo_run.HOSTILE), both files written."""
-    run_dir = write_demo_run(tmp_path_factory.mktemp("hostile") / "run", hostile=True)
-    build_reports(run_dir)
-    return run_dir
+    return _rendered(built_once, "report-hostile", hostile=True)
 
 
 @pytest.fixture(scope="session")
-def minimal_run(tmp_path_factory):
+def minimal_run(built_once):
     """A run without the optional keys of results.json schema 2 (report.html only)."""
-    run_dir = write_demo_run(tmp_path_factory.mktemp("minimal") / "run", minimal=True)
-    build_reports(run_dir, pdf=False)
-    return run_dir
+    return _rendered(built_once, "report-minimal", pdf=False, minimal=True)

@@ -8,6 +8,8 @@ process pool) and once without; a failing analysis and a non-twin rig in-process
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -43,15 +45,19 @@ def _verdicts(entry: dict) -> tuple:
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """{"linear": (exit code, run folder), "plain": (...)}, each run in its own folder."""
+def runs(built_once):
+    """{"linear": (exit code, run folder), "plain": (...)}, each run in its own folder
+    (shared, read only)."""
     out = {}
     for name, extra in (("linear", ["--linear", "--jobs", "2"]), ("plain", [])):
-        cwd = tmp_path_factory.mktemp(name)
-        done = hilqual_cli("run-suite", "-k", "Z2", "--seeds", "1", "--out", "run", "--no-report",
-                       "--history", "history.sqlite", *extra, cwd=cwd)
-        assert done.returncode in (0, 1), done.stderr
-        out[name] = (done.returncode, cwd / "run")
+        def build(cwd, extra=extra):
+            done = hilqual_cli("run-suite", "-k", "Z2", "--seeds", "1", "--out", "run",
+                               "--no-report", "--history", "history.sqlite", *extra, cwd=cwd)
+            assert done.returncode in (0, 1), done.stderr
+            (cwd / "exit_code").write_text(str(done.returncode), encoding="utf-8")
+
+        cwd = built_once(f"suite-linear-{name}", build)
+        out[name] = (int((cwd / "exit_code").read_text(encoding="utf-8")), cwd / "run")
     return out
 
 
@@ -78,8 +84,8 @@ def test_linear_analysis_is_written_into_the_entry(runs):
     assert "sweep_point" not in document  # Z2 is no sweep
 
 
-def test_report_shows_the_section(runs):
-    run_dir = runs["linear"][1]
+def test_report_shows_the_section(runs, tmp_path):
+    run_dir = Path(shutil.copytree(runs["linear"][1], tmp_path / "run"))
     build_reports(run_dir, pdf=False)
     html = (run_dir / "report.html").read_text(encoding="utf-8")
     assert "Linear analysis at " in html and "motor-hose mode" in html

@@ -55,13 +55,14 @@ def write_spec(tmp_path: Path):
 
 
 @pytest.fixture(scope="session")
-def finished_sweep(tmp_path_factory):
+def finished_sweep(built_once):
     """One finished run of SPEC_TEXT (2 workers, traces kept) shared by the output tests."""
     from hilqual.cli import main
 
-    folder = tmp_path_factory.mktemp("sweep")
-    spec = folder / "sweep.toml"
-    spec.write_text(SPEC_TEXT, encoding="utf-8")
-    out = folder / "out"
-    assert main(["sweep", str(spec), "--out", str(out), "--keep-traces", "--jobs", "2"]) == 0
-    return out
+    def build(folder):
+        spec = folder / "sweep.toml"
+        spec.write_text(SPEC_TEXT, encoding="utf-8")
+        assert main(["sweep", str(spec), "--out", str(folder / "out"), "--keep-traces",
+                     "--jobs", "2"]) == 0
+
+    return built_once("sweep-finished", build) / "out"
