@@ -1,13 +1,19 @@
-"""Start-up time of the command line (issue "Hardening and everyday use": ``--help`` <= 0.5 s).
+"""Wall time of the everyday commands, each a fresh process as a user starts it.
 
-Prints ``name: value`` lines (seconds, the best of several runs in fresh interpreters)::
+Prints ``name: value`` lines (seconds, the best of several runs)::
 
-    python benchmarks/bench_cli.py [--runs N]
+    python benchmarks/bench_cli.py [--runs N] [--no-run]
 
-``help_wall_s`` is ``hilqual --help`` (must stay at or below 0.5 s: the commands import what
-they need only when they run); ``version_wall_s`` is ``hilqual --version``;
-``run_suite_help_wall_s`` is ``hilqual run-suite --help`` (its module and argparse only);
-``python_startup_wall_s`` is a bare ``python -c pass``, what no command can go below.
+``help_wall_s`` is ``hilqual --help`` (goal <= 0.5 s: the commands import what they need only
+when they run); ``version_wall_s`` is ``hilqual --version``; ``run_suite_help_wall_s`` is
+``hilqual run-suite --help`` (its module and argparse only); ``list_wall_s`` is ``hilqual
+list`` (goal <= 0.5 s: the catalogue's index, nothing compiled or calibrated);
+``history_wall_s`` is ``hilqual history`` on a history of one S3 run; ``run_s1_wall_s`` is
+``hilqual run S1-speed-chirp`` (three seeds, results.json, junit.xml, report.html and
+report.pdf) with warm caches (goal <= 3 s), ``run_s1_no_report_wall_s`` the same with
+``--no-report``; ``python_startup_wall_s`` is a bare ``python -c pass``, what no command can go
+below.  The runs write into a temporary folder; the compiled engine, calibration and plot
+caches are those of the user (warmed by a first run that is not counted).
 """
 
 from __future__ import annotations
@@ -15,7 +21,9 @@ from __future__ import annotations
 import argparse
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 LIMIT_HELP_S = 0.5
 
@@ -29,20 +37,38 @@ def _wall(argv: list[str], runs: int) -> float:
     return best
 
 
+def _run_lines(cli: list[str], runs: int, folder: Path) -> dict[str, float]:
+    history = str(folder / "history.sqlite")
+    subprocess.run([*cli, "run-suite", "-k", "S3-speed-step", "--seed", "0", "--no-report",
+                    "--out", str(folder / "s3"), "--history", history], capture_output=True)
+    run = [*cli, "run", "S1-speed-chirp", "--out", str(folder / "s1")]
+    subprocess.run(run, check=True, capture_output=True)   # warm: engine, tables, plots
+    return {"history_wall_s": _wall([*cli, "history", "--history", history], runs),
+            "run_s1_wall_s": _wall(run, max(1, runs // 2)),
+            "run_s1_no_report_wall_s": _wall([*run, "--no-report"], max(1, runs // 2))}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=7, help="runs per line (best is printed)")
-    runs = parser.parse_args().runs
+    parser.add_argument("--no-run", action="store_true", help="skip history and run S1")
+    args = parser.parse_args()
+    runs = args.runs
     cli = [sys.executable, "-m", "hilqual.cli"]
     lines = {
         "python_startup_wall_s": _wall([sys.executable, "-c", "pass"], runs),
         "help_wall_s": _wall([*cli, "--help"], runs),
         "version_wall_s": _wall([*cli, "--version"], runs),
         "run_suite_help_wall_s": _wall([*cli, "run-suite", "--help"], runs),
+        "list_wall_s": _wall([*cli, "list"], runs),
     }
+    if not args.no_run:
+        with tempfile.TemporaryDirectory(prefix="bench-cli-") as tmp:
+            lines.update(_run_lines(cli, runs, Path(tmp)))
     for name, value in lines.items():
         print(f"{name}: {value:.3f}")
     print(f"help_within_limit: {int(lines['help_wall_s'] <= LIMIT_HELP_S)}")
+    print(f"list_within_limit: {int(lines['list_wall_s'] <= LIMIT_HELP_S)}")
     return 0
 
 

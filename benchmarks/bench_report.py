@@ -1,4 +1,4 @@
-"""Speed of the reports: report.html + report.pdf of a full run folder (goal: <= 15 s).
+"""Speed of the reports: report.html + report.pdf of a full run folder (goal: <= 4 s).
 
 Prints ``name: value`` lines::
 
@@ -7,11 +7,14 @@ Prints ``name: value`` lines::
     python benchmarks/bench_report.py --synthetic  # the tests' synthetic schema 2 run, at the
                                                    # catalogue's size (no simulation)
 
-``report_wall_s`` is the wall time of ``hilqual report RUN_DIR`` as a user runs it (a new
-process: imports, reading results.json, every trace and frequency-response file, plots, the
-HTML page and its PDF laid out by WeasyPrint), best of ``--repeat`` runs.  The suite run
-itself is not timed.  ``report_cpu_s`` is the CPU time of that process and its children
-(on a machine shared with other work, the wall time moves with the load; the CPU time less).
+``report_wall_s`` is the wall time of ``hilqual report RUN_DIR`` as a user runs it on a run
+the suite has rendered (a new process: imports, reading results.json, every trace and
+frequency-response file, the plots read back from the plot cache, the HTML page and its PDF
+laid out by WeasyPrint), best of ``--repeat`` runs; ``report_cold_wall_s`` the same with
+``--no-cache`` (every plot drawn, in a worker process while the PDF is laid out).  The suite
+run itself is not timed.  ``report_cpu_s`` / ``report_cold_cpu_s`` are the CPU time of that
+process and its children (on a machine shared with other work, the wall time moves with the
+load; the CPU time less).
 
 To compare two versions of hilqual, render the *same* run folder with each (``RUN_DIR``,
 alternating the runs): without it the default mode also compares what each version's suite
@@ -51,12 +54,12 @@ def _synthetic(folder: Path) -> Path:
     return write_demo_run(folder / "run", scale="full")
 
 
-def _render(run_dir: Path) -> tuple[float, float]:
+def _render(run_dir: Path, *extra: str) -> tuple[float, float]:
     """(wall [s], CPU of the child processes [s]) of one ``hilqual report RUN_DIR``."""
     before = os.times()
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "hilqual.cli", "report", str(run_dir)], check=True,
-                   capture_output=True)
+    subprocess.run([sys.executable, "-m", "hilqual.cli", "report", str(run_dir), *extra],
+                   check=True, capture_output=True)
     wall = time.perf_counter() - start
     after = os.times()
     cpu = (after.children_user - before.children_user
@@ -76,19 +79,25 @@ def main() -> None:
             run_dir = args.run_dir
         else:
             run_dir = _synthetic(Path(tmp)) if args.synthetic else _run_suite(Path(tmp))
-        runs = [_render(run_dir) for _ in range(args.repeat)]
+        cold = [_render(run_dir, "--no-cache") for _ in range(args.repeat)]
+        warm = [_render(run_dir) for _ in range(args.repeat)]   # the first fills the cache
         results = json.loads((run_dir / "results.json").read_text())
         traces = sum(p.stat().st_size for p in (run_dir / "traces").glob("*")) / 1e6
-        pages = subprocess.run(["pdfinfo", str(run_dir / "report.pdf")], capture_output=True,
-                               text=True).stdout
-        print(f"report_wall_s: {min(w for w, _ in runs):.2f}")
-        print(f"report_cpu_s: {min(c for _, c in runs):.2f}")
+        print(f"report_wall_s: {min(w for w, _ in warm):.2f}")
+        print(f"report_cpu_s: {min(c for _, c in warm):.2f}")
+        print(f"report_cold_wall_s: {min(w for w, _ in cold):.2f}")
+        print(f"report_cold_cpu_s: {min(c for _, c in cold):.2f}")
         print(f"report_schema: {results.get('schema')}")
         print(f"report_experiments: {len(results['experiments'])}")
         print(f"report_traces_mb: {traces:.1f}")
         print(f"report_html_mb: {(run_dir / 'report.html').stat().st_size / 1e6:.2f}")
         print(f"report_pdf_mb: {(run_dir / 'report.pdf').stat().st_size / 1e6:.2f}")
-        for line in pages.splitlines():
+        try:  # poppler-utils; without it no page count is printed
+            info = subprocess.run(["pdfinfo", str(run_dir / "report.pdf")],
+                                  capture_output=True, text=True).stdout
+        except FileNotFoundError:
+            info = ""
+        for line in info.splitlines():
             if line.startswith("Pages:"):
                 print(f"report_pdf_pages: {line.split()[1]}")
 

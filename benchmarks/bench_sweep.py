@@ -6,6 +6,12 @@ Prints ``name: value`` lines (DESIGN §9):
   --samples 1000 --jobs 2`` (C3: a 10 s experiment, six uncertain rig values), the whole
   command as a user waits for it — start-up, 1000 simulations and metrics, SQLite, summary,
   plots.  Goal on the 2-core machine: ≤ 60 s.
+- ``engine_only_1000_s``: what the engine alone needs for the same simulated seconds on the
+  same cores: 1000 x the wall time of one C3 record through the twin's ``simulate`` (the
+  scenario made ready, the sensor noise, the compiled steps, the trace; median of 5 after a
+  warm-up, in this process) / 2 workers.  ``monte_carlo_1000_vs_engine_ratio`` is the sweep's
+  wall time over it (goal: <= 1.5): what a sweep adds -- start-up, the metrics and health of
+  every sample, SQLite, summary, plots.
 - ``dask_scaling_2_vs_1``: samples per second with a 2-worker ``LocalCluster`` over a
   1-worker one (same sweep, after a warm-up sweep on each cluster, cluster start-up
   excluded).  ≤ 2 by construction; near 2 when the two cores are free.
@@ -79,31 +85,60 @@ def _dask_throughput(workers: int, samples: int, tmp: Path) -> float:
     return samples / wall
 
 
+def _engine_record_s() -> float:
+    """Wall [s] of one C3 record through the twin's simulate (median of 5, after a warm-up)."""
+    import statistics
+
+    from hilqual.catalogue.loader import load_experiment
+    from hilqual.catalogue.scenario import build_scenario
+    from hilqual.rig import calibrated_tables, load_rig, simulate
+    from hilqual.sweep.runner import resolve_experiment
+
+    experiment = load_experiment(resolve_experiment("C3-pressure-to-flow-30000lb", None))
+    rig = load_rig(experiment.rig_path)
+    tables = calibrated_tables(rig)
+    scenario = build_scenario(experiment, rig)
+    simulate(rig, scenario, seed=0, tables=tables)
+    walls = []
+    for seed in range(1, 6):
+        start = time.perf_counter()
+        simulate(rig, scenario, seed=seed, tables=tables)
+        walls.append(time.perf_counter() - start)
+    return statistics.median(walls)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=1000, help="Monte Carlo size (1000)")
     parser.add_argument("--dask-samples", type=int, default=200,
                         help="samples per Dask throughput run (200)")
+    parser.add_argument("--no-dask", action="store_true", help="skip the Dask throughput runs")
     args = parser.parse_args()
     large, small = args.samples, max(1, args.samples // 10)
     # the machine is shared: the load average says how much of the 2 cores the figures had
     print(f"load_average_1min_at_start: {os.getloadavg()[0]:.2f}")
+    if args.no_dask:
+        args.dask_samples = 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         _sweep(tmp / "warm", 4, plots=False)  # fills the calibration and numba caches
         _, rss_small = _sweep(tmp / "small", small)
         wall, rss_large = _sweep(tmp / "large", large)
         print(f"monte_carlo_{large}_wall_s: {wall:.2f}")
+        engine = large * _engine_record_s() / 2
+        print(f"engine_only_{large}_s: {engine:.2f}")
+        print(f"monte_carlo_{large}_vs_engine_ratio: {wall / engine:.2f}")
         peak_small = rss_small["self_kb"] + rss_small["worker_kb"]
         peak_large = rss_large["self_kb"] + rss_large["worker_kb"]
         print(f"peak_rss_{small}_mb: {peak_small / 1024:.1f}")
         print(f"peak_rss_{large}_mb: {peak_large / 1024:.1f}")
         print(f"peak_memory_ratio_{large}_vs_{small}: {peak_large / peak_small:.3f}")
-        one = _dask_throughput(1, args.dask_samples, tmp)
-        two = _dask_throughput(2, args.dask_samples, tmp)
-        print(f"dask_throughput_1_worker_per_s: {one:.2f}")
-        print(f"dask_throughput_2_workers_per_s: {two:.2f}")
-        print(f"dask_scaling_2_vs_1: {two / one:.3f}")
+        if args.dask_samples:
+            one = _dask_throughput(1, args.dask_samples, tmp)
+            two = _dask_throughput(2, args.dask_samples, tmp)
+            print(f"dask_throughput_1_worker_per_s: {one:.2f}")
+            print(f"dask_throughput_2_workers_per_s: {two:.2f}")
+            print(f"dask_scaling_2_vs_1: {two / one:.3f}")
     print(f"load_average_1min_at_end: {os.getloadavg()[0]:.2f}")
 
 
