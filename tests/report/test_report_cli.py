@@ -23,11 +23,18 @@ def test_rerender_without_simulating(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(importlib.import_module("hilqual.rig.twin"), "simulate", refuse)
     monkeypatch.setattr(hilqual.rig, "simulate", refuse)
     assert cli.main(["report", str(run_dir)]) == 0
-    out = capsys.readouterr().out
-    assert "report.html" in out and "report.pdf" in out
+    printed = capsys.readouterr()
+    assert "report.html" in printed.out and "report.pdf" in printed.out
+    for step in (f"report: reading {run_dir}", "plots: ", f"report: laying out {run_dir}",
+                 f"report: writing {run_dir / 'report.pdf'}",
+                 f"report: writing {run_dir / 'report.html'}"):   # the steps, on stderr
+        assert step in printed.err, step
     first = (run_dir / "report.html").stat().st_mtime_ns
     assert cli.main(["report", str(run_dir), "--no-pdf"]) == 0
+    assert "0 to draw" in capsys.readouterr().err   # every plot read back from the cache
     assert (run_dir / "report.html").stat().st_mtime_ns >= first
+    assert cli.main(["report", str(run_dir), "--no-pdf", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
     assert (run_dir / "report.pdf").stat().st_size > 10_000
     assert not [p for p in run_dir.iterdir() if p.name.endswith(".tmp")]
 
