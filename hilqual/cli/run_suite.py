@@ -107,7 +107,7 @@ def _build_reports(run_dir: Path, progress) -> list[Path]:
                    "WeasyPrint: ~10 s)")
     start = time.perf_counter()
     try:
-        paths = build_reports(run_dir)
+        paths = build_reports(run_dir, stage=lambda text: progress.stage(f"report: {text}"))
     except Exception as exc:  # noqa: BLE001 - a report failure never changes the exit code
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
         return []

@@ -64,8 +64,8 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     written = []
     with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel,
                     cache=PlotCache() if cache else None) as jobs:
-        stage(f"{len(plots)} plots: {jobs.to_draw} to draw, {len(plots) - jobs.to_draw} "
-              "from the plot cache")
+        stage(f"{len(plots)} plot{'' if len(plots) == 1 else 's'}: {jobs.to_draw} to draw, "
+              f"{len(plots) - jobs.to_draw} from the plot cache")
         try:
             if pdf:
                 written.append(_write_pdf(content, plots, jobs, run_dir / "report.pdf", stage))
