@@ -37,7 +37,7 @@ history.
   ``--hilqual-strict``) that fails or errs, or passes at an ``expected_unfit`` experiment --
   *fails*;
 - a pass *passes*;
-- a fidelity miss or error, and an expected failure (``xfail`` at C1, C2, B5) end in
+- a fidelity miss or error, and an expected failure (``xfail`` at C1, C2, B5, Z3) end in
   ``pytest.xfail(reason)``.  xfail rather than skip: the check ran and its verdict is
   known, a skip would say it did not run; ``-x`` does not stop at it; ``-rx`` lists the
   reasons; ``--junitxml`` writes it as ``<skipped type="pytest.xfail">``, as hilqual's own

@@ -53,6 +53,8 @@ class RigAdapter(Protocol):
     Attributes
     ----------
     kind : "twin" | "fmu" | "recorded" | "servo_valve"
+    runs_quiet : bool
+        The rig can run an experiment again quiet (:meth:`quiet`).
     parameters : hilqual.rig.RigParameters
         The rig-file values the harness side needs to build a scenario (controller step,
         motor displacement and nominal speed for the environments) and to measure (torque
@@ -61,6 +63,7 @@ class RigAdapter(Protocol):
     """
 
     kind: AdapterKind
+    runs_quiet: bool
 
     @property
     def parameters(self): ...
@@ -71,6 +74,11 @@ class RigAdapter(Protocol):
 
     def sensor_full_scale(self) -> dict[str, float]:
         """Full-scale reading [Pa] of each pressure-sensor column; empty when unknown."""
+
+    def quiet(self) -> "RigAdapter | None":
+        """The same rig with its sensor noise, quantisation and gear ripple off and the same
+        controller tables, or None when the rig cannot run quiet (an FMU, recorded runs):
+        requirement H1's limit-cycle check then reads the record."""
 
     def run(self, experiment_id: str, scenario, seed: int) -> pd.DataFrame:
         """The 1 kHz trace (SI, ``time_s`` first) of ``scenario``.

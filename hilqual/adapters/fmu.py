@@ -64,6 +64,7 @@ class FmuAdapter:
     """
 
     kind = "fmu"
+    runs_quiet = False
 
     def __init__(self, source: str | Path):
         self._source = str(source)
@@ -80,6 +81,10 @@ class FmuAdapter:
     @property
     def parameters(self):
         return self._parameters
+
+    def quiet(self) -> None:
+        """None: this rig cannot run quiet (an FMU's noise is its own), so H1 reads its record."""
+        return None
 
     def describe(self) -> dict:
         """Name, description, the FMU (and FMU-rig file) with SHA-256, the outputs it provides."""

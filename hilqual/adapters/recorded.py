@@ -72,6 +72,7 @@ class RecordedAdapter:
     """
 
     kind = "recorded"
+    runs_quiet = False
 
     def __init__(self, directory: str | Path, parameters=None):
         self.directory = Path(directory)
@@ -96,6 +97,10 @@ class RecordedAdapter:
     @property
     def parameters(self):
         return self._parameters
+
+    def quiet(self) -> None:
+        """None: this rig cannot run quiet (a recording is what it is), so H1 reads its record."""
+        return None
 
     def describe(self) -> dict:
         """Name ``recorded runs from DIR``, the folder, its manifest's hash, and every

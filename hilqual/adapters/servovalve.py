@@ -37,6 +37,7 @@ class ServoValveAdapter:
     """
 
     kind = "servo_valve"
+    runs_quiet = True
 
     def __init__(self, rig):
         self.rig = rig
@@ -66,7 +67,7 @@ class ServoValveAdapter:
 
     def view(self):
         """The :class:`hilqual.qualify.rigview.RigView` of this rig: the bench transducers'
-        full scale and noise envelope, no torque limit, no motor-rig file, the columns it
+        full scale, no torque limit, no motor-rig file, the columns it
         writes."""
         from hilqual.environments.dispatch import ENVIRONMENTS
         from hilqual.qualify.rigview import RigView, twin_view
@@ -77,8 +78,15 @@ class ServoValveAdapter:
         return RigView(
             name=self.rig.name, torque_limit=None,
             full_scale={c: bench.full_scale[c] for c in SERVO_PRESSURE_SENSORS},
-            noise_envelope={c: bench.noise_envelope[c] for c in SERVO_PRESSURE_SENSORS},
             provided=frozenset(TRACE_COLUMNS) | frozenset(environment))
+
+    def quiet(self) -> "ServoValveAdapter":
+        """The same rig run quiet: the bench's sensor noise and quantisation off
+        (:data:`hilqual.rig.twin.QUIET_VALUES`) and the flow meters' noise off."""
+        from hilqual.rig.twin import QUIET_VALUES
+
+        return ServoValveAdapter(self.rig.with_overrides({**QUIET_VALUES,
+                                                          "flow_meter.noise": "0 bar"}))
 
     def run(self, experiment_id: str, scenario, seed: int) -> pd.DataFrame:
         """Simulate ``scenario``; see :func:`hilqual.servovalve.simulate` (raises

@@ -29,6 +29,7 @@ class TwinAdapter:
     """
 
     kind = "twin"
+    runs_quiet = True
 
     def __init__(self, rig, tables=None):
         self._rig = rig
@@ -50,6 +51,15 @@ class TwinAdapter:
         """Full scale [Pa] of the four pressure transducers (rig ``sensors.pressure_full_scale``)."""
         full = float(self._rig["sensors.pressure_full_scale"])
         return {column: full for column in TWIN_PRESSURE_SENSORS}
+
+    def quiet(self) -> "TwinAdapter":
+        """The same rig run quiet (:func:`hilqual.rig.twin.quiet_rig`) with this rig's own
+        controller tables: the twin can tell a limit cycle from forced ripple and noise."""
+        from hilqual.rig.calibration import calibrated_tables
+        from hilqual.rig.twin import quiet_rig
+
+        tables = self._tables if self._tables is not None else calibrated_tables(self._rig)
+        return TwinAdapter(quiet_rig(self._rig), tables)
 
     def run(self, experiment_id: str, scenario, seed: int) -> pd.DataFrame:
         """Simulate ``scenario`` (seeded sensor noise); see :func:`hilqual.rig.simulate`."""

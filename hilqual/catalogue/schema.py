@@ -16,7 +16,7 @@ Top level
     ``seed``      int ≥ 0 (noise generators), default 0
     ``notes``     free text
     ``expected_unfit``  the thesis's words and page where the 2005 rig itself failed this
-                  experiment (C1, C2, B5 only, REQUIREMENTS.md): its H1 and requirements are
+                  experiment (C1, C2, B5, Z3 only, REQUIREMENTS.md): its H1 and requirements are
                   expected to fail (an expected failure does not fail the gate, a pass does)
 ``[setup]``
     ``pressure_controller``  ``"P1"`` (PID only, Fig. 14) | ``"P2"`` (lookup + D, Fig. 15) |

@@ -3,25 +3,28 @@
 A windowed metric says nothing about what a trace does outside its window; H1 looks at the
 whole record.  It holds when
 
-1. **no limit cycle**: after the last command change every oscillation decays -- for each
-   monitored sensor signal, the envelope over the last ``window_s`` (1 s) of the record is
-   below half the envelope over the ``window_s`` before it, or below that sensor's noise;
+1. **no limit cycle**: after the last command change every oscillation of a measured
+   pressure and speed decays -- its envelope over the last ``window_s`` (1 s) of the record
+   is below half the envelope over the ``window_s`` before it, or below a floor.  On a rig
+   that can run quiet (sensor noise, quantisation and gear ripple off) the check reads the
+   quiet re-run of the same experiment, with the floors :data:`QUIET_FLOOR_PRESSURE_PA` and
+   :data:`QUIET_FLOOR_SPEED_RAD_S` (a failure there is a *limit cycle*), and the record
+   itself fails only where its own non-decaying envelope exceeds
+   :data:`RECORD_SHARE_WITH_QUIET` of the sensor's full scale; on any other rig it reads the
+   record with a floor of :data:`RECORD_SHARE_ALONE` of the full scale;
 2. **no saturation**: each torque command is at its limit for at most ``max_saturated_share``
    (10 %) of the record outside the first ``settle_s`` (0.5 s) after each command change;
 3. **no clipped sensor**: no sensor reads its full scale for more than ``max_full_scale_s``
    (5 ms) in a row;
 4. **no NaN** in a monitored signal.
 
-The functions take raw arrays (time [s] and signals) and thresholds as keyword arguments,
-so they apply to a recorded trace as to a simulated one.  Definitions (documented choices):
+Checks 2-4 always read the record.  The functions take raw arrays (time [s] and signals)
+and thresholds as keyword arguments, so they apply to a recorded trace as to a simulated
+one.  Definitions:
 
-- the *envelope* of a window is half the range between the 1st and 99th percentiles of the
-  signal in it: the amplitude ``A`` of a sinusoid of a period shorter than the window (to
-  within 1 %), robust to a few spikes; no trend is removed (a least-squares line would take
-  away most of an oscillation slower than the window, and how much depends on its phase);
-- the *noise* of a sensor is given by the caller as an envelope in signal units (the twin
-  derives it from its sensor model: 3 standard deviations of the sensor noise, a pure-noise
-  window has an envelope of about 2.3 standard deviations);
+- the *envelope* of a window is half its peak-to-peak after removing the least-squares
+  straight line through it (:func:`envelope`): the amplitude of a sinusoid of a period
+  shorter than the window, and no share of a slow drift of the operating point;
 - a sensor at *full scale* reads at least ``full_scale - tolerance`` (the A/D quantum).
 """
 
@@ -36,19 +39,36 @@ from hilqual.metrics._common import MetricResult
 
 __all__ = [
     "HealthProblem",
+    "DecayCheck",
     "HealthMetrics",
     "envelope",
+    "decay_check",
     "decay_problem",
     "saturation_problem",
     "full_scale_problem",
     "full_scale_samples",
     "nan_problem",
     "record_health",
+    "with_quiet",
     "DECAY_RATIO",
+    "QUIET_FLOOR_PRESSURE_PA",
+    "QUIET_FLOOR_SPEED_RAD_S",
+    "RECORD_SHARE_WITH_QUIET",
+    "RECORD_SHARE_ALONE",
 ]
 
 #: the last window's envelope must be below this share of the window before it (H1)
 DECAY_RATIO = 0.5
+#: floor of the limit-cycle check on a quiet re-run, pressures: 1 psi [Pa] (H1)
+QUIET_FLOOR_PRESSURE_PA = 6894.757293168
+#: floor of the limit-cycle check on a quiet re-run, motor speeds [rad/s] (H1)
+QUIET_FLOOR_SPEED_RAD_S = 0.02
+#: beside a quiet re-run, the record fails where its non-decaying envelope exceeds this share
+#: of the sensor's full scale: variations the thesis calls a failure to hold (p. 49; H1)
+RECORD_SHARE_WITH_QUIET = 0.03
+#: without a quiet re-run, the floor is this share of the full scale: the real rig's noise,
+#: "less than 1% of maximum signal level" (p. 24; H1)
+RECORD_SHARE_ALONE = 0.01
 
 
 @dataclass(frozen=True)
@@ -57,7 +77,10 @@ class HealthProblem:
 
     Attributes
     ----------
-    check : str  ``oscillation`` | ``saturation`` | ``full_scale`` | ``nan`` | ``record``
+    check : str
+        ``limit_cycle`` (check 1 on a quiet re-run) | ``oscillation`` (check 1 on the
+        record) | ``saturation`` | ``full_scale`` | ``nan`` | ``record`` (too short to judge)
+        | ``quiet`` (the quiet re-run could not be made)
     signal : str  the signal (trace column) it concerns
     reason : str  what was found, with the numbers
     t_start_s, t_end_s : float  the time range it concerns [s]
@@ -75,6 +98,33 @@ class HealthProblem:
 
 
 @dataclass(frozen=True)
+class DecayCheck:
+    """Check 1 of H1 on one signal of one record.
+
+    Attributes
+    ----------
+    signal : str  the trace column
+    record : str  ``quiet`` (the quiet re-run) or ``record`` (the record itself)
+    envelope_last, envelope_before : float
+        Envelopes over the last ``window_s`` and the ``window_s`` before it [unit of signal].
+    floor : float  below it an envelope passes [unit of signal]
+    passed : bool  ``envelope_last < DECAY_RATIO * envelope_before or envelope_last <= floor``
+    """
+
+    signal: str
+    record: str
+    envelope_last: float
+    envelope_before: float
+    floor: float
+    passed: bool
+
+    def to_dict(self) -> dict:
+        return {"signal": self.signal, "record": self.record,
+                "envelope_last": self.envelope_last, "envelope_before": self.envelope_before,
+                "floor": self.floor, "passed": self.passed}
+
+
+@dataclass(frozen=True)
 class HealthMetrics(MetricResult):
     """The outcome of :func:`record_health`.
 
@@ -86,23 +136,34 @@ class HealthMetrics(MetricResult):
         The checks that failed (empty when ``passed``).
     saturated_share_pct : Mapping[str, float]
         Share of the counted record each torque signal spent at its limit [%].
+    decay : tuple of DecayCheck
+        Check 1 on each signal, of each record it read (the record, and the quiet re-run).
     """
 
     passed: bool
     problems: tuple[HealthProblem, ...] = ()
     saturated_share_pct: Mapping[str, float] = field(default_factory=dict)
+    decay: tuple[DecayCheck, ...] = ()
 
     @property
     def reason(self) -> str:  # type: ignore[override]
         return "; ".join(f"{p.check} of {p.signal}: {p.reason}" for p in self.problems)
 
 
-def envelope(y: np.ndarray) -> float:
-    """Half the 1st-99th percentile range of ``y`` [unit of y] (0 for fewer than 2 samples)."""
-    if y.size < 2:
+def envelope(t: np.ndarray, y: np.ndarray) -> float:
+    """Half the peak-to-peak of ``y`` after removing its least-squares line in ``t``
+    [unit of y] (0 for fewer than 3 samples).
+
+    A sinusoid of amplitude ``A`` and a period shorter than the window has an envelope of
+    about ``A``; a ramp has none.
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if y.size < 3:
         return 0.0
-    low, high = np.percentile(y, [1.0, 99.0])
-    return 0.5 * float(high - low)
+    tc = t - t.mean()
+    slope = float(np.dot(tc, y - y.mean()) / np.dot(tc, tc))
+    residual = y - slope * tc
+    return 0.5 * float(residual.max() - residual.min())
 
 
 def _shown(value: float, display: tuple[float, str] | None) -> str:
@@ -112,9 +173,12 @@ def _shown(value: float, display: tuple[float, str] | None) -> str:
     return f"{value * display[0]:.4g} {display[1]}"
 
 
-def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: str,
-                  window_s: float = 1.0, display: tuple[float, str] | None = None
-                  ) -> HealthProblem | None:
+_RECORD_WORDS = {"quiet": "in the quiet re-run", "record": "in the record"}
+
+
+def decay_check(t, y, *, last_change_s: float, floor: float, name: str, record: str = "record",
+                window_s: float = 1.0, display: tuple[float, str] | None = None
+                ) -> tuple[DecayCheck | None, HealthProblem | None]:
     """Check 1 of H1 on one signal: does every oscillation decay after the last change?
 
     Parameters
@@ -122,8 +186,12 @@ def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: st
     t, y : array  time [s], signal
     last_change_s : float
         Time of the last command change [s].
-    noise_envelope : float
-        The sensor's noise as an envelope [unit of y]; a last window below it passes.
+    floor : float
+        A last window whose envelope is at most this passes [unit of y].
+    name : str  the signal's name
+    record : {"record", "quiet"}
+        Which record ``y`` is: a failure in a quiet re-run is a ``limit_cycle``, in the
+        record an ``oscillation``.
     window_s : float, default 1.0
         Length of the two compared windows at the end of the record [s].
     display : (factor, unit), optional
@@ -131,30 +199,42 @@ def decay_problem(t, y, *, last_change_s: float, noise_envelope: float, name: st
 
     Returns
     -------
-    None when the check holds; a ``record`` problem when the record ends less than two
-    windows after the last change (the check cannot be made); else an ``oscillation``
-    problem.
+    (check, problem)
+        ``check`` is None when the record ends less than two windows after the last change
+        (the check cannot be made: ``problem`` is then a ``record`` problem); ``problem`` is
+        None when the check holds.
     """
     end = float(t[-1])
     dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
     covered = end + dt - last_change_s  # the last sample stands for one sample period
     if covered < 2.0 * window_s - 1e-6:
-        return HealthProblem("record", name, f"the record ends {covered:.3g} s after the last "
-                             f"command change ({last_change_s:.3g} s): H1 needs "
-                             f"{2 * window_s:g} s to see an oscillation decay",
-                             last_change_s, end)
+        return None, HealthProblem(
+            "record", name, f"the record ends {covered:.3g} s after the last command change "
+            f"({last_change_s:.3g} s): H1 needs {2 * window_s:g} s to see an oscillation decay",
+            last_change_s, end)
     last = t > end - window_s
     before = (t > end - 2.0 * window_s) & ~last
-    env_last, env_before = envelope(y[last]), envelope(y[before])
-    if env_last < DECAY_RATIO * env_before or env_last <= noise_envelope:
-        return None
-    return HealthProblem(
-        "oscillation", name,
-        f"does not decay after the last command change at {last_change_s:.3g} s: envelope "
-        f"{_shown(env_last, display)} over the last {window_s:g} s, "
-        f"{_shown(env_before, display)} over the {window_s:g} s before (needs < "
-        f"{DECAY_RATIO:g}x, or below the sensor noise {_shown(noise_envelope, display)})",
+    env_last, env_before = envelope(t[last], y[last]), envelope(t[before], y[before])
+    passed = env_last < DECAY_RATIO * env_before or env_last <= floor
+    check = DecayCheck(name, record, env_last, env_before, floor, passed)
+    if passed:
+        return check, None
+    kind = "limit_cycle" if record == "quiet" else "oscillation"
+    return check, HealthProblem(
+        kind, name,
+        f"does not decay {_RECORD_WORDS.get(record, record)} after the last command change at "
+        f"{last_change_s:.3g} s: envelope {_shown(env_last, display)} over the last "
+        f"{window_s:g} s, {_shown(env_before, display)} over the {window_s:g} s before (needs < "
+        f"{DECAY_RATIO:g}x, or at most {_shown(floor, display)})",
         end - 2.0 * window_s, end)
+
+
+def decay_problem(t, y, *, last_change_s: float, floor: float, name: str,
+                  record: str = "record", window_s: float = 1.0,
+                  display: tuple[float, str] | None = None) -> HealthProblem | None:
+    """The problem :func:`decay_check` finds (None when the check holds)."""
+    return decay_check(t, y, last_change_s=last_change_s, floor=floor, name=name,
+                       record=record, window_s=window_s, display=display)[1]
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -236,17 +316,18 @@ def nan_problem(t, y, *, name: str) -> HealthProblem | None:
 def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
                   torque: Mapping[str, tuple[np.ndarray, float]],
                   full_scale: Mapping[str, tuple[np.ndarray, float, float]],
-                  change_times: Sequence[float], window_s: float = 1.0,
-                  settle_s: float = 0.5, max_saturated_share: float = 0.10,
-                  max_full_scale_s: float = 0.005,
+                  change_times: Sequence[float], record: str = "record",
+                  window_s: float = 1.0, settle_s: float = 0.5,
+                  max_saturated_share: float = 0.10, max_full_scale_s: float = 0.005,
                   display: Mapping[str, tuple[float, str]] | None = None) -> HealthMetrics:
     """Requirement H1 on a whole record.
 
     Parameters
     ----------
     t : array  time [s], strictly increasing
-    oscillation : {name: (signal, noise envelope)}
-        Sensor signals checked for a decaying oscillation (check 1) and for NaN (check 4).
+    oscillation : {name: (signal, floor)}
+        Sensor signals checked for a decaying oscillation (check 1, with its floor in the
+        signal's unit) and for NaN (check 4).
     torque : {name: (torque command [N*m], limit [N*m])}
         Checked for saturation (check 2) and NaN.
     full_scale : {name: (reading, full scale, tolerance)}
@@ -254,6 +335,9 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
     change_times : sequence of float
         Times of the command changes [s] (valve command, port references, switches); the
         record's start counts as one.
+    record : {"record", "quiet"}
+        Which record this is (:func:`decay_check`).  A quiet re-run is given only
+        ``oscillation`` signals: checks 2-4 read the record itself.
     display : {name: (factor, unit)}, optional
         How messages show a signal's values (thresholds and checks stay in its own unit).
     """
@@ -262,16 +346,18 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
     changes = sorted({0.0, *[float(c) for c in change_times if c <= t[-1]]})
     problems: list[HealthProblem] = []
     shares: dict[str, float] = {}
+    decay: list[DecayCheck] = []
     for name, (y, _) in {**oscillation, **{k: (v[0], None) for k, v in torque.items()}}.items():
         problem = nan_problem(t, y, name=name)
         if problem is not None:
             problems.append(problem)
     bad = {p.signal for p in problems}
-    for name, (y, noise) in oscillation.items():
+    for name, (y, floor) in oscillation.items():
         if name not in bad:
-            problem = decay_problem(t, np.asarray(y, float), last_change_s=changes[-1],
-                                    noise_envelope=noise, name=name, window_s=window_s,
-                                    display=display.get(name))
+            check, problem = decay_check(t, np.asarray(y, float), last_change_s=changes[-1],
+                                         floor=floor, name=name, record=record,
+                                         window_s=window_s, display=display.get(name))
+            decay += [check] if check else []
             problems += [problem] if problem else []
     for name, (y, limit) in torque.items():
         if name not in bad:
@@ -283,4 +369,12 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
         problem = full_scale_problem(t, y, full_scale=scale, name=name, tolerance=tolerance,
                                      max_run_s=max_full_scale_s, display=display.get(name))
         problems += [problem] if problem else []
-    return HealthMetrics(not problems, tuple(problems), shares)
+    return HealthMetrics(not problems, tuple(problems), shares, tuple(decay))
+
+
+def with_quiet(record: HealthMetrics, quiet: HealthMetrics) -> HealthMetrics:
+    """H1 of a record and the limit-cycle check of its quiet re-run, together: it holds when
+    both hold (the quiet run's problems after the record's)."""
+    problems = (*record.problems, *quiet.problems)
+    return HealthMetrics(not problems, problems, record.saturated_share_pct,
+                         (*record.decay, *quiet.decay))

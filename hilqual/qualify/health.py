@@ -1,14 +1,15 @@
-"""Requirement H1 on an experiment's trace: which signals, which limits, which changes.
+"""Requirement H1 on an experiment's trace: which signals, which limits, which floors.
 
 :func:`hilqual.metrics.health.record_health` does the checking on raw arrays; this module
 picks what it checks from the trace and the rig (:class:`~hilqual.qualify.rigview.RigView`):
 
 - decaying oscillation and NaN: the work-port pressure sensors and the amplifier-reported
-  motor speeds -- what the valve under test sees of the emulation -- each against its sensor
-  noise (an FMU or recorded rig checks the columns it provides).  The supply's orifice-meter
-  transducer is not among them: the flow controller feeds its noise back, so its reading
-  wanders at 1.3 times the sensor noise with no limit cycle (0.05 psi without sensor noise);
-  F1 judges the supply;
+  motor speeds -- what the valve under test sees of the emulation (an FMU or recorded rig
+  checks the columns it provides).  The supply's orifice-meter transducer is not among
+  them: the flow controller feeds its noise back, so its reading wanders with no limit
+  cycle; F1 judges the supply.  Floors: on the quiet re-run (:func:`quiet_health`) 1 psi and
+  0.02 rad/s; on the record, 3 % of the sensor's full scale beside a quiet re-run, 1 %
+  without one (:func:`experiment_health`);
 - saturation: both torque commands against the available torque;
 - full scale: every pressure sensor with a known full scale;
 - command changes: the experiment's own (``Experiment.change_times``: steps, stairs, the
@@ -18,7 +19,14 @@ picks what it checks from the trace and the rig (:class:`~hilqual.qualify.rigvie
 from __future__ import annotations
 
 from hilqual.catalogue.schema import Experiment
-from hilqual.metrics.health import HealthMetrics, record_health
+from hilqual.metrics.health import (
+    QUIET_FLOOR_PRESSURE_PA,
+    QUIET_FLOOR_SPEED_RAD_S,
+    RECORD_SHARE_ALONE,
+    RECORD_SHARE_WITH_QUIET,
+    HealthMetrics,
+    record_health,
+)
 from hilqual.units import pa_to_psi
 from hilqual.qualify.rigview import (
     PORT_PRESSURE_COLUMNS,
@@ -28,22 +36,57 @@ from hilqual.qualify.rigview import (
     RigView,
 )
 
-__all__ = ["experiment_health"]
+__all__ = ["experiment_health", "quiet_health", "OSCILLATION_COLUMNS"]
+
+#: the signals of H1's limit-cycle check: what the valve under test sees of the emulation
+OSCILLATION_COLUMNS = (*PORT_PRESSURE_COLUMNS, *SPEED_SENSOR_COLUMNS)
 
 
-def experiment_health(experiment: Experiment, trace, rig: RigView) -> HealthMetrics:
-    """H1 of one run of ``experiment`` (its trace on ``rig``)."""
+def _display() -> dict[str, tuple[float, str]]:
+    display = {c: (pa_to_psi(1.0), "psi") for c in PRESSURE_SENSOR_COLUMNS}
+    display.update({c: (1.0, "rad/s") for c in SPEED_SENSOR_COLUMNS})
+    return display
+
+
+def _full_scale(column: str, rig: RigView) -> float:
+    """The full-scale reading of a checked column [SI] (0 when the rig does not say)."""
+    if column in SPEED_SENSOR_COLUMNS:
+        return rig.speed_full_scale or 0.0
+    return rig.full_scale.get(column, (0.0, 0.0))[0]
+
+
+def experiment_health(experiment: Experiment, trace, rig: RigView, *,
+                      quiet: bool = False) -> HealthMetrics:
+    """H1 of one run of ``experiment`` (its trace on ``rig``), read on the record.
+
+    ``quiet``: a quiet re-run of the experiment judges its limit cycles
+    (:func:`quiet_health`), so the record's own oscillation check fails only above 3 % of the
+    sensor's full scale; without one the floor is 1 %.  Combine the two with
+    :func:`hilqual.metrics.health.with_quiet`.
+    """
     columns = set(trace.columns)
     t = trace["time_s"].to_numpy()
-    oscillation = {c: (trace[c].to_numpy(), rig.noise_envelope.get(c, 0.0))
-                   for c in (*PORT_PRESSURE_COLUMNS, *SPEED_SENSOR_COLUMNS) if c in columns}
+    share = RECORD_SHARE_WITH_QUIET if quiet else RECORD_SHARE_ALONE
+    oscillation = {c: (trace[c].to_numpy(), share * _full_scale(c, rig))
+                   for c in OSCILLATION_COLUMNS if c in columns}
     torque = {}
     if rig.torque_limit is not None:
         torque = {c: (trace[c].to_numpy(), rig.torque_limit) for c in TORQUE_COMMAND_COLUMNS
                   if c in columns}
     full_scale = {c: (trace[c].to_numpy(), *rig.full_scale[c]) for c in rig.full_scale
                   if c in columns}
-    display = {c: (pa_to_psi(1.0), "psi") for c in PRESSURE_SENSOR_COLUMNS}
-    display.update({c: (1.0, "rad/s") for c in SPEED_SENSOR_COLUMNS})
     return record_health(t, oscillation=oscillation, torque=torque, full_scale=full_scale,
-                         change_times=experiment.change_times(), display=display)
+                         change_times=experiment.change_times(), display=_display())
+
+
+def quiet_health(experiment: Experiment, trace) -> HealthMetrics:
+    """H1's limit-cycle check on the quiet re-run of ``experiment`` (its ``trace``): floors
+    of 1 psi on the pressures and 0.02 rad/s on the speeds."""
+    columns = set(trace.columns)
+    floors = {c: QUIET_FLOOR_PRESSURE_PA for c in PORT_PRESSURE_COLUMNS}
+    floors.update({c: QUIET_FLOOR_SPEED_RAD_S for c in SPEED_SENSOR_COLUMNS})
+    oscillation = {c: (trace[c].to_numpy(), floors[c]) for c in OSCILLATION_COLUMNS
+                   if c in columns}
+    return record_health(trace["time_s"].to_numpy(), oscillation=oscillation, torque={},
+                         full_scale={}, change_times=experiment.change_times(),
+                         record="quiet", display=_display())

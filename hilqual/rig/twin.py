@@ -18,7 +18,17 @@ from hilqual.rig.controllers import Tables
 from hilqual.rig.params import RigParameters
 from hilqual.rig.simulate import Scenario, run_scenario
 
-__all__ = ["CalibratedRig", "calibrated", "simulate"]
+__all__ = ["CalibratedRig", "calibrated", "simulate", "QUIET_VALUES", "quiet_rig"]
+
+#: The values that run the twin quiet: sensor noise, quantisation and gear ripple off
+#: (requirement H1's quiet re-run).  Quanta must stay positive: "tiny" instead of 0.
+QUIET_VALUES = {
+    "sensors.pressure_noise": "0", "sensors.line_24hz": "0", "sensors.line_75hz": "0",
+    "sensors.drift_noise": "0", "sensors.adc_resolution": "1e-6 Pa",
+    "sensors.temperature_resolution": "1e-9 K", "amplifier.speed_resolution": "1e-9 rad/s",
+    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_ripple": "0",
+    "gear_motor.leakage_ripple": "0",
+}
 
 
 class CalibratedRig(NamedTuple):
@@ -31,6 +41,16 @@ class CalibratedRig(NamedTuple):
 def calibrated(rig: RigParameters) -> CalibratedRig:
     """The rig with its calibrated tables (the disk cache, or calibration runs)."""
     return CalibratedRig(rig, calibrated_tables(rig))
+
+
+def quiet_rig(rig: RigParameters) -> RigParameters:
+    """``rig`` with :data:`QUIET_VALUES`: what is left of its trace is the loop's own motion.
+
+    Run it with ``rig``'s calibrated tables (``simulate(quiet_rig(rig), scenario,
+    tables=calibrated_tables(rig))``): calibrated on the quiet rig, the tables would belong
+    to another controller.
+    """
+    return rig.with_overrides(QUIET_VALUES)
 
 
 def simulate(rig: RigParameters | CalibratedRig, scenario: Scenario, seed: int = 0,

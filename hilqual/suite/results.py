@@ -81,12 +81,18 @@ def _criterion_entry(c) -> dict:
     return out
 
 
-def _health_entry(outcome: Outcome) -> dict:
+def _health_entry(outcome: Outcome, run_dir: Path) -> dict:
+    from hilqual.adapters.base import column_unit
+
     h = outcome.health
     return {"verdict": h.verdict, "outcome": h.outcome, "reason": h.reason,
             "problems": [{**problem.to_dict(), "seed": seed, "point": point}
                          for seed, point, problem in h.problems],
-            "seeds": [{"seed": s, "point": p, "verdict": v} for s, p, v in h.runs]}
+            "seeds": [{"seed": s, "point": p, "verdict": v} for s, p, v in h.runs],
+            "decay": [{**check.to_dict(), "unit": column_unit(check.signal), "seed": seed,
+                       "point": point} for seed, point, check in h.decay],
+            "quiet_traces": [_relative(q.trace, run_dir)
+                             for q in sorted(outcome.quiet, key=lambda q: q.point) if q.trace]}
 
 
 def experiment_entry(outcome: Outcome, run_dir: Path) -> dict:
@@ -97,8 +103,8 @@ def experiment_entry(outcome: Outcome, run_dir: Path) -> dict:
     entry = {
         "id": exp.id, "title": exp.title, "figures": list(exp.figures),
         "status": outcome.status, "error": outcome.error,
-        "wall_s": round(sum(p.wall_s for p in outcome.points), 3),
-        "expected_unfit": exp.expected_unfit, "health": _health_entry(outcome),
+        "wall_s": round(sum(p.wall_s for p in [*outcome.points, *outcome.quiet]), 3),
+        "expected_unfit": exp.expected_unfit, "health": _health_entry(outcome, run_dir),
         "metrics": {spec.name: _metric_entry(spec, outcome) for spec in exp.metrics},
         "criteria": [_criterion_entry(c) for c in outcome.criteria],
         "trace": traces[0] if traces else None, "trace_seed": outcome.seeds[0],

@@ -4,12 +4,16 @@
 its metrics and its whole-record health (requirement H1).  The suite, sweeps and
 identification call it.
 
-A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is a plain
+A *task* is one experiment at one sweep point and one seed, or -- on a rig that can run quiet
+-- the point's one *quiet re-run* (sensor noise, quantisation and gear ripple off: it does not
+depend on the seed), on which H1's limit-cycle check is made; the verdicts combine it with each
+seed's record (:func:`attach_quiet`).  :func:`run_task` is a plain
 function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
 (the calibrated tables come from the disk cache that :func:`prepare_rig` filled) and the
 experiment (once per worker process and run: the seeds and experiments of a run share them),
-runs the experiment, writes the trace CSV (first seed only) and the frequency responses of its
-chirp metrics, and returns what it measured.  Any exception of one task becomes that task's error
+runs the experiment, writes the trace CSV (first seed only; the quiet re-run's beside it as
+``<name>.quiet.csv``) and the frequency responses of its chirp metrics, and returns what it
+measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
 what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
@@ -23,9 +27,9 @@ import json
 import math
 import time
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -33,9 +37,9 @@ from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
 from hilqual.fileio import atomic_file, write_atomic
-from hilqual.metrics.health import HealthMetrics
+from hilqual.metrics.health import HealthMetrics, HealthProblem, with_quiet
 from hilqual.qualify.figures import FigureTable, load_figures
-from hilqual.qualify.health import experiment_health
+from hilqual.qualify.health import experiment_health, quiet_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
 from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
@@ -43,8 +47,9 @@ from hilqual.executors import forget_run, per_run
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 
-__all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
-           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
+__all__ = ["Task", "TaskResult", "ExperimentRun", "QuietRun", "run_experiment", "quiet_run",
+           "attach_quiet", "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256",
+           "write_trace"]
 
 
 @dataclass(frozen=True)
@@ -55,6 +60,8 @@ class Task:
     the noise seed the run uses (the experiment's own ``seed`` plus the run's seed
     ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first);
     ``name`` is the run's name (``<id>`` or ``<id>_p<k>``, a recording's file name).
+    ``quiet``: this task is the point's quiet re-run; ``quiet_apart``: this seed's record is
+    judged with the point's quiet re-run, a task of its own.
     """
 
     experiment_id: str
@@ -68,11 +75,18 @@ class Task:
     trace_path: str | None
     run_seed: int = 0
     name: str = ""
+    quiet: bool = False
+    quiet_apart: bool = False
 
 
 @dataclass
 class TaskResult:
-    """What a task measured (or the error that stopped it)."""
+    """What a task measured (or the error that stopped it).
+
+    A quiet re-run's result (``quiet``) holds the health of its limit-cycle check only; a
+    seed's result with ``quiet_apart`` holds the record's health, which
+    :func:`attach_quiet` completes with it.
+    """
 
     experiment_id: str
     point: int
@@ -84,15 +98,28 @@ class TaskResult:
     trace: str | None = None
     frequency_responses: list[dict] = field(default_factory=list)
     citations: list[str] = field(default_factory=list)
+    quiet: bool = False
+    quiet_apart: bool = False
+
+
+@dataclass(frozen=True)
+class QuietRun:
+    """The quiet re-run of an experiment on a rig (:func:`quiet_run`): its trace (None when it
+    could not be made) and H1's limit-cycle check on it."""
+
+    trace: Any
+    health: HealthMetrics
 
 
 @dataclass(frozen=True)
 class ExperimentRun:
-    """One run of an experiment: its trace, metrics and whole-record health."""
+    """One run of an experiment: its trace, metrics and whole-record health (H1, with the
+    quiet re-run's limit-cycle check where the rig can run quiet: ``quiet``)."""
 
     trace: Any
     metrics: dict[str, Measurement]
     health: HealthMetrics
+    quiet: QuietRun | None = None
 
 
 def file_sha256(path: str | Path) -> str:
@@ -117,10 +144,41 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
     return rig
 
 
+def _adapter_of(rig, tables=None):
+    from hilqual.adapters import TwinAdapter
+
+    return rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
+
+
+def quiet_run(experiment: Experiment, rig, *, tables=None, name: str | None = None,
+              environment=None, seed: int | None = None) -> QuietRun | None:
+    """The quiet re-run of ``experiment`` (noise, quantisation and gear ripple off, the rig's
+    own controller tables) and H1's limit-cycle check on it; None when the rig cannot run
+    quiet (:meth:`hilqual.adapters.RigAdapter.quiet`).
+
+    A re-run that fails (diverges, or the rig raises) is a ``quiet`` health problem saying
+    why: the limit cycles of the record cannot be judged.  ``seed``: the noise seed (default
+    the experiment's own; a quiet run draws nothing from it).
+    """
+    adapter = _adapter_of(rig, tables)
+    if not getattr(adapter, "runs_quiet", False):
+        return None
+    try:
+        quiet = adapter.quiet()
+        scenario = build_scenario(experiment, quiet.parameters, environment=environment)
+        trace = quiet.run(name or experiment.id, scenario,
+                          int(experiment.seed) if seed is None else seed)
+    except Exception as exc:  # noqa: BLE001 - reported as H1's problem, the record stands
+        problem = HealthProblem("quiet", "quiet re-run", f"could not be made: "
+                                f"{failure_text(exc)}", 0.0, float(experiment.duration))
+        return QuietRun(None, HealthMetrics(False, (problem,)))
+    return QuietRun(trace, quiet_health(experiment, trace))
+
+
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
                    view: RigView | None = None, name: str | None = None,
-                   environment=None) -> ExperimentRun:
-    """Run ``experiment`` on a rig at noise ``seed``: its trace, metrics and health.
+                   environment=None, quiet: QuietRun | str | None = "run") -> ExperimentRun:
+    """Run ``experiment`` on a rig at noise ``seed``: its trace, metrics and health (H1).
 
     Parameters
     ----------
@@ -133,30 +191,70 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     name : str, optional  the run's name for a recorded rig (``<id>_p<k>`` at a sweep point)
     environment : Environment, optional  the experiment's environment already built on the
         rig (:func:`hilqual.catalogue.scenario.environment_on_rig`; default: built here)
+    quiet : "run", a QuietRun, or "apart"
+        Where a rig can run quiet, H1's limit-cycle check reads the quiet re-run: ``"run"``
+        makes it here (:func:`quiet_run`), a :class:`QuietRun` is one made before (it does
+        not depend on the seed: several seeds share one), ``"apart"`` leaves it to the
+        caller (the health is the record's part; :func:`attach_quiet` completes it).  On a
+        rig that cannot run quiet every value reads the record alone.
 
     Raises
     ------
     SimulationError, InputError (a TraceError for a recording that cannot be used)
     """
-    from hilqual.adapters import TwinAdapter, rig_view
+    from hilqual.adapters import rig_view
 
-    adapter = rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
+    adapter = _adapter_of(rig, tables)
     view = rig_view(adapter) if view is None else view
     scenario = build_scenario(experiment, adapter.parameters, environment=environment)
     trace = adapter.run(name or experiment.id, scenario, seed)
     # the scenario's environment was built on the rig the view describes: measured, not rebuilt
     built = scenario.environment if view.rig is adapter.parameters else None
-    return ExperimentRun(trace, measure(experiment, trace, view, environment=built),
-                         experiment_health(experiment, trace, view))
+    metrics = measure(experiment, trace, view, environment=built)
+    runs_quiet = bool(getattr(adapter, "runs_quiet", False))
+    health = experiment_health(experiment, trace, view, quiet=runs_quiet)
+    if runs_quiet and quiet == "run":
+        quiet = quiet_run(experiment, adapter, name=name, environment=scenario.environment)
+    if isinstance(quiet, QuietRun):
+        health = with_quiet(health, quiet.health)
+    return ExperimentRun(trace, metrics, health, quiet if isinstance(quiet, QuietRun) else None)
+
+
+def attach_quiet(results: Sequence[TaskResult]) -> list[TaskResult]:
+    """Each seed's result whose record waits for its point's quiet re-run (``quiet_apart``),
+    its health completed with that run's limit-cycle check
+    (:func:`hilqual.metrics.health.with_quiet`); the quiet results themselves left out.
+
+    A seed's result without its quiet re-run (the quiet task did not end) fails H1 with a
+    ``quiet`` problem: its limit cycles cannot be judged.
+    """
+    quiet = {(r.experiment_id, r.point): r for r in results if r.quiet}
+    out = []
+    for r in results:
+        if r.quiet:
+            continue
+        if r.quiet_apart and r.health is not None:
+            q = quiet.get((r.experiment_id, r.point))
+            if q is not None and q.health is not None:
+                r = replace(r, health=with_quiet(r.health, q.health))
+            else:
+                why = (q.error if q is not None and q.error else "it did not run")
+                problem = HealthProblem("quiet", "quiet re-run", f"could not be made: {why}",
+                                        0.0, 0.0)
+                r = replace(r, health=with_quiet(r.health, HealthMetrics(False, (problem,))))
+        out.append(r)
+    return out
 
 
 def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],
                experiment_overrides: Mapping[str, Any], seeds=(0,), traces_dir: Path | None,
-               figures: FigureTable) -> list[Task]:
+               figures: FigureTable, quiet: bool = False) -> list[Task]:
     """One task per experiment, sweep point and seed, in catalogue order.
 
     The trace is kept for the first seed only (the report plots it; the others are measured).
-    Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
+    ``quiet`` (the rig can run quiet): one more task per sweep point, its quiet re-run (H1's
+    limit-cycle check), shared by the point's seeds; without it each seed's task makes its
+    own.  Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
     point makes an experiment invalid, before anything runs.
     """
     tasks = []
@@ -168,13 +266,18 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
             spec = load_experiment(experiment.source, figures=figures, overrides=overrides)
             point_rig = {key[4:]: v for key, v in point.items() if key.startswith("rig.")}
             name = experiment.id if len(points) == 1 else f"{experiment.id}_p{k}"
+            common = dict(experiment_id=experiment.id, source=str(experiment.source), point=k,
+                          point_values=dict(point), experiment_overrides=overrides,
+                          rig_path=str(rig_path or spec.rig_path),
+                          rig_overrides={**rig_overrides, **point_rig}, name=name)
             for n, run_seed in enumerate(seeds):
-                tasks.append(Task(
-                    experiment.id, str(experiment.source), k, dict(point), overrides,
-                    str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
-                    int(spec.seed) + int(run_seed),
-                    None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv"),
-                    int(run_seed), name))
+                trace = None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv")
+                tasks.append(Task(**common, seed=int(spec.seed) + int(run_seed), trace_path=trace,
+                                  run_seed=int(run_seed), quiet_apart=quiet))
+            if quiet:
+                trace = None if traces_dir is None else str(traces_dir / f"{name}.quiet.csv")
+                tasks.append(Task(**common, seed=int(spec.seed) + int(seeds[0]), trace_path=trace,
+                                  run_seed=int(seeds[0]), quiet=True))
     return tasks
 
 
@@ -251,31 +354,55 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
     ``loaded``: what the tasks of the same run share (default: load everything afresh).
     """
     start = time.perf_counter()
-    result = TaskResult(task.experiment_id, task.point, task.run_seed)
+    result = TaskResult(task.experiment_id, task.point, task.run_seed, quiet=task.quiet)
     loaded = _Loaded() if loaded is None else loaded
     try:
         from hilqual import citations
 
         experiment = loaded.experiment(task.source, task.experiment_overrides)
         adapter = loaded.adapter(task.rig_path, task.rig_overrides)
+        result.quiet_apart = task.quiet_apart and bool(getattr(adapter, "runs_quiet", False))
         with citations.collecting() as used:  # the models and metrics that ran say who they follow
             environment = loaded.environment(experiment, adapter.parameters)
-            run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None,
-                                 environment=environment)
+            if task.quiet:
+                _run_quiet(task, experiment, adapter, environment, result)
+            else:
+                _run_record(task, experiment, adapter, environment, result)
         result.citations = list(used)
-        result.metrics, result.health = run.metrics, run.health
-        if task.trace_path is not None:
-            Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-            write_trace(run.trace, task.trace_path)
-            result.trace = task.trace_path
-            for spec in experiment.metrics:
-                written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
-                if written:
-                    result.frequency_responses.append(written)
     except Exception as exc:  # noqa: BLE001 - one experiment's failure must not end the suite
         result.error = failure_text(exc)
     result.wall_s = time.perf_counter() - start
     return result
+
+
+def _run_record(task: Task, experiment, adapter, environment, result: TaskResult) -> None:
+    """A seed's run: metrics and health, the trace and frequency responses when kept."""
+    run = run_experiment(experiment, adapter, seed=task.seed, name=task.name or None,
+                         environment=environment,
+                         quiet="apart" if result.quiet_apart else "run")
+    result.metrics, result.health = run.metrics, run.health
+    if task.trace_path is not None:
+        Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
+        write_trace(run.trace, task.trace_path)
+        result.trace = task.trace_path
+        for spec in experiment.metrics:
+            written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
+            if written:
+                result.frequency_responses.append(written)
+
+
+def _run_quiet(task: Task, experiment, adapter, environment, result: TaskResult) -> None:
+    """A point's quiet re-run: H1's limit-cycle check, and its trace when kept."""
+    run = quiet_run(experiment, adapter, name=task.name or None, environment=environment,
+                    seed=task.seed)
+    if run is None:
+        result.error = f"the rig ({adapter.kind}) cannot run quiet"
+        return
+    result.health = run.health
+    if task.trace_path is not None and run.trace is not None:
+        Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
+        write_trace(run.trace, task.trace_path)
+        result.trace = task.trace_path
 
 
 def write_trace(trace, path: str | Path) -> None:
@@ -306,14 +433,15 @@ def _key(item) -> tuple:
     """What names a task or a linear task (and its result) within one run."""
     if isinstance(item, (LinearTask, LinearResult)):
         return ("linear", item.experiment_id)
-    return (item.experiment_id, item.point, item.run_seed)
+    return (item.experiment_id, item.point, item.run_seed, item.quiet)
 
 
 def _not_finished(task: Task | LinearTask, why: str) -> TaskResult | LinearResult:
     """The error result of a task (or linear task) that a dead worker left without one."""
     if isinstance(task, LinearTask):
         return LinearResult(task.experiment_id, {"error": why})
-    return TaskResult(task.experiment_id, task.point, task.run_seed, error=why)
+    return TaskResult(task.experiment_id, task.point, task.run_seed, error=why,
+                      quiet=task.quiet, quiet_apart=task.quiet_apart)
 
 
 def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None = None) -> list:

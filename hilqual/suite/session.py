@@ -276,7 +276,8 @@ def _plan(options: SessionOptions) -> _Plan:
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds,
-                       traces_dir=run_dir / "traces", figures=figures)
+                       traces_dir=run_dir / "traces", figures=figures,
+                       quiet=adapter.runs_quiet)
     _check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
@@ -347,7 +348,8 @@ def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
     for task in plan.tasks:
         if key[id(task)] in failed:
             result = TaskResult(task.experiment_id, task.point, task.run_seed,
-                                error=failed[key[id(task)]])
+                                error=failed[key[id(task)]], quiet=task.quiet,
+                                quiet_apart=task.quiet_apart)
             _tick(task, result)
             out.append(result)
         else:

@@ -13,10 +13,12 @@ passes at every seed"):
 The combined verdict passes when every seed passes, errs when a seed errs, fails otherwise;
 ``k/n`` says at how many seeds it passed.
 
-**Whole-record health (H1)** is checked on every run.  When it fails, every verdict of that
-experiment at that seed becomes an error naming what failed and when ("unstable: ...",
-"clipped: ...", "saturated: ..."), unless the experiment is ``expected_unfit`` (C1, C2, B5:
-the thesis's own rig failed there): its metrics then describe the failure the thesis saw.
+**Whole-record health (H1)** is checked on every run: on the record, and -- where the rig can
+run quiet -- its limit cycles on the sweep point's quiet re-run, which every seed shares
+(:func:`hilqual.suite.runner.attach_quiet`).  When it fails, every verdict of that experiment
+at that seed becomes an error naming what failed and when ("limit cycle: ...", "oscillating:
+...", "clipped: ...", "saturated: ..."), unless the experiment is ``expected_unfit`` (the
+thesis's own rig failed there): its metrics then describe the failure the thesis saw.
 
 **Provenance**: ``configuration`` (a rig-file value read back: ``rig_parameter`` metrics),
 ``fitted`` (a rig or environment value was chosen with this figure: ``fitted_to`` in the
@@ -36,7 +38,7 @@ from typing import Any, Mapping, Sequence
 
 from hilqual.catalogue.loader import ResolvedCriterion, resolve_criteria
 from hilqual.catalogue.schema import Experiment
-from hilqual.metrics.health import HealthProblem
+from hilqual.metrics.health import DecayCheck, HealthProblem
 from hilqual.qualify.criteria import (
     GreaterThanReference,
     LessThanReference,
@@ -48,7 +50,7 @@ from hilqual.qualify.criteria import (
     evaluate_trend,
 )
 from hilqual.qualify.figures import FigureTable
-from hilqual.suite.runner import TaskResult
+from hilqual.suite.runner import TaskResult, attach_quiet
 from hilqual.units import parse_any_quantity
 
 __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",
@@ -58,8 +60,9 @@ _ORDER = {"pass": 0, "fail": 1, "error": 2}
 #: the figure id of the whole-record health requirement (REQUIREMENTS.md)
 HEALTH_FIGURE = "H1"
 #: what a failed health check turns a verdict into
-HEALTH_LABELS = {"oscillation": "unstable", "saturation": "saturated", "full_scale": "clipped",
-                 "nan": "non-finite", "record": "record too short"}
+HEALTH_LABELS = {"limit_cycle": "limit cycle", "oscillation": "oscillating",
+                 "saturation": "saturated", "full_scale": "clipped", "nan": "non-finite",
+                 "record": "record too short", "quiet": "no quiet re-run"}
 
 
 @dataclass
@@ -103,6 +106,7 @@ class HealthResult:
     reason: str
     problems: list[tuple[int, int, HealthProblem]] = field(default_factory=list)
     runs: list[tuple[int, int, str]] = field(default_factory=list)
+    decay: list[tuple[int, int, DecayCheck]] = field(default_factory=list)
 
     @property
     def counted(self) -> bool:
@@ -119,6 +123,7 @@ class Outcome:
     criteria: list[CriterionResult] = field(default_factory=list)
     health: HealthResult | None = None
     seeds: tuple[int, ...] = (0,)
+    quiet: list[TaskResult] = field(default_factory=list)
 
     def at_seed(self, seed: int) -> list[TaskResult]:
         return sorted((p for p in self.points if p.run_seed == seed), key=lambda p: p.point)
@@ -248,7 +253,7 @@ def _required_outcome(verdict: str, required: bool, unfit: bool, kind: str) -> s
 
 def _health(outcome: Outcome) -> HealthResult:
     unfit = outcome.experiment.expected_unfit is not None
-    problems, runs = [], []
+    problems, runs, decay = [], [], []
     errored = False
     for p in sorted(outcome.points, key=lambda p: (p.run_seed, p.point)):
         if p.health is None:
@@ -257,6 +262,7 @@ def _health(outcome: Outcome) -> HealthResult:
             continue
         runs.append((p.run_seed, p.point, "pass" if p.health.passed else "fail"))
         problems += [(p.run_seed, p.point, problem) for problem in p.health.problems]
+        decay += [(p.run_seed, p.point, check) for check in p.health.decay]
     if errored:
         verdict, reason = "error", outcome.error or "not run"
     elif problems:
@@ -267,7 +273,7 @@ def _health(outcome: Outcome) -> HealthResult:
         result = "xpass" if verdict == "pass" else "xfail"
     else:
         result = verdict
-    return HealthResult(verdict, result, reason, problems, runs)
+    return HealthResult(verdict, result, reason, problems, runs, decay)
 
 
 def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[TaskResult],
@@ -279,10 +285,13 @@ def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[Ta
     ``fitted`` maps an experiment id to {figure: keys chosen with it} (rig and environment).
     """
     seeds = tuple(seeds)
+    quiet = [r for r in results if r.quiet]
+    results = attach_quiet(results)
     outcomes: dict[str, Outcome] = {}
     for exp in experiments:
         points = [r for r in results if r.experiment_id == exp.id]
-        outcomes[exp.id] = Outcome(exp, points, seeds=seeds)
+        outcomes[exp.id] = Outcome(exp, points, seeds=seeds,
+                                   quiet=[r for r in quiet if r.experiment_id == exp.id])
     for outcome in outcomes.values():
         exp = outcome.experiment
         unfit = exp.expected_unfit is not None

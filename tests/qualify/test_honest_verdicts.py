@@ -60,7 +60,7 @@ def test_a_failed_health_check_turns_that_seeds_verdicts_into_errors(chirp, figu
     for figure in ("K3", "S2"):
         c = _criterion(outcome, figure)
         assert c.verdict.verdict == "error" and c.passed_seeds == "2/3"
-        assert "unstable: pressure_a_pa does not decay (t = 4.00-6.00 s)" in c.verdict.reason
+        assert "oscillating: pressure_a_pa does not decay (t = 4.00-6.00 s)" in c.verdict.reason
     assert outcome.health.verdict == "fail" and outcome.health.outcome == "fail"
     assert {f["figure"] for f in gate_failures([outcome])} == {"K3", "H1"}
 
@@ -100,11 +100,13 @@ def test_configuration_criteria_are_rig_values_read_back(figures):
     assert {c.provenance for c in outcome.criteria} == {"configuration"}
 
 
-def test_only_c1_c2_and_b5_are_expected_unfit(figures):
-    """REQUIREMENTS.md: 'Nothing else may carry that key.'"""
+def test_only_c1_c2_b5_and_z3_are_expected_unfit(figures):
+    """REQUIREMENTS.md: where the thesis itself shows the rig failing (C1 and C2, B5, Z3's
+    stair beyond 1400 psi at zero flow), 'Nothing else may carry that key.'"""
     catalogue = load_catalogue(DEFAULT_CATALOGUE, figures=figures)
     unfit = {e.id.split("-")[0] for e in catalogue if e.expected_unfit}
-    assert unfit == {"C1", "C2", "B5"}
+    assert unfit == {"C1", "C2", "B5", "Z3"}
+    assert "1400 psi is about the limit" in catalogue.get("Z3-pressure-hold-zero-flow").expected_unfit
 
 
 def test_seeds_on_the_command_line():

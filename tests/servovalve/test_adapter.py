@@ -38,7 +38,7 @@ def test_the_view_says_what_this_rig_has():
     assert set(view.full_scale) == {"pressure_a_pa", "pressure_b_pa"}
     np.testing.assert_allclose(view.full_scale["pressure_a_pa"][0], psi_to_pa(3000.0))
     assert "flow_servo_a_m3_s" in view.provided and "speed_meas_a_rad_s" not in view.provided
-    assert view.noise_envelope["pressure_a_pa"] > 0
+    assert view.speed_full_scale is None
 
 
 def test_motor_metrics_are_not_provided_and_the_rest_is_measured():
