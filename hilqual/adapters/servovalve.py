@@ -78,6 +78,7 @@ class ServoValveAdapter:
         return RigView(
             name=self.rig.name, torque_limit=None,
             full_scale={c: bench.full_scale[c] for c in SERVO_PRESSURE_SENSORS},
+            pressure_range=bench.pressure_range,
             provided=frozenset(TRACE_COLUMNS) | frozenset(environment))
 
     def quiet(self) -> "ServoValveAdapter":

@@ -15,7 +15,8 @@ def rig_view(adapter) -> RigView:
     The twin: :func:`hilqual.qualify.rigview.twin_view` of its rig file.  An FMU or recorded
     runs: the torque limit of the harness-side rig file (``adapter.parameters``), the
     pressure full scales the adapter states (:meth:`sensor_full_scale`, with that rig file's
-    A/D quantum as tolerance), the speed word's full scale of that rig file, and no rig file (its physics is not the
+    A/D quantum as tolerance), the speed word's full scale and the transducers' range of that
+    rig file (H1's floors), and no rig file (its physics is not the
     rig file's); an FMU's ``provided`` columns are its outputs and what the harness writes (``time_s``,
     ``valve_cmd_v``, the references and the ``env_*`` signals).  The servo-valve rig says
     its own (:meth:`hilqual.adapters.servovalve.ServoValveAdapter.view`).
@@ -35,4 +36,4 @@ def rig_view(adapter) -> RigView:
         provided = frozenset(adapter.rig.outputs) | frozenset(HARNESS_COLUMNS) | frozenset(environment)
     return RigView(name=adapter.describe()["name"], torque_limit=parameters["amplifier.torque_limit"],
                    full_scale=full_scale, speed_full_scale=parameters["motor.nominal_speed"],
-                   provided=provided)
+                   pressure_range=parameters["sensors.pressure_full_scale"], provided=provided)

@@ -117,11 +117,13 @@ def _run_points(experiment, source, figures, rig, overrides, context, perturbed)
         spec = load_experiment(source, figures=figures, overrides=merged) if merged else experiment
         point_rig = {key[4:]: v for key, v in point.items() if key.startswith("rig.")}
         run_rig = rig if not point_rig else perturbed(point_rig)
+        quiet = "run"  # the point's quiet re-run, made at its first seed and shared
         for seed in context.seeds:
             result = TaskResult(experiment.id, k, seed)
             try:
                 run = run_experiment(spec, run_rig, seed=int(spec.seed) + seed,
-                                     tables=context.tables)
+                                     tables=context.tables, quiet=quiet)
+                quiet = run.quiet if run.quiet is not None else quiet
                 result.metrics, result.health = run.metrics, run.health
             except (HilqualError, ArithmeticError, LookupError, RuntimeError, ValueError) as exc:
                 # one odd candidate must not end the search: it scores as errors

@@ -55,6 +55,7 @@ __all__ = [
     "QUIET_FLOOR_SPEED_RAD_S",
     "RECORD_SHARE_WITH_QUIET",
     "RECORD_SHARE_ALONE",
+    "CHECK_LABELS",
 ]
 
 #: the last window's envelope must be below this share of the window before it (H1)
@@ -69,6 +70,12 @@ RECORD_SHARE_WITH_QUIET = 0.03
 #: without a quiet re-run, the floor is this share of the full scale: the real rig's noise,
 #: "less than 1% of maximum signal level" (p. 24; H1)
 RECORD_SHARE_ALONE = 0.01
+
+
+#: a reader's word for each check's failure (a ``limit_cycle`` is found only on a quiet re-run)
+CHECK_LABELS = {"limit_cycle": "limit cycle", "oscillation": "oscillating",
+                "saturation": "saturated", "full_scale": "clipped", "nan": "non-finite",
+                "record": "record too short", "quiet": "no quiet re-run"}
 
 
 @dataclass(frozen=True)

@@ -49,10 +49,11 @@ def _display() -> dict[str, tuple[float, str]]:
 
 
 def _full_scale(column: str, rig: RigView) -> float:
-    """The full-scale reading of a checked column [SI] (0 when the rig does not say)."""
+    """The full-scale reading of a checked column [SI]: the rig's own, else the range of its
+    transducers (0 when the rig says neither)."""
     if column in SPEED_SENSOR_COLUMNS:
         return rig.speed_full_scale or 0.0
-    return rig.full_scale.get(column, (0.0, 0.0))[0]
+    return rig.full_scale.get(column, (rig.pressure_range or 0.0, 0.0))[0]
 
 
 def experiment_health(experiment: Experiment, trace, rig: RigView, *,

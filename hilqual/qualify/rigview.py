@@ -40,6 +40,9 @@ class RigView:
         ``full scale - tolerance`` is at full scale.
     speed_full_scale : float or None
         Full-scale reading of the motor speeds [rad/s] (the amplifier's speed word).
+    pressure_range : float or None
+        The pressure transducers' range [Pa]: H1's floors read it for a column whose
+        ``full_scale`` the rig does not state (an FMU, recorded runs).
     rig : RigParameters or None
         The twin's rig (None for other rigs).
     provided : frozenset of str or None
@@ -50,6 +53,7 @@ class RigView:
     torque_limit: float | None
     full_scale: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     speed_full_scale: float | None = None
+    pressure_range: float | None = None
     rig: Any = None
     provided: frozenset | None = None
 
@@ -71,4 +75,5 @@ def twin_view(rig) -> RigView:
     full = (sensors["pressure_full_scale"], sensors["adc_resolution"])
     return RigView(name=rig.name, torque_limit=rig["amplifier.torque_limit"],
                    full_scale={c: full for c in PRESSURE_SENSOR_COLUMNS},
-                   speed_full_scale=rig["motor.nominal_speed"], rig=rig)
+                   speed_full_scale=rig["motor.nominal_speed"],
+                   pressure_range=sensors["pressure_full_scale"], rig=rig)

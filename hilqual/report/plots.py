@@ -266,11 +266,19 @@ def _settling_bands(ax, t, ref_d, color, band: float) -> None:
                         label=f"±{100 * band:g} % settling band" if k == 0 else None)
 
 
-def _draw_signals(ax, t, frame, group, marks: StepMarks) -> None:
+#: the quiet re-run drawn over the record: a thin dark line
+QUIET_STYLE = {"color": "#222222", "lw": 0.6, "alpha": 0.9}
+
+
+def _draw_signals(ax, t, frame, group, marks: StepMarks, quiet=None) -> None:
     marked = False
     for port, ref_col, ach_col in group:
         ax.plot(*envelope(t, display_signal(ach_col, frame[ach_col].to_numpy(float))),
                 color=COLORS[port], label=signal_label(ach_col))
+        if quiet is not None and ach_col in quiet.columns:
+            ax.plot(*envelope(quiet["time_s"].to_numpy(float),
+                              display_signal(ach_col, quiet[ach_col].to_numpy(float))),
+                    **QUIET_STYLE, label="quiet re-run" if port == group[0][0] else None)
         if not ref_col:
             continue
         ref_d = display_signal(ref_col, frame[ref_col].to_numpy(float))
@@ -286,10 +294,11 @@ def _draw_signals(ax, t, frame, group, marks: StepMarks) -> None:
 
 
 def time_trace(frame: pd.DataFrame, exp_id: str, marks: StepMarks | None = None,
-               health_spans=()) -> Plot:
+               health_spans=(), quiet: pd.DataFrame | None = None) -> Plot:
     """Reference and achieved signals, then the commands, one panel per quantity.
 
     ``health_spans``: ``(t_start [s], t_end [s], label)`` of the health problems, shaded.
+    ``quiet``: the quiet re-run's trace (H1), its achieved signals drawn thin over the record's.
     """
     marks = marks or StepMarks()
     signals = controlled_signals(frame)
@@ -301,7 +310,7 @@ def time_trace(frame: pd.DataFrame, exp_id: str, marks: StepMarks | None = None,
         axes = fig.subplots(n, 1, sharex=True, squeeze=False,
                             gridspec_kw=margins(fig, rows=n))[:, 0]
         for ax, (label, group) in zip(axes, panels):
-            _draw_signals(ax, t, frame, group, marks)
+            _draw_signals(ax, t, frame, group, marks, quiet)
             ax.set_ylabel(label)
         for ax, (label, columns) in zip(axes[len(panels):], commands):
             for col in columns:
@@ -316,11 +325,11 @@ def time_trace(frame: pd.DataFrame, exp_id: str, marks: StepMarks | None = None,
                           f"{exp_id}: measured signals")
         axes[-1].set_xlabel("time [s]")
 
-    return Plot(f"{exp_id}-trace", "Time traces", _trace_caption(marks, health_spans), draw,
-                0.75 + 1.6 * n)
+    return Plot(f"{exp_id}-trace", "Time traces",
+                _trace_caption(marks, health_spans, quiet is not None), draw, 0.75 + 1.6 * n)
 
 
-def _trace_caption(marks: StepMarks, health_spans) -> str:
+def _trace_caption(marks: StepMarks, health_spans, quiet: bool = False) -> str:
     text = ("Dashed: the reference the controller was given; solid: the achieved (measured) "
             "signal; speeds in normalized units (1 = 3000 rpm).")
     if marks.band is not None:
@@ -330,6 +339,11 @@ def _trace_caption(marks: StepMarks, health_spans) -> str:
         text += " Dotted: the step plus the settling time the metric measured."
     if marks.note:
         text += " " + marks.note
+    if quiet:
+        text += (" Thin dark line: the quiet re-run (sensor noise, quantisation and gear ripple "
+                 "off, the same controller tables): what is left is the loop's own motion, on "
+                 "which H1's limit-cycle check is made; the rest of the record is noise and "
+                 "forced ripple.")
     if health_spans:
         text += " Red shading: the time ranges of the health problems (H1) listed above."
     return text

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from hilqual.errors import HilqualError, InputError
+from hilqual.metrics.health import CHECK_LABELS
 from hilqual.qualify.features import first_number
 from hilqual.qualify.text import format_value
 from hilqual.report import plots, series
@@ -17,7 +18,8 @@ from hilqual.report.run import RunData, finite, inside, read_frequency_response,
 from hilqual.report.verdicts import DASH, OUTCOME_LABELS, criterion_row, text_or_dash
 from hilqual.units import parse_quantity
 
-__all__ = ["anchor", "experiment_section", "sweep_points", "sweep_groups", "load_frame"]
+__all__ = ["anchor", "experiment_section", "sweep_points", "sweep_groups", "load_frame",
+           "load_quiet_frame"]
 
 #: default settling band of a step metric [fraction of the step] (results.json schema 2)
 DEFAULT_BAND = 0.02
@@ -38,6 +40,20 @@ def load_frame(run: RunData, exp: dict):
         return read_trace_columns(path, plots.TRACE_COLUMNS_USED), ""
     except HilqualError as exc:
         return None, str(exc)
+
+
+def load_quiet_frame(run: RunData, exp: dict):
+    """The quiet re-run's trace of an experiment's first sweep point (H1's limit-cycle
+    check read it), or None when the run has none or it cannot be read."""
+    health = exp.get("health") if isinstance(exp.get("health"), dict) else {}
+    traces = health.get("quiet_traces") or []
+    path = inside(run.run_dir, traces[0]) if traces and isinstance(traces[0], str) else None
+    if path is None:
+        return None
+    try:
+        return read_trace_columns(path, plots.TRACE_COLUMNS_USED)
+    except HilqualError:
+        return None
 
 
 def _seconds(text) -> float | None:
@@ -89,8 +105,9 @@ def _health(exp: dict, first_seed) -> dict:
         on_trace = p.get("point") in (None, 0) and (first_seed is None or
                                                     p.get("seed") in (None, first_seed))
         if on_trace and finite(t0):
+            check = str(p.get("check", "problem"))
             spans.append((float(t0), float(t1) if finite(t1) else float(t0),
-                          f"health: {p.get('check', 'problem')}"))
+                          f"health: {CHECK_LABELS.get(check, check)}"))
     seeds = [s for s in health.get("seeds") or [] if isinstance(s, dict)]
     healthy = sum(s.get("verdict") == "pass" for s in seeds)
     return {"recorded": True, "verdict": text_or_dash(health.get("verdict")),
@@ -121,7 +138,8 @@ def _problem_rows(problems) -> list[dict]:
         if not isinstance(p, dict):
             continue
         t0, t1 = p.get("t_start_s"), p.get("t_end_s")
-        row = {"check": text_or_dash(p.get("check")), "signal": text_or_dash(p.get("signal")),
+        check = text_or_dash(p.get("check"))
+        row = {"check": CHECK_LABELS.get(check, check), "signal": text_or_dash(p.get("signal")),
                "range": f"{format_value(t0, 's')} … {format_value(t1, 's')}",
                "point": text_or_dash(p.get("point")), "reason": str(p.get("reason") or "")}
         key = (row["check"], row["signal"], row["point"], row["range"])
@@ -195,7 +213,8 @@ def _figure_info(figure_table, figure_id: str) -> dict:
 
 def _plots(run: RunData, exp: dict, frame, health: dict) -> tuple[list, str]:
     try:
-        out = [plots.time_trace(frame, exp["id"], step_marks(exp), health["spans"])] \
+        out = [plots.time_trace(frame, exp["id"], step_marks(exp), health["spans"],
+                                quiet=load_quiet_frame(run, exp))] \
             if frame is not None and not frame.empty else []
     except Exception as exc:  # noqa: BLE001 - one bad trace must not stop the report
         return [], f"plots not drawn: {type(exc).__name__}: {exc}"

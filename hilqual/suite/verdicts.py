@@ -38,7 +38,7 @@ from typing import Any, Mapping, Sequence
 
 from hilqual.catalogue.loader import ResolvedCriterion, resolve_criteria
 from hilqual.catalogue.schema import Experiment
-from hilqual.metrics.health import DecayCheck, HealthProblem
+from hilqual.metrics.health import CHECK_LABELS, DecayCheck, HealthProblem
 from hilqual.qualify.criteria import (
     GreaterThanReference,
     LessThanReference,
@@ -60,9 +60,7 @@ _ORDER = {"pass": 0, "fail": 1, "error": 2}
 #: the figure id of the whole-record health requirement (REQUIREMENTS.md)
 HEALTH_FIGURE = "H1"
 #: what a failed health check turns a verdict into
-HEALTH_LABELS = {"limit_cycle": "limit cycle", "oscillation": "oscillating",
-                 "saturation": "saturated", "full_scale": "clipped", "nan": "non-finite",
-                 "record": "record too short", "quiet": "no quiet re-run"}
+HEALTH_LABELS = CHECK_LABELS
 
 
 @dataclass

@@ -71,3 +71,14 @@ def test_the_catalogue_runs_unchanged_with_rig(tmp_path, capsys):
     keys = {c["key"] for c in document["citations"]}
     assert {"Ramden1998", "Thayer1965"} <= keys
     assert (out / "traces" / "P4-pressure-chirp-flow.csv").is_file()
+
+
+def test_the_servo_valve_rig_runs_quiet():
+    """H1's quiet re-run: the bench's sensor noise and quantisation and the flow meters'
+    noise off, every other value the rig's own."""
+    adapter = make_adapter("servo-valve-ramden")
+    quiet = adapter.quiet()
+    assert adapter.runs_quiet and quiet.runs_quiet
+    assert quiet.rig["flow_meter.noise"] == 0.0 and quiet.rig["sensors.pressure_noise"] == 0.0
+    assert quiet.rig["servo_valve.natural_frequency"] == adapter.rig["servo_valve.natural_frequency"]
+    assert 0 < quiet.rig["sensors.adc_resolution"] < adapter.rig["sensors.adc_resolution"]
