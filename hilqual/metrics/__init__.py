@@ -17,7 +17,7 @@ Control effort
 Oscillation
     oscillation_metrics, OscillationMetrics
 Noise
-    noise_share, NoiseMetrics
+    noise_share, sensor_noise, NoiseMetrics, SensorNoiseMetrics
 Tracking and comparison
     tracking_error, recovery_time, compare_traces, common_time_base, estimate_shift,
     funnel_check, TrackingMetrics, ComparisonMetrics, FunnelResult
@@ -44,7 +44,7 @@ from hilqual.metrics.frequency import (
 )
 from hilqual.metrics.health import HealthMetrics, HealthProblem, record_health
 from hilqual.metrics.levels import MetricUndefined
-from hilqual.metrics.noise import NoiseMetrics, noise_share
+from hilqual.metrics.noise import NoiseMetrics, SensorNoiseMetrics, noise_share, sensor_noise
 from hilqual.metrics.oscillation import OscillationMetrics, oscillation_metrics
 from hilqual.metrics.step import StepMetrics, detect_step_time, step_metrics
 from hilqual.metrics.tracking import (
@@ -86,6 +86,8 @@ __all__ = [
     "OscillationMetrics",
     # noise
     "noise_share",
+    "sensor_noise",
+    "SensorNoiseMetrics",
     "NoiseMetrics",
     # tracking
     "tracking_error",

@@ -36,6 +36,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from hilqual.metrics._common import MetricResult
+from hilqual.metrics.noise import detrended_peak_to_peak
 
 __all__ = [
     "HealthProblem",
@@ -159,18 +160,13 @@ class HealthMetrics(MetricResult):
 
 def envelope(t: np.ndarray, y: np.ndarray) -> float:
     """Half the peak-to-peak of ``y`` after removing its least-squares line in ``t``
-    [unit of y] (0 for fewer than 3 samples).
+    [unit of y] (:func:`hilqual.metrics.noise.detrended_peak_to_peak`; 0 for fewer than 3
+    samples).
 
     A sinusoid of amplitude ``A`` and a period shorter than the window has an envelope of
     about ``A``; a ramp has none.
     """
-    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
-    if y.size < 3:
-        return 0.0
-    tc = t - t.mean()
-    slope = float(np.dot(tc, y - y.mean()) / np.dot(tc, tc))
-    residual = y - slope * tc
-    return 0.5 * float(residual.max() - residual.min())
+    return 0.5 * detrended_peak_to_peak(t, y)
 
 
 def _shown(value: float, display: tuple[float, str] | None) -> str:

@@ -38,6 +38,7 @@ from hilqual.metrics import (
     chirp_metrics,
     effort_at_frequency,
     noise_share,
+    sensor_noise,
     oscillation_metrics,
     recovery_time,
     step_metrics,
@@ -233,6 +234,22 @@ def _noise(spec: MetricSpec, ctx: _Context) -> float:
     return float(result.share_pct)
 
 
+def _spectrum(spec: MetricSpec, ctx: _Context) -> float:
+    opts = spec.typed_options
+    full = opts.full_scale
+    if full is None:
+        full = ctx.rig.full_scale.get(spec.output, (ctx.rig.pressure_range, 0.0))[0]
+    if not full:
+        raise _Missing(f"the full scale of {spec.output} is not known: give options.full_scale")
+    result = sensor_noise(ctx.t, ctx.column(spec.output), full, window=spec.window,
+                          min_line_hz=opts.min_line)
+    value = {"peak_to_peak_share_pct": result.share_fs_pct, "line_low_hz": result.line_low_hz,
+             "line_high_hz": result.line_high_hz}[opts.statistic]
+    if not np.isfinite(value):
+        raise _Missing(f"fewer than two spectral lines at or above {opts.min_line:g} Hz")
+    return float(value)
+
+
 def _tracking_one(spec: MetricSpec, ctx: _Context, desired: str, achieved: str) -> float:
     opts = spec.typed_options
     sel = ctx.mask(spec.window)
@@ -420,7 +437,7 @@ def _emulation(spec: MetricSpec, ctx: _Context) -> float:
 
 KIND_FUNCTIONS: dict[str, Callable[[MetricSpec, _Context], Any]] = {
     "step": _step, "chirp": _chirp, "effort": _effort, "delay": _delay, "noise": _noise,
-    "tracking": _tracking, "peak": _peak, "min": _min, "mean": _mean, "slope": _slope,
+    "spectrum": _spectrum, "tracking": _tracking, "peak": _peak, "min": _min, "mean": _mean, "slope": _slope,
     "steady_state": _steady_state, "oscillation": _oscillation,
     "rig_parameter": _rig_parameter, "compare_reference": _compare_reference,
     "emulation": _emulation,

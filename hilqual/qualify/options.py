@@ -140,6 +140,18 @@ class NoiseOptions(MetricOptions):
     detrend: Literal["constant", "linear"] = "constant"
 
 
+class SpectrumOptions(MetricOptions):
+    """A sensor's reading at a steady hold (:func:`hilqual.metrics.sensor_noise`):
+    ``statistic`` = its peak-to-peak share of ``full_scale`` (default the sensor's own) or the
+    frequency of the lower / higher of its two strongest spectral lines at or above
+    ``min_line``."""
+
+    statistic: Literal["peak_to_peak_share_pct", "line_low_hz", "line_high_hz"] = \
+        "peak_to_peak_share_pct"
+    full_scale: Quantity | None = None
+    min_line: Quantity = 10.0
+
+
 class TrackingOptions(MetricOptions):
     """``statistic`` of ``output - input`` over the window; ``pairs`` = more [input, output]
     column pairs, the worst pair is kept (a requirement over both motors)."""
@@ -262,7 +274,8 @@ class EmulationOptions(MetricOptions):
 #: metric kind -> its options model
 OPTION_MODELS: dict[str, type[MetricOptions]] = {
     "step": StepOptions, "chirp": ChirpOptions, "effort": EffortOptions, "delay": DelayOptions,
-    "noise": NoiseOptions, "tracking": TrackingOptions, "peak": PeakOptions,
+    "noise": NoiseOptions, "spectrum": SpectrumOptions, "tracking": TrackingOptions,
+    "peak": PeakOptions,
     "min": MinOptions, "mean": MeanOptions, "slope": SlopeOptions,
     "steady_state": SteadyStateOptions, "oscillation": OscillationOptions,
     "rig_parameter": RigParameterOptions, "compare_reference": CompareReferenceOptions,
