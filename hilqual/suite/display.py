@@ -72,7 +72,7 @@ class Progress:
             return
         state = "error" if result.error else "done"
         label = task.experiment_id + (f" [point {task.point}]" if task.point_values else "")
-        label += f" seed {task.run_seed}"
+        label += " quiet re-run" if getattr(task, "quiet", False) else f" seed {task.run_seed}"
         if self._bar is not None:
             self._bar.update(self._task, total=total, completed=done,
                              description=f"{label} {state}")

@@ -27,9 +27,9 @@ import json
 import math
 import time
 import uuid
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -37,15 +37,16 @@ from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
 from hilqual.fileio import atomic_file, write_atomic
-from hilqual.metrics.health import HealthMetrics, HealthProblem, with_quiet
+from hilqual.metrics.health import HealthMetrics, with_quiet
 from hilqual.qualify.figures import FigureTable, load_figures
-from hilqual.qualify.health import experiment_health, quiet_health
+from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
 from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
 from hilqual.executors import forget_run, per_run
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
+from hilqual.suite.quiet import QuietRun, adapter_of, attach_quiet, quiet_run
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "QuietRun", "run_experiment", "quiet_run",
            "attach_quiet", "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256",
@@ -103,15 +104,6 @@ class TaskResult:
 
 
 @dataclass(frozen=True)
-class QuietRun:
-    """The quiet re-run of an experiment on a rig (:func:`quiet_run`): its trace (None when it
-    could not be made) and H1's limit-cycle check on it."""
-
-    trace: Any
-    health: HealthMetrics
-
-
-@dataclass(frozen=True)
 class ExperimentRun:
     """One run of an experiment: its trace, metrics and whole-record health (H1, with the
     quiet re-run's limit-cycle check where the rig can run quiet: ``quiet``)."""
@@ -144,37 +136,6 @@ def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
     return rig
 
 
-def _adapter_of(rig, tables=None):
-    from hilqual.adapters import TwinAdapter
-
-    return rig if hasattr(rig, "kind") else TwinAdapter(rig, tables)
-
-
-def quiet_run(experiment: Experiment, rig, *, tables=None, name: str | None = None,
-              environment=None, seed: int | None = None) -> QuietRun | None:
-    """The quiet re-run of ``experiment`` (noise, quantisation and gear ripple off, the rig's
-    own controller tables) and H1's limit-cycle check on it; None when the rig cannot run
-    quiet (:meth:`hilqual.adapters.RigAdapter.quiet`).
-
-    A re-run that fails (diverges, or the rig raises) is a ``quiet`` health problem saying
-    why: the limit cycles of the record cannot be judged.  ``seed``: the noise seed (default
-    the experiment's own; a quiet run draws nothing from it).
-    """
-    adapter = _adapter_of(rig, tables)
-    if not getattr(adapter, "runs_quiet", False):
-        return None
-    try:
-        quiet = adapter.quiet()
-        scenario = build_scenario(experiment, quiet.parameters, environment=environment)
-        trace = quiet.run(name or experiment.id, scenario,
-                          int(experiment.seed) if seed is None else seed)
-    except Exception as exc:  # noqa: BLE001 - reported as H1's problem, the record stands
-        problem = HealthProblem("quiet", "quiet re-run", f"could not be made: "
-                                f"{failure_text(exc)}", 0.0, float(experiment.duration))
-        return QuietRun(None, HealthMetrics(False, (problem,)))
-    return QuietRun(trace, quiet_health(experiment, trace))
-
-
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
                    view: RigView | None = None, name: str | None = None,
                    environment=None, quiet: QuietRun | str | None = "run") -> ExperimentRun:
@@ -204,7 +165,7 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     """
     from hilqual.adapters import rig_view
 
-    adapter = _adapter_of(rig, tables)
+    adapter = adapter_of(rig, tables)
     view = rig_view(adapter) if view is None else view
     scenario = build_scenario(experiment, adapter.parameters, environment=environment)
     trace = adapter.run(name or experiment.id, scenario, seed)
@@ -218,32 +179,6 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     if isinstance(quiet, QuietRun):
         health = with_quiet(health, quiet.health)
     return ExperimentRun(trace, metrics, health, quiet if isinstance(quiet, QuietRun) else None)
-
-
-def attach_quiet(results: Sequence[TaskResult]) -> list[TaskResult]:
-    """Each seed's result whose record waits for its point's quiet re-run (``quiet_apart``),
-    its health completed with that run's limit-cycle check
-    (:func:`hilqual.metrics.health.with_quiet`); the quiet results themselves left out.
-
-    A seed's result without its quiet re-run (the quiet task did not end) fails H1 with a
-    ``quiet`` problem: its limit cycles cannot be judged.
-    """
-    quiet = {(r.experiment_id, r.point): r for r in results if r.quiet}
-    out = []
-    for r in results:
-        if r.quiet:
-            continue
-        if r.quiet_apart and r.health is not None:
-            q = quiet.get((r.experiment_id, r.point))
-            if q is not None and q.health is not None:
-                r = replace(r, health=with_quiet(r.health, q.health))
-            else:
-                why = (q.error if q is not None and q.error else "it did not run")
-                problem = HealthProblem("quiet", "quiet re-run", f"could not be made: {why}",
-                                        0.0, 0.0)
-                r = replace(r, health=with_quiet(r.health, HealthMetrics(False, (problem,))))
-        out.append(r)
-    return out
 
 
 def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],

@@ -275,9 +275,8 @@ def _plan(options: SessionOptions) -> _Plan:
     run_id = _run_id()
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
-                       experiment_overrides=exp_overrides, seeds=seeds,
-                       traces_dir=run_dir / "traces", figures=figures,
-                       quiet=adapter.runs_quiet)
+                       experiment_overrides=exp_overrides, seeds=seeds, traces_dir=run_dir / "traces",
+                       figures=figures, quiet=adapter.runs_quiet)
     _check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)

@@ -15,7 +15,7 @@ The combined verdict passes when every seed passes, errs when a seed errs, fails
 
 **Whole-record health (H1)** is checked on every run: on the record, and -- where the rig can
 run quiet -- its limit cycles on the sweep point's quiet re-run, which every seed shares
-(:func:`hilqual.suite.runner.attach_quiet`).  When it fails, every verdict of that experiment
+(:func:`hilqual.suite.quiet.attach_quiet`).  When it fails, every verdict of that experiment
 at that seed becomes an error naming what failed and when ("limit cycle: ...", "oscillating:
 ...", "clipped: ...", "saturated: ..."), unless the experiment is ``expected_unfit`` (the
 thesis's own rig failed there): its metrics then describe the failure the thesis saw.
@@ -50,7 +50,8 @@ from hilqual.qualify.criteria import (
     evaluate_trend,
 )
 from hilqual.qualify.figures import FigureTable
-from hilqual.suite.runner import TaskResult, attach_quiet
+from hilqual.suite.quiet import attach_quiet
+from hilqual.suite.runner import TaskResult
 from hilqual.units import parse_any_quantity
 
 __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",

@@ -115,10 +115,15 @@ def test_a_point_deep_inside_each_region(regions):
     # the servo-valve rig's region: a moderate oil-column mode at a small steady flow
     inside = _point(summary, 5.0, 2.0)
     assert inside["rigs"][servo]["qualifies"] and inside["better"]["qualifies"] == servo
-    # the motor rig never passes H1 here (its speeds and rod pressure keep oscillating after
-    # the last change), though its tracking meets Q2's limit
-    assert not inside["rigs"][motor]["qualifies"] and inside["rigs"][motor]["health"] == "fail"
-    assert inside["rigs"][motor]["tracking"]
+    # the motor rig qualifies here too (H1 on its quiet re-run: no limit cycle), with a
+    # larger tracking error, so the servo-valve rig is the better choice
+    assert inside["rigs"][motor]["qualifies"] and inside["rigs"][motor]["health"] == "pass"
+    assert inside["rigs"][servo]["tracking_nrmse_pct"] < inside["rigs"][motor]["tracking_nrmse_pct"]
+    # at a mode above the motor rig's 12 Hz speed bandwidth and a small flow, only the
+    # servo-valve rig qualifies: the motor rig's loop limit-cycles (its quiet re-run)
+    above = _point(summary, 17.0, 2.0)
+    assert above["better"]["qualifies"] == servo and above["rigs"][motor]["health"] == "fail"
+    assert any("limit_cycle" in reason for reason in above["rigs"][motor]["reasons"])
     # beyond both rigs' bandwidth: a 50 Hz mode
     fast = _point(summary, 50.0, 0.0)
     assert fast["better"]["qualifies"] == NEITHER

@@ -29,32 +29,31 @@ def b1_runs():
 
 
 def test_b1_port_pressures_decay_after_valve_neutral(b1_runs):
-    """H1 check 1 (decaying oscillation) holds on both port pressures, and check 2 (torque at
-    its limit at most 10 % of the record) on both torques, at every seed.
-
-    Not asserted: H1 on the amplifier-reported speeds.  Motor A creeps at about -0.4 rad/s to
-    pump back the leakage of the 660 psi it holds, and the tooth-mesh leakage ripple and the
-    noise move that creep by about 0.2 rad/s (envelope), ten quanta of the speed word that H1
-    takes as the sensor's noise; the last second is 0.6x the one before (H1 needs 0.5x).  The
-    same holds in the 2 s hold before the valve moves (docs/ENVIRONMENTS.md sec. 5, item 2).
-    """
+    """H1 check 1 (no limit cycle, on the quiet re-run; the record within 3 % of full scale)
+    holds on both port pressures and both speeds, and check 2 (torque at its limit at most
+    10 % of the record) on both torques, at every seed.  Motor A creeps at about -0.4 rad/s to
+    pump back the leakage of the 660 psi it holds; in the noisy record the tooth-mesh leakage
+    ripple and the noise move that creep by about 0.2 rad/s, which the quiet re-run shows to be
+    no limit cycle (docs/ENVIRONMENTS.md sec. 5, item 2)."""
     _, runs = b1_runs
-    for run in runs:  # run.health: hilqual.qualify.health.experiment_health of the run
+    for run in runs:  # run.health: the record's H1 with its quiet re-run's limit-cycle check
+        assert run.quiet is not None
         bad = [p for p in run.health.problems
-               if (p.check == "oscillation" and p.signal in PORT_PRESSURES) or p.check == "saturation"]
+               if p.check in ("limit_cycle", "oscillation", "saturation")]
         assert bad == [], [p.reason for p in bad]
 
 
 def test_b1_holds_the_boom_after_valve_neutral(b1_runs):
     """The last second: the rod pressure holds the boom (about 660 psi at 0.23 rad) within a
     few psi and the boom is still.  The cycle had a 1500 psi envelope and 0.03 m/s; the bounds
-    (25 psi, the H1 pressure-noise envelope; 1 mm/s) are far below it and above the noise-driven
+    (25 psi, the sensor-noise envelope H1's first version used; 1 mm/s) are far below it and above the noise-driven
     creep that is left (about 4 psi and 0.1 mm/s)."""
     _, runs = b1_runs
     for run in runs:
         tr = run.trace
-        last = tr["time_s"].to_numpy() > tr["time_s"].iloc[-1] - 1.0
-        assert envelope(tr["pressure_true_a_pa"].to_numpy()[last]) < 25 * PSI_PA
-        assert envelope(tr["env_velocity_m_s"].to_numpy()[last]) < 1e-3
+        t = tr["time_s"].to_numpy()
+        last = t > t[-1] - 1.0
+        assert envelope(t[last], tr["pressure_true_a_pa"].to_numpy()[last]) < 25 * PSI_PA
+        assert envelope(t[last], tr["env_velocity_m_s"].to_numpy()[last]) < 1e-3
         np.testing.assert_allclose(tr["pressure_true_a_pa"].to_numpy()[last].mean(), 660 * PSI_PA,
                                    rtol=0.05)  # 5 %: the holding pressure of the boom's weight

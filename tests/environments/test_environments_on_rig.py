@@ -10,7 +10,8 @@ import pytest
 
 from hilqual.environments.dispatch import make_environment_on_rig
 from hilqual.metrics import oscillation_metrics
-from hilqual.rig import PortSetup, Scenario, simulate
+from hilqual.rig import PortSetup, Scenario, calibrated_tables, simulate
+from hilqual.rig.twin import quiet_rig
 from hilqual.units import PSI_PA
 
 PSI = PSI_PA  # [Pa]
@@ -20,9 +21,10 @@ def environment(rig, name, **config):
     return make_environment_on_rig(name, config, rig)
 
 
-def run(rig, env, valve, duration):
+def run(rig, env, valve, duration, tables=None):
     both = dict(port_a=PortSetup("environment"), port_b=PortSetup("environment"))
-    return simulate(rig, Scenario(duration, valve_command=valve, environment=env, **both))
+    return simulate(rig, Scenario(duration, valve_command=valve, environment=env, **both),
+                    tables=tables)
 
 
 def cylinder_valve(n):
@@ -43,6 +45,19 @@ def cylinder_runs(rig):
         "C5": ("infinite_cylinder_pressure_to_flow", {"viscous_friction": "-2700 lbf/normalized"}),
     }
     return {key: run(rig, environment(rig, name, **cfg), valve, 10.0) for key, (name, cfg) in cases.items()}
+
+
+@pytest.fixture(scope="module")
+def quiet_cylinder_runs(rig):
+    """C3-C5 on the twin run quiet (noise, quantisation and gear ripple off, the nominal rig's
+    tables): the rod pressure's decay is the loop's and the virtual mass's alone, which a
+    property of their dynamics reads without a noise realisation's stray extrema."""
+    quiet, tables = quiet_rig(rig), calibrated_tables(rig)
+    valve = cylinder_valve(10000)
+    cases = {"C3": {}, "C4": {"mass": "1000 lbf*s/normalized"},
+             "C5": {"viscous_friction": "-2700 lbf/normalized"}}
+    return {key: run(quiet, environment(quiet, "infinite_cylinder_pressure_to_flow", **cfg),
+                     valve, 10.0, tables) for key, cfg in cases.items()}
 
 
 def torque_noise_share(trace, port="a", window=slice(3000, 4000)):
@@ -112,12 +127,13 @@ def rod_oscillation(trace):
     return oscillation_metrics(trace["time_s"].to_numpy()[window], trace["pressure_a_pa"].to_numpy()[window])
 
 
-def test_lighter_mass_oscillates_faster(cylinder_runs):
+def test_lighter_mass_oscillates_faster(quiet_cylinder_runs):
     """C4 vs C3 (Fig. 49): 'the natural frequency of the system has increased'."""
-    assert rod_oscillation(cylinder_runs["C4"]).frequency_hz > 2 * rod_oscillation(cylinder_runs["C3"]).frequency_hz
+    runs = quiet_cylinder_runs
+    assert rod_oscillation(runs["C4"]).frequency_hz > 2 * rod_oscillation(runs["C3"]).frequency_hz
 
 
-def test_negative_friction_decays_slower(cylinder_runs):
+def test_negative_friction_decays_slower(quiet_cylinder_runs):
     """C5 vs C3 (Fig. 50): negative virtual friction cancels part of the valve's damping.
 
     Slower in time, as the catalogue's C5 row measures it (decay_time_s): the damping ratios
@@ -127,7 +143,8 @@ def test_negative_friction_decays_slower(cylinder_runs):
     def decay_time_s(o):  # 1 / (zeta * w_n), as hilqual.qualify.measure computes the row
         return 1.0 / (o.damping_ratio * 2.0 * np.pi * o.natural_frequency_hz)
 
-    c3, c5 = rod_oscillation(cylinder_runs["C3"]), rod_oscillation(cylinder_runs["C5"])
+    c3 = rod_oscillation(quiet_cylinder_runs["C3"])
+    c5 = rod_oscillation(quiet_cylinder_runs["C5"])
     assert decay_time_s(c5) > decay_time_s(c3)
 
 

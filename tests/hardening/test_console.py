@@ -28,7 +28,8 @@ def test_default_output_has_stages_table_gate_and_the_paths_written(cli):
     code, out, err = cli(*S3, "--no-report", "--out", "run")
     assert code == 0
     assert "preparing gatech-2005.toml: compiling the engine and calibrating" in err
-    assert "[1/1] S3-speed-step-short seed 0: done" in err
+    assert "S3-speed-step-short seed 0: done" in err
+    assert "S3-speed-step-short quiet re-run: done" in err  # H1's limit-cycle check reads it
     assert "figure  experiment" in out and "settling_time_s" in out
     assert "history: recorded in reports/history.sqlite" in out
     assert out.rstrip().endswith("written: run/results.json, run/junit.xml")
