@@ -50,7 +50,8 @@ def build_scenario(experiment: Experiment, rig, *, environment=None) -> Scenario
     if experiment.bench is not None:  # the circuit of thesis Fig. 12 on that port
         port = experiment.bench.port
         bench = {f"bench_flow_{port}": experiment.bench.flow,
-                 f"bench_supply_pressure_{port}": experiment.bench.supply_pressure}
+                 f"bench_supply_pressure_{port}": experiment.bench.supply_pressure,
+                 f"bench_regulated_{port}": experiment.bench.regulated}
     return Scenario(
         experiment.duration, port_a=_port(experiment, "a", n, dt),
         port_b=_port(experiment, "b", n, dt),

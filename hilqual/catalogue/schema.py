@@ -263,14 +263,17 @@ class Bench(_Model):
     The development circuit of the first two pressure controllers: "Flow was controlled with a
     Moog valve set to a constant value so that approximately 3-4 GPM was sent through the
     hydraulic motor at a supply pressure of 1000 psi" (p. 28), the transducer at the motor.
-    With ``supply_pressure`` the source is that fixed valve opening, sized to pass ``flow`` at
-    the port's initial pressure (``Q = k sqrt(p_s - p)``: less flow at a higher port pressure,
-    the orifice's damping); without it an ideal flow source.
+    With ``supply_pressure`` the source is that valve from that supply: at a fixed opening sized
+    to pass ``flow`` at the port's initial pressure (``Q = k sqrt(p_s - p)``: less flow at a
+    higher port pressure, the orifice's damping), or with ``regulated`` its opening set each
+    controller step to pass ``flow`` at the measured pressure drop (the flow controller's
+    feed-forward on the Moog's pressure drop, p. 59, Fig. 39); without it an ideal flow source.
     """
 
     port: Literal["a", "b"]
     flow: float = Field(description="[m³/s] at the port's initial pressure")
     supply_pressure: float | None = Field(default=None, description="[Pa] gauge")
+    regulated: bool = Field(default=False, description="the opening follows the measured pressure drop")
 
     @field_validator("flow", mode="before")
     @classmethod
@@ -548,6 +551,9 @@ def _bench_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
     if experiment.setup.supply != "off":
         yield "setup.supply", ("a [bench] experiment runs on the bench circuit of Fig. 12 "
                                "(its own supply); set supply = \"off\"")
+    if bench.regulated and bench.supply_pressure is None:
+        yield "bench.regulated", ("a regulated bench valve needs the supply it throttles: "
+                                  "give bench.supply_pressure")
 
 
 def trace_columns(experiment: Experiment) -> tuple[str, ...]:

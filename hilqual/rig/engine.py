@@ -144,6 +144,7 @@ class Setup(NamedTuple):
     design: int  # pressure controller design (1, 2, 3)
     supply_on: bool  # the flow controller regulates the Moog valve
     bench_supply: np.ndarray  # float64[2] bench supply pressures of ports A, B [Pa] (<= 0: ideal source)
+    bench_regulated: np.ndarray  # bool[2] the bench valve's opening follows the measured drop
     env_kind: int  # environment kind (0: none)
     env_params: np.ndarray  # float64[:] environment parameters
 
@@ -285,6 +286,21 @@ def _latch_torques(timing, phase, slot, torque_ring, cmd_a, cmd_b):
         _ring_fill(torque_ring[1], start, timing.clock, cmd_b)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _bench_opening(value, supply_pressure, regulated, pressure_meas, P):
+    """The bench input of a port for this step (see plant._bench_source).
+
+    A regulated bench valve is set to pass the bench flow ``value`` [m^3/s] at the drop from
+    its supply to the port's measured pressure [Pa]: the flow controller's feed-forward on the
+    Moog's pressure drop (thesis p. 59, Fig. 39), held over the step; its orifice coefficient
+    [m^3/(s*Pa^0.5)] is returned.  Otherwise ``value`` as it is.
+    """
+    if not regulated:
+        return value
+    drop = max(supply_pressure - pressure_meas, P.transition_pressure)
+    return value / math.sqrt(drop)
+
+
 # No array is allocated here, so the step runs without numba's reference counting
 # (``_nrt=False``, as numba's own hot string helpers do): with it, unpacking the tuples'
 # arrays every step cost a quarter of the run time (benchmarks/bench_engine.py).
@@ -347,8 +363,8 @@ def closed_loop_step(loop, inputs, i, k, state, work):
     u[U_TQ_B] = torque_ring[1, slot]
     u[U_VALVE] = valve
     u[U_MOOG] = _override(moog, command[i, CMD_MOOG])
-    u[U_BENCH_A] = inputs.bench_a[i]
-    u[U_BENCH_B] = inputs.bench_b[i]
+    u[U_BENCH_A] = _bench_opening(inputs.bench_a[i], setup.bench_supply[0], setup.bench_regulated[0], p_a, P)
+    u[U_BENCH_B] = _bench_opening(inputs.bench_b[i], setup.bench_supply[1], setup.bench_regulated[1], p_b, P)
     u[U_BENCH_PS_A] = setup.bench_supply[0]
     u[U_BENCH_PS_B] = setup.bench_supply[1]
     sig[G_P_A], sig[G_P_B], sig[G_P_UP], sig[G_TEMP], sig[G_TURBINE] = p_a, p_b, p_up, temp, turbine

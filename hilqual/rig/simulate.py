@@ -103,6 +103,9 @@ class Scenario:
         ``bench_supply_pressure_x`` a fixed valve opening from that supply pressure [Pa], sized
         so that it passes ``bench_flow_x`` at the port's initial pressure
     bench_supply_pressure_a, bench_supply_pressure_b : float, optional  [Pa]
+    bench_regulated_a, bench_regulated_b : bool  the bench valve's opening set each controller
+        step to pass ``bench_flow_x`` at the measured drop from ``bench_supply_pressure_x``
+        (the flow controller's feed-forward, thesis p. 59) instead of held fixed
     """
 
     duration_s: float
@@ -119,6 +122,8 @@ class Scenario:
     bench_flow_b: Any = None
     bench_supply_pressure_a: float | None = None
     bench_supply_pressure_b: float | None = None
+    bench_regulated_a: bool = False
+    bench_regulated_b: bool = False
 
 
 def _bilinear_pole(cutoff: float, dt: float) -> float:
@@ -196,20 +201,26 @@ def _port_mode(port: PortSetup, env, index: int, name: str) -> tuple[int, bool]:
     return MODES[port.mode], False
 
 
-def _bench(scenario: Scenario, x: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-step bench inputs of ports A and B and their supply pressures (see plant._bench_source)."""
-    values, supplies = [], []
-    for name, flow, supply, ip in (("bench_flow_a", scenario.bench_flow_a, scenario.bench_supply_pressure_a, P_A),
-                                   ("bench_flow_b", scenario.bench_flow_b, scenario.bench_supply_pressure_b, P_B)):
+def _bench(scenario: Scenario, x: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per-step bench inputs of ports A and B, their supply pressures and whether each valve is
+    regulated (see plant._bench_source and engine.closed_loop_step)."""
+    values, supplies, regulated = [], [], []
+    for name, flow, supply, ip, reg in (
+            ("bench_flow_a", scenario.bench_flow_a, scenario.bench_supply_pressure_a, P_A, scenario.bench_regulated_a),
+            ("bench_flow_b", scenario.bench_flow_b, scenario.bench_supply_pressure_b, P_B, scenario.bench_regulated_b)):
         series = per_step(flow, n, name, math.nan)
+        if reg and supply is None:
+            raise InputError("a regulated bench valve needs a supply pressure", key=name)
         if supply is not None:
             drop = supply - x[ip]
             if not drop > 0:
                 raise InputError(f"bench supply pressure {supply:g} Pa must exceed the port's initial pressure", key=name)
-            series = series / math.sqrt(drop)  # orifice coefficient passing the flow at the initial pressure
+            if not reg:  # orifice coefficient passing the flow at the initial pressure
+                series = series / math.sqrt(drop)
         values.append(series)
         supplies.append(0.0 if supply is None else float(supply))
-    return values[0], values[1], np.array(supplies)
+        regulated.append(bool(reg))
+    return values[0], values[1], np.array(supplies), np.array(regulated)
 
 
 class PreparedRun(NamedTuple):
@@ -265,7 +276,7 @@ def _sensors(rig: RigParameters) -> Sensors:
                    temperature_quantum=sensors["temperature_resolution"])
 
 
-def _setup(scenario: Scenario, bench_supply: np.ndarray) -> Setup:
+def _setup(scenario: Scenario, bench_supply: np.ndarray, bench_regulated: np.ndarray) -> Setup:
     env = scenario.environment
     mode_a, env_a = _port_mode(scenario.port_a, env, 0, "ports.a")
     mode_b, env_b = _port_mode(scenario.port_b, env, 1, "ports.b")
@@ -275,7 +286,8 @@ def _setup(scenario: Scenario, bench_supply: np.ndarray) -> Setup:
         env_kind, env_params = 0, np.zeros(1)
     return Setup(modes=np.array([mode_a, mode_b], dtype=np.int64), env_ref=np.array([env_a, env_b]),
                  design=DESIGNS[scenario.pressure_design], supply_on=scenario.supply == "regulated",
-                 bench_supply=bench_supply, env_kind=env_kind, env_params=env_params)
+                 bench_supply=bench_supply, bench_regulated=bench_regulated, env_kind=env_kind,
+                 env_params=env_params)
 
 
 def _plant(rig: RigParameters, timing: Timing):
@@ -293,7 +305,7 @@ def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Table
     flow_ref = per_step(scenario.supply_flow, n, "setup.supply_flow", rig["supply.flow_reference"])
     x = _start_state(rig, scenario, flow_ref)
     timing = _timing(rig)
-    bench_a, bench_b, bench_supply = _bench(scenario, x, n)
+    bench_a, bench_b, bench_supply, bench_regulated = _bench(scenario, x, n)
     inputs = StepInputs(
         ref_a=per_step(scenario.port_a.reference, n, "ports.a.reference", math.nan),
         ref_b=per_step(scenario.port_b.reference, n, "ports.b.reference", math.nan),
@@ -304,7 +316,7 @@ def prepare_run(rig: RigParameters, scenario: Scenario, seed: int, tables: Table
         command=np.full((n, N_COMMANDS), math.nan))
     env_state = np.asarray(env.initial_state(), float).copy() if env is not None else np.zeros(1)
     plant, substep = _plant(rig, timing)
-    loop = Loop(plant, control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply), substep)
+    loop = Loop(plant, control_params(rig), tables, timing, _sensors(rig), _setup(scenario, bench_supply, bench_regulated), substep)
     return PreparedRun(loop, inputs, initial_loop_state(x, timing.ring, env_state), n, env)
 
 

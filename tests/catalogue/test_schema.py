@@ -123,6 +123,16 @@ class TestValid:
         np.testing.assert_allclose(scenario.bench_flow_b, 3.5 * 6.30901964e-5, rtol=1e-6)
         np.testing.assert_allclose(scenario.bench_supply_pressure_b, psi_to_pa(1000.0))
         assert scenario.bench_flow_a is None and scenario.supply == "off"
+        assert not scenario.bench_regulated_b
+        regulated = load(write(tmp_path, text.replace('supply_pressure = "1000 psi"',
+                                                      'supply_pressure = "1000 psi"\nregulated = true')), figures)
+        assert build_scenario(regulated, load_rig()).bench_regulated_b
+
+    def test_regulated_bench_needs_its_supply(self, tmp_path, figures):
+        text = BASE.replace("[[metrics]]", '[setup]\nsupply = "off"\n\n[bench]\nport = "b"\n'
+                            'flow = "3.5 gpm"\nregulated = true\n\n[[metrics]]', 1)
+        with pytest.raises(CatalogueError, match="bench.regulated"):
+            load(write(tmp_path, text), figures)
 
     def test_rig_as_path(self, tmp_path, figures):
         rig = write(tmp_path, 'name = "mine"\n', "my_rig.toml")

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from hilqual.errors import InputError
 from hilqual.rig import PortSetup, Scenario, simulate
 from hilqual.rig.integrator import advance, substep_constants
 from hilqual.rig.plant import (NAUX, NJ, NU, NX, P_A, TH_A, TQ_A, U_BENCH_A, U_BENCH_B, U_TQ_A, U_VALVE, W_A, initial_state,
@@ -144,9 +145,27 @@ def test_fig12_bench_is_an_orifice_from_its_supply(rig):
     np.testing.assert_allclose(high["pressure_true_a_pa"], high["pressure_hose_a_pa"])
 
 
+def test_fig12_bench_regulated_valve_holds_its_flow(rig):
+    """A regulated bench valve (the flow controller's feed-forward on the Moog's pressure drop,
+    thesis p. 59) passes its flow whatever the port pressure, where the fixed opening passes
+    less at a higher pressure; the transducer still reads the motor-side pressure."""
+    def run(pressure_psi):
+        scenario = Scenario(1.5, port_a=PortSetup("pressure", pressure_psi * PSI, initial_pressure=300 * PSI),
+                            supply="off", pressure_design="P1", bench_flow_a=3.5 * GPM,
+                            bench_supply_pressure_a=1000 * PSI, bench_regulated_a=True)
+        return simulate(rig, scenario).iloc[1000:]
+
+    for trace in (run(300), run(700)):
+        np.testing.assert_allclose(trace["flow_a_m3_s"].mean(), 3.5 * GPM, rtol=0.01)
+        np.testing.assert_allclose(trace["pressure_true_a_pa"], trace["pressure_hose_a_pa"])
+    with pytest.raises(InputError, match="supply pressure"):
+        simulate(rig, Scenario(0.1, port_a=PortSetup("pressure", 300 * PSI), supply="off",
+                               bench_flow_a=3.5 * GPM, bench_regulated_a=True))
+
+
 def test_fig12_bench_orifice_damps_the_p2_step(rig):
-    """P2 runs on the Fig. 12 bench (thesis p. 28): the fixed Moog opening's flow falls as the
-    port pressure rises, ``K_c = Q / (2 (p_s - p))`` (Merritt's flow-pressure coefficient,
+    """P2 on the Fig. 12 bench with the Moog at a fixed opening: its flow falls as the port
+    pressure rises, ``K_c = Q / (2 (p_s - p))`` (Merritt's flow-pressure coefficient,
     ~3e-11 m^3/(s*Pa) at 3.5 GPM and 500 psi of drop), which damps the motor-hose mode that a
     pressure-compensated PVG leaves nearly undamped (``K_c`` ~ 0).  The same step with the
     motor fed by the PVG at 4.7 V (2.1 GPM, the final circuit) overshoots several times more:
@@ -164,6 +183,7 @@ def test_fig12_bench_orifice_damps_the_p2_step(rig):
     path = Path(__file__).resolve().parents[2] / "experiments" / "P2-pressure-step-lookup-d.toml"
     bench = load_experiment(path)
     assert bench.bench is not None and bench.bench.port == "a" and bench.setup.supply == "off"
+    bench = bench.model_copy(update={"bench": bench.bench.model_copy(update={"regulated": False})})
     pvg = bench.model_copy(update={
         "bench": None, "setup": bench.setup.model_copy(update={"supply": "regulated"}),
         "valve": Valve(command=TypeAdapter(ValveSignal).validate_python({"kind": "hold", "value": 4.7}))})
