@@ -13,6 +13,10 @@
   look-up respects (:func:`hilqual.rig.controllers.lookup_torque`).
 - Low-speed compensation (Fig. 21, p. 40): "recording the increased input pressure necessary
   to achieve a certain desired pressure" at zero flow with the final controller.
+- The second design's table (p. 32: pressure to torque only, "a torque that would yield that
+  pressure in steady state"): the same holds on the development bench it was made on (Fig. 12:
+  the Moog regulated to 3-4 GPM straight into the motor, the transducer at the motor), so its
+  torques carry the running motor's friction and no line loss.
 
 Tables are cached by the rig's hash and by a hash of the compiled model's source (this module
 included), so a changed rig or a changed model recalibrates.  Calibration runs use a fixed seed: the tables are deterministic.
@@ -31,7 +35,7 @@ from hilqual._jit_cache import cache_root, source_hash
 from hilqual.rig.controllers import Tables
 from hilqual.rig.params import RigParameters
 from hilqual.rig.simulate import PortSetup, Scenario, nominal_tables, run_scenario
-from hilqual.units import PSI_PA
+from hilqual.units import PSI_PA, gpm_to_m3_s
 
 __all__ = ["calibrated_tables", "calibrate"]
 
@@ -48,6 +52,9 @@ PRESSURE_GRID_PSI = (0.0, 100.0, 200.0, 300.0, 450.0, 600.0, 900.0, 1200.0, 1500
 SPEED_GRID = (-157.0, -80.0, -40.0, -15.0, -6.0, 6.0, 15.0, 40.0, 80.0, 88.2, 157.0)
 #: oil temperatures of the torque map [degC] (Fig. 19: two temperature curves)
 TEMPERATURE_GRID = (30.0, 45.0)
+#: the Fig. 12 bench's flow, which the second design's table was made with [GPM] (p. 28:
+#: "approximately 3-4 GPM"; the catalogue's P1 and P2 run there)
+BENCH_FLOW_GPM = 3.5
 #: zero-flow hold pressures for the leakage fit [psi]
 LEAKAGE_PRESSURES_PSI = (300.0, 600.0, 900.0, 1200.0)
 
@@ -87,6 +94,7 @@ def calibrate(rig: RigParameters) -> Tables:
         temperature_grid=np.array(TEMPERATURE_GRID, dtype=float),
         torque=torque, floor_pressure=floor,
         low_speed_adjustment=np.zeros(len(PRESSURE_GRID_PSI)),
+        bench_torque=_calibrate_bench_row(rig, base),
     )
     return tables._replace(low_speed_adjustment=_calibrate_low_speed(rig, tables))
 
@@ -144,20 +152,52 @@ def _calibrate_torque_map(rig: RigParameters, tables: Tables) -> tuple[np.ndarra
                 scenario = Scenario(HOLD_S, port_a=PortSetup("pressure", pressure, initial_pressure=pressure,
                                                              initial_speed=speed),
                                     pressure_design="P1", supply="off", bench_flow_a=kd * speed)
-                trace = run_scenario(hot, scenario, seed=CALIBRATION_SEED, tables=tables)
-                tau = _steady(trace, "torque_cmd_a_nm")
-                reached = abs(_steady(trace, "pressure_a_pa") - pressure) < 0.02 * max(pressure, 5e5)
-                # a run chattering near the line-loss floor can average to the right pressure
-                # with the wrong torque: only a steady hold counts
-                held = _steady_part(trace, "pressure_true_a_pa")
-                steady = held.std() < max(STEADY_SHARE * pressure, STEADY_FLOOR_PA)
-                if abs(tau) < limit and reached and steady:
-                    row[ip] = tau
+                row[ip] = _held_torque(run_scenario(hot, scenario, seed=CALIBRATION_SEED, tables=tables),
+                                       pressure, limit)
             torque[it, iw] = _fill_row(pressures, row, kd)
             good = np.flatnonzero(np.isfinite(row))
             if speed > 0 and good.size:
                 floor[iw] = max(floor[iw], pressures[good[0]])  # the hotter oil may hold less
     return torque, floor
+
+
+def _held_torque(trace, pressure: float, limit: float) -> float:
+    """The steady torque [N*m] of a hold of ``pressure`` [Pa], or NaN where it was not held.
+
+    A run chattering near the line-loss floor can average to the right pressure with the wrong
+    torque, and one at the torque limit holds nothing: only a steady hold counts.
+    """
+    tau = _steady(trace, "torque_cmd_a_nm")
+    reached = abs(_steady(trace, "pressure_a_pa") - pressure) < 0.02 * max(pressure, 5e5)
+    held = _steady_part(trace, "pressure_true_a_pa")
+    steady = held.std() < max(STEADY_SHARE * pressure, STEADY_FLOOR_PA)
+    return tau if abs(tau) < limit and reached and steady else math.nan
+
+
+def _calibrate_bench_row(rig: RigParameters, tables: Tables) -> np.ndarray:
+    """The second design's table [nP] (p. 32): steady torque holding each grid pressure on the
+    Fig. 12 bench at the first grid temperature, the motor turning with the bench's flow.
+
+    The bench's Moog is regulated to its flow, so the supply it throttles only has to exceed
+    the port: the rig's own supply (``supply.source_pressure``) serves every grid pressure below
+    it; the rest is extended linearly (:func:`_fill_row`).
+    """
+    pressures = np.array(PRESSURE_GRID_PSI) * PSI
+    kd = rig["gear_motor.displacement"]
+    flow = BENCH_FLOW_GPM * gpm_to_m3_s(1.0)
+    supply = rig["supply.source_pressure"]
+    limit = 0.98 * rig["amplifier.torque_limit"]
+    hot = _isothermal(rig, TEMPERATURE_GRID[0])
+    row = np.full(len(pressures), np.nan)
+    for ip, pressure in enumerate(pressures):
+        if pressure >= supply:
+            continue
+        scenario = Scenario(HOLD_S, port_a=PortSetup("pressure", pressure, initial_pressure=pressure,
+                                                     initial_speed=flow / kd),
+                            pressure_design="P1", supply="off", bench_flow_a=flow,
+                            bench_supply_pressure_a=supply, bench_regulated_a=True)
+        row[ip] = _held_torque(run_scenario(hot, scenario, seed=CALIBRATION_SEED, tables=tables), pressure, limit)
+    return _fill_row(pressures, row, kd)
 
 
 def _fill_row(pressures: np.ndarray, row: np.ndarray, kd: float) -> np.ndarray:
@@ -205,7 +245,7 @@ def _load(path: Path) -> Tables | None:
                 pressure_grid=data["pressure_grid"], speed_grid=data["speed_grid"],
                 temperature_grid=data["temperature_grid"], torque=data["torque"],
                 floor_pressure=data["floor_pressure"],
-                low_speed_adjustment=data["low_speed_adjustment"],
+                low_speed_adjustment=data["low_speed_adjustment"], bench_torque=data["bench_torque"],
                 leakage_speed_per_pa=float(data["leakage_speed_per_pa"]),
                 moog_gain=float(data["moog_gain"]), orifice_coefficient=float(data["orifice_coefficient"]),
             )

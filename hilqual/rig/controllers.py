@@ -75,6 +75,7 @@ class Tables(NamedTuple):
     torque: np.ndarray  # [nT, nW, nP] steady torque [N*m] for (T, w, p)
     floor_pressure: np.ndarray  # [nW] lowest desired pressure held at speed w [Pa] (line loss)
     low_speed_adjustment: np.ndarray  # [nP] desired-pressure adjustment at low speed [Pa]
+    bench_torque: np.ndarray  # [nP] the second design's table: steady torque on the Fig. 12 bench [N*m]
     leakage_speed_per_pa: float  # speed that holds pressure at zero flow, per Pa [rad/(s*Pa)]
     moog_gain: float  # calibrated Q / (x sqrt(dp)) [m^3/(s*Pa^0.5)]
     orifice_coefficient: float  # calibrated Q / sqrt(dp) of the orifice meter
@@ -148,10 +149,10 @@ def lookup_torque(tables, pressure, speed, temperature):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _low_speed_adjustment(tables, pressure):
+def _pressure_row(tables, row, pressure):
+    """A table row over the pressure grid [nP] read at ``pressure`` [Pa] (linear, clamped)."""
     ip, wp = _interval(tables.pressure_grid, pressure)
-    adj = tables.low_speed_adjustment
-    return adj[ip] * (1.0 - wp) + adj[ip + 1] * wp
+    return row[ip] * (1.0 - wp) + row[ip + 1] * wp
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -208,7 +209,7 @@ def pressure_control(C, tables, cs, design, pulse_on, pressure_ref, pressure_mea
     """
     ref = pressure_ref
     if design == DESIGN_P3 and abs(speed_meas) < C.low_speed_threshold:
-        ref = pressure_ref + _low_speed_adjustment(tables, pressure_ref)  # Fig. 21
+        ref = pressure_ref + _pressure_row(tables, tables.low_speed_adjustment, pressure_ref)  # Fig. 21
     err = ref - pressure_meas
     filt = _butterworth(C.pressure_filter_pole, cs[CS_ERR_FILT], err, cs[CS_ERR_IN_PREV])  # p. 35
     deriv = (filt - cs[CS_ERR_FILT]) / C.dt
@@ -220,9 +221,9 @@ def pressure_control(C, tables, cs, design, pulse_on, pressure_ref, pressure_mea
         if abs(torque) > C.torque_limit and torque * err > 0.0:
             cs[CS_INTEGRAL] -= err * C.dt  # anti-windup
     elif design == DESIGN_P2:
-        # the second design's table was pressure -> torque only (p. 32, "mostly linear"); the
-        # flow and temperature corrections came with the final circuit (p. 37)
-        torque = lookup_torque(tables, ref, 0.0, tables.temperature_grid[0]) + C.p2_kd * deriv
+        # the second design's table was pressure -> torque only (p. 32, "mostly linear"), made
+        # on the Fig. 12 bench; the flow and temperature corrections came with the final circuit (p. 37)
+        torque = _pressure_row(tables, tables.bench_torque, ref) + C.p2_kd * deriv
     else:
         torque = lookup_torque(tables, ref, speed_meas, temperature) + C.p3_kp * err + C.p3_kd * deriv
     # pulse compensation: a negative torque pulse when the pressure rises faster than a spike

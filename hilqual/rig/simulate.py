@@ -171,6 +171,7 @@ def nominal_tables(rig: RigParameters) -> Tables:
     return Tables(
         pressure_grid=pressure_grid, speed_grid=speed_grid, temperature_grid=temperature_grid,
         torque=torque, floor_pressure=np.zeros(2), low_speed_adjustment=np.zeros(2),
+        bench_torque=kd * pressure_grid,
         leakage_speed_per_pa=0.0,
         moog_gain=sup["moog_rated_flow"] / math.sqrt(sup["moog_rated_pressure_drop"]),
         orifice_coefficient=sup["flow_reference"] / math.sqrt(sup["orifice_pressure_drop"]),

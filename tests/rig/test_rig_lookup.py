@@ -65,3 +65,18 @@ def test_initial_speed_starts_the_motor_turning(rig):
     trace = simulate(rig, Scenario(0.01, port_a=PortSetup("torque", 0.0, initial_speed=50.0),
                                    supply="off"))
     assert trace["speed_a_rad_s"].iloc[0] == pytest.approx(50.0, rel=0.05)
+
+
+def test_second_design_table_holds_its_pressure_on_the_bench(rig):
+    """p. 32: the lookup + D design's table gives "a torque that would yield that pressure in
+    steady state" on the bench it was made on (Fig. 12, 3.5 GPM regulated into the motor): with
+    no proportional or integral term the hold lands on the desired pressure, the running motor's
+    friction included (read at standstill it held about 60 psi high)."""
+    gpm = 6.30901964e-5
+    for desired in (300.0, 500.0):
+        scenario = Scenario(2.0, port_a=PortSetup("pressure", psi_to_pa(desired), initial_pressure=psi_to_pa(desired),
+                                                  initial_speed=3.5 * gpm / rig["gear_motor.displacement"]),
+                            pressure_design="P2", supply="off", bench_flow_a=3.5 * gpm,
+                            bench_supply_pressure_a=psi_to_pa(1000.0), bench_regulated_a=True)
+        late = simulate(rig, scenario).iloc[1000:]
+        assert abs(late["pressure_true_a_pa"].mean() - psi_to_pa(desired)) < psi_to_pa(10.0), desired
