@@ -23,9 +23,9 @@ def test_bulk_modulus_declaration_as_written(rig):
 
 
 def test_every_declaration_contains_its_value_and_has_a_source(rig):
-    """Invariant of the shipped file: each of the 45 ranges the rig file states is declared,
+    """Invariant of the shipped file: each of the 54 ranges the rig file states is declared,
     holds the value, says where it comes from; log scales have positive bounds."""
-    assert len(rig.uncertain) == 45
+    assert len(rig.uncertain) == 54
     for key, declared in rig.uncertain.items():
         assert declared.contains(rig[key]), key
         assert declared.source.strip(), key
