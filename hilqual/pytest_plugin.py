@@ -166,7 +166,8 @@ class CatalogueRun:
         for experiment in self.selected:
             self.tasks[experiment.id] = plan_tasks(
                 [experiment], rig_path=self.rig_spec, rig_overrides={}, experiment_overrides={},
-                seeds=self.seeds, traces_dir=None, figures=self.figures)
+                seeds=self.seeds, traces_dir=None, figures=self.figures,
+                quiet=self.adapter.runs_quiet)
 
     def outcome(self, experiment_id: str):
         """The evaluated :class:`~hilqual.suite.verdicts.Outcome` of one experiment, run

@@ -45,7 +45,8 @@ def suite_outcomes(experiments, figures, rig_path: str,
         tasks += plan_tasks([experiment], rig_path=rig_path, rig_overrides={},
                             experiment_overrides=environment_overrides(experiment,
                                                                        environment_values),
-                            seeds=tuple(seeds), traces_dir=None, figures=figures)
+                            seeds=tuple(seeds), traces_dir=None, figures=figures,
+                            quiet=True)  # the twin: one quiet re-run per point for H1
     results = run_tasks(tasks, jobs=jobs, scheduler=scheduler)
     bare = [dataclasses.replace(r, health=None) for r in results]
     return (evaluate_experiments(experiments, results, figures, seeds=tuple(seeds)),
