@@ -55,6 +55,7 @@ from hilqual.suite.runner import TaskResult
 from hilqual.units import parse_any_quantity
 
 __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",
+           "under_health", "health_text",
            "find_regressions", "gate_failures", "required_verdicts", "HEALTH_LABELS", "HEALTH_FIGURE"]
 
 _ORDER = {"pass": 0, "fail": 1, "error": 2}
@@ -210,6 +211,16 @@ def health_text(problem: HealthProblem) -> str:
             f"{problem.reason} (t = {problem.t_start_s:.2f}-{problem.t_end_s:.2f} s)")
 
 
+def under_health(verdict: Verdict, problem: HealthProblem | None, *, unfit: bool) -> Verdict:
+    """H1 over a band's verdict at one run, the one rule every study applies: the verdict of an
+    unhealthy run is an error naming its first health problem ("limit cycle: ..."), unless the
+    experiment is ``expected_unfit`` (its metrics then describe the failure the thesis saw)."""
+    if problem is None or unfit:
+        return verdict
+    return Verdict(verdict.figure, verdict.metric, verdict.kind, verdict.expected,
+                   verdict.measured, "error", health_text(problem), None)
+
+
 def _unhealthy(outcome: Outcome, seed: int, points: list[int] | None) -> HealthProblem | None:
     """The first health problem of the runs a criterion reads at ``seed``, or None."""
     for p in outcome.at_seed(seed):
@@ -300,12 +311,8 @@ def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[Ta
             per_seed = []
             for seed in seeds:
                 verdict = _seed_verdict(rc, outcome, outcomes, seed)
-                problem = None if unfit else _unhealthy(outcome, seed, used)
-                if problem is not None:
-                    verdict = Verdict(verdict.figure, verdict.metric, verdict.kind,
-                                      verdict.expected, verdict.measured, "error",
-                                      health_text(problem), None)
-                per_seed.append((seed, verdict))
+                per_seed.append((seed, under_health(verdict, _unhealthy(outcome, seed, used),
+                                                    unfit=unfit)))
             combined = _combine(per_seed)
             provenance, keys = _provenance(rc, exp, (fitted or {}).get(exp.id, {}))
             required = is_required(combined, strict)

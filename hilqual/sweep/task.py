@@ -106,15 +106,24 @@ def _shared(context: SweepContext) -> tuple:
     return per_run(context.fingerprint, load)
 
 
-def _evaluate(context: SweepContext, result: SampleResult) -> None:
+def _evaluate(context: SweepContext, result: SampleResult, health=None,
+              unfit: bool = False) -> None:
+    """Each criterion's verdict on the sample, under H1 as the suite judges it
+    (:func:`hilqual.suite.verdicts.under_health`): a sample whose record is unhealthy (a limit
+    cycle in its quiet re-run, a clipped sensor, ...) fails every criterion, with the reason."""
     from hilqual.qualify.criteria import evaluate
+    from hilqual.suite.verdicts import under_health
 
+    problem = health.problems[0] if health is not None and health.problems else None
     for criterion in context.criteria:
         value = result.metrics.get(criterion.metric)
-        verdict = evaluate(criterion.band, math.nan if value is None else value,
-                           figure=criterion.figure or "sweep", metric=criterion.metric,
-                           kind=criterion.kind)
+        verdict = under_health(evaluate(criterion.band, math.nan if value is None else value,
+                                        figure=criterion.figure or "sweep",
+                                        metric=criterion.metric, kind=criterion.kind),
+                               problem, unfit=unfit)
         result.verdicts[criterion.name] = verdict.verdict
+        if verdict.verdict == "error" and problem is not None and not unfit:
+            result.reasons.setdefault(criterion.metric, verdict.reason)
 
 
 def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
@@ -126,6 +135,7 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
     start = time.perf_counter()
     result = SampleResult(sample.index, sample.grid_point, sample.noise_seed,
                           dict(sample.overrides), dict(sample.values))
+    health, unfit = None, False
     try:
         figures, nominal_rig, nominal_experiment, environments = _shared(context)
         rig_overrides, experiment_overrides = split_overrides(sample.overrides)
@@ -140,6 +150,7 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
             tables = calibrated_tables(rig)
         run = run_experiment(experiment, rig, seed=sample.noise_seed, tables=tables,
                              environment=environments(experiment, rig))
+        health, unfit = run.health, experiment.expected_unfit is not None
         if context.traces_dir is not None:
             path = Path(context.traces_dir) / f"sample_{sample.index:06d}.csv"
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -154,6 +165,6 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
         # a failed fit, a singular matrix: recorded, counted in the summary's errors, and it
         # fails every criterion
         result.error = failure_text(exc)
-    _evaluate(context, result)
+    _evaluate(context, result, health, unfit)
     result.wall_s = time.perf_counter() - start
     return result
