@@ -8,9 +8,11 @@ examples 5 and 7).  Unknown sections or keys, values without a unit, values of t
 dimension and values out of range are :class:`~hilqual.errors.RigFileError` naming the file
 and the dotted key; nothing runs.
 
-The schema below is the single list of rig parameters: section -> key -> (unit, bounds,
-meaning).  The unit is the SI unit the value is converted to; bounds are a half-open
-interval ``(low, high)`` with ``None`` for unbounded (scipy ``find_peaks`` style).
+The schema below is the single list of rig parameters: section -> key ->
+:class:`~hilqual.rigfile.ParameterSpec` (unit, bounds, meaning).  The unit is the SI unit the
+value is converted to; bounds are a half-open interval ``(low, high)`` with ``None`` for
+unbounded (scipy ``find_peaks`` style).  The file is read by :mod:`hilqual.rigfile`, the
+reader every rig type shares.
 """
 
 from __future__ import annotations
@@ -18,38 +20,25 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from hilqual._toml import read_toml, section_table
+from hilqual._toml import read_toml
 from hilqual.errors import RigFileError
+from hilqual.rigfile import (FRACTION, NON_NEGATIVE, POSITIVE, ParameterSpec, did_you_mean,
+                             parse_sections, parse_value)
 from hilqual.uncertain import Uncertain, parse_uncertain
-from hilqual.units import quantity_problem
 
 __all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path",
            "split_overrides"]
 
-_POS = (0.0, None)  # strictly positive
-_NONNEG = ("0", None)  # zero allowed
-_FRACTION = ("0", 1.0)
-
-
-@dataclass(frozen=True)
-class _Spec:
-    unit: str
-    bounds: tuple = _POS
-    meaning: str = ""
-
-
-def _s(unit: str, bounds: tuple = _POS, meaning: str = "") -> _Spec:
-    return _Spec(unit, bounds, meaning)
-
+_POS, _NONNEG, _FRACTION = POSITIVE, NON_NEGATIVE, FRACTION
+_s = ParameterSpec
 
 #: section -> key -> spec.  Units are the SI units each value is stored in.
-RIG_SCHEMA: dict[str, dict[str, _Spec]] = {
+RIG_SCHEMA: dict[str, dict[str, ParameterSpec]] = {
     "timing": {
         "controller_step": _s("s", _POS, "controller and environment step (thesis p. 57: 1 ms)"),
         "plant_substep": _s("s", _POS, "plant integration sub-step; must divide the controller step"),
@@ -241,7 +230,7 @@ class RigParameters:
             section, _, key = dotted.partition(".")
             if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
                 raise RigFileError(_unknown_parameter(dotted), file=self.file, key=dotted)
-            values[section][key] = _parse(text, RIG_SCHEMA[section][key], self.file, dotted)
+            values[section][key] = parse_value(text, RIG_SCHEMA[section][key], self.file, dotted)
             texts[dotted] = str(text)
             was = self.sources.get(dotted, "")
             sources[dotted] = f"override (was: {was})" if was else "override"
@@ -303,11 +292,6 @@ def _apply_overrides(raw: dict, overrides: Mapping[str, Any], file: str) -> None
 
 def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigParameters:
     """Validate a parsed rig mapping (sections of ``{value, source}`` entries)."""
-    values: dict[str, dict[str, float]] = {}
-    sources: dict[str, str] = {}
-    texts: dict[str, str] = {}
-    fitted: dict[str, tuple[str, ...]] = {}
-    uncertain: dict[str, Uncertain] = {}
     meta = {k: str(v) for k, v in dict(raw.get("meta", {})).items()}
     unknown_meta = set(meta) - _TEXT_KEYS["meta"]
     if unknown_meta:
@@ -315,25 +299,12 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
     for section in raw:
         if section != "meta" and section not in RIG_SCHEMA:
             raise RigFileError("unknown section", file=file, key=section)
-    for section, specs in RIG_SCHEMA.items():
-        table = section_table(raw, section, specs, file, error=RigFileError)
-        values[section] = {}
-        for key, spec in specs.items():
-            dotted = f"{section}.{key}"
-            if key not in table:
-                raise RigFileError(f"missing parameter ({spec.meaning}; unit {spec.unit})", file=file, key=dotted)
-            text, source, figures = _entry(table[key], file, dotted)
-            values[section][key] = _parse(text, spec, file, dotted)
-            sources[dotted] = source
-            texts[dotted] = str(text)
-            if figures:
-                fitted[dotted] = figures
-            declared = _uncertain(table[key], values[section][key], spec, file, dotted)
-            if declared is not None:
-                uncertain[dotted] = declared
-    _check_consistency(values, file)
-    return _frozen_rig(values, sources, texts, fitted, file=file, meta=meta,
-                       name=meta.get("name", Path(file).stem), uncertain=uncertain)
+    read = parse_sections(raw, RIG_SCHEMA, file, unknown=_unknown_parameter,
+                          uncertain=lambda entry, value, spec, dotted: _uncertain(
+                              entry, value, spec, file, dotted))
+    _check_consistency(read.values, file)
+    return _frozen_rig(read.values, read.sources, read.texts, read.fitted, file=file, meta=meta,
+                       name=meta.get("name", Path(file).stem), uncertain=read.uncertain)
 
 
 def _frozen_rig(values, sources, texts, fitted, *, file, meta, name, uncertain=None) -> RigParameters:
@@ -348,13 +319,9 @@ def _frozen_rig(values, sources, texts, fitted, *, file, meta, name, uncertain=N
 
 def _unknown_parameter(dotted: str) -> str:
     """'unknown rig parameter' with a "did you mean" and where the list of keys is."""
-    import difflib
-
     keys = [f"{section}.{key}" for section, specs in RIG_SCHEMA.items() for key in specs]
-    guess = difflib.get_close_matches(dotted, keys, n=1)
-    hint = f"; did you mean {guess[0]!r}?" if guess else ""
-    return (f"unknown rig parameter{hint} (the rig's keys: the sections and keys of "
-            "reference_data/rigs/gatech-2005.toml, or hilqual.rig.RIG_SCHEMA)")
+    return (f"unknown rig parameter{did_you_mean(dotted, keys)} (the rig's keys: the sections "
+            "and keys of reference_data/rigs/gatech-2005.toml, or hilqual.rig.RIG_SCHEMA)")
 
 
 def split_overrides(pairs: Mapping[str, Any]) -> tuple[dict, dict]:
@@ -375,49 +342,15 @@ def split_overrides(pairs: Mapping[str, Any]) -> tuple[dict, dict]:
     return rig_part, experiment_part
 
 
-_ENTRY_FIELDS = ("value", "source", "fitted_to", "uncertain")
-_FIGURE_ID = re.compile(r"^[A-Z][0-9]{1,2}\Z")
-
-
-def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...]]:
-    """(value as written, source, figures it was fitted to) of one parameter entry."""
-    if isinstance(entry, Mapping):
-        extra = set(entry) - set(_ENTRY_FIELDS)
-        if extra:
-            raise RigFileError(f"unknown field {sorted(extra)[0]!r} (allowed: {', '.join(_ENTRY_FIELDS)})",
-                               file=file, key=dotted)
-        if "value" not in entry:
-            raise RigFileError('missing "value"; write e.g. { value = "19.5 N*m", source = "..." }', file=file, key=dotted)
-        figures = entry.get("fitted_to", [])
-        if not isinstance(figures, list) or not all(isinstance(f, str) and _FIGURE_ID.match(f) for f in figures):
-            raise RigFileError('fitted_to must list figure ids, e.g. fitted_to = ["S1", "S3"]', file=file,
-                               key=f"{dotted}.fitted_to")
-        return entry["value"], str(entry.get("source", "")), tuple(figures)
-    return entry, "", ()
-
-
-def _uncertain(entry: Any, value: float, spec: _Spec, file: str, dotted: str) -> Uncertain | None:
+def _uncertain(entry: Any, value: float, spec: ParameterSpec, file: str,
+               dotted: str) -> Uncertain | None:
     """An entry's ``uncertain = {...}`` (None without one), each bound parsed like the value."""
     if not isinstance(entry, Mapping) or "uncertain" not in entry:
         return None
     return parse_uncertain(entry["uncertain"], value=value, file=file, key=dotted,
-                           to_si=lambda text, name: _parse(text, spec, file, f"{dotted}.uncertain.{name}"),
+                           to_si=lambda text, name: parse_value(text, spec, file,
+                                                       f"{dotted}.uncertain.{name}"),
                            error=RigFileError)
-
-
-def _parse(text: Any, spec: _Spec, file: str, dotted: str) -> float:
-    value, problem = quantity_problem(text, spec.unit)
-    if problem is not None:
-        raise RigFileError(problem, file=file, key=dotted)
-    low, high = spec.bounds
-    if isinstance(low, str):  # inclusive lower bound
-        if value < float(low):
-            raise RigFileError(f"{text!r} must be >= {low} {spec.unit}", file=file, key=dotted)
-    elif low is not None and not value > low:
-        raise RigFileError(f"{text!r} must be > {low} {spec.unit}", file=file, key=dotted)
-    if high is not None and value > high:
-        raise RigFileError(f"{text!r} must be <= {high} {spec.unit}", file=file, key=dotted)
-    return value
 
 
 def _check_consistency(values: dict, file: str) -> None:

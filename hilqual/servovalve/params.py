@@ -9,8 +9,9 @@ transducers, the controller step, and the gear-motor displacement by which the c
 what the servo-valve rig adds: the servo valves, their supplies, the flow meter and the port
 controllers.  Entries are written as in a motor-rig file,
 ``key = { value = "80 Hz", source = "..." , fitted_to = ["K2"] }`` (or a bare quantity
-string for a what-if); unknown sections or keys, missing values, wrong dimensions and values
-out of bounds are :class:`~hilqual.errors.RigFileError` naming the file and the dotted key.
+string for a what-if), and read by :mod:`hilqual.rigfile` as a motor-rig file is; unknown
+sections or keys, missing values, wrong dimensions and values out of bounds are
+:class:`~hilqual.errors.RigFileError` naming the file and the dotted key.
 """
 
 from __future__ import annotations
@@ -18,16 +19,15 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from hilqual._toml import read_toml, section_table
+from hilqual._toml import read_toml
 from hilqual.errors import RigFileError
 from hilqual.paths import RIGS_DIR
-from hilqual.units import quantity_problem
+from hilqual.rigfile import NON_NEGATIVE, POSITIVE, ParameterSpec, did_you_mean, parse_sections
 
 __all__ = ["ServoRig", "SERVO_SCHEMA", "RIG_TYPE", "load_servo_rig", "is_servo_rig_file",
            "resolve_rig_file"]
@@ -35,49 +35,50 @@ __all__ = ["ServoRig", "SERVO_SCHEMA", "RIG_TYPE", "load_servo_rig", "is_servo_r
 #: ``[meta] type`` of a servo-valve rig file
 RIG_TYPE = "servo_valve"
 
-_POS, _NONNEG, _FLAG = (0.0, None), ("0", None), ("0", 1.0)
+_POS, _NONNEG, _FLAG = POSITIVE, NON_NEGATIVE, ("0", 1.0)
+_s = ParameterSpec
 
-#: section -> key -> (SI unit, bounds, meaning).  Bounds: ``(low, high)``, a string low is
-#: inclusive, ``None`` unbounded (as :data:`hilqual.rig.RIG_SCHEMA`).
-SERVO_SCHEMA: dict[str, dict[str, tuple[str, tuple, str]]] = {
+#: section -> key -> :class:`~hilqual.rigfile.ParameterSpec` (SI unit, bounds, meaning), as
+#: :data:`hilqual.rig.RIG_SCHEMA`.
+SERVO_SCHEMA: dict[str, dict[str, ParameterSpec]] = {
     "numerics": {
-        "plant_substep": ("s", _POS, "plant integration sub-step (the bench's controller step "
-                          "must be a whole number of them)"),
+        "plant_substep": _s("s", _POS, "plant integration sub-step (the bench's controller "
+                            "step must be a whole number of them)"),
     },
     "servo_valve": {
-        "rated_flow": ("m^3/s", _POS, "flow of one metering land at its rated drop, full opening"),
-        "rated_pressure_drop": ("Pa", _POS, "drop across one land at the rated flow"),
-        "natural_frequency": ("Hz", _POS, "spool natural frequency (-90 deg of the spool)"),
-        "damping": ("dimensionless", _POS, "spool damping ratio"),
-        "null_leakage": ("m^3/s", _NONNEG, "leakage past a closed land at the rated supply drop"),
-        "leakage_pressure_drop": ("Pa", _POS, "drop at which null_leakage is stated"),
+        "rated_flow": _s("m^3/s", _POS, "flow of one metering land at its rated drop, full opening"),
+        "rated_pressure_drop": _s("Pa", _POS, "drop across one land at the rated flow"),
+        "natural_frequency": _s("Hz", _POS, "spool natural frequency (-90 deg of the spool)"),
+        "damping": _s("dimensionless", _POS, "spool damping ratio"),
+        "null_leakage": _s("m^3/s", _NONNEG, "leakage past a closed land at the rated supply drop"),
+        "leakage_pressure_drop": _s("Pa", _POS, "drop at which null_leakage is stated"),
     },
     "servo_supply": {
-        "extra_supply": ("dimensionless", _FLAG, "1: the high-pressure extra supply is fitted"),
-        "extra_pressure": ("Pa", _POS, "pressure of the extra supply feeding the supply valves"),
-        "charge_pressure": ("Pa", _POS, "low-pressure feed of the supply valves without it"),
-        "starved_time": ("s", _POS, "a supply valve saturated this long: not emulated"),
+        "extra_supply": _s("dimensionless", _FLAG, "1: the high-pressure extra supply is fitted"),
+        "extra_pressure": _s("Pa", _POS, "pressure of the extra supply feeding the supply valves"),
+        "charge_pressure": _s("Pa", _POS, "low-pressure feed of the supply valves without it"),
+        "starved_time": _s("s", _POS, "a supply valve saturated this long: not emulated"),
     },
     "flow_meter": {
-        "nominal_flow": ("m^3/s", _POS, "flow of the meter orifice at its nominal drop"),
-        "nominal_pressure_drop": ("Pa", _POS, "drop across the meter orifice at nominal flow"),
-        "zero_offset": ("Pa", (None, None), "zero error of the differential transducer"),
-        "noise": ("Pa", _NONNEG, "noise (std) of the differential transducer"),
-        "transition_pressure": ("Pa", _POS, "rounding of the square root near zero drop"),
+        "nominal_flow": _s("m^3/s", _POS, "flow of the meter orifice at its nominal drop"),
+        "nominal_pressure_drop": _s("Pa", _POS, "drop across the meter orifice at nominal flow"),
+        "zero_offset": _s("Pa", (None, None), "zero error of the differential transducer"),
+        "noise": _s("Pa", _NONNEG, "noise (std) of the differential transducer"),
+        "transition_pressure": _s("Pa", _POS, "rounding of the square root near zero drop"),
     },
     "servo_controller": {
-        "pressure_gain": ("m^3/(s*Pa)", _POS, "flow demand per pressure error"),
-        "maximum_gain_ratio": ("dimensionless", ("1", None), "cap of the flow-scheduled gain / k_p"),
-        "derivative_time": ("s", _NONNEG, "lead: T_d of the filtered error rate (0: P only)"),
-        "derivative_cutoff": ("Hz", _POS, "first-order filter of the error rate"),
-        "feedforward_cutoff": ("Hz", _POS, "filter of the metered flow fed forward"),
-        "minimum_valve_drop": ("Pa", _POS, "smallest drop the valve inverse divides by"),
-        "table_leakage": ("m^3/s", _NONNEG, "null leakage of a land as the flow table holds it"),
+        "pressure_gain": _s("m^3/(s*Pa)", _POS, "flow demand per pressure error"),
+        "maximum_gain_ratio": _s("dimensionless", ("1", None), "cap of the flow-scheduled gain / k_p"),
+        "derivative_time": _s("s", _NONNEG, "lead: T_d of the filtered error rate (0: P only)"),
+        "derivative_cutoff": _s("Hz", _POS, "first-order filter of the error rate"),
+        "feedforward_cutoff": _s("Hz", _POS, "filter of the metered flow fed forward"),
+        "minimum_valve_drop": _s("Pa", _POS, "smallest drop the valve inverse divides by"),
+        "table_leakage": _s("m^3/s", _NONNEG, "null leakage of a land as the flow table holds it"),
     },
 }
 _META_KEYS = {"name", "type", "description", "citation"}
+#: the fields of a servo-valve rig entry (no ``uncertain``: identification moves the motor rig)
 _ENTRY_FIELDS = ("value", "source", "fitted_to")
-_FIGURE_ID = re.compile(r"^[A-Z][0-9]{1,2}\Z")
 
 
 @dataclass(frozen=True)
@@ -243,62 +244,15 @@ def _bench_path(raw: Mapping, path: Path) -> Path:
 
 
 def _parse_sections(raw: Mapping, file: str):
-    values, sources, texts, fitted = {}, {}, {}, {}
-    for section, specs in SERVO_SCHEMA.items():
-        table = section_table(raw, section, specs, file, error=RigFileError, unknown=_unknown)
-        values[section] = {}
-        for key, (unit, bounds, meaning) in specs.items():
-            dotted = f"{section}.{key}"
-            if key not in table:
-                raise RigFileError(f"missing parameter ({meaning}; unit {unit})", file=file,
-                                   key=dotted)
-            text, source, figures = _entry(table[key], file, dotted)
-            values[section][key] = _parse(text, unit, bounds, file, dotted)
-            sources[dotted], texts[dotted] = source, str(text)
-            if figures:
-                fitted[dotted] = figures
-    return values, sources, texts, fitted
-
-
-def _entry(entry: Any, file: str, dotted: str) -> tuple[Any, str, tuple[str, ...]]:
-    if not isinstance(entry, Mapping):
-        return entry, "", ()
-    extra = set(entry) - set(_ENTRY_FIELDS)
-    if extra:
-        raise RigFileError(f"unknown field {sorted(extra)[0]!r} (allowed: "
-                           f"{', '.join(_ENTRY_FIELDS)})", file=file, key=dotted)
-    if "value" not in entry:
-        raise RigFileError('missing "value"; write e.g. { value = "80 Hz", source = "..." }',
-                           file=file, key=dotted)
-    figures = entry.get("fitted_to", [])
-    if not isinstance(figures, list) or not all(isinstance(f, str) and _FIGURE_ID.match(f)
-                                                for f in figures):
-        raise RigFileError('fitted_to must list figure ids, e.g. fitted_to = ["K2"]',
-                           file=file, key=f"{dotted}.fitted_to")
-    return entry["value"], str(entry.get("source", "")), tuple(figures)
-
-
-def _parse(text: Any, unit: str, bounds: tuple, file: str, dotted: str) -> float:
-    value, problem = quantity_problem(text, unit)
-    if problem is not None:
-        raise RigFileError(problem, file=file, key=dotted)
-    low, high = bounds
-    if isinstance(low, str) and value < float(low):
-        raise RigFileError(f"{text!r} must be >= {low} {unit}", file=file, key=dotted)
-    if low is not None and not isinstance(low, str) and not value > low:
-        raise RigFileError(f"{text!r} must be > {low} {unit}", file=file, key=dotted)
-    if high is not None and value > high:
-        raise RigFileError(f"{text!r} must be <= {high} {unit}", file=file, key=dotted)
-    return value
+    read = parse_sections(raw, SERVO_SCHEMA, file, unknown=_unknown, fields=_ENTRY_FIELDS,
+                          example='{ value = "80 Hz", source = "..." }')
+    return read.values, read.sources, read.texts, read.fitted
 
 
 def _unknown(dotted: str) -> str:
-    import difflib
-
     keys = [f"{s}.{k}" for s, specs in SERVO_SCHEMA.items() for k in specs]
-    guess = difflib.get_close_matches(dotted, keys, n=1)
-    hint = f"; did you mean {guess[0]!r}?" if guess else ""
-    return f"unknown servo-valve rig parameter{hint} (keys: hilqual.servovalve.SERVO_SCHEMA)"
+    return (f"unknown servo-valve rig parameter{did_you_mean(dotted, keys)} "
+            "(keys: hilqual.servovalve.SERVO_SCHEMA)")
 
 
 def _check_substep(values, bench, file: str) -> None:

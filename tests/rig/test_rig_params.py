@@ -48,7 +48,7 @@ def test_hash_changes_with_a_value(rig):
         (r"^rotor_inertia = .*$", 'rotor_inertia = { value = "9.9e-3", source = "x" }', "motor.rotor_inertia", "missing unit"),
         (r"^rotor_inertia = .*$", 'rotor_inertia = { value = "-9.9e-3 kg*m^2" }', "motor.rotor_inertia", "must be >"),
         (r"^volume = .*$", 'volume = { value = "-1e-4 m^3" }', "hose.volume", "must be >"),
-        (r"^volume = .*$", 'volume = { value = "1e-4 m^3" }\nvolumee = "1 m^3"', "hose.volumee", "unknown key"),
+        (r"^volume = .*$", 'volume = { value = "1e-4 m^3" }\nvolumee = "1 m^3"', "hose.volumee", "unknown rig parameter; did you mean .hose.volume."),
         (r"^rotor_inertia = .*$", 'rotor_inertia = { value = "9.9e-3 N*m" }', "motor.rotor_inertia", "dimension"),
         (r"^plant_substep = .*$", 'plant_substep = { value = "0.3 ms" }', "timing.plant_substep", "does not divide"),
         (r"^\[thermal\]$", "[thermals]\n[thermal]", "thermals", "unknown section"),
