@@ -40,7 +40,7 @@ Top level
                    each must parse as a quantity; the environment validates them
 ``[[metrics]]``
     ``name``       DESIGN §9 metric name with unit suffix, unique in the experiment
-    ``kind``       one of :data:`METRIC_KINDS`
+    ``kind``       one of :data:`hilqual.qualify.kinds.METRIC_KINDS`
     ``input``      trace column of the reference/input (optional)
     ``output``     trace column measured
     ``window``     ``["1 s", "11 s"]``, inside [0, duration] (optional)
@@ -83,14 +83,13 @@ from pydantic import (
 
 from hilqual.catalogue.signals import VALVE_COMMAND_RANGE_V, signal_type, tag_of
 from hilqual.qualify.figures import metric_unit, parse_band
-from hilqual.qualify.options import parse_options
+from hilqual.qualify.kinds import METRIC_KINDS, parse_options
 from hilqual.units import parse_any_quantity, quantity_problem
 
 __all__ = [
     "Bench",
     "PORT_MODES",
     "ENVIRONMENT_KINDS",
-    "METRIC_KINDS",
     "SECTION_EXAMPLES",
     "MAX_DURATION_S",
     "finite_band",
@@ -112,12 +111,6 @@ ENVIRONMENT_KINDS = (
     "infinite_cylinder_flow_to_pressure",
     "infinite_cylinder_pressure_to_flow",
     "backhoe_boom",
-)
-#: Families of metric the metrics package computes (names follow DESIGN §6).
-METRIC_KINDS = (
-    "step", "chirp", "effort", "delay", "oscillation", "noise", "tracking", "peak", "min",
-    "mean", "slope", "spectrum", "steady_state", "compare_reference", "rig_parameter",
-    "emulation",
 )
 _ID_RE = re.compile(r"([A-Z][0-9]{1,2})-[a-z0-9]+(?:-[a-z0-9]+)*")   # always fullmatch
 _COLUMN_RE = re.compile(r"[a-z][a-z0-9_]*")
@@ -339,7 +332,7 @@ class MetricSpec(_Model):
     """
 
     name: str
-    kind: Literal[METRIC_KINDS]
+    kind: str
     input: str | None = None
     output: str | None = None
     window: tuple[float, float] | None = None
@@ -350,10 +343,8 @@ class MetricSpec(_Model):
     @field_validator("kind", mode="before")
     @classmethod
     def _known_kind(cls, value):
-        if isinstance(value, str) and value not in METRIC_KINDS:
-            guess = difflib.get_close_matches(value, METRIC_KINDS, n=1)
-            hint = f"did you mean {guess[0]!r}? " if guess else ""
-            raise ValueError(f"unknown metric kind {value!r}; {hint}kinds: {', '.join(METRIC_KINDS)}")
+        if value not in METRIC_KINDS:  # the registry's message: "did you mean", the kinds
+            parse_options(str(value), {})
         return value
 
     @model_validator(mode="after")

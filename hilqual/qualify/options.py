@@ -2,8 +2,9 @@
 
 One pydantic model per kind, unknown keys forbidden, every value parsed once into SI: a
 typo (``t_stpe``) is an error when the catalogue loads, with a "did you mean", never a
-silent fall-back to a default.  :func:`parse_options` validates a spec's options; the
-measuring layer (:mod:`hilqual.qualify.measure`) reads the typed model.
+silent fall-back to a default.  The registry of kinds (:data:`hilqual.qualify.kinds.METRIC_KINDS`)
+names each kind's model and validates a spec's options with it
+(:func:`hilqual.qualify.kinds.parse_options`); the kind's function reads the typed model.
 
 Options every kind takes:
 
@@ -16,15 +17,14 @@ Options every kind takes:
 
 from __future__ import annotations
 
-import difflib
-from typing import Annotated, Any, ClassVar, Literal, Mapping
+from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from hilqual.units import parse_any_quantity, quantity_problem
 
-__all__ = ["OPTION_MODELS", "parse_options", "option_problem", "MetricOptions", "STEP_FIELDS",
-           "EFFORT_FIELDS", "OSCILLATION_FIELDS", "EMULATION_QUANTITIES"]
+__all__ = ["MetricOptions", "STEP_FIELDS", "EFFORT_FIELDS", "OSCILLATION_FIELDS",
+           "EMULATION_QUANTITIES"]
 
 
 def _time(value: Any) -> float:
@@ -79,8 +79,7 @@ class MetricOptions(BaseModel):
         if self._needs is not None and self.of is None:
             name, example = self._needs
             if getattr(self, name) in (None, ()):
-                kind = next(k for k, model in OPTION_MODELS.items() if model is type(self))
-                raise ValueError(f"metric kind {kind!r} needs {name}, e.g. {example}")
+                raise ValueError(f"needs {name}, e.g. {example}")
         return self
 
 
@@ -269,44 +268,3 @@ class EmulationOptions(MetricOptions):
 
     quantity: Literal[EMULATION_QUANTITIES] | None = None
     at: Time | None = None
-
-
-#: metric kind -> its options model
-OPTION_MODELS: dict[str, type[MetricOptions]] = {
-    "step": StepOptions, "chirp": ChirpOptions, "effort": EffortOptions, "delay": DelayOptions,
-    "noise": NoiseOptions, "spectrum": SpectrumOptions, "tracking": TrackingOptions,
-    "peak": PeakOptions,
-    "min": MinOptions, "mean": MeanOptions, "slope": SlopeOptions,
-    "steady_state": SteadyStateOptions, "oscillation": OscillationOptions,
-    "rig_parameter": RigParameterOptions, "compare_reference": CompareReferenceOptions,
-    "emulation": EmulationOptions,
-}
-
-
-def option_problem(kind: str, error: dict) -> tuple[str, str]:
-    """(option key, problem) of one pydantic error on a kind's options, with a "did you mean"."""
-    loc = [str(p) for p in error.get("loc", ())]
-    key = loc[0] if loc else ""
-    message = error["msg"].removeprefix("Value error, ")
-    if error["type"] == "extra_forbidden":
-        known = sorted(OPTION_MODELS[kind].model_fields)
-        guess = difflib.get_close_matches(key, known, n=1)
-        hint = f"did you mean {guess[0]!r}? " if guess else ""
-        message = f"unknown option {key!r} of a {kind} metric; {hint}options: {', '.join(known)}"
-    return key, message
-
-
-def parse_options(kind: str, options: Mapping[str, Any]) -> MetricOptions:
-    """The typed options of a metric of ``kind``.
-
-    Raises
-    ------
-    ValueError
-        ``"options.<key>: <problem>"`` for the first bad option (an unknown key with a
-        "did you mean").
-    """
-    try:
-        return OPTION_MODELS[kind].model_validate(dict(options))
-    except ValidationError as exc:
-        key, message = option_problem(kind, exc.errors()[0])
-        raise ValueError(f"options.{key}: {message}" if key else f"options: {message}") from None

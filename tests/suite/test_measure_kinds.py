@@ -113,7 +113,7 @@ def test_synthetic_reference_is_refused_for_verdicts(context):
 
 def _measured_reference(tmp_path, monkeypatch, kind="measured"):
     """The bundled synthetic trace copied as if it were a measured recording."""
-    import hilqual.qualify.measure as measure_module
+    import hilqual.qualify.kinds.rig as measure_module  # where compare_reference reads its data
     from hilqual.qualify.reference import BACKHOE_DATA
 
     source = BACKHOE_DATA / "traces" / "synthetic_fig57_raise_lower"
