@@ -16,7 +16,7 @@ Top level
     ``seed``      int ≥ 0 (noise generators), default 0
     ``notes``     free text
     ``expected_unfit``  the thesis's words and page where the 2005 rig itself failed this
-                  experiment (C1, C2, B5 only, REQUIREMENTS.md): its H1 and requirements are
+                  experiment (C1, C2, B5, Z3 only, REQUIREMENTS.md): its H1 and requirements are
                   expected to fail (an expected failure does not fail the gate, a pass does)
 ``[setup]``
     ``pressure_controller``  ``"P1"`` (PID only, Fig. 14) | ``"P2"`` (lookup + D, Fig. 15) |
@@ -40,7 +40,7 @@ Top level
                    each must parse as a quantity; the environment validates them
 ``[[metrics]]``
     ``name``       DESIGN §9 metric name with unit suffix, unique in the experiment
-    ``kind``       one of :data:`METRIC_KINDS`
+    ``kind``       one of :data:`hilqual.qualify.kinds.METRIC_KINDS`
     ``input``      trace column of the reference/input (optional)
     ``output``     trace column measured
     ``window``     ``["1 s", "11 s"]``, inside [0, duration] (optional)
@@ -84,14 +84,13 @@ from pydantic import (
 from hilqual.catalogue.index import EXAMPLES
 from hilqual.catalogue.signals import VALVE_COMMAND_RANGE_V, signal_type, tag_of
 from hilqual.qualify.figures import metric_unit, parse_band
-from hilqual.qualify.options import parse_options
+from hilqual.qualify.kinds import METRIC_KINDS, parse_options
 from hilqual.units import parse_any_quantity, quantity_problem
 
 __all__ = [
     "Bench",
     "PORT_MODES",
     "ENVIRONMENT_KINDS",
-    "METRIC_KINDS",
     "SECTION_EXAMPLES",
     "MAX_DURATION_S",
     "finite_band",
@@ -113,12 +112,6 @@ ENVIRONMENT_KINDS = (
     "infinite_cylinder_flow_to_pressure",
     "infinite_cylinder_pressure_to_flow",
     "backhoe_boom",
-)
-#: Families of metric the metrics package computes (names follow DESIGN §6).
-METRIC_KINDS = (
-    "step", "chirp", "effort", "delay", "oscillation", "noise", "tracking", "peak", "min",
-    "mean", "slope", "spectrum", "steady_state", "compare_reference", "rig_parameter",
-    "emulation",
 )
 _ID_RE = re.compile(r"([A-Z][0-9]{1,2})-[a-z0-9]+(?:-[a-z0-9]+)*")   # always fullmatch
 _COLUMN_RE = re.compile(r"[a-z][a-z0-9_]*")
@@ -262,14 +255,17 @@ class Bench(_Model):
     The development circuit of the first two pressure controllers: "Flow was controlled with a
     Moog valve set to a constant value so that approximately 3-4 GPM was sent through the
     hydraulic motor at a supply pressure of 1000 psi" (p. 28), the transducer at the motor.
-    With ``supply_pressure`` the source is that fixed valve opening, sized to pass ``flow`` at
-    the port's initial pressure (``Q = k sqrt(p_s - p)``: less flow at a higher port pressure,
-    the orifice's damping); without it an ideal flow source.
+    With ``supply_pressure`` the source is that valve from that supply: at a fixed opening sized
+    to pass ``flow`` at the port's initial pressure (``Q = k sqrt(p_s - p)``: less flow at a
+    higher port pressure, the orifice's damping), or with ``regulated`` its opening set each
+    controller step to pass ``flow`` at the measured pressure drop (the flow controller's
+    feed-forward on the Moog's pressure drop, p. 59, Fig. 39); without it an ideal flow source.
     """
 
     port: Literal["a", "b"]
     flow: float = Field(description="[m³/s] at the port's initial pressure")
     supply_pressure: float | None = Field(default=None, description="[Pa] gauge")
+    regulated: bool = Field(default=False, description="the opening follows the measured pressure drop")
 
     @field_validator("flow", mode="before")
     @classmethod
@@ -335,7 +331,7 @@ class MetricSpec(_Model):
     """
 
     name: str
-    kind: Literal[METRIC_KINDS]
+    kind: str
     input: str | None = None
     output: str | None = None
     window: tuple[float, float] | None = None
@@ -346,10 +342,8 @@ class MetricSpec(_Model):
     @field_validator("kind", mode="before")
     @classmethod
     def _known_kind(cls, value):
-        if isinstance(value, str) and value not in METRIC_KINDS:
-            guess = difflib.get_close_matches(value, METRIC_KINDS, n=1)
-            hint = f"did you mean {guess[0]!r}? " if guess else ""
-            raise ValueError(f"unknown metric kind {value!r}; {hint}kinds: {', '.join(METRIC_KINDS)}")
+        if value not in METRIC_KINDS:  # the registry's message: "did you mean", the kinds
+            parse_options(str(value), {})
         return value
 
     @model_validator(mode="after")
@@ -547,6 +541,9 @@ def _bench_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
     if experiment.setup.supply != "off":
         yield "setup.supply", ("a [bench] experiment runs on the bench circuit of Fig. 12 "
                                "(its own supply); set supply = \"off\"")
+    if bench.regulated and bench.supply_pressure is None:
+        yield "bench.regulated", ("a regulated bench valve needs the supply it throttles: "
+                                  "give bench.supply_pressure")
 
 
 def trace_columns(experiment: Experiment) -> tuple[str, ...]:
