@@ -1,4 +1,4 @@
-"""Metrics of a recorded or simulated trace, as ``hilqual analyze`` gives them (DESIGN.md §9).
+"""Metrics of a recorded or simulated trace, as ``hilqual analyze`` gives them.
 
 ::
 
@@ -64,7 +64,8 @@ def _input_change(t, u) -> float | None:
 
 
 def metrics_document(result) -> dict:
-    """``{"metrics": {name: {"value", "unit"[, "reason"]}}}`` (DESIGN §9) of a metric result."""
+    """``{"metrics": {name: {"value", "unit"[, "reason"]}}}`` (docs/RESULTS.md's metric entries) of a metric
+    result."""
     metrics = {}
     for name, (value, unit) in result.as_metrics().items():
         entry: dict = {"value": value if math.isfinite(value) else None, "unit": unit}

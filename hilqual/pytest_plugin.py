@@ -1,4 +1,4 @@
-"""``pytest --hilqual``: the qualification catalogue as pytest items (issue 15, item 4).
+"""``pytest --hilqual``: the qualification catalogue as pytest items.
 
 Registered with the ``pytest11`` entry point, so pytest loads it wherever hilqual is
 installed; without ``--hilqual`` it only adds its options and collects nothing (the

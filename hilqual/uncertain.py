@@ -11,7 +11,7 @@ A value of a rig file (``reference_data/rigs/*.toml``) or of an environment para
 dimension), ``scale`` says how an optimiser should move it (``linear``, or ``log`` for a
 strictly positive value known to within a factor), ``source`` where the range comes from, and
 ``prior`` (optional, default the value itself) the centre an identification starts from.
-Only a declared parameter may be moved by ``hilqual identify`` (issue 13).
+Only a declared parameter may be moved by ``hilqual identify``.
 
 :func:`parse_uncertain` is the one parser: the rig loader and the environment loader hand it
 a function that turns a bound into SI with their own dimension and range checks, and it

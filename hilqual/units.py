@@ -94,7 +94,7 @@ PSI_PA = 4.4482216152605 / 0.0254**2
 #: Standard gravity [m/s²] (exact, CGPM 1901): the boom's weight (thesis p. 80).
 STANDARD_GRAVITY_M_S2 = 9.80665
 
-#: Metric-name suffix -> unit of the value (DESIGN §9: a metric's unit is its name's suffix).
+#: Metric-name suffix -> unit of the value (a metric's unit is its name's suffix).
 METRIC_UNITS = {
     "db_per_decade": "dB/decade", "psi_s": "psi/s", "in3_rev": "in^3/rev", "kg_m2": "kg*m^2",
     "normalized": "normalized", "ratio": "1", "pct": "%", "psi": "psi", "gpm": "gpm",

@@ -43,7 +43,7 @@ def test_temperatures():
 
 
 def test_thesis_checks():
-    # DESIGN §3: 3000 rpm through 0.58 in^3/rev is 7.53 GPM (Fig. 25 caption)
+    # 3000 rpm through 0.58 in^3/rev is 7.53 GPM (Fig. 25 caption)
     k_d = units.parse_quantity("0.58 in^3/rev", "m^3/rad")
     np.testing.assert_allclose(k_d, 1.513e-6, rtol=1e-3)
     np.testing.assert_allclose(units.m3_s_to_gpm(k_d * units.NORMALIZED_SPEED_RAD_S), 7.53,

@@ -1,4 +1,4 @@
-"""Rig adapters: the boundary between the runner and a rig (DESIGN.md §10).
+"""Rig adapters: the boundary between the runner and a rig.
 
 The runner builds an experiment's stimulus (a :class:`hilqual.rig.Scenario`) and asks a
 :class:`RigAdapter` for its 1 kHz trace; the adapter decides what produces it:

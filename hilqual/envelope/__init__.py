@@ -1,4 +1,4 @@
-"""The envelope map: which actuator can emulate which environment (issue 16, item 4).
+"""The envelope map: which actuator can emulate which environment.
 
 The infinite cylinder (pressure-to-flow causality) swept over virtual mass -- by the
 natural frequency of the mass on the oil of the port hoses, 1-50 Hz -- and mean valve flow

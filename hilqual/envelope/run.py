@@ -6,7 +6,7 @@ suite's run path inside: the same trace, metrics and H1 as ``hilqual run --rig``
 
 Verdicts at a point, over its seeds (:func:`point_verdict`):
 
-- **qualifies** -- the rule of issue 16: H1 holds and the rig's Q2-style tracking NRMSE (the
+- **qualifies** -- the map's rule: H1 holds and the rig's Q2-style tracking NRMSE (the
   first finite of the spec's ``tracking_metrics``) is at most ``nrmse_limit_pct``;
 - tracking only -- the NRMSE part alone (where H1 is the only obstacle);
 - tracking and pressure -- the NRMSE part and the rig's port pressures within the same limit
@@ -34,7 +34,7 @@ __all__ = ["plan", "run_envelope", "point_verdict", "better_choice", "summarise"
 SCHEMA = 1
 NEITHER, BEYOND = "neither", "beyond the bench"
 #: rule name -> what it asks (the summary's and the page's keys)
-RULES = {"qualifies": "H1 and tracking NRMSE (issue 16's rule)",
+RULES = {"qualifies": "H1 and tracking NRMSE",
          "tracking": "tracking NRMSE only (H1 aside)",
          "tracking_and_pressure": "tracking NRMSE and pressures against an ideal actuator (H1 aside)"}
 

@@ -1,5 +1,5 @@
 """``hilqual identify``: calibrate a twin's declared uncertain parameters on training figures
-and judge it on held-out ones (issue 13).
+and judge it on held-out ones.
 
 Layers (one module per concept):
 

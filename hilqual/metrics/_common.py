@@ -2,7 +2,7 @@
 
 Every metric function returns a frozen dataclass.  A value that cannot be
 computed is ``nan`` and :attr:`MetricResult.reasons` says why, keyed by the
-metric name of DESIGN.md §9.
+metric name (snake_case, the unit as its suffix: ``settling_time_s``).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ def metric(unit: str, name: str | None = None, **kwargs: Any) -> Any:
     unit : str
         The metric's unit, or :data:`SIGNAL_UNIT` for the analysed signal's unit.
     name : str, optional
-        Its DESIGN §9 metric name; default the attribute's own name.
+        Its metric name; default the attribute's own name.
     **kwargs
         Passed on to :func:`dataclasses.field` (``default`` ...).
     """
@@ -69,7 +69,7 @@ class MetricResult:
         return "; ".join(f"{name}: {why}" for name, why in self.reasons.items())
 
     def as_metrics(self, prefix: str = "") -> dict[str, tuple[float, str]]:
-        """Metrics as ``{prefix + metric_name: (value, unit)}`` with DESIGN §9 names.
+        """Metrics as ``{prefix + metric_name: (value, unit)}`` by metric name.
 
         Parameters
         ----------

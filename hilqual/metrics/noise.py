@@ -68,7 +68,7 @@ def noise_share(t, y, full_scale: float, *, window=None, detrend: str = "constan
     Returns
     -------
     NoiseMetrics
-        ``as_metrics(prefix="torque_")`` gives ``torque_noise_share_pct`` (DESIGN §9).
+        ``as_metrics(prefix="torque_")`` gives ``torque_noise_share_pct``.
     """
     if not full_scale > 0:
         raise ValueError(f"full_scale must be positive, got {full_scale!r}")

@@ -1,4 +1,4 @@
-"""Criteria and verdicts (DESIGN.md §7): a metric compared with a band, and by how much.
+"""Criteria and verdicts: a metric compared with a band, and by how much.
 
 Bands are intervals in the metric's own unit (scipy ``find_peaks`` style: a half-open
 interval is ``AtLeast`` or ``AtMost``):
@@ -15,7 +15,7 @@ interval is ``AtLeast`` or ``AtMost``):
 
 :func:`evaluate` (one value), :func:`evaluate_trend` (across a sweep) and
 :func:`evaluate_at` (at one sweep point) return a :class:`Verdict` that always records the measured value, the
-expected band as the JSON of DESIGN §9 (``{"between": [lo, hi]}``) and the *margin*: the
+expected band as the JSON of results.json (docs/RESULTS.md) (``{"between": [lo, hi]}``) and the *margin*: the
 signed distance to the nearest band edge, positive inside, as a fraction of the band's
 half-width (two-sided bands) or of the threshold's magnitude (one-sided bands; of 1 when
 the threshold is 0, i.e. in the metric's unit).  A NaN measurement is an ``error`` verdict
@@ -279,7 +279,7 @@ class Verdict:
         return self.verdict == "pass"
 
     def to_dict(self) -> dict:
-        """The results.json form (DESIGN §9) plus ``margin``."""
+        """The results.json form (docs/RESULTS.md) plus ``margin``."""
         return {"figure": self.figure, "metric": self.metric, "kind": self.kind,
                 "expected": self.expected, "measured": self.measured,
                 "verdict": self.verdict, "reason": self.reason, "margin": self.margin}

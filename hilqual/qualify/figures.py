@@ -160,7 +160,7 @@ class Check(_Frozen):
         return metric_unit(self.metric)
 
     def expected(self) -> dict:
-        """The band as the JSON of results.json (DESIGN §9)."""
+        """The band as the JSON of results.json (docs/RESULTS.md)."""
         return self.band.expected()
 
 

@@ -1,4 +1,4 @@
-"""``sweep.html``: the report of a sweep folder (``hilqual sweep``; issue 7's results).
+"""``sweep.html``: the report of a sweep folder (``hilqual sweep``).
 
 Reads ``summary.json`` and the plots ``hilqual.sweep.plots`` saved in ``plots/``; writes one
 self-contained HTML file next to them: what was swept and how, the distribution of every

@@ -7,7 +7,7 @@ diagonal, the shafts' coupling to hose and torque), and algebraic outputs (flows
 pressures, heat).  :func:`hilqual.rig.integrator.advance` steps it in fixed sub-steps; the
 numerical-honesty tests integrate the same ``plant_rhs`` with ``scipy.integrate.solve_ivp``.
 
-Physics (thesis ch. IV-V, DESIGN.md §3):
+Physics (thesis ch. IV-V):
 
 - motor unit x in {A, B}: ``J w' = k_d f(theta) p - tau - b w - friction`` (torque of the
   gear unit on the port pressure, electric torque, viscous and Karnopp Coulomb/static

@@ -1,6 +1,6 @@
 """Each experiment's linear analysis in a run (``run-suite --linear``, ``run --linear``).
 
-A *linear task* is one experiment's linear analysis (issue 12 item 2): the document of
+A *linear task* is one experiment's linear analysis: the document of
 :func:`hilqual.analysis.summary.analysis_document` -- the closed loop linearised from the
 twin's compiled step: modes, the motor-hose modes' damping, loop margins -- at
 :func:`~hilqual.analysis.summary.default_time`, on the rig, scenario, calibrated tables and

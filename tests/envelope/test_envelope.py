@@ -108,8 +108,8 @@ def _point(summary, f, q):
 
 
 def test_a_point_deep_inside_each_region(regions):
-    """Must-show: the verdict of a point deep inside each region of the map (issue 16's rule
-    unless named), and the rule the verdict comes from."""
+    """Must-show: the verdict of a point deep inside each region of the map (H1 and tracking
+    NRMSE unless named), and the rule the verdict comes from."""
     summary, _ = regions
     motor, servo = "gatech-2005", "servo-valve-ramden"
     # the servo-valve rig's region: a moderate oil-column mode at a small steady flow

@@ -1,4 +1,4 @@
-"""Bad identification specs exit 2 naming the problem, and nothing is written (issue 13)."""
+"""Bad identification specs exit 2 naming the problem, and nothing is written."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Synthetic recovery (issue 13's first must-show): perturb declared parameters of the twin by
+"""Synthetic recovery: perturb declared parameters of the twin by
 known factors, record the perturbed twin as a lab records its rig, make the figures from that
 run (``run --rig traces:DIR`` → ``identify --figures-from``), identify from the nominal rig.
 

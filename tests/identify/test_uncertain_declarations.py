@@ -1,4 +1,4 @@
-"""Uncertain parameters declared in the rig and environment files (issue 13, item 1)."""
+"""Uncertain parameters declared in the rig and environment files."""
 
 from __future__ import annotations
 

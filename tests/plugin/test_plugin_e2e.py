@@ -1,5 +1,5 @@
 """``pytest --hilqual`` in a fresh process against the known-answer FMU, compared with
-``hilqual run-suite`` on the same catalogue, rig and seeds (issue 15, must show)."""
+``hilqual run-suite`` on the same catalogue, rig and seeds."""
 
 import json
 import xml.etree.ElementTree as ET

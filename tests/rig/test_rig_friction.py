@@ -1,5 +1,5 @@
 """The motor pair's friction (physics.friction_levels): dissipation, the Stribeck curve, and
-why its slope matters at the speed a shaft creeps at to hold pressure (issue 12, item 4).
+why its slope matters at the speed a shaft creeps at to hold pressure.
 
 A shaft that holds pressure at zero flow or valve neutral turns slowly to pump back its own
 leakage, ``w = c p / k_d`` (0.2-1 rad/s over 300-1600 psi on the thesis rig).  There the falling

@@ -1,4 +1,4 @@
-"""The servo-valve rig's behaviour, including the must-shows of issue 16 (item 1):
+"""The servo-valve rig's behaviour:
 
 - its pressure loop's -90 deg bandwidth on P4's chirp is several times the motor rig's;
 - its zero-flow hold (Z3-type) shows the larger steady error below 5 l/min that K2 states;

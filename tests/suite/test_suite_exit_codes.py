@@ -1,4 +1,4 @@
-"""End to end: ``hilqual run-suite`` exit codes 0/1 (DESIGN §9), results.json, junit.xml, history."""
+"""End to end: ``hilqual run-suite`` exit codes 0/1, results.json, junit.xml, history."""
 
 import json
 import sqlite3

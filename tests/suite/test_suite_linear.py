@@ -74,7 +74,7 @@ def test_linear_analysis_is_written_into_the_entry(runs):
     assert {"pressure_a", "flow"} <= set(document["margins"])
     hose = document["motor_hose"]["a"]
     # a damped mode at all (0 < zeta < 1) and in the few-Hz band of the motor-hose mode
-    # (issue 12: ~6 Hz by hand at zero flow); not a known answer, a plausibility band
+    # (~6 Hz by hand at zero flow); not a known answer, a plausibility band
     assert 0.0 < hose["median_damping_ratio"] < 1.0
     assert 1.0 < hose["median_frequency_hz"] < 30.0
     # a mode is marked only when the mode exists at the operating time itself (Z2's shaft a
