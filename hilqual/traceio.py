@@ -1,9 +1,12 @@
-"""Read a recorded or reference trace from CSV or MATLAB ``.mat`` into a DataFrame.
+"""Read a recorded or reference trace from Parquet, CSV or MATLAB ``.mat`` into a DataFrame.
 
 A trace is a table with a time column (``time_s`` by default, docs/CONTRACTS.md)
 and one column per signal.  Accepted files:
 
-- ``.csv``: a header row with the column names (as hilqual writes traces);
+- ``.parquet``: one column per signal (as hilqual writes traces, :mod:`hilqual.tracefile`;
+  any Parquet file of numeric columns);
+- ``.csv``: a header row with the column names (as hilqual writes traces with
+  ``--trace-format csv``);
 - ``.mat`` (MATLAB v4–v7, :func:`scipy.io.loadmat`), as Simulink and xPC
   Target logs are saved:
 
@@ -52,7 +55,7 @@ def read_trace(path, *, time: str = TIME_COLUMN, columns: Iterable[str] = ()) ->
     Parameters
     ----------
     path : str or Path
-        A ``.csv`` or ``.mat`` file.
+        A ``.parquet``, ``.csv`` or ``.mat`` file.
     time : str, default "time_s"
         Name of the time column [s].
     columns : iterable of str
@@ -76,11 +79,15 @@ def read_trace(path, *, time: str = TIME_COLUMN, columns: Iterable[str] = ()) ->
     suffix = path.suffix.lower()
     if suffix == ".csv":
         frame = _read_csv(path)
+    elif suffix == ".parquet":
+        from hilqual.tracefile import read_trace_file
+
+        frame = read_trace_file(path)
     elif suffix == ".mat":
         frame = _read_mat(path, time)
     else:
-        raise TraceError(f"unsupported trace type '{path.suffix}': use .csv or .mat",
-                         file=str(path))
+        raise TraceError(f"unsupported trace type '{path.suffix}': use .parquet, .csv or "
+                         ".mat", file=str(path))
     return check_trace(frame, time=time, columns=columns, source=str(path))
 
 

@@ -7,8 +7,9 @@ that the rig can provide (``time_s`` first; columns it cannot provide are absent
 bundled twin is one adapter (:mod:`.twin`), an FMU another (:mod:`.fmu`), a folder of a
 real rig's recordings a third (:mod:`.recorded`).
 
-This module holds the protocol, the column-unit table and the per-step command profile
-of a scenario that the FMU adapter and ``hilqual stimuli export`` share.
+This module holds the protocol, the column-unit rule (:func:`hilqual.columns.column_unit`)
+and the per-step command profile of a scenario that the FMU adapter and ``hilqual stimuli
+export`` share.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from typing import Literal, Protocol, runtime_checkable
 import numpy as np
 import pandas as pd
 
+from hilqual.columns import column_unit
 from hilqual.errors import InputError
 from hilqual.series import per_step
 
@@ -35,15 +37,6 @@ MODE_CODES = {"off": 0, "torque": 1, "speed": 2, "pressure": 3}
 
 #: Reference column of a port in each mode (NaN in the other columns, as the twin writes).
 PORT_REFERENCE_COLUMNS = {"speed": "ref_speed_{port}_rad_s", "pressure": "ref_pressure_{port}_pa"}
-
-# Trace-column suffix -> SI unit (docs/CONTRACTS.md: snake_case with a unit suffix),
-# longest suffix first so that ``_rad_s`` wins over ``_s``.
-_SUFFIX_UNITS = (
-    ("_m3_s", "m^3/s"), ("_rad_s", "rad/s"), ("_m_s2", "m/s^2"), ("_m_s", "m/s"),
-    ("_pa", "Pa"), ("_nm", "N*m"), ("_rad", "rad"), ("_v", "V"), ("_c", "degC"),
-    ("_s", "s"), ("_m", "m"), ("_n", "N"), ("_flag", "dimensionless"),
-)
-_DIMENSIONLESS_COLUMNS = ("spool_pos", "moog_cmd")
 
 
 @runtime_checkable
@@ -87,25 +80,6 @@ def file_sha256(path: str | Path) -> str:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
-
-
-def column_unit(column: str) -> str:
-    """SI unit (pint spelling) of a trace column from its name's suffix (docs/CONTRACTS.md).
-
-    >>> column_unit("speed_meas_a_rad_s"), column_unit("pressure_a_pa"), column_unit("moog_cmd")
-    ('rad/s', 'Pa', 'dimensionless')
-
-    Raises
-    ------
-    ValueError
-        A name without a known unit suffix.
-    """
-    if column in _DIMENSIONLESS_COLUMNS:
-        return "dimensionless"
-    for suffix, unit in _SUFFIX_UNITS:
-        if column.endswith(suffix):
-            return unit
-    raise ValueError(f"trace column {column!r} has no unit suffix (docs/CONTRACTS.md)")
 
 
 def reference_columns(port: str, mode: str, reference: np.ndarray) -> dict[str, np.ndarray]:

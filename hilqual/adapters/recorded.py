@@ -1,8 +1,8 @@
 """A real rig's recorded runs as a rig adapter (``--rig traces:DIR``).
 
 The folder holds one recording per experiment (per sweep point: ``<id>_p<k>``), saved as
-``<name>.csv`` or ``<name>.mat`` -- the names the ``manifest.json`` of ``hilqual stimuli
-export`` gives -- and read with the readers of ``hilqual analyze``
+``<name>.csv``, ``<name>.parquet`` or ``<name>.mat`` -- the names the ``manifest.json`` of
+``hilqual stimuli export`` gives -- and read with the readers of ``hilqual analyze``
 (:func:`hilqual.traceio.read_trace`).  Stimulus files (``*.stimulus.csv|mat``) are ignored.
 
 When the folder holds a ``manifest.json``, its ``record.columns`` say which columns each
@@ -38,7 +38,7 @@ from hilqual.traceio import read_trace
 
 __all__ = ["RecordedAdapter", "TraceFolderError", "recording_files"]
 
-_SUFFIXES = (".csv", ".mat")
+_SUFFIXES = (".csv", ".parquet", ".mat")
 RATE_RTOL = 0.01  # [1] a logger's clock may be off by a little, not by a sample in a hundred
 
 
@@ -80,7 +80,7 @@ class RecordedAdapter:
         self._recordings = recording_files(self.directory)
         if not self._recordings:
             raise TraceFolderError("no recordings in the trace folder: save each run as "
-                                   "<experiment id>.csv or .mat (see the manifest of "
+                                   "<experiment id>.csv, .parquet or .mat (see the manifest of "
                                    "'hilqual stimuli export')", file=str(self.directory))
         self._manifest = _read_manifest(self.directory / MANIFEST_NAME)
         if parameters is None:
@@ -146,7 +146,8 @@ class RecordedAdapter:
             raise TraceError(f"two recordings of {name} ({', '.join(p.name for p in paths)}): "
                              "keep one", file=str(paths[0]))
         if not paths:
-            raise TraceError(f"no recording of {name}: save it as {name}.csv or {name}.mat",
+            raise TraceError(f"no recording of {name}: save it as {name}.csv, {name}.parquet "
+                             f"or {name}.mat",
                              file=str(self.directory / f"{name}.csv"))
         return paths[0]
 

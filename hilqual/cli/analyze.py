@@ -1,7 +1,7 @@
 """``hilqual analyze TRACE --input COL --output COL --kind step|chirp|oscillation``.
 
-The metrics of :mod:`hilqual.analyze` on a recorded trace (CSV or MATLAB ``.mat``): a table,
-or ``--json`` ``{"metrics": {name: {"value", "unit"}}}``.
+The metrics of :mod:`hilqual.analyze` on a recorded trace (Parquet, CSV or MATLAB ``.mat``): a
+table, or ``--json`` ``{"metrics": {name: {"value", "unit"}}}``.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from hilqual.columns import TIME_COLUMN
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``analyze`` options to ``parser``."""
-    parser.add_argument("trace", help="trace file (.csv or .mat)")
+    parser.add_argument("trace", help="trace file (.parquet, .csv or .mat)")
     parser.add_argument("--input", required=True, metavar="COL", help="input (command) column")
     parser.add_argument("--output", required=True, metavar="COL", help="output (response) column")
     parser.add_argument("--kind", required=True, metavar="step|chirp|oscillation",

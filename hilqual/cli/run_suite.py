@@ -40,6 +40,10 @@ def add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--history-wait", type=float, default=None, metavar="SECONDS",
                         help="how long a history locked by another process is waited for "
                              "(default 30); a run that cannot be recorded fails the gate")
+    parser.add_argument("--trace-format", choices=("parquet", "csv"), default="parquet",
+                        help="the traces' file format: parquet (default: exact float64, "
+                             "compressed, units and run identity in its metadata) or csv "
+                             "(7 significant digits)")
     parser.add_argument("--linear", action="store_true",
                         help="also each experiment's linear analysis (modes, motor-hose "
                              "damping, margins; twin rigs only; ~3-21 s each) into "
@@ -94,7 +98,7 @@ def options_from(args, **extra):
                           seeds=parse_seeds(args.seeds, args.seed), rig=args.rig,
                           sets=parse_set_pairs(args.sets), history=args.history,
                           figures=args.figures, linear=getattr(args, "linear", False),
-                          **extra)
+                          trace_format=getattr(args, "trace_format", "parquet"), **extra)
 
 
 def _build_reports(run_dir: Path, progress) -> list[Path]:

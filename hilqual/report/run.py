@@ -128,29 +128,25 @@ def inside(run_dir: Path, relative) -> Path | None:
 
 
 def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
-    """Read the columns of ``wanted`` that a trace file has (``time_s`` always).
+    """Read the columns of ``wanted`` that a trace file has (``time_s`` always; a name ending
+    in ``*`` stands for every column it begins).
 
-    CSV or Parquet.  Reading only the needed columns keeps 10-minute traces cheap.
+    Parquet or CSV (:mod:`hilqual.tracefile`).  Reading only the needed columns keeps
+    10-minute traces cheap.
 
     Raises
     ------
     TraceError
         Missing file, unreadable file, no time column; the message names the file.
     """
+    from hilqual.tracefile import read_trace_file, trace_file_columns
+
     if not path.is_file():
         raise TraceError("trace file missing", file=str(path))
-    try:
-        if path.suffix.lower() == ".parquet":
-            names = list(pd.read_parquet(path, columns=None).columns)
-            use = [c for c in names if c == TIME_COLUMN or c in wanted]
-            frame = pd.read_parquet(path, columns=use)
-        else:
-            names = [c.strip() for c in pd.read_csv(path, nrows=0).columns]
-            use = [c for c in names if c == TIME_COLUMN or c in wanted or
-                   any(c.startswith(w[:-1]) for w in wanted if w.endswith("*"))]
-            frame = pd.read_csv(path, usecols=use, engine="c")
-    except (OSError, ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise TraceError(f"cannot read the trace ({exc})", file=str(path)) from None
+    names = trace_file_columns(path)
+    use = [c for c in names if c == TIME_COLUMN or c in wanted or
+           any(c.startswith(w[:-1]) for w in wanted if w.endswith("*"))]
+    frame = read_trace_file(path, use)
     if TIME_COLUMN not in frame.columns:
         raise TraceError(f"no '{TIME_COLUMN}' column", file=str(path), key=TIME_COLUMN)
     return frame

@@ -81,17 +81,16 @@ def registered_citations(task_results) -> list[dict]:
 def add_references(document: dict, run_dir: Path) -> None:
     """The real-backhoe features and reference-trace comparisons of the run (the report only
     reads them)."""
-    import pandas as pd
-
     from hilqual import citations
     from hilqual.qualify.comparison import reference_comparisons
     from hilqual.qualify.features import evaluate_features
     from hilqual.suite.results import clean
+    from hilqual.tracefile import read_trace_file
 
     def trace_of(experiment_id: str):
         entry = next((e for e in document["experiments"] if e["id"] == experiment_id), None)
         path = run_dir / entry["trace"] if entry and entry.get("trace") else None
-        return pd.read_csv(path) if path is not None and path.is_file() else None
+        return read_trace_file(path) if path is not None and path.is_file() else None
 
     features = evaluate_features(document["experiments"])
     health = {e["id"]: e for e in document["experiments"]}

@@ -8,9 +8,9 @@ A *task* is one experiment at one sweep point and one seed.  :func:`run_task` is
 function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
 (the calibrated tables come from the disk cache that :func:`prepare_rig` filled) and the
 experiment (once per worker process and run: the seeds and experiments of a run share them),
-runs the experiment, writes the trace CSV (first seed only) and the frequency responses of its
-chirp metrics, and returns what it measured.  Any exception of one task becomes that task's error
-with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
+runs the experiment, writes the trace (first seed only; Parquet or CSV, :func:`write_trace`)
+and the frequency responses of its chirp metrics, and returns what it measured.  Any exception
+of one task becomes that task's error with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
 what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
 among them, on the same executor.
@@ -32,7 +32,7 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
-from hilqual.fileio import atomic_file, write_atomic
+from hilqual.fileio import write_atomic
 from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
@@ -42,9 +42,11 @@ from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
 from hilqual.executors import forget_run, per_run
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
+from hilqual.tracefile import DEFAULT_TRACE_FORMAT, trace_suffix
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "run_experiment",
-           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace"]
+           "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256", "write_trace",
+           "trace_identity"]
 
 
 @dataclass(frozen=True)
@@ -54,7 +56,8 @@ class Task:
     ``rig_path`` is a ``--rig`` value (a twin rig file, an FMU, ``traces:DIR``); ``seed`` is
     the noise seed the run uses (the experiment's own ``seed`` plus the run's seed
     ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first);
-    ``name`` is the run's name (``<id>`` or ``<id>_p<k>``, a recording's file name).
+    ``name`` is the run's name (``<id>`` or ``<id>_p<k>``, a recording's file name);
+    ``run_id`` the run's id (written into the trace's metadata).
     """
 
     experiment_id: str
@@ -68,6 +71,7 @@ class Task:
     trace_path: str | None
     run_seed: int = 0
     name: str = ""
+    run_id: str = ""
 
 
 @dataclass
@@ -152,10 +156,12 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
 
 def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],
                experiment_overrides: Mapping[str, Any], seeds=(0,), traces_dir: Path | None,
-               figures: FigureTable) -> list[Task]:
+               figures: FigureTable, trace_format: str = DEFAULT_TRACE_FORMAT,
+               run_id: str = "") -> list[Task]:
     """One task per experiment, sweep point and seed, in catalogue order.
 
-    The trace is kept for the first seed only (the report plots it; the others are measured).
+    The trace is kept for the first seed only (the report plots it; the others are measured),
+    as ``traces_dir/<name>.parquet`` or ``.csv`` (``trace_format``).
     Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
     point makes an experiment invalid, before anything runs.
     """
@@ -173,8 +179,9 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
                     experiment.id, str(experiment.source), k, dict(point), overrides,
                     str(rig_path or spec.rig_path), {**rig_overrides, **point_rig},
                     int(spec.seed) + int(run_seed),
-                    None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv"),
-                    int(run_seed), name))
+                    None if traces_dir is None or n > 0 else
+                    str(traces_dir / f"{name}{trace_suffix(trace_format)}"),
+                    int(run_seed), name, run_id))
     return tasks
 
 
@@ -266,7 +273,7 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
             Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-            write_trace(run.trace, task.trace_path)
+            write_trace(run.trace, task.trace_path, trace_identity(task))
             result.trace = task.trace_path
             for spec in experiment.metrics:
                 written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
@@ -278,20 +285,26 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
     return result
 
 
-def write_trace(trace, path: str | Path) -> None:
-    """The trace as CSV, ``time_s`` first, 7 significant digits (NaN written ``nan``).
+def write_trace(trace, path: str | Path, identity: Mapping[str, Any] | None = None) -> None:
+    """Write a run's trace: Parquet or CSV by the path's suffix (:mod:`hilqual.tracefile`:
+    ``time_s`` first; Parquet exact with each column's unit and ``identity`` -- the run,
+    experiment, point and seed -- in its metadata, CSV at 7 significant digits), through
+    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none."""
+    from hilqual.tracefile import write_trace_file
 
-    The bytes of ``numpy.savetxt(..., fmt="%.7g", delimiter=",")`` with the column names as
-    header, formatted by compiled code (:func:`hilqual.csvformat.csv_bytes`): numpy's own
-    writer formats row by row in Python, which was most of a task's time.  Written through
-    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none,
-    never a truncated trace, and a symlink at ``path`` is replaced.
-    """
-    from hilqual.csvformat import csv_bytes
+    write_trace_file(trace, path, identity=identity)
 
-    data = csv_bytes(trace.to_numpy(dtype=float), ",".join(trace.columns))
-    with atomic_file(path, "wb") as handle:
-        handle.write(data)
+
+def trace_identity(task: Task) -> dict[str, Any]:
+    """What a task's trace file records of the run that wrote it (:mod:`hilqual.tracefile`)."""
+    from hilqual import __version__
+
+    return {"run_id": task.run_id, "experiment": task.experiment_id, "name": task.name,
+            "point": task.point, "point_values": dict(task.point_values), "seed": task.seed,
+            "run_seed": task.run_seed, "rig": task.rig_path,
+            "rig_overrides": dict(task.rig_overrides),
+            "experiment_overrides": dict(task.experiment_overrides),
+            "hilqual_version": __version__}
 
 
 def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:

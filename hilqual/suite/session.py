@@ -85,6 +85,7 @@ class SessionOptions:
     record: bool = True
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
     linear: bool = False             # each experiment's linear analysis (--linear)
+    trace_format: str = "parquet"    # the run's trace files: parquet | csv (--trace-format)
 
 
 class RunNotWritten(HilqualError):
@@ -276,7 +277,8 @@ def _plan(options: SessionOptions) -> _Plan:
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds,
-                       traces_dir=run_dir / "traces", figures=figures)
+                       traces_dir=run_dir / "traces", figures=figures,
+                       trace_format=options.trace_format, run_id=run_id)
     _check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
