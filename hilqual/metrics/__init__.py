@@ -21,6 +21,8 @@ Noise
 Tracking and comparison
     tracking_error, recovery_time, compare_traces, common_time_base, estimate_shift,
     funnel_check, TrackingMetrics, ComparisonMetrics, FunnelResult
+Tolerance tubes (a run against the tube around a reference, CSV-compare's rectangles)
+    tube_compare, tube_bounds, TubeResult
 Levels (window statistics, peaks, plateaus)
     hilqual.metrics.levels: window_mean, window_slope, rise_over_baseline, peak_lag,
     cycle_growth, plateaus, plateau_statistic, ... ; MetricUndefined
@@ -58,6 +60,7 @@ from hilqual.metrics.tracking import (
     recovery_time,
     tracking_error,
 )
+from hilqual.metrics.tube import TubeResult, tube_bounds, tube_compare
 
 __all__ = [
     "MetricResult",
@@ -94,6 +97,9 @@ __all__ = [
     "common_time_base",
     "estimate_shift",
     "funnel_check",
+    "tube_compare",
+    "tube_bounds",
+    "TubeResult",
     "TrackingMetrics",
     "ComparisonMetrics",
     "FunnelResult",
