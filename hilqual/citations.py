@@ -60,6 +60,10 @@ SOURCES: dict[str, str] = {
     "LBNLFunnel": (
         "Lawrence Berkeley National Laboratory, funnel / pyfunnel, github.com/lbl-srg/funnel: "
         "the tolerance-funnel comparison of traces."),
+    "ModelicaCsvCompare": (
+        "Modelica Association, CSV Result Compare (csv-compare), "
+        "github.com/modelica-tools/csv-compare: the tolerance tube of rectangles (a time and a "
+        "value tolerance) around a reference curve."),
     "ClopperPearson1934": (
         "Clopper, C. J. & Pearson, E. S. (1934). The use of confidence or fiducial limits "
         "illustrated in the case of the binomial. Biometrika 26(4), 404-413."),

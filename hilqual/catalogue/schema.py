@@ -58,6 +58,9 @@ by the gate (a lab writes it as its acceptance test; see README)
 ``[sweep]``
     ``"dotted.key" = [value, ...]``: run the experiment once per combination; the key must
     exist in the file (``environment.inertia``) or address the rig (``rig.…``)
+``[trace_baseline]`` (optional; :mod:`hilqual.catalogue.baseline`)
+    ``signals``, ``time_tolerance``, ``relative_tolerance``, ``value_tolerance``: which
+    trace columns are compared with the approved run's traces, and the tube's tolerances
 
 The module is longer than 450 lines because the experiment schema is one model: its
 sections, their validators and the cross-key checks read together.
@@ -81,6 +84,8 @@ from pydantic import (
     model_validator,
 )
 
+from hilqual.catalogue.baseline import EXAMPLE as _BASELINE_EXAMPLE
+from hilqual.catalogue.baseline import TraceBaseline
 from hilqual.catalogue.signals import VALVE_COMMAND_RANGE_V, signal_type, tag_of
 from hilqual.qualify.figures import metric_unit, parse_band
 from hilqual.qualify.options import parse_options
@@ -104,6 +109,7 @@ __all__ = [
     "MetricSpec",
     "CriterionSpec",
     "Experiment",
+    "TraceBaseline",
     "consistency_problems",
 ]
 
@@ -151,6 +157,7 @@ SECTION_EXAMPLES = {
                 '[[criteria]] name = "leak-at-1500-psi", metric = "leak_speed_normalized", '
                 'band = { at_most = 0.005 }',
     "sweep": '[sweep] "environment.inertia" = ["1000 kg*m^2", "250 kg*m^2"]',
+    "trace_baseline": _BASELINE_EXAMPLE,
 }
 
 
@@ -460,6 +467,7 @@ class Experiment(_Model):
     metrics: tuple[MetricSpec, ...] = Field(min_length=1)
     criteria: tuple[CriterionSpec, ...] = ()
     sweep: Mapping[str, tuple[Any, ...]] = Field(default_factory=dict)
+    trace_baseline: TraceBaseline = Field(default_factory=TraceBaseline)
 
     _source: Any = PrivateAttr(default=None)
     _rig_path: Any = PrivateAttr(default=None)
@@ -537,6 +545,19 @@ def consistency_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
             yield key, (f"time {late[0]:g} s is after the end of the experiment "
                         f"(duration {experiment.duration:g} s)")
     yield from _metric_problems(experiment)
+    yield from _baseline_problems(experiment)
+
+
+def _baseline_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
+    """The columns ``[trace_baseline]`` names must be trace columns."""
+    known = trace_columns(experiment)
+    given = experiment.trace_baseline
+    for n, column in enumerate(given.signals or ()):
+        if column not in known:
+            yield f"trace_baseline.signals[{n}]", _column_problem(column, known)
+    for column in given.value_tolerance:
+        if column not in known:
+            yield f"trace_baseline.value_tolerance.{column}", _column_problem(column, known)
 
 
 def _bench_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:

@@ -185,6 +185,9 @@ def tube_compare(t_ref, y_ref, t_run, y_run, *, time_tolerance: float,
     TraceError
         A bad time vector, a reference that is not finite, lengths that differ.
     """
+    from hilqual import citations
+
+    citations.register("ModelicaCsvCompare")
     dt, dy = float(time_tolerance), float(value_tolerance)
     t_r = as_time(t_ref, f"{ref_name} time")
     y_r = as_signal(y_ref, t_r, ref_name)

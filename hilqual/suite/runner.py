@@ -300,6 +300,7 @@ def trace_identity(task: Task) -> dict[str, Any]:
     from hilqual import __version__
 
     return {"run_id": task.run_id, "experiment": task.experiment_id, "name": task.name,
+            "experiment_sha256": file_sha256(task.source),
             "point": task.point, "point_values": dict(task.point_values), "seed": task.seed,
             "run_seed": task.run_seed, "rig": task.rig_path,
             "rig_overrides": dict(task.rig_overrides),

@@ -56,7 +56,7 @@ from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
-from hilqual.paths import DEFAULT_CATALOGUE
+from hilqual.paths import APPROVED_DIR, DEFAULT_CATALOGUE
 
 __all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
            "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
@@ -86,6 +86,9 @@ class SessionOptions:
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
     linear: bool = False             # each experiment's linear analysis (--linear)
     trace_format: str = "parquet"    # the run's trace files: parquet | csv (--trace-format)
+    # the approved files' folder, whose <rig>/ traces the run's are compared with (tubes);
+    # None: no comparison (--no-trace-baseline)
+    trace_baseline: Path | None = APPROVED_DIR
 
 
 class RunNotWritten(HilqualError):
@@ -101,6 +104,7 @@ class SessionResult:
     regressions: list[dict]
     failures: list
     baseline: dict | None = None
+    trace_regressions: list = field(default_factory=list)
 
 
 def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
@@ -378,8 +382,28 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
     linear_tasks.add_linear(document, linear)
-    return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
-                         plan.baseline)
+    result = SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
+                           plan.baseline)
+    _compare_traces(plan, result)
+    return result
+
+
+def _compare_traces(plan: _Plan, result: SessionResult) -> None:
+    """The run's traces against the approved run's (hilqual.baselines): a signal that leaves
+    its tube is a regression, which fails the gate (exit 1) as a regressed metric does."""
+    from hilqual.baselines.approved import approved_traces_dir
+    from hilqual.baselines.document import add_trace_baselines
+    from hilqual.baselines.tolerances import baseline_spec
+
+    folder = plan.options.trace_baseline
+    if folder is not None:
+        folder = approved_traces_dir(result.document["rig"]["name"], folder)
+    specs = {e.id: baseline_spec(e) for e in plan.experiments}
+    result.trace_regressions = add_trace_baselines(result.document, plan.run_dir, specs, folder)
+    if result.trace_regressions and result.exit_code == EXIT_OK:
+        result.exit_code = EXIT_FAIL
+        result.document["gate"].update(verdict="fail", exit_code=EXIT_FAIL)
+        result.document["summary"]["gate"] = "fail"
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
