@@ -282,7 +282,8 @@ def _plan(options: SessionOptions) -> _Plan:
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds,
                        traces_dir=run_dir / "traces", figures=figures,
-                       trace_format=options.trace_format, run_id=run_id)
+                       quiet=adapter.runs_quiet, trace_format=options.trace_format,
+                       run_id=run_id)
     _check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
@@ -353,7 +354,8 @@ def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
     for task in plan.tasks:
         if key[id(task)] in failed:
             result = TaskResult(task.experiment_id, task.point, task.run_seed,
-                                error=failed[key[id(task)]])
+                                error=failed[key[id(task)]], quiet=task.quiet,
+                                quiet_apart=task.quiet_apart)
             _tick(task, result)
             out.append(result)
         else:
