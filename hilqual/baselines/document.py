@@ -14,7 +14,8 @@ from hilqual.baselines.approved import approved_trace_path, run_traces
 from hilqual.baselines.compare import compare_trace, not_compared
 from hilqual.baselines.tolerances import BaselineSpec
 
-__all__ = ["add_trace_baselines", "trace_regressions", "regression_line", "CITATION"]
+__all__ = ["add_trace_baselines", "gate_traces", "trace_regressions", "regression_line",
+           "CITATION"]
 
 #: the tube's source, cited in results.json when a run compared traces
 CITATION = "ModelicaCsvCompare"
@@ -62,6 +63,22 @@ def add_trace_baselines(document: dict, run_dir: Path, specs: Mapping[str, Basel
 
         document["citations"] += [e for e in citations.entries([CITATION])
                                   if e not in document["citations"]]
+    return regressions
+
+
+def gate_traces(document: dict, run_dir: Path, experiments, approved: Path | None) -> list[dict]:
+    """The run's traces against the approved traces of its rig in the folder ``approved``
+    (:func:`~hilqual.baselines.approved.approved_traces_dir`; None: not compared), recorded in
+    ``document`` (:func:`add_trace_baselines`); a regression fails the gate (exit 1)."""
+    from hilqual.baselines.approved import approved_traces_dir
+    from hilqual.baselines.tolerances import baseline_spec
+
+    folder = None if approved is None else approved_traces_dir(document["rig"]["name"], approved)
+    specs = {e.id: baseline_spec(e) for e in experiments}
+    regressions = add_trace_baselines(document, run_dir, specs, folder)
+    if regressions:
+        document["gate"].update(verdict="fail", exit_code=1)
+        document["summary"]["gate"] = "fail"
     return regressions
 
 

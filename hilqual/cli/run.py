@@ -1,7 +1,8 @@
 """``hilqual run ID [ID ...]``: run chosen experiments, write their results (no gate history).
 
 The verdicts, results.json and junit.xml are those of ``run-suite``; the run is not added to
-the history (a partial run is no baseline) and no regression check is made.
+the history (a partial run is no baseline) and no regression check is made (of the metrics or
+of the traces against the approved run's).
 """
 
 from __future__ import annotations
@@ -18,5 +19,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    options = options_from(args, ids=tuple(args.ids), baseline="none", record=False)
+    options = options_from(args, ids=tuple(args.ids), baseline="none", record=False,
+                           trace_baseline=None)
     return report_and_summarise(options, args.no_report, verbosity_of(args))

@@ -4,7 +4,9 @@ Exit codes (DESIGN §9): 0 every required verdict passes and nothing regressed; 
 verdict fails (or errs) or a metric regressed against the baseline; 2 usage or input error.
 Required = figures of kind ``requirement`` (all fidelity figures too with ``--strict``).
 ``--linear`` (here and in ``hilqual run``) adds each experiment's linear analysis to its
-results.json entry (``linear_analysis``, docs/RESULTS.md); it changes no verdict.
+results.json entry (``linear_analysis``, docs/RESULTS.md); it changes no verdict.  The traces
+are compared with the approved run's (``--approved DIR``, ``--no-trace-baseline``): a signal
+that leaves its tolerance tube is a regression (hilqual.baselines).
 """
 
 from __future__ import annotations
@@ -78,6 +80,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strict", action="store_true",
                         help="fidelity verdicts are required too")
     parser.add_argument("--no-report", action="store_true", help="skip report.html/report.pdf")
+    parser.add_argument("--approved", type=Path, default=None, metavar="DIR",
+                        help="folder of the approved files, whose <rig>/ traces this run's "
+                             "are compared with (default reference_data/approved)")
+    parser.add_argument("--no-trace-baseline", action="store_true",
+                        help="do not compare the traces with the approved run's (tolerance "
+                             "tubes; a trace that leaves its tube fails the gate)")
 
 
 def options_from(args, **extra):
@@ -142,6 +150,9 @@ def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
 
 
 def run(args) -> int:
+    from hilqual.paths import APPROVED_DIR
+
+    approved = None if args.no_trace_baseline else (args.approved or APPROVED_DIR)
     options = options_from(args, jobs=args.jobs, scheduler=args.scheduler, pattern=args.pattern,
-                           baseline=args.baseline, strict=args.strict)
+                           baseline=args.baseline, strict=args.strict, trace_baseline=approved)
     return report_and_summarise(options, args.no_report, verbosity_of(args))

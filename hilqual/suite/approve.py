@@ -79,8 +79,9 @@ def _metric_keys(document: dict) -> dict[str, float | None]:
             for key, v in metric_values(document).items()}
 
 
-def approved_document(document: dict) -> dict:
-    """The approved-verdicts file of a full run."""
+def approved_document(document: dict, traces: dict | None = None) -> dict:
+    """The approved-verdicts file of a full run; ``traces``: the approved traces written
+    beside it (:func:`hilqual.baselines.approved.write_approved_traces`), by name."""
     if document["catalogue"].get("partial"):
         raise InputError("a partial run (-k or ids) cannot be approved: approve a full run",
                          key="RUN_DIR")
@@ -91,12 +92,14 @@ def approved_document(document: dict) -> dict:
             "catalogue_sha256": document["catalogue"]["sha256"],
             "rig": {"name": document["rig"]["name"], "file_sha256": document["rig"]["file_sha256"]},
             "seeds": document["seeds"], "gate": document["gate"]["verdict"],
-            "verdicts": verdict_keys(document), "metrics": _metric_keys(document)}
+            "verdicts": verdict_keys(document), "metrics": _metric_keys(document),
+            "traces": dict(traces or {})}
 
 
-def write_approved(document: dict, path: Path) -> tuple[Path, list[str]]:
+def write_approved(document: dict, path: Path,
+                   traces: dict | None = None) -> tuple[Path, list[str]]:
     """Write the approved file; return it and the verdicts that changed from the previous one."""
-    new = approved_document(document)
+    new = approved_document(document, traces)
     changed = []
     if path.is_file():
         try:

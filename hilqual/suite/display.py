@@ -25,7 +25,7 @@ from hilqual.qualify.text import expected_text, format_value
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
 
 __all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "baseline_line",
-           "history_line", "QUIET", "NORMAL", "VERBOSE"]
+           "history_line", "trace_lines", "QUIET", "NORMAL", "VERBOSE"]
 
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
@@ -153,6 +153,23 @@ def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
     Console(file=stream).print(table)
 
 
+def trace_lines(document: dict) -> list[str]:
+    """One line per signal that left its tube, then what was compared (hilqual.baselines)."""
+    gate = document.get("gate", {})
+    lines = [f"REGRESSED TRACE {r['experiment']} {r['trace']} {r['signal']}: {r['reason']}"
+             for r in gate.get("trace_regressions") or []]
+    done = gate.get("trace_baseline") or {}
+    if not done.get("folder"):
+        return [*lines, "trace baselines: not compared (--no-trace-baseline, or hilqual run)"]
+    if not done.get("compared"):
+        return [*lines, f"trace baselines: none compared, {done.get('not_compared', 0)} signals "
+                        f"without an approved trace of this seed and experiment file in "
+                        f"{done['folder']} (hilqual approve RUN_DIR keeps them)"]
+    return [*lines, f"trace baselines: {done['compared']} signals compared with "
+                    f"{done['folder']}, {done['left_tube']} out of their tubes, "
+                    f"{done.get('not_compared', 0)} not compared"]
+
+
 def history_line(document: dict) -> str | None:
     """Where the run was recorded, or why it was not (None: not a recording command)."""
     history = document.get("gate", {}).get("history") or {}
@@ -196,10 +213,15 @@ def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: b
                   file=stream)
         print(baseline_line(baseline), file=stream)
     _misses(regressions, failures, stream)
+    traces = trace_lines(document)
+    for line in traces if verbosity > QUIET else traces[:-1]:
+        print(line, file=stream)
     recorded = history_line(document)
     if recorded and (verbosity > QUIET or "NOT RECORDED" in recorded):
         print(recorded, file=stream)
     gate = "PASS" if exit_code == 0 else "FAIL"
     not_recorded = ", the run was not recorded" if "NOT RECORDED" in (recorded or "") else ""
+    left = len(document.get("gate", {}).get("trace_regressions") or [])
     print(f"gate: {gate} (exit {exit_code}): {len(failures)} required verdicts counted, "
-          f"{len(regressions)} regressions{not_recorded}; results in {run_dir}", file=stream)
+          f"{len(regressions)} regressions, {left} traces out of their tubes{not_recorded}; "
+          f"results in {run_dir}", file=stream)

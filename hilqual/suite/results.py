@@ -188,11 +188,37 @@ def _state(counted: bool, outcome: str) -> str:
     return "pass" if outcome == "pass" else "skipped"
 
 
+def _close(suite, counts: dict, totals: dict) -> None:
+    """A test suite's counts as its attributes, added to the totals."""
+    for k, v in counts.items():
+        suite.set(k, str(v))
+        totals[k] += v
+
+
+_TRACE_STATES = {"pass": "pass", "fail": "failure", "not compared": "skipped"}
+
+
+def _trace_suite(root, document: dict, totals: dict) -> None:
+    """One case per compared signal (hilqual.baselines): a signal that left its tube fails,
+    one that could not be compared is skipped with the reason."""
+    entries = [(exp["id"], e) for exp in document["experiments"]
+               for e in exp.get("trace_comparisons") or []]
+    if not (document["gate"].get("trace_baseline") or {}).get("compared"):
+        return  # nothing approved to compare with: no case to show
+    suite = ET.SubElement(root, "testsuite", name="trace baselines")
+    counts = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
+    for exp_id, e in entries:
+        _case(suite, exp_id, f"{e['trace']}: {e['signal']} [tube]", _TRACE_STATES[e["status"]],
+              f"[{e['status']}] {e['reason']}", counts)
+    _close(suite, counts, totals)
+
+
 def write_junit(document: dict, run_dir: Path) -> Path:
     """junit.xml: a test suite per experiment, a test case per criterion and one for H1.
 
     A case fails exactly when the gate counts it; fidelity misses and expected failures
-    (xfail) are skipped with their reason (see the module docstring).
+    (xfail) are skipped with their reason (see the module docstring).  A suite "trace
+    baselines" holds a case per compared trace signal: failed when it left its tube.
     """
     root = ET.Element("testsuites", name="hilqual", tests="0", failures="0", errors="0",
                       skipped="0")
@@ -211,9 +237,7 @@ def write_junit(document: dict, run_dir: Path) -> Path:
         _case(suite, exp["id"], f"{HEALTH_FIGURE}:whole_record_health [requirement]",
               _state(counted, health["outcome"]), f"[{health['outcome']}] {health['reason']}",
               counts)
-        for k, v in counts.items():
-            suite.set(k, str(v))
-            totals[k] += v
+        _close(suite, counts, totals)
     regressions = document["gate"]["regressions"]
     if regressions:  # the gate counts every regression: each is a failing case
         suite = ET.SubElement(root, "testsuite", name="regressions")
@@ -221,18 +245,15 @@ def write_junit(document: dict, run_dir: Path) -> Path:
         for r in regressions:
             _case(suite, "regressions", f"{r['experiment']}[{r['point']}] seed {r['seed']}: "
                   f"{r['metric']}", "failure", r["reason"], counts)
-        for k, v in counts.items():
-            suite.set(k, str(v))
-            totals[k] += v
+        _close(suite, counts, totals)
+    _trace_suite(root, document, totals)
     history = document["gate"].get("history") or {}
     if history.get("error"):  # a run that could not be recorded fails the gate: say so here
         suite = ET.SubElement(root, "testsuite", name="history")
         counts = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
         _case(suite, "history", f"recorded in {history.get('file')}", "failure",
               history["error"], counts)
-        for k, v in counts.items():
-            suite.set(k, str(v))
-            totals[k] += v
+        _close(suite, counts, totals)
     for k, v in totals.items():
         root.set(k, str(v))
     path = Path(run_dir) / "junit.xml"

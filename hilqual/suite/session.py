@@ -51,6 +51,7 @@ from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
+from hilqual.baselines.document import gate_traces
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.describe import fitted_by_experiment
@@ -86,9 +87,7 @@ class SessionOptions:
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
     linear: bool = False             # each experiment's linear analysis (--linear)
     trace_format: str = "parquet"    # the run's trace files: parquet | csv (--trace-format)
-    # the approved files' folder, whose <rig>/ traces the run's are compared with (tubes);
-    # None: no comparison (--no-trace-baseline)
-    trace_baseline: Path | None = APPROVED_DIR
+    trace_baseline: Path | None = APPROVED_DIR   # approved traces' folder (None: not compared)
 
 
 class RunNotWritten(HilqualError):
@@ -384,28 +383,10 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
     linear_tasks.add_linear(document, linear)
-    result = SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
-                           plan.baseline)
-    _compare_traces(plan, result)
-    return result
-
-
-def _compare_traces(plan: _Plan, result: SessionResult) -> None:
-    """The run's traces against the approved run's (hilqual.baselines): a signal that leaves
-    its tube is a regression, which fails the gate (exit 1) as a regressed metric does."""
-    from hilqual.baselines.approved import approved_traces_dir
-    from hilqual.baselines.document import add_trace_baselines
-    from hilqual.baselines.tolerances import baseline_spec
-
-    folder = plan.options.trace_baseline
-    if folder is not None:
-        folder = approved_traces_dir(result.document["rig"]["name"], folder)
-    specs = {e.id: baseline_spec(e) for e in plan.experiments}
-    result.trace_regressions = add_trace_baselines(result.document, plan.run_dir, specs, folder)
-    if result.trace_regressions and result.exit_code == EXIT_OK:
-        result.exit_code = EXIT_FAIL
-        result.document["gate"].update(verdict="fail", exit_code=EXIT_FAIL)
-        result.document["summary"]["gate"] = "fail"
+    trace_regressions = gate_traces(document, plan.run_dir, plan.experiments,
+                                    options.trace_baseline)
+    return SessionResult(document["gate"]["exit_code"], plan.run_dir, document, outcomes,
+                         regressions, counted, plan.baseline, trace_regressions)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
