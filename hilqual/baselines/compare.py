@@ -29,6 +29,7 @@ import numpy as np
 from hilqual.baselines.tolerances import BaselineSpec
 from hilqual.columns import TIME_COLUMN
 from hilqual.errors import HilqualError
+from hilqual.units import PSI_PA
 
 __all__ = ["compare_trace", "not_compared", "LIKE_KEYS"]
 
@@ -57,20 +58,32 @@ def _finite(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
+def _shown(value: float, unit: str) -> str:
+    """A value as the summary shows it: pressures in psi, the rest in their SI unit."""
+    if unit == "Pa":
+        return f"{value / PSI_PA:.1f} psi"
+    return f"{value:.4g} {unit}".rstrip()
+
+
+def _reason(tube, unit: str, identical: bool) -> str:
+    tolerance = f"tube ±{tube.time_tolerance * 1e3:g} ms, ±{_shown(tube.value_tolerance, unit)}"
+    moved = f"; NRMSE {tube.nrmse_pct:.3g} %" if math.isfinite(tube.nrmse_pct) else ""
+    if tube.passed:
+        return "identical to the reference" if identical else f"inside the {tolerance}{moved}"
+    side = tube.first_exit_side
+    if side in ("above", "below"):
+        side = (f"{_shown(abs(tube.first_exit_value - tube.first_exit_edge), unit)} {side} the "
+                f"tube: {_shown(tube.first_exit_value, unit)}, reference "
+                f"{_shown(tube.first_exit_reference, unit)}")
+    return (f"leaves its tube at t = {tube.first_exit_s:.3f} s ({side}; {tolerance}); "
+            f"{tube.n_outside} samples outside{moved}")
+
+
 def _entry(trace: str, signal: str, unit: str, reference: Path, reference_run: str,
            tube, identical: bool) -> dict:
-    moved = "" if identical else f"; NRMSE {tube.nrmse_pct:.3g} %"
-    if tube.passed:
-        reason = ("identical to the reference" if identical else
-                  f"inside the tube (±{tube.time_tolerance * 1e3:g} ms, ±{tube.value_tolerance:.4g} "
-                  f"{unit}){moved}")
-    else:
-        reason = (f"leaves its tube at t = {tube.first_exit_s:.3f} s ({tube.first_exit_side}: "
-                  f"{tube.first_exit_value:.6g} {unit}, reference {tube.first_exit_reference:.6g}, "
-                  f"tube ±{tube.time_tolerance * 1e3:g} ms, ±{tube.value_tolerance:.4g} {unit}); "
-                  f"{tube.n_outside} samples outside{moved}")
     return {"trace": trace, "signal": signal, "unit": unit,
-            "status": "pass" if tube.passed else "fail", "reason": reason,
+            "status": "pass" if tube.passed else "fail",
+            "reason": _reason(tube, unit, identical),
             "reference": str(reference), "reference_run_id": reference_run,
             "time_tolerance_s": tube.time_tolerance, "value_tolerance": tube.value_tolerance,
             "nrmse_pct": _finite(tube.nrmse_pct), "identical": identical,
