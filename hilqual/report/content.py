@@ -2,7 +2,8 @@
 
 :func:`build_content` reads results.json (schema 2, or 1 for older folders), the traces, the
 frequency-response files the run wrote, the reference figures' quotes
-(``reference_data/thesis/figures.toml``) and the history, and returns a
+(``reference_data/thesis/figures.toml``), the history and the approved traces the run's
+trace comparisons name (:mod:`.tubes`), and returns a
 :class:`ReportContent` of plain values and :class:`~.plots.Plot` objects.  Nothing is
 simulated or evaluated: the gate, the verdicts, the health checks, the real-backhoe features,
 the rig's parameters and the citations are the run's own records.  A part that cannot be read
@@ -21,7 +22,7 @@ import numpy as np
 import hilqual
 from hilqual.errors import HilqualError
 from hilqual.qualify.figures import load_figures, metric_unit
-from hilqual.report import backhoe, plots, sections, series
+from hilqual.report import backhoe, plots, sections, series, tubes
 from hilqual.report.run import RunData, finite, load_run, read_history
 from hilqual.report.verdicts import (DASH, MARGIN_LEGEND, criterion_row, fidelity_view,
                                      gate_view, text_or_dash)
@@ -49,13 +50,15 @@ class ReportContent:
     citations: dict
     problems: list[str] = field(default_factory=list)
     margin_legend: str = MARGIN_LEGEND
+    tubes: dict = field(default_factory=lambda: {"recorded": False, "rows": [], "plots": [],
+                                                 "left": 0, "compared": 0, "message": ""})
 
     def all_plots(self) -> list[plots.Plot]:
         out = [p for e in self.experiments for p in e["plots"]]
         out += [p for e in self.experiments if e.get("linear") for p in e["linear"]["plots"]]
         out += [p for s in self.sweeps for p in s["plots"]]
         out += [p for c in self.backhoe["comparisons"] for p in c["plots"]]
-        return out + list(self.trends["plots"])
+        return out + list(self.trends["plots"]) + list(self.tubes["plots"])
 
 
 def unit_reader(run: RunData):
@@ -117,7 +120,7 @@ def build_content(run_dir) -> ReportContent:
         backhoe={"features": features, "features_message": features_message,
                  **backhoe.reference_part(run.results, frames)},
         trends=_trends(run, unit_of), rig=_rig(run.results.get("rig")),
-        citations=_citations(run.results), problems=problems)
+        citations=_citations(run.results), problems=problems, tubes=tubes.tube_part(run))
 
 
 def _trend_series(frame, wanted: "OrderedDict[tuple, str]") -> list[tuple[str, str, str]]:
