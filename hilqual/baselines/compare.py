@@ -126,11 +126,13 @@ def _signals(spec: BaselineSpec, run_columns, reference_columns) -> tuple[list[s
 
 
 def compare_trace(run_trace: Path, reference: Path, spec: BaselineSpec, *,
-                  name: str | None = None) -> list[dict]:
+                  name: str | None = None, like: bool = True) -> list[dict]:
     """Every signal of ``spec`` of ``run_trace`` against ``reference`` (see the module doc).
 
-    ``name``: the trace's name in the entries (default the run trace's file stem).  Never
-    raises for a file that cannot be read: its signals are not compared, saying why.
+    ``name``: the trace's name in the entries (default the run trace's file stem); ``like``:
+    compare only traces of the same experiment file, seed and sweep point (False: any two,
+    as ``hilqual compare`` does).  Never raises for a file that cannot be read: its signals
+    are not compared, saying why.
     """
     from hilqual.metrics.tube import tube_compare
 
@@ -143,7 +145,8 @@ def compare_trace(run_trace: Path, reference: Path, spec: BaselineSpec, *,
         ref, ref_meta = _read(Path(reference), spec.signals)
     except HilqualError as exc:
         return [not_compared(name, s, f"cannot be read: {exc}", reference) for s in spec.signals]
-    unlike = _unlike(run_meta.get("identity") or {}, ref_meta.get("identity") or {})
+    unlike = _unlike(run_meta.get("identity") or {}, ref_meta.get("identity") or {}) \
+        if like else ""
     signals, skipped = _signals(spec, run.columns, ref.columns)
     entries = [not_compared(name, s, why, reference) for s, why in skipped.items()]
     reference_run = str((ref_meta.get("identity") or {}).get("run_id") or "")

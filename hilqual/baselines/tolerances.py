@@ -29,7 +29,8 @@ from hilqual.columns import column_unit
 from hilqual.units import normalized_to_rad_s, psi_to_pa
 
 __all__ = ["DEFAULT_SIGNALS", "DEFAULT_TIME_TOLERANCE_S", "DEFAULT_RELATIVE_TOLERANCE",
-           "DEFAULT_FLOORS", "FLOAT32_SHARE", "BaselineSpec", "baseline_spec", "fits_float32"]
+           "DEFAULT_FLOORS", "FLOAT32_SHARE", "BaselineSpec", "baseline_spec", "default_spec",
+           "fits_float32"]
 
 DEFAULT_SIGNALS = ("pressure_a_pa", "pressure_b_pa", "speed_meas_a_rad_s", "speed_meas_b_rad_s")
 DEFAULT_TIME_TOLERANCE_S = 0.010
@@ -90,6 +91,12 @@ class BaselineSpec:
         return cls(tuple(entry["signals"]), bool(entry.get("named", True)),
                    float(entry["time_tolerance_s"]), float(entry["relative_tolerance"]),
                    dict(entry.get("value_tolerance_floor") or {}))
+
+
+def default_spec() -> BaselineSpec:
+    """The defaults alone (an experiment without ``[trace_baseline]``)."""
+    return BaselineSpec(DEFAULT_SIGNALS, False, DEFAULT_TIME_TOLERANCE_S,
+                        DEFAULT_RELATIVE_TOLERANCE, {})
 
 
 def baseline_spec(experiment) -> BaselineSpec:

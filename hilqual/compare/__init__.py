@@ -8,7 +8,8 @@ the report's style with the report's own pieces: its templates' style sheets, it
 helpers, its HTML writer and WeasyPrint path (:mod:`hilqual.report.html`,
 :mod:`hilqual.report.pdf`); nothing is simulated or evaluated.
 
-Modules: :mod:`.content` (lining the runs up), :mod:`.plots` (overlays).
+Modules: :mod:`.content` (lining the runs up), :mod:`.plots` (overlays), :mod:`.tubes` (each
+later run's traces in the tubes around the first run's).
 """
 
 from __future__ import annotations
@@ -66,11 +67,14 @@ def build_comparison(run_dirs, out, *, html: bool = True, pdf: bool = True,
     """
     from hilqual.compare.content import compare_runs
     from hilqual.compare.plots import experiment_plots
+    from hilqual.compare.tubes import experiment_tubes
     from hilqual.report.html import write_pages
 
     comparison = compare_runs(run_dirs)
     for exp in comparison.experiments:
         comparison.plots[exp["id"]], exp["trace_problems"] = experiment_plots(
             exp["id"], comparison.runs)
+        exp["tubes"] = experiment_tubes(exp["id"], comparison.runs)
+        comparison.plots[exp["id"]] += exp["tubes"]["plots"]
     page = render_comparison(comparison, parallel=parallel)
     return write_pages(page, Path(out), "compare", html=html, pdf=pdf)
