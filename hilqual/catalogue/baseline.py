@@ -7,7 +7,7 @@ Every key is optional; an absent one takes the default of :mod:`hilqual.baseline
     [trace_baseline]
     signals = ["pressure_b_pa", "speed_meas_b_rad_s"]   # [] compares nothing
     time_tolerance = "10 ms"                            # the tube's half-width
-    relative_tolerance = 0.02                           # its half-height: this share of the
+    relative_tolerance = 0.01                           # its half-height: this share of the
                                                         # approved trace's range, ...
     value_tolerance = { pressure_b_pa = "15 psi" }      # ... or at least this (per signal)
 """
@@ -26,7 +26,7 @@ __all__ = ["TraceBaseline", "EXAMPLE"]
 
 _COLUMN_RE = re.compile(r"[a-z][a-z0-9_]*")
 EXAMPLE = ('[trace_baseline] signals = ["pressure_b_pa"], time_tolerance = "10 ms", '
-           'relative_tolerance = 0.02, value_tolerance = { pressure_b_pa = "15 psi" }')
+           'relative_tolerance = 0.01, value_tolerance = { pressure_b_pa = "15 psi" }')
 
 
 def _column(name: Any) -> str:

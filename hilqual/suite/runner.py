@@ -46,6 +46,7 @@ from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
 from hilqual.executors import forget_run, per_run
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
+from hilqual.suite.traces import trace_identity, write_trace
 from hilqual.tracefile import DEFAULT_TRACE_FORMAT, trace_suffix
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "QuietRun", "run_experiment", "quiet_run",
@@ -411,29 +412,6 @@ def _run_quiet(task: Task, experiment, adapter, environment, result: TaskResult)
         Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
         write_trace(run.trace, task.trace_path, trace_identity(task))
         result.trace = task.trace_path
-
-
-def write_trace(trace, path: str | Path, identity: Mapping[str, Any] | None = None) -> None:
-    """Write a run's trace: Parquet or CSV by the path's suffix (:mod:`hilqual.tracefile`:
-    ``time_s`` first; Parquet exact with each column's unit and ``identity`` -- the run,
-    experiment, point and seed -- in its metadata, CSV at 7 significant digits), through
-    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none."""
-    from hilqual.tracefile import write_trace_file
-
-    write_trace_file(trace, path, identity=identity)
-
-
-def trace_identity(task: Task) -> dict[str, Any]:
-    """What a task's trace file records of the run that wrote it (:mod:`hilqual.tracefile`)."""
-    from hilqual import __version__
-
-    return {"run_id": task.run_id, "experiment": task.experiment_id, "name": task.name,
-            "experiment_sha256": file_sha256(task.source), "quiet": task.quiet,
-            "point": task.point, "point_values": dict(task.point_values), "seed": task.seed,
-            "run_seed": task.run_seed, "rig": task.rig_path,
-            "rig_overrides": dict(task.rig_overrides),
-            "experiment_overrides": dict(task.experiment_overrides),
-            "hilqual_version": __version__}
 
 
 def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:
