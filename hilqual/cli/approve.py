@@ -66,6 +66,9 @@ def _accepting(document: dict, run_dir: Path, folder: Path) -> list[str]:
                 lines.append(f"accepting trace {exp_id} {e['trace']} {e['signal']}: {e['reason']}")
             elif e["status"] == "not compared" and not Path(e["reference"] or "").is_file():
                 lines.append(f"new trace baseline {exp_id} {e['trace']} {e['signal']}")
+            elif e["status"] == "not compared":
+                lines.append(f"renewing trace baseline {exp_id} {e['trace']} {e['signal']}: "
+                             f"{e['reason']}")
     names = {name for _, name, _, _ in run_traces(document, run_dir)}
     stale = sorted(p.stem for p in folder.glob("*.parquet")) if folder.is_dir() else []
     return lines + [f"dropping trace baseline {name} (not in this run)" for name in stale
