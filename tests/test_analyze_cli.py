@@ -223,7 +223,13 @@ class TestReadTrace:
             read_trace(path)
 
     def test_unsupported_type(self, tmp_path):
+        path = tmp_path / "trace.h5"
+        path.write_bytes(b"\x89HDF")
+        with pytest.raises(TraceError, match="unsupported trace type"):
+            read_trace(path)
+
+    def test_a_broken_parquet_file_is_named(self, tmp_path):
         path = tmp_path / "trace.parquet"
         path.write_bytes(b"PAR1")
-        with pytest.raises(TraceError, match="unsupported trace type"):
+        with pytest.raises(TraceError, match=r"trace\.parquet: cannot be read as a trace"):
             read_trace(path)

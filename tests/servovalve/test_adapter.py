@@ -70,4 +70,4 @@ def test_the_catalogue_runs_unchanged_with_rig(tmp_path, capsys):
     assert p4["metrics"]["bandwidth_90deg_hz"]["value"] > 10.0
     keys = {c["key"] for c in document["citations"]}
     assert {"Ramden1998", "Thayer1965"} <= keys
-    assert (out / "traces" / "P4-pressure-chirp-flow.csv").is_file()
+    assert (out / "traces" / "P4-pressure-chirp-flow.parquet").is_file()

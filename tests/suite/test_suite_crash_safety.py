@@ -20,6 +20,8 @@ import pytest
 
 from suite_helpers import DATA
 
+from hilqual.tracefile import read_trace_file
+
 OK = DATA / "ok"
 #: the short S3 run of the test catalogue, one seed: ~1 s of simulation once calibrated
 S3 = ("run-suite", "--catalogue", OK, "-k", "S3", "--seeds", "1", "--no-report")
@@ -210,10 +212,9 @@ def test_a_really_full_disk_leaves_no_half_file_and_keeps_the_history(run_cli, t
         assert "not recorded" in result.stderr or "not in the history" in result.stderr
         assert len(_history_runs(history)) == 1
         assert _temporaries(disk) == []
-        rows = len((disk / "first" / "traces" / "S3-speed-step-short.csv").read_text()
-                   .splitlines())
-        for trace in (disk / "run").rglob("*.csv"):  # none, or each whole
-            assert len(trace.read_text().splitlines()) == rows
+        rows = len(read_trace_file(disk / "first" / "traces" / "S3-speed-step-short.parquet"))
+        for trace in (disk / "run").rglob("*.parquet"):  # none, or each whole
+            assert len(read_trace_file(trace)) == rows
         assert not (disk / "run" / "results.json").exists()
     finally:
         subprocess.run(["umount", str(disk)], check=False)
@@ -224,7 +225,7 @@ def test_links_placed_where_a_run_writes_are_replaced_not_followed(run_cli, tmp_
     outside.mkdir()
     run = tmp_path / "run"
     (run / "traces").mkdir(parents=True)
-    names = {"traces/S3-speed-step-short.csv", "results.json", "junit.xml", "report.html",
+    names = {"traces/S3-speed-step-short.parquet", "results.json", "junit.xml", "report.html",
              "report.pdf"}
     for name in names:
         target = outside / name.replace("/", "_")
