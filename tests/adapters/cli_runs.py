@@ -45,11 +45,14 @@ def copy_catalogue(source: Path, folder: Path, ids, edits: dict | None = None) -
 
 
 def save_recording(frame, path: Path) -> None:
-    """A recorded trace as a lab writes it: MATLAB .mat (one column vector per signal) or CSV."""
+    """A recorded trace as a lab writes it: MATLAB .mat (one column vector per signal),
+    Parquet (pandas, no hilqual metadata) or CSV."""
     if path.suffix == ".mat":
         import scipy.io
 
         scipy.io.savemat(path, {c: frame[c].to_numpy() for c in frame.columns}, oned_as="column")
+    elif path.suffix == ".parquet":
+        frame.to_parquet(path, index=False)
     else:
         frame.to_csv(path, index=False, float_format="%.12g")
 

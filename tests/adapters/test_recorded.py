@@ -50,13 +50,13 @@ def catalogue(tmp_path_factory, experiments_dir):
 
 @pytest.fixture()
 def recorded(tmp_path, catalogue):
-    """A trace folder: exported stimuli, S1 and P4 recorded as CSV, S3 as .mat."""
+    """A trace folder: exported stimuli, S1 recorded as Parquet, S3 as .mat, P4 as CSV."""
     export_stimuli(tmp_path, catalogue_dir=catalogue)
     recordings = {}
     for experiment_id in IDS:
         stimulus = read_trace(tmp_path / f"{experiment_id}.stimulus.csv")
         recordings[experiment_id] = _recording(experiment_id, stimulus)
-        suffix = ".mat" if experiment_id.startswith("S3") else ".csv"
+        suffix = {"S3": ".mat", "S1": ".parquet"}.get(experiment_id[:2], ".csv")
         save_recording(recordings[experiment_id], tmp_path / f"{experiment_id}{suffix}")
     return tmp_path, recordings
 

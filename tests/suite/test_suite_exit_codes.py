@@ -6,6 +6,8 @@ import xml.etree.ElementTree as ET
 
 from suite_helpers import DATA
 
+from hilqual.tracefile import trace_file_columns
+
 
 def test_exit_0_when_every_required_verdict_passes(run_cli, tmp_path):
     out = tmp_path / "run"
@@ -28,7 +30,7 @@ def test_exit_0_when_every_required_verdict_passes(run_cli, tmp_path):
                               "reason", "provenance", "seeds", "passed_seeds"}
     assert [s["seed"] for s in criterion["seeds"]] == [0, 1, 2]
     assert exp["health"]["verdict"] == "pass"
-    assert (out / exp["trace"]).read_text().startswith("time_s,")
+    assert trace_file_columns(out / exp["trace"])[0] == "time_s"
     suites = ET.parse(out / "junit.xml").getroot()
     n_criteria = sum(len(e["criteria"]) for e in document["experiments"])
     assert len(suites.findall(".//testcase")) == n_criteria + len(document["experiments"])  # + H1
