@@ -36,6 +36,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from hilqual.metrics._common import MetricResult
+from hilqual.metrics.noise import detrended_peak_to_peak
 
 __all__ = [
     "HealthProblem",
@@ -55,6 +56,7 @@ __all__ = [
     "QUIET_FLOOR_SPEED_RAD_S",
     "RECORD_SHARE_WITH_QUIET",
     "RECORD_SHARE_ALONE",
+    "CHECK_LABELS",
 ]
 
 #: the last window's envelope must be below this share of the window before it (H1)
@@ -69,6 +71,12 @@ RECORD_SHARE_WITH_QUIET = 0.03
 #: without a quiet re-run, the floor is this share of the full scale: the real rig's noise,
 #: "less than 1% of maximum signal level" (p. 24; H1)
 RECORD_SHARE_ALONE = 0.01
+
+
+#: a reader's word for each check's failure (a ``limit_cycle`` is found only on a quiet re-run)
+CHECK_LABELS = {"limit_cycle": "limit cycle", "oscillation": "oscillating",
+                "saturation": "saturated", "full_scale": "clipped", "nan": "non-finite",
+                "record": "record too short", "quiet": "no quiet re-run"}
 
 
 @dataclass(frozen=True)
@@ -152,18 +160,13 @@ class HealthMetrics(MetricResult):
 
 def envelope(t: np.ndarray, y: np.ndarray) -> float:
     """Half the peak-to-peak of ``y`` after removing its least-squares line in ``t``
-    [unit of y] (0 for fewer than 3 samples).
+    [unit of y] (:func:`hilqual.metrics.noise.detrended_peak_to_peak`; 0 for fewer than 3
+    samples).
 
     A sinusoid of amplitude ``A`` and a period shorter than the window has an envelope of
     about ``A``; a ramp has none.
     """
-    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
-    if y.size < 3:
-        return 0.0
-    tc = t - t.mean()
-    slope = float(np.dot(tc, y - y.mean()) / np.dot(tc, tc))
-    residual = y - slope * tc
-    return 0.5 * float(residual.max() - residual.min())
+    return 0.5 * detrended_peak_to_peak(t, y)
 
 
 def _shown(value: float, display: tuple[float, str] | None) -> str:
