@@ -52,7 +52,9 @@ def run_traces(document: dict, run_dir: Path) -> list[tuple[dict, str, Path, Bas
 
 def write_approved_traces(document: dict, run_dir: Path, folder: Path) -> dict[str, dict]:
     """Write the approved traces of a run into ``folder``; ``{name: {"file", "sha256",
-    "signals", "float32"}}`` of what was written.  Stale files are removed afterwards.
+    "signals", "float32"}}`` of what was written.  Stale files are removed afterwards -- unless
+    the run recorded no ``trace_baseline`` at all (a results.json older than trace baselines):
+    then nothing is written or removed.
 
     Raises
     ------
@@ -62,6 +64,8 @@ def write_approved_traces(document: dict, run_dir: Path, folder: Path) -> dict[s
     from hilqual.tracefile import read_trace_file, trace_file_metadata, write_trace_file
 
     written: dict[str, dict] = {}
+    if not any("trace_baseline" in e for e in document.get("experiments", [])):
+        return written
     for _exp, name, path, spec in run_traces(document, run_dir):
         frame = read_trace_file(path, spec.signals)
         signals = [s for s in spec.signals if s in frame.columns]

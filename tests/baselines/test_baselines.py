@@ -133,6 +133,10 @@ def test_approved_traces_are_compact_and_read_back(tmp_path):
         assert np.allclose(back[column], original[column], rtol=1e-7, atol=0)
     assert np.array_equal(back["time_s"].to_numpy(), T)             # time kept float64
     assert trace_file_metadata(approved_trace_path(approved, "S3-x"))["identity"] == IDENTITY
+    # a results.json from before trace baselines leaves the approved traces alone
+    _, old = _run_document(tmp_path / "old", _trace())
+    assert write_approved_traces(old, tmp_path / "old" / "run", approved) == {}
+    assert (approved / "S3-x.parquet").is_file()
 
 
 def test_a_run_against_its_approved_traces_records_the_gate(tmp_path):
