@@ -15,7 +15,7 @@ The combined verdict passes when every seed passes, errs when a seed errs, fails
 
 **Whole-record health (H1)** is checked on every run: on the record, and -- where the rig can
 run quiet -- its limit cycles on the sweep point's quiet re-run, which every seed shares
-(:func:`hilqual.suite.runner.attach_quiet`).  When it fails, every verdict of that experiment
+(:func:`hilqual.suite.quiet.attach_quiet`).  When it fails, every verdict of that experiment
 at that seed becomes an error naming what failed and when ("limit cycle: ...", "oscillating:
 ...", "clipped: ...", "saturated: ..."), unless the experiment is ``expected_unfit`` (the
 thesis's own rig failed there): its metrics then describe the failure the thesis saw.
@@ -50,10 +50,12 @@ from hilqual.qualify.criteria import (
     evaluate_trend,
 )
 from hilqual.qualify.figures import FigureTable
-from hilqual.suite.runner import TaskResult, attach_quiet
+from hilqual.suite.quiet import attach_quiet
+from hilqual.suite.runner import TaskResult
 from hilqual.units import parse_any_quantity
 
 __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",
+           "under_health", "health_text",
            "find_regressions", "gate_failures", "required_verdicts", "HEALTH_LABELS", "HEALTH_FIGURE"]
 
 _ORDER = {"pass": 0, "fail": 1, "error": 2}
@@ -209,6 +211,16 @@ def health_text(problem: HealthProblem) -> str:
             f"{problem.reason} (t = {problem.t_start_s:.2f}-{problem.t_end_s:.2f} s)")
 
 
+def under_health(verdict: Verdict, problem: HealthProblem | None, *, unfit: bool) -> Verdict:
+    """H1 over a band's verdict at one run, the one rule every study applies: the verdict of an
+    unhealthy run is an error naming its first health problem ("limit cycle: ..."), unless the
+    experiment is ``expected_unfit`` (its metrics then describe the failure the thesis saw)."""
+    if problem is None or unfit:
+        return verdict
+    return Verdict(verdict.figure, verdict.metric, verdict.kind, verdict.expected,
+                   verdict.measured, "error", health_text(problem), None)
+
+
 def _unhealthy(outcome: Outcome, seed: int, points: list[int] | None) -> HealthProblem | None:
     """The first health problem of the runs a criterion reads at ``seed``, or None."""
     for p in outcome.at_seed(seed):
@@ -299,12 +311,8 @@ def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[Ta
             per_seed = []
             for seed in seeds:
                 verdict = _seed_verdict(rc, outcome, outcomes, seed)
-                problem = None if unfit else _unhealthy(outcome, seed, used)
-                if problem is not None:
-                    verdict = Verdict(verdict.figure, verdict.metric, verdict.kind,
-                                      verdict.expected, verdict.measured, "error",
-                                      health_text(problem), None)
-                per_seed.append((seed, verdict))
+                per_seed.append((seed, under_health(verdict, _unhealthy(outcome, seed, used),
+                                                    unfit=unfit)))
             combined = _combine(per_seed)
             provenance, keys = _provenance(rc, exp, (fitted or {}).get(exp.id, {}))
             required = is_required(combined, strict)
