@@ -1,5 +1,6 @@
 """Input checks of a run made before anything runs or is written (exit 2, nothing written).
 
+- the rigs: every rig the tasks run on loads (a sweep point's ``rig.`` values too);
 - ``--set`` keys: a key under a rig section (``hose.length``) that the rig does not have is
   the rig's problem, named with the rig file, a "did you mean" and the keys of that section;
   a key that is neither an experiment value nor a rig parameter says both where to look.
@@ -18,8 +19,8 @@ from typing import Any, Mapping
 
 from hilqual.errors import InputError, RigFileError
 
-__all__ = ["check_rig_keys", "check_experiment_keys", "check_out_folder", "check_history",
-           "read_baseline", "RUN_SUBFOLDERS"]
+__all__ = ["check_rig_keys", "check_experiment_keys", "check_rigs", "check_out_folder",
+           "check_history", "read_baseline", "RUN_SUBFOLDERS"]
 
 #: Folders a run creates inside its run folder.
 RUN_SUBFOLDERS = ("traces",)
@@ -121,6 +122,22 @@ def check_experiment_keys(experiment_overrides: Mapping[str, Any], rig_file: str
                              f"{_guess(key, everything) or _guess(top, known)}experiment keys: "
                              f"{', '.join(known)} (experiments/README.md); rig keys: "
                              f"section.name as in {rig_file}", file=str(experiment_file), key=key)
+
+
+def check_rigs(adapter, tasks) -> None:
+    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too).
+
+    Raises
+    ------
+    RigFileError, InputError
+    """
+    if adapter.kind != "twin":
+        return
+    from hilqual.rig import load_rig
+
+    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
+                                   for t in tasks}):
+        load_rig(path, dict(overrides) or None)
 
 
 def check_out_folder(run_dir: Path, key: str = "--out") -> None:

@@ -103,7 +103,6 @@ class SessionResult:
     regressions: list[dict]
     failures: list
     baseline: dict | None = None
-    trace_regressions: list = field(default_factory=list)
 
 
 def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
@@ -246,17 +245,6 @@ def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
     return rig_overrides, exp_overrides
 
 
-def _check_rigs(adapter, tasks) -> None:
-    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too)."""
-    if adapter.kind != "twin":
-        return
-    from hilqual.rig import load_rig
-
-    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                   for t in tasks}):
-        load_rig(path, dict(overrides) or None)
-
-
 def _check_outputs(options: SessionOptions, run_dir: Path) -> None:
     """The run folder and the history can be written (nothing is written here)."""
     checks.check_out_folder(run_dir)
@@ -282,7 +270,7 @@ def _plan(options: SessionOptions) -> _Plan:
                        experiment_overrides=exp_overrides, seeds=seeds, traces_dir=run_dir / "traces",
                        figures=figures, quiet=adapter.runs_quiet,
                        trace_format=options.trace_format, run_id=run_id)
-    _check_rigs(adapter, tasks)
+    checks.check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
     baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha, seeds)
@@ -382,10 +370,10 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
     linear_tasks.add_linear(document, linear)
-    trace_regressions = gate_traces(document, plan.run_dir, plan.experiments,
-                                    options.trace_baseline)
+    # the traces against the approved ones: one that left its tube fails the gate
+    gate_traces(document, plan.run_dir, plan.experiments, options.trace_baseline)
     return SessionResult(document["gate"]["exit_code"], plan.run_dir, document, outcomes,
-                         regressions, counted, plan.baseline, trace_regressions)
+                         regressions, counted, plan.baseline)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
