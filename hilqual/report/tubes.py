@@ -143,9 +143,10 @@ def tube_plot(exp_id: str, trace: str, run_path: Path, moved: list[dict]) -> Plo
     """The signals of one trace that differ from their references, each with its tube; a
     close-up at the first exit beside each signal that left its tube."""
     rows = len(moved)
+    # read here, not in draw: the plot cache keys a plot by the data its closure holds
+    frame, references, problems = _load(run_path, moved)
 
     def draw(fig):
-        frame, references, problems = _load(run_path, moved)
         grid = fig.add_gridspec(rows, 2, width_ratios=(2.2, 1), **margins(fig, rows=rows))
         for n, e in enumerate(moved):
             ax = fig.add_subplot(grid[n, 0])
