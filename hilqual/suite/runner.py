@@ -11,9 +11,9 @@ seed's record (:func:`attach_quiet`).  :func:`run_task` is a plain
 function of plain values (paths, dicts, ints) so a process pool can run it; it loads the rig
 (the calibrated tables come from the disk cache that :func:`prepare_rig` filled) and the
 experiment (once per worker process and run: the seeds and experiments of a run share them),
-runs the experiment, writes the trace CSV (first seed only; the quiet re-run's beside it as
-``<name>.quiet.csv``) and the frequency responses of its chirp metrics, and returns what it
-measured.  Any exception of one task becomes that task's error
+runs the experiment, writes the trace (first seed only; Parquet or CSV, :func:`write_trace`;
+the quiet re-run's beside it as ``<name>.quiet.parquet``) and the frequency responses of its
+chirp metrics, and returns what it measured.  Any exception of one task becomes that task's error
 with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
 of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
 what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
@@ -36,7 +36,7 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
-from hilqual.fileio import atomic_file, write_atomic
+from hilqual.fileio import write_atomic
 from hilqual.metrics.health import HealthMetrics, with_quiet
 from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
@@ -47,10 +47,12 @@ from hilqual.executors import forget_run, per_run
 from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 from hilqual.suite.quiet import QuietRun, adapter_of, attach_quiet, quiet_run
+from hilqual.suite.traces import trace_identity, write_trace
+from hilqual.tracefile import DEFAULT_TRACE_FORMAT, trace_suffix
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "QuietRun", "run_experiment", "quiet_run",
            "attach_quiet", "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256",
-           "write_trace"]
+           "write_trace", "trace_identity"]
 
 
 @dataclass(frozen=True)
@@ -62,7 +64,8 @@ class Task:
     ``run_seed``); ``trace_path`` is None when no trace is kept (seeds after the first);
     ``name`` is the run's name (``<id>`` or ``<id>_p<k>``, a recording's file name).
     ``quiet``: this task is the point's quiet re-run; ``quiet_apart``: this seed's record is
-    judged with the point's quiet re-run, a task of its own.
+    judged with the point's quiet re-run, a task of its own; ``run_id`` the run's id (in the
+    trace's metadata).
     """
 
     experiment_id: str
@@ -78,6 +81,7 @@ class Task:
     name: str = ""
     quiet: bool = False
     quiet_apart: bool = False
+    run_id: str = ""
 
 
 @dataclass
@@ -183,10 +187,12 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
 
 def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str, Any],
                experiment_overrides: Mapping[str, Any], seeds=(0,), traces_dir: Path | None,
-               figures: FigureTable, quiet: bool = False) -> list[Task]:
+               figures: FigureTable, quiet: bool = False,
+               trace_format: str = DEFAULT_TRACE_FORMAT, run_id: str = "") -> list[Task]:
     """One task per experiment, sweep point and seed, in catalogue order.
 
-    The trace is kept for the first seed only (the report plots it; the others are measured).
+    The trace is kept for the first seed only (the report plots it; the others are measured),
+    as ``traces_dir/<name>.parquet`` or ``.csv`` (``trace_format``).
     ``quiet`` (the rig can run quiet): one more task per sweep point, its quiet re-run (H1's
     limit-cycle check), shared by the point's seeds; without it each seed's task makes its
     own.  Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
@@ -204,13 +210,16 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
             common = dict(experiment_id=experiment.id, source=str(experiment.source), point=k,
                           point_values=dict(point), experiment_overrides=overrides,
                           rig_path=str(rig_path or spec.rig_path),
-                          rig_overrides={**rig_overrides, **point_rig}, name=name)
+                          rig_overrides={**rig_overrides, **point_rig}, name=name,
+                          run_id=run_id)
+            stem, suffix = None if traces_dir is None else str(traces_dir / name), \
+                trace_suffix(trace_format)
             for n, run_seed in enumerate(seeds):
-                trace = None if traces_dir is None or n > 0 else str(traces_dir / f"{name}.csv")
+                trace = None if stem is None or n > 0 else f"{stem}{suffix}"
                 tasks.append(Task(**common, seed=int(spec.seed) + int(run_seed), trace_path=trace,
                                   run_seed=int(run_seed), quiet_apart=quiet))
             if quiet:
-                trace = None if traces_dir is None else str(traces_dir / f"{name}.quiet.csv")
+                trace = None if stem is None else f"{stem}.quiet{suffix}"
                 tasks.append(Task(**common, seed=int(spec.seed) + int(seeds[0]), trace_path=trace,
                                   run_seed=int(seeds[0]), quiet=True))
     return tasks
@@ -318,7 +327,7 @@ def _run_record(task: Task, experiment, adapter, environment, result: TaskResult
     result.metrics, result.health = run.metrics, run.health
     if task.trace_path is not None:
         Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-        write_trace(run.trace, task.trace_path)
+        write_trace(run.trace, task.trace_path, trace_identity(task))
         result.trace = task.trace_path
         for spec in experiment.metrics:
             written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
@@ -336,24 +345,8 @@ def _run_quiet(task: Task, experiment, adapter, environment, result: TaskResult)
     result.health = run.health
     if task.trace_path is not None and run.trace is not None:
         Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-        write_trace(run.trace, task.trace_path)
+        write_trace(run.trace, task.trace_path, trace_identity(task))
         result.trace = task.trace_path
-
-
-def write_trace(trace, path: str | Path) -> None:
-    """The trace as CSV, ``time_s`` first, 7 significant digits (NaN written ``nan``).
-
-    The bytes of ``numpy.savetxt(..., fmt="%.7g", delimiter=",")`` with the column names as
-    header, formatted by compiled code (:func:`hilqual.csvformat.csv_bytes`): numpy's own
-    writer formats row by row in Python, which was most of a task's time.  Written through
-    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none,
-    never a truncated trace, and a symlink at ``path`` is replaced.
-    """
-    from hilqual.csvformat import csv_bytes
-
-    data = csv_bytes(trace.to_numpy(dtype=float), ",".join(trace.columns))
-    with atomic_file(path, "wb") as handle:
-        handle.write(data)
 
 
 def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:

@@ -51,12 +51,13 @@ from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
+from hilqual.baselines.document import gate_traces
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
-from hilqual.paths import DEFAULT_CATALOGUE
+from hilqual.paths import APPROVED_DIR, DEFAULT_CATALOGUE
 
 __all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
            "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
@@ -85,6 +86,8 @@ class SessionOptions:
     record: bool = True
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
     linear: bool = False             # each experiment's linear analysis (--linear)
+    trace_format: str = "parquet"    # the run's trace files: parquet | csv (--trace-format)
+    trace_baseline: Path | None = APPROVED_DIR   # approved traces' folder (None: not compared)
 
 
 class RunNotWritten(HilqualError):
@@ -242,17 +245,6 @@ def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
     return rig_overrides, exp_overrides
 
 
-def _check_rigs(adapter, tasks) -> None:
-    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too)."""
-    if adapter.kind != "twin":
-        return
-    from hilqual.rig import load_rig
-
-    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                   for t in tasks}):
-        load_rig(path, dict(overrides) or None)
-
-
 def _check_outputs(options: SessionOptions, run_dir: Path) -> None:
     """The run folder and the history can be written (nothing is written here)."""
     checks.check_out_folder(run_dir)
@@ -276,8 +268,9 @@ def _plan(options: SessionOptions) -> _Plan:
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds, traces_dir=run_dir / "traces",
-                       figures=figures, quiet=adapter.runs_quiet)
-    _check_rigs(adapter, tasks)
+                       figures=figures, quiet=adapter.runs_quiet,
+                       trace_format=options.trace_format, run_id=run_id)
+    checks.check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
     baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha, seeds)
@@ -377,8 +370,10 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
     linear_tasks.add_linear(document, linear)
-    return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
-                         plan.baseline)
+    # the traces against the approved ones: one that left its tube fails the gate
+    gate_traces(document, plan.run_dir, plan.experiments, options.trace_baseline)
+    return SessionResult(document["gate"]["exit_code"], plan.run_dir, document, outcomes,
+                         regressions, counted, plan.baseline)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
