@@ -17,39 +17,18 @@ from __future__ import annotations
 import datetime as _dt
 from pathlib import Path
 
-__all__ = ["build_comparison", "render_comparison", "template_environment"]
-
-_TEMPLATES = Path(__file__).with_name("templates")
-
-
-def template_environment(templates: Path = _TEMPLATES):
-    """A jinja2 environment over ``templates`` and the report's own (its style sheets),
-    autoescaped as the report's (:mod:`hilqual.report.html`)."""
-    import jinja2
-
-    from hilqual.report.html import breakable
-
-    report_templates = Path(__file__).resolve().parents[1] / "report" / "templates"
-    env = jinja2.Environment(
-        loader=jinja2.ChoiceLoader([jinja2.FileSystemLoader(str(templates)),
-                                    jinja2.FileSystemLoader(str(report_templates))]),
-        autoescape=jinja2.select_autoescape(enabled_extensions=("html", "j2", "xml"),
-                                            default_for_string=True, default=True),
-        undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    env.filters["breakable"] = breakable
-    return env
-
+__all__ = ["build_comparison", "render_comparison"]
 
 def render_comparison(comparison, *, parallel: bool = True) -> str:
     """The comparison page (autoescaped HTML, plots inline as SVG data URIs)."""
     from hilqual import __version__
     from hilqual.compare.content import NOT_IN_RUN
-    from hilqual.report.html import plot_svgs, svg_data_uri
+    from hilqual.report.html import plot_svgs, svg_data_uri, template
 
     svgs = plot_svgs(comparison.all_plots(), parallel=parallel)
     images = {key: svg_data_uri(svg) for key, svg in svgs.items()}
     generated = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    return template_environment().get_template("compare.html.j2").render(
+    return template("compare.html.j2").render(
         c=comparison, plots=comparison.plots, images=images, not_in_run=NOT_IN_RUN,
         version=__version__, generated_at=generated)
 

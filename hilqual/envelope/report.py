@@ -128,7 +128,7 @@ def _rows(summary: dict) -> list[dict]:
 def render_envelope_html(folder: str | Path, summary: dict | None = None) -> Path:
     """Write ``envelope.html`` into ``folder`` from its ``summary.json`` (or ``summary``)."""
     from hilqual import __version__
-    from hilqual.compare import template_environment
+    from hilqual.report.html import template
     from hilqual.report.html import plot_svgs, svg_data_uri, write_text
 
     folder = Path(folder)
@@ -137,8 +137,7 @@ def render_envelope_html(folder: str | Path, summary: dict | None = None) -> Pat
     plots = envelope_plots(summary)
     svgs = plot_svgs(plots, parallel=False)
     images = [(p, svg_data_uri(svgs[p.key])) for p in plots]
-    page = template_environment(Path(__file__).with_name("templates")).get_template(
-        "envelope.html.j2").render(
+    page = template("envelope.html.j2").render(
         s=summary, images=images, rows=_rows(summary), version=__version__,
         generated_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
     return write_text(folder / "envelope.html", page)

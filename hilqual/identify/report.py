@@ -11,24 +11,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import jinja2
 
 from hilqual.errors import InputError
 from hilqual.identify.plots import convergence_svg, identifiability_svg
 from hilqual.qualify.text import expected_text, format_value
-from hilqual.report.html import svg_data_uri
+from hilqual.report.html import svg_data_uri, template
 
 __all__ = ["render_identify_html", "IDENTIFY_REPORT_NAME"]
 
 IDENTIFY_REPORT_NAME = "identify.html"
-_REPORT_TEMPLATES = Path(__file__).resolve().parents[1] / "report" / "templates"
-_ENV = jinja2.Environment(
-    loader=jinja2.ChoiceLoader([
-        jinja2.FileSystemLoader(str(Path(__file__).with_name("templates"))),
-        jinja2.FileSystemLoader(str(_REPORT_TEMPLATES))]),
-    autoescape=jinja2.select_autoescape(enabled_extensions=("html", "j2", "xml"),
-                                        default_for_string=True, default=True),
-    undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
 
 
 def _measured(value) -> str:
@@ -119,7 +110,7 @@ def render_identify_html(folder: str | Path, summary: dict | None = None) -> Pat
             summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError) as exc:
             raise InputError(f"no identification summary: {exc}", file=str(folder)) from None
-    html = _ENV.get_template("identify.html.j2").render(**_content(summary, folder))
+    html = template("identify.html.j2").render(**_content(summary, folder))
     path = folder / IDENTIFY_REPORT_NAME
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(html, encoding="utf-8")

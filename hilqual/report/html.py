@@ -19,7 +19,7 @@ from hilqual.fileio import write_atomic
 from hilqual.report.figures import PLOT_WIDTH_IN, FigureJobs, build_figure, figure_svg, slim_svg
 from hilqual.report.plots import Plot
 
-__all__ = ["render_page", "page_html", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
+__all__ = ["ENVIRONMENT", "template", "render_page", "page_html", "render_html", "plot_svg", "slim_svg", "plot_svgs", "svg_data_uri", "write_page",
            "write_text", "PLOT_WIDTH_IN"]
 
 #: names at least this long get line-break opportunities [characters]
@@ -41,14 +41,21 @@ def _anchor(exp_id) -> str:
     return anchor(str(exp_id))
 
 
-_ENV = jinja2.Environment(
+#: the one jinja2 environment of every HTML page hilqual writes (run, compare, sweep,
+#: envelope, identify): the templates of ``hilqual/report/templates``, autoescaped, strict
+ENVIRONMENT = jinja2.Environment(
     loader=jinja2.FileSystemLoader(str(Path(__file__).with_name("templates"))),
     autoescape=jinja2.select_autoescape(enabled_extensions=("html", "j2", "xml"),
                                         default_for_string=True, default=True),
     undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
 )
-_ENV.filters["breakable"] = breakable
-_ENV.filters["anchor"] = _anchor
+ENVIRONMENT.filters["breakable"] = breakable
+ENVIRONMENT.filters["anchor"] = _anchor
+
+
+def template(name: str) -> jinja2.Template:
+    """A page template of :data:`ENVIRONMENT` (``"compare.html.j2"``, ...)."""
+    return ENVIRONMENT.get_template(name)
 
 
 def plot_svg(plot: Plot) -> bytes:
@@ -92,14 +99,14 @@ def write_pages(page: str, folder: Path, stem: str, *, html: bool = True,
     return written
 
 
-def write_page(template: str, path: Path, **context) -> Path:
-    """Render ``templates/<template>`` (autoescaped) into ``path`` atomically."""
-    return write_text(path, _ENV.get_template(template).render(**context))
+def write_page(name: str, path: Path, **context) -> Path:
+    """Render the template ``name`` (autoescaped) into ``path`` atomically."""
+    return write_text(path, template(name).render(**context))
 
 
 def page_html(content, sources: dict[str, str]) -> str:
     """The report page of ``content`` with ``sources`` (plot key -> ``<img>`` source)."""
-    return _ENV.get_template("report.html.j2").render(c=content, images=sources)
+    return template("report.html.j2").render(c=content, images=sources)
 
 
 def render_page(content, svgs: dict[str, bytes] | None = None) -> str:
