@@ -377,7 +377,7 @@ def _stuck(op: OperatingPoint) -> tuple[bool, bool]:
     mu = viscosity_ratio(x[TEMP], P.reference_temperature, P.viscosity_coefficient)
     result = []
     for iw, ith, ip, itq in ((W_A, TH_A, P_A, TQ_A), (W_B, TH_B, P_B, TQ_B)):
-        kd = P.displacement * displacement_factor(x[ith], P.tooth_count, P.displacement_ripple, P.once_per_rev)
+        kd = P.displacement * displacement_factor(x[ith], P.tooth_count, P.displacement_ripple)
         drive = kd * x[ip] - x[itq] - P.viscous * mu * x[iw]
         static = friction_levels(x[ip], P.displacement, P.coulomb, P.pressure_friction, P.breakaway,
                                  P.stribeck, x[iw])[1]

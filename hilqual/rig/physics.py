@@ -73,42 +73,56 @@ def bulk_modulus_slope(pressure_abs, bulk_modulus, air_pressure):
 
 
 @njit(cache=True, error_model="numpy")
-def displacement_factor(shaft_angle, tooth_count, ripple_peak_to_peak, once_per_rev):
+def displacement_factor(shaft_angle, tooth_count, ripple_peak_to_peak):
     """Instantaneous displacement of an external gear unit relative to its mean [-].
 
     Within each tooth pitch the delivered volume per angle varies parabolically with the
     position of the contact point (Manring & Kasaragadda, "The theoretical flow ripple of an
     external gear pump", thesis ref. [1]); the cusp between pitches is the non-linearity that
-    makes the pressure spikes of Fig. 29.  A once-per-revolution term (eccentricity) gives the
-    slow variation of Fig. 30.  The same factor multiplies flow (k_d*omega) and torque
-    (k_d*p), so the unit conserves energy.
+    makes the pressure spikes of Fig. 29.  The same factor multiplies flow (k_d*omega) and
+    torque (k_d*p), so the unit conserves energy.  (The slow once-per-revolution variation of
+    Fig. 30 is a leakage term: :func:`leakage_factor`.)
 
     Parameters
     ----------
     shaft_angle : float  [rad]
     tooth_count : float  [-]
     ripple_peak_to_peak : float  [-] (max - min) / mean of the tooth ripple
-    once_per_rev : float  [-] amplitude of the once-per-revolution term
     """
     phase = tooth_count * shaft_angle / TWO_PI
     phi = phase - math.floor(phase)  # position within the pitch, 0..1
     parabola = 1.0 / 12.0 - (phi - 0.5) ** 2  # zero mean over a pitch
-    return 1.0 + ripple_peak_to_peak * 4.0 * parabola + once_per_rev * math.cos(shaft_angle)
+    return 1.0 + ripple_peak_to_peak * 4.0 * parabola
 
 
 @njit(cache=True, error_model="numpy")
-def leakage_factor(shaft_angle, tooth_count, extra_leakage, sharpness):
+def leakage_factor(shaft_angle, tooth_count, extra_leakage, sharpness, once_per_rev):
     """Leakage of the gear unit relative to its mean-position value [-].
 
     Thesis p. 50: "at certain positions, almost no pressure can be exerted and leakage flow
     increases dramatically".  Modelled as a narrow window at the tooth-mesh position, once per
     pitch: ``1 + extra * exp(-sharpness pi^2 d^2)``, ``d`` the distance to the mesh position in
     pitches (-1/2..1/2) -- the Gaussian limit of ``((1 + cos 2 pi d) / 2) ** sharpness``, one
-    exponential instead of a cosine and a power.
+    exponential instead of a cosine and a power.  Plus a once-per-revolution term
+    ``once_per_rev * cos(theta)``: a shaft running eccentric in its bores by ``e`` changes the
+    gears' radial tip clearance ``h`` over each revolution, and laminar leakage goes with
+    ``h^3`` (plane Poiseuille flow through a narrow gap; Merritt, *Hydraulic Control
+    Systems*, 1967, ch. 3), so the first harmonic of the leakage is about ``3 e / h`` of its mean.  It is
+    "a slower overall oscillation in pressure" seen "at low speed" (thesis p. 51, Fig. 30):
+    at zero flow the leakage is the whole flow, at running speed a few per mille of it.
+
+    Parameters
+    ----------
+    shaft_angle : float  [rad]
+    tooth_count : float  [-]
+    extra_leakage : float  [-] extra leakage at the worst mesh position / mean
+    sharpness : float  [-] how narrow the mesh window is
+    once_per_rev : float  [-] amplitude of the once-per-revolution leakage term (< 1)
     """
     phase = tooth_count * shaft_angle / TWO_PI
     d = phase - math.floor(phase + 0.5)
-    return 1.0 + extra_leakage * math.exp(-sharpness * math.pi * math.pi * d * d)
+    return (1.0 + extra_leakage * math.exp(-sharpness * math.pi * math.pi * d * d)
+            + once_per_rev * math.cos(shaft_angle))
 
 
 @njit(cache=True, error_model="numpy")

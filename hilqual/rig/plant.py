@@ -103,10 +103,10 @@ class PlantParams(NamedTuple):
     displacement: float
     tooth_count: float
     displacement_ripple: float
-    once_per_rev: float
     leakage: float
     leakage_ripple: float
     leakage_sharpness: float
+    once_per_rev_leakage: float
     coulomb: float
     pressure_friction: float
     breakaway: float
@@ -163,10 +163,10 @@ def plant_params(rig: RigParameters) -> PlantParams:
         displacement=gm["displacement"],
         tooth_count=gm["tooth_count"],
         displacement_ripple=gm["displacement_ripple"],
-        once_per_rev=gm["once_per_rev_ripple"],
         leakage=gm["leakage_coefficient"],
         leakage_ripple=gm["leakage_ripple"],
         leakage_sharpness=gm["leakage_ripple_sharpness"],
+        once_per_rev_leakage=gm["once_per_rev_leakage"],
         coulomb=gm["coulomb_torque"],
         pressure_friction=gm["pressure_friction"],
         breakaway=gm["breakaway_ratio"],
@@ -324,8 +324,9 @@ def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, 
     iw, ith, ip, itq, ivoid = (W_A, TH_A, P_A, TQ_A, VOID_A) if port == 0 else (W_B, TH_B, P_B, TQ_B, VOID_B)
     jwp, jwt = J_WP_A + port, J_WT_A + port
     w, th, p, tq = x[iw], x[ith], x[ip], x[itq]
-    kd = P.displacement * displacement_factor(th, P.tooth_count, P.displacement_ripple, P.once_per_rev)
-    leak_c = P.leakage / mu * leakage_factor(th, P.tooth_count, P.leakage_ripple, P.leakage_sharpness)
+    kd = P.displacement * displacement_factor(th, P.tooth_count, P.displacement_ripple)
+    leak_c = P.leakage / mu * leakage_factor(th, P.tooth_count, P.leakage_ripple, P.leakage_sharpness,
+                                         P.once_per_rev_leakage)
     q_leak = leak_c * p
     over = p - P.relief_pressure
     q_relief = P.relief_gain * smooth_positive(over, RELIEF_WIDTH_PA)

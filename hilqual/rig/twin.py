@@ -26,7 +26,7 @@ QUIET_VALUES = {
     "sensors.pressure_noise": "0", "sensors.line_24hz": "0", "sensors.line_75hz": "0",
     "sensors.drift_noise": "0", "sensors.adc_resolution": "1e-6 Pa",
     "sensors.temperature_resolution": "1e-9 K", "amplifier.speed_resolution": "1e-9 rad/s",
-    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_ripple": "0",
+    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_leakage": "0",
     "gear_motor.leakage_ripple": "0",
 }
 

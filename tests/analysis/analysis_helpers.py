@@ -13,7 +13,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 #: negligible above 1 Pa absolute), no shock-valve flow
 LINEAR_OVERRIDES = {
     "gear_motor.coulomb_torque": "0 N*m", "gear_motor.pressure_friction": "0",
-    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_ripple": "0",
+    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_leakage": "0",
     "gear_motor.leakage_ripple": "0", "oil.viscosity_temperature_coefficient": "0 1/K",
     "hose.air_pressure": "1 Pa", "valve.relief_gain": "1e-20 m^3/(s*Pa)",
 }

@@ -99,7 +99,7 @@ def test_a_motor_that_drains_a_closed_hose_gets_its_oil_back_only_by_refilling_t
     the hose's Jacobian; what is left is the steps' own error on the nonlinear stiffness).
     """
     P = plant_params(rig)._replace(leakage=0.0, relief_gain=0.0, displacement_ripple=0.0,
-                                   once_per_rev=0.0, leakage_ripple=0.0)
+                                   once_per_rev_leakage=0.0, leakage_ripple=0.0)
     h = rig["timing.plant_substep"]
     x = initial_state(rig)
     x[P_A] = 2e6  # [Pa] a held hose, 290 psi

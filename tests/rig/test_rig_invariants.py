@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hilqual.errors import InputError
-from hilqual.rig import PortSetup, Scenario, simulate
+from hilqual.rig import PortSetup, Scenario, calibrated_tables, simulate
 from hilqual.rig.integrator import advance, substep_constants
 from hilqual.rig.plant import (NAUX, NJ, NU, NX, P_A, TH_A, TQ_A, U_BENCH_A, U_BENCH_B, U_TQ_A, U_VALVE, W_A, initial_state,
                                plant_params, plant_rhs)
@@ -22,8 +22,7 @@ def test_zero_flow_hold_balances_torque_within_friction(rig):
     """Valve closed, 800 psi held: mean torque = k_d * mean hose pressure, within friction and
     the displacement ripple (a creeping shaft sits at one angle for long, so the gear unit's
     torque k_d f(theta) p differs from k_d p by up to the ripple's largest deviation of f from 1:
-    2/3 of the tooth ripple below the mean (physics.displacement_factor) plus the
-    once-per-revolution term)."""
+    2/3 of the tooth ripple below the mean (physics.displacement_factor))."""
     p = 800 * PSI
     trace = simulate(rig, Scenario(3.0, port_a=PortSetup("pressure", p, initial_pressure=p), supply="off"))
     steady = trace.iloc[1500:]
@@ -31,7 +30,7 @@ def test_zero_flow_hold_balances_torque_within_friction(rig):
     hydraulic = kd * steady["pressure_hose_a_pa"].mean()
     torque = steady["torque_a_nm"].mean()
     gm = rig.section("gear_motor")
-    ripple = 2.0 / 3.0 * gm["displacement_ripple"] + gm["once_per_rev_ripple"]
+    ripple = 2.0 / 3.0 * gm["displacement_ripple"]
     # the largest friction the shaft can carry: breakaway level at this pressure
     static = gm["breakaway_ratio"] * (gm["coulomb_torque"] + gm["pressure_friction"] * kd * p)
     assert abs(torque - hydraulic) <= static + ripple * hydraulic
@@ -71,8 +70,9 @@ def test_volume_continuity_of_a_hose(rig):
     for _ in range(4000):
         plant_rhs(x, u, P, dx, jac, aux)
         mu = viscosity_ratio(x[14], P.reference_temperature, P.viscosity_coefficient)
-        kd = P.displacement * displacement_factor(x[TH_A], P.tooth_count, P.displacement_ripple, P.once_per_rev)
-        leak = P.leakage / mu * leakage_factor(x[TH_A], P.tooth_count, P.leakage_ripple, P.leakage_sharpness) * x[P_A]
+        kd = P.displacement * displacement_factor(x[TH_A], P.tooth_count, P.displacement_ripple)
+        leak = P.leakage / mu * leakage_factor(x[TH_A], P.tooth_count, P.leakage_ripple, P.leakage_sharpness,
+                                              P.once_per_rev_leakage) * x[P_A]
         net = u[U_BENCH_A] - kd * x[W_A] - leak
         p_before = x[P_A]
         advance(x, u, P, substep_constants(P, h), 1, dx, jac, aux, scratch)
@@ -161,6 +161,26 @@ def test_fig12_bench_regulated_valve_holds_its_flow(rig):
     with pytest.raises(InputError, match="supply pressure"):
         simulate(rig, Scenario(0.1, port_a=PortSetup("pressure", 300 * PSI), supply="off",
                                bench_flow_a=3.5 * GPM, bench_regulated_a=True))
+
+
+def test_once_per_rev_leakage_hardly_shows_at_running_speed(rig):
+    """The eccentricity's once-per-revolution leakage term (thesis p. 51: the slow variation
+    of Fig. 30 is 'another effect at low speed') at the top of its range (0.9) moves the
+    bench's 3.5 GPM hold (146 rad/s, where the leakage is 0.15 % of the flow) by about its
+    open-loop estimate ``a c p / (w V / beta)`` = 2.2 psi amplitude, where a 1 % displacement
+    variation of the shaft would move it by about +-25 psi."""
+    from hilqual.rig.twin import quiet_rig
+
+    def hold(value):
+        quiet = quiet_rig(rig).with_overrides({"gear_motor.once_per_rev_leakage": str(value)})
+        scenario = Scenario(2.0, port_a=PortSetup("pressure", 300 * PSI, initial_pressure=300 * PSI),
+                            supply="off", pressure_design="P2", bench_flow_a=3.5 * GPM,
+                            bench_supply_pressure_a=1000 * PSI, bench_regulated_a=True)
+        return simulate(quiet, scenario, tables=calibrated_tables(rig))["pressure_true_a_pa"].to_numpy()[1000:]
+
+    quiet, eccentric = hold(0.0), hold(0.9)
+    assert np.ptp(quiet) < 0.1 * PSI
+    assert 1.0 * PSI < np.ptp(eccentric) < 5.0 * PSI
 
 
 def test_fig12_bench_orifice_damps_the_p2_step(rig):

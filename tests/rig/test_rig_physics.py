@@ -36,15 +36,27 @@ def test_orifice_is_turbulent_far_from_zero_and_laminar_near_it():
 
 def test_displacement_ripple_has_unit_mean_and_stated_peak_to_peak():
     theta = np.linspace(0.0, 2 * math.pi, 200001)
-    f = np.array([displacement_factor(a, 10.0, 0.1, 0.0) for a in theta])
+    f = np.array([displacement_factor(a, 10.0, 0.1) for a in theta])
     np.testing.assert_allclose(f.mean(), 1.0, atol=1e-4)
     np.testing.assert_allclose(f.max() - f.min(), 0.1, rtol=1e-3)
 
 
 def test_leakage_window_is_periodic_per_tooth():
     a = 0.3
-    np.testing.assert_allclose(leakage_factor(a, 10.0, 3.0, 12.0), leakage_factor(a + 2 * math.pi / 10, 10.0, 3.0, 12.0))
-    assert leakage_factor(0.0, 10.0, 3.0, 12.0) == 4.0
+    np.testing.assert_allclose(leakage_factor(a, 10.0, 3.0, 12.0, 0.0), leakage_factor(a + 2 * math.pi / 10, 10.0, 3.0, 12.0, 0.0))
+    assert leakage_factor(0.0, 10.0, 3.0, 12.0, 0.0) == 4.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(a=st.floats(0.0, 0.9), theta=st.floats(0.0, 2 * math.pi))
+def test_once_per_rev_leakage_is_its_stated_first_harmonic(a, theta):
+    """The eccentricity term adds ``a cos(theta)`` to the leakage factor: one period per
+    revolution, zero mean, so the mean leakage is the tooth-mesh model's alone."""
+    np.testing.assert_allclose(leakage_factor(theta, 10.0, 0.5, 12.0, a) - leakage_factor(theta, 10.0, 0.5, 12.0, 0.0),
+                               a * math.cos(theta), atol=1e-12)
+    revolution = np.linspace(0.0, 2 * math.pi, 4001)[:-1]
+    mean = np.mean([leakage_factor(x, 10.0, 0.5, 12.0, a) - leakage_factor(x, 10.0, 0.5, 12.0, 0.0) for x in revolution])
+    assert abs(mean) < 1e-9
 
 
 def test_spool_deadband():
