@@ -325,8 +325,7 @@ def _motor_unit(x, port, u_tq, q_port, slope_port, comp_slope, line, P, mu, dx, 
     jwp, jwt = J_WP_A + port, J_WT_A + port
     w, th, p, tq = x[iw], x[ith], x[ip], x[itq]
     kd = P.displacement * displacement_factor(th, P.tooth_count, P.displacement_ripple)
-    leak_c = P.leakage / mu * leakage_factor(th, P.tooth_count, P.leakage_ripple, P.leakage_sharpness,
-                                         P.once_per_rev_leakage)
+    leak_c = P.leakage / mu * leakage_factor(th, P.tooth_count, P.leakage_ripple, P.leakage_sharpness, P.once_per_rev_leakage)
     q_leak = leak_c * p
     over = p - P.relief_pressure
     q_relief = P.relief_gain * smooth_positive(over, RELIEF_WIDTH_PA)
