@@ -146,8 +146,35 @@ def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView, *,
             environment=None) -> dict[str, Measurement]:
     """Every ``[[metrics]]`` entry of ``experiment`` on ``trace``, in file order.
 
-    ``environment``: the experiment's environment built on ``rig.rig`` (the one the run's
-    scenario held), so the ``emulation`` metrics need not build it again.
+    Parameters
+    ----------
+    experiment : hilqual.catalogue.schema.Experiment
+    trace : pandas.DataFrame  a 1 kHz trace in SI (docs/CONTRACTS.md), simulated or recorded
+    rig : RigView  what the qualification knows of the rig (:func:`hilqual.adapters.rig_view`)
+    environment : optional
+        The experiment's environment built on ``rig.rig`` (the one the run's scenario held),
+        so the ``emulation`` metrics need not build it again.
+
+    Returns
+    -------
+    dict of str to Measurement  by metric name, each in the unit of its name (NaN with the
+    reason when it cannot be measured)
+
+    Examples
+    --------
+    S3's speed step measured on a trace of the twin:
+
+    >>> from hilqual.adapters import TwinAdapter, rig_view
+    >>> from hilqual.catalogue.loader import load_experiment
+    >>> from hilqual.catalogue.scenario import build_scenario
+    >>> from hilqual.paths import DEFAULT_CATALOGUE
+    >>> from hilqual.rig import load_rig, simulate
+    >>> s3 = load_experiment(DEFAULT_CATALOGUE / "S3-speed-step.toml")
+    >>> rig = load_rig()
+    >>> trace = simulate(rig, build_scenario(s3, rig), seed=0)
+    >>> metrics = measure(s3, trace, rig_view(TwinAdapter(rig)))
+    >>> round(metrics["delay_s"].value, 6), metrics["delay_s"].unit  # Fig. 37's 9 ms (S4)
+    (0.009, 's')
     """
     done: dict[str, Measurement] = {}
     memo: dict = {} if environment is None else {ENVIRONMENT_MEMO: environment}

@@ -71,6 +71,17 @@ def simulate(rig: RigParameters | CalibratedRig, scenario: Scenario, seed: int =
     pandas.DataFrame
         Columns of :data:`hilqual.rig.engine.TRACE_COLUMNS` (SI, unit suffixes), then the
         environment's signals prefixed ``env_``.
+
+    Examples
+    --------
+    Half a second of port A held at 0.1 normalized speed (31.4 rad/s) on the thesis rig:
+
+    >>> from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+    >>> trace = simulate(load_rig(), Scenario(0.5, port_a=PortSetup("speed", 31.4)), seed=0)
+    >>> len(trace), trace.columns[0]
+    (500, 'time_s')
+    >>> bool(abs(trace["speed_meas_a_rad_s"].iloc[-100:].mean() - 31.4) < 1.0)
+    True
     """
     if isinstance(rig, CalibratedRig):
         rig, tables = rig.rig, rig.tables if tables is None else tables

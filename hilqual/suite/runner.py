@@ -166,6 +166,18 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     Raises
     ------
     SimulationError, InputError (a TraceError for a recording that cannot be used)
+
+    Examples
+    --------
+    S3's speed step on the thesis rig, at noise seed 0, with its quiet re-run for H1:
+
+    >>> from hilqual.catalogue.loader import load_experiment
+    >>> from hilqual.paths import DEFAULT_CATALOGUE
+    >>> from hilqual.rig import load_rig
+    >>> run = run_experiment(load_experiment(DEFAULT_CATALOGUE / "S3-speed-step.toml"),
+    ...                      load_rig(), seed=0)
+    >>> round(run.metrics["delay_s"].value, 6), run.health.passed, run.quiet is not None
+    (0.009, True, True)
     """
     from hilqual.adapters import rig_view
 

@@ -420,6 +420,15 @@ def run_session(options: SessionOptions,
     InputError  before anything runs or is written (exit 2)
     RunNotWritten  results.json or junit.xml could not be written (exit 1)
     KeyboardInterrupt  SIGINT/SIGTERM; during the final writes only after the last of them
+
+    Examples
+    --------
+    One experiment at one seed, into the folder ``run`` (no history, no report):
+
+    >>> result = run_session(SessionOptions(ids=("S3-speed-step",), seeds=(0,), out="run",
+    ...                                     history=None))
+    >>> result.exit_code, sorted(p.name for p in result.run_dir.iterdir())[:2]
+    (0, ['junit.xml', 'results.json'])
     """
     with terminate_as_interrupt():
         plan = _plan(options)
