@@ -203,11 +203,10 @@ class CatalogueRun:
         if experiment_id in self.results:
             return
         tasks = self.tasks[experiment_id]
-        if self.adapter.kind == "twin":
-            for key in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                               for t in tasks} - self.prepared):
-                prepare_rig(key[0], dict(key[1]))
-                self.prepared.add(key)
+        for key in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
+                           for t in tasks} - self.prepared):
+            prepare_rig(key[0], dict(key[1]))
+            self.prepared.add(key)
         with warnings.catch_warnings():
             # as run-suite runs them: a warning is shown (pytest records it), never raised;
             # a "filterwarnings = error" of the test project would make it the task's error

@@ -27,7 +27,7 @@ from hilqual.columns import column_unit
 from hilqual.errors import InputError
 from hilqual.series import per_step
 
-__all__ = ["RigAdapter", "AdapterKind", "CommandProfile", "command_profile", "column_unit",
+__all__ = ["RigAdapter", "AdapterBase", "AdapterKind", "CommandProfile", "command_profile", "column_unit",
            "file_sha256", "MODE_CODES", "PORT_REFERENCE_COLUMNS", "reference_columns"]
 
 AdapterKind = Literal["twin", "fmu", "recorded", "servo_valve"]
@@ -41,13 +41,31 @@ PORT_REFERENCE_COLUMNS = {"speed": "ref_speed_{port}_rad_s", "pressure": "ref_pr
 
 @runtime_checkable
 class RigAdapter(Protocol):
-    """What the runner asks of a rig: describe yourself, say your sensor ranges, run.
+    """What the runner asks of a rig: describe yourself, say your sensor ranges and what you
+    can do, run.
+
+    The callers ask a rig's *capabilities*, never its kind: what differs between the twin, an
+    FMU, recorded runs and the servo-valve rig is said by these attributes and methods
+    (:class:`AdapterBase` gives every one a default).
 
     Attributes
     ----------
     kind : "twin" | "fmu" | "recorded" | "servo_valve"
+        A name for people (results.json's ``rig.adapter``); nothing branches on it.
     runs_quiet : bool
         The rig can run an experiment again quiet (:meth:`quiet`).
+    draws_noise : bool
+        Another seed draws another noise (a recording is what it is: False).
+    stateless : bool
+        One instance serves every run of a process (an FMU instance or a folder listing
+        holds state: False).
+    linearizable : bool
+        ``hilqual linearize`` can differentiate its compiled step (the twin).
+    values_fitted : bool
+        Its rig-file values were chosen with figures, so a figure's verdict can be *fitted*
+        (the simulated rigs; an FMU or a real rig predicts or measures every figure).
+    preparing : str or None
+        What :meth:`prepare` does, for the run's stage line (None: nothing to prepare).
     parameters : hilqual.rig.RigParameters
         The rig-file values the harness side needs to build a scenario (controller step,
         motor displacement and nominal speed for the environments) and to measure (torque
@@ -57,6 +75,11 @@ class RigAdapter(Protocol):
 
     kind: AdapterKind
     runs_quiet: bool
+    draws_noise: bool
+    stateless: bool
+    linearizable: bool
+    values_fitted: bool
+    preparing: str | None
 
     @property
     def parameters(self): ...
@@ -68,10 +91,25 @@ class RigAdapter(Protocol):
     def sensor_full_scale(self) -> dict[str, float]:
         """Full-scale reading [Pa] of each pressure-sensor column; empty when unknown."""
 
+    def view(self):
+        """The :class:`hilqual.qualify.rigview.RigView` of the rig: what the measuring layer
+        and the health check may know of it."""
+
     def quiet(self) -> "RigAdapter | None":
         """The same rig with its sensor noise, quantisation and gear ripple off and the same
         controller tables, or None when the rig cannot run quiet (an FMU, recorded runs):
         requirement H1's limit-cycle check then reads the record."""
+
+    def prepare(self) -> None:
+        """The one-off work before a pool of workers runs it (calibrate, compile)."""
+
+    def baseline_sha256(self) -> str:
+        """What a baseline run must share with this one: the rig file as written, an FMU's
+        file, a trace folder's recordings."""
+
+    def parameter_rows(self) -> list[dict]:
+        """results.json's ``rig.parameters``: every rig-file value with its unit, text,
+        source and figures (empty where the rig's physics is not the rig file's)."""
 
     def run(self, experiment_id: str, scenario, seed: int) -> pd.DataFrame:
         """The 1 kHz trace (SI, ``time_s`` first) of ``scenario``.
@@ -79,6 +117,55 @@ class RigAdapter(Protocol):
         Raises an :class:`~hilqual.errors.InputError` subclass for bad input (naming the
         file) and :class:`~hilqual.errors.SimulationError` for a run that diverged.
         """
+
+
+class AdapterBase:
+    """The capabilities of :class:`RigAdapter` a rig has unless it says otherwise: a rig of
+    the harness side's rig file (an FMU, recorded runs) that cannot run quiet, holds state,
+    draws noise of its own, has nothing to prepare and no fitted values."""
+
+    runs_quiet = False
+    draws_noise = True
+    stateless = False
+    linearizable = False
+    values_fitted = False
+    preparing: str | None = None
+
+    def quiet(self):
+        """None: this rig cannot run quiet, so H1 reads its record."""
+        return None
+
+    def prepare(self) -> None:
+        """Nothing to prepare."""
+
+    def baseline_sha256(self) -> str:
+        """The SHA-256 :meth:`describe` gives (the rig's file)."""
+        return self.describe().get("sha256", "")
+
+    def parameter_rows(self) -> list[dict]:
+        """None: the rig's physics is not the harness side's rig file."""
+        return []
+
+    def provided_columns(self) -> frozenset | None:
+        """Trace columns the rig provides (None: every column of the contract)."""
+        return None
+
+    def view(self):
+        """The torque limit of the harness-side rig file, the pressure full scales the rig
+        states (:meth:`sensor_full_scale`, that rig file's A/D quantum as tolerance), the
+        speed word's full scale and the transducers' range of that rig file (H1's floors),
+        no rig file (its physics is not the rig file's) and the columns it provides."""
+        from hilqual.qualify.rigview import RigView
+
+        parameters = self.parameters
+        quantum = parameters["sensors.adc_resolution"]
+        full_scale = {column: (value, quantum)
+                      for column, value in self.sensor_full_scale().items()}
+        return RigView(name=self.describe()["name"],
+                       torque_limit=parameters["amplifier.torque_limit"],
+                       full_scale=full_scale, speed_full_scale=parameters["motor.nominal_speed"],
+                       pressure_range=parameters["sensors.pressure_full_scale"],
+                       provided=self.provided_columns())
 
 
 def file_sha256(path: str | Path) -> str:

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hilqual.adapters.base import command_profile, file_sha256, reference_columns
+from hilqual.adapters.base import AdapterBase, command_profile, file_sha256, reference_columns
 from hilqual.adapters.fmu_rig import FmuError, FmuRig, fmu_rig_from_fmu, load_fmu_rig
 from hilqual.environments.dispatch import MAX_SIGNALS, environment_step
 from hilqual.errors import SimulationError
@@ -48,7 +48,7 @@ _ACCESS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Bool
 _FLOATS = ("Real", "Float64", "Float32")
 
 
-class FmuAdapter:
+class FmuAdapter(AdapterBase):
     """An FMU rig.
 
     Parameters
@@ -64,7 +64,6 @@ class FmuAdapter:
     """
 
     kind = "fmu"
-    runs_quiet = False
 
     def __init__(self, source: str | Path):
         self._source = str(source)
@@ -82,9 +81,14 @@ class FmuAdapter:
     def parameters(self):
         return self._parameters
 
-    def quiet(self) -> None:
-        """None: this rig cannot run quiet (an FMU's noise is its own), so H1 reads its record."""
-        return None
+    def provided_columns(self) -> frozenset:
+        """The FMU's outputs and what the harness writes (``time_s``, ``valve_cmd_v``, the
+        references and the ``env_*`` signals)."""
+        from hilqual.adapters.fmu_rig import HARNESS_COLUMNS
+        from hilqual.environments.dispatch import ENVIRONMENTS
+
+        environment = {f"env_{n}" for cls in ENVIRONMENTS.values() for n in cls.signal_names}
+        return frozenset(self.rig.outputs) | frozenset(HARNESS_COLUMNS) | frozenset(environment)
 
     def describe(self) -> dict:
         """Name, description, the FMU (and FMU-rig file) with SHA-256, the outputs it provides."""

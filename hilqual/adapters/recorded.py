@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hilqual.adapters.base import column_unit, command_profile, file_sha256, reference_columns
+from hilqual.adapters.base import (AdapterBase, column_unit, command_profile, file_sha256,
+                                   reference_columns)
 from hilqual.adapters.fmu_rig import Conversion
 from hilqual.adapters.stimuli import MANIFEST_NAME, SAMPLE_RATE_HZ
 from hilqual.errors import InputError, TraceError
@@ -55,7 +56,7 @@ def recording_files(directory: Path) -> dict[str, Path]:
     return found
 
 
-class RecordedAdapter:
+class RecordedAdapter(AdapterBase):
     """Recorded runs of a real rig in ``directory`` (see the module docstring).
 
     Parameters
@@ -72,7 +73,7 @@ class RecordedAdapter:
     """
 
     kind = "recorded"
-    runs_quiet = False
+    draws_noise = False  # a recording is what it is: one seed
 
     def __init__(self, directory: str | Path, parameters=None):
         self.directory = Path(directory)
@@ -98,9 +99,15 @@ class RecordedAdapter:
     def parameters(self):
         return self._parameters
 
-    def quiet(self) -> None:
-        """None: this rig cannot run quiet (a recording is what it is), so H1 reads its record."""
-        return None
+    def baseline_sha256(self) -> str:
+        """The manifest's hash and every recording's (name and SHA-256)."""
+        import hashlib
+
+        described = self.describe()
+        digest = hashlib.sha256(described.get("sha256", "").encode())
+        for name, entry in sorted(described.get("traces", {}).items()):
+            digest.update(f"{name}:{entry['sha256']}".encode())
+        return digest.hexdigest()
 
     def describe(self) -> dict:
         """Name ``recorded runs from DIR``, the folder, its manifest's hash, and every

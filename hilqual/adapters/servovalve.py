@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from hilqual.adapters.base import file_sha256
+from hilqual.adapters.base import AdapterBase, file_sha256
 
 __all__ = ["ServoValveAdapter", "SERVO_PRESSURE_SENSORS"]
 
@@ -27,7 +27,7 @@ __all__ = ["ServoValveAdapter", "SERVO_PRESSURE_SENSORS"]
 SERVO_PRESSURE_SENSORS = ("pressure_a_pa", "pressure_b_pa")
 
 
-class ServoValveAdapter:
+class ServoValveAdapter(AdapterBase):
     """The servo-valve load simulator (thesis ch. II, Fig. 5) on the motor rig's bench.
 
     Parameters
@@ -38,6 +38,9 @@ class ServoValveAdapter:
 
     kind = "servo_valve"
     runs_quiet = True
+    stateless = True
+    values_fitted = True  # its own values and its bench's were chosen with figures
+    preparing = "compiling the engine"
 
     def __init__(self, rig):
         self.rig = rig
@@ -88,6 +91,12 @@ class ServoValveAdapter:
 
         return ServoValveAdapter(self.rig.with_overrides({**QUIET_VALUES,
                                                           "flow_meter.noise": "0 bar"}))
+
+    def prepare(self) -> None:
+        """Load the compiled engine (a 10 ms run), so forked workers inherit it."""
+        from hilqual.rig import Scenario
+
+        self.run("warm-up", Scenario(0.01), 0)
 
     def run(self, experiment_id: str, scenario, seed: int) -> pd.DataFrame:
         """Simulate ``scenario``; see :func:`hilqual.servovalve.simulate` (raises

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from hilqual.adapters.base import file_sha256
+from hilqual.adapters.base import AdapterBase, file_sha256
 from hilqual.rig import simulate
 
 __all__ = ["TwinAdapter", "TWIN_PRESSURE_SENSORS"]
@@ -17,7 +17,7 @@ TWIN_PRESSURE_SENSORS = ("pressure_a_pa", "pressure_b_pa", "supply_pressure_pa",
                          "pressure_upstream_pa")
 
 
-class TwinAdapter:
+class TwinAdapter(AdapterBase):
     """The simulated 2005 rig (thesis ch. IV-V).
 
     Parameters
@@ -30,6 +30,10 @@ class TwinAdapter:
 
     kind = "twin"
     runs_quiet = True
+    stateless = True      # a frozen rig; its tables come from the disk cache at each run
+    linearizable = True
+    values_fitted = True
+    preparing = "compiling the engine and calibrating the controller tables"
 
     def __init__(self, rig, tables=None):
         self._rig = rig
@@ -43,9 +47,41 @@ class TwinAdapter:
         """Name, description, rig file and its SHA-256 (of the file as written)."""
         path = Path(self._rig.file)
         return {"kind": self.kind, "name": self._rig.name,
-                "description": self._rig.meta.get("description", ""),
+                "description": f"the simulated rig of {path.name}",
                 "file": str(path), "sha256": file_sha256(path) if path.is_file() else "",
                 "parameters_sha256": self._rig.sha256}
+
+    def view(self):
+        """:func:`hilqual.qualify.rigview.twin_view` of the rig file."""
+        from hilqual.qualify.rigview import twin_view
+
+        return twin_view(self._rig)
+
+    def prepare(self) -> None:
+        """Calibrate the rig's tables into the disk cache (workers then only read it: no two
+        processes calibrate the same rig at once) and load the compiled engine, so forked
+        workers inherit it instead of each reading the numba cache again."""
+        from hilqual.rig import Scenario
+        from hilqual.rig.calibration import calibrated_tables
+
+        if self._tables is None:
+            calibrated_tables(self._rig)
+        simulate(self._rig, Scenario(0.01), seed=0, tables=self._tables)
+
+    def baseline_sha256(self) -> str:
+        """The rig file as written (before ``--set``)."""
+        return file_sha256(self._rig.file)
+
+    def parameter_rows(self) -> list[dict]:
+        """Every parameter of :data:`hilqual.rig.RIG_SCHEMA` with its SI value, unit, text,
+        source and figures."""
+        from hilqual.rig.params import RIG_SCHEMA
+
+        rig = self._rig
+        return [{"key": f"{section}.{key}", "value": rig.values[section][key], "unit": spec.unit,
+                 "text": rig.texts[f"{section}.{key}"], "source": rig.sources[f"{section}.{key}"],
+                 "fitted_to": list(rig.fitted_to.get(f"{section}.{key}", ()))}
+                for section, specs in RIG_SCHEMA.items() for key, spec in specs.items()]
 
     def sensor_full_scale(self) -> dict[str, float]:
         """Full scale [Pa] of the four pressure transducers (rig ``sensors.pressure_full_scale``)."""

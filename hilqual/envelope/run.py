@@ -76,18 +76,12 @@ def plan(spec: EnvelopeSpec) -> tuple[list[GridPoint], list[PointItem], PointCon
 
 
 def _prepare(spec: EnvelopeSpec) -> None:
-    """Calibrate a twin once and load the compiled engines before a pool forks."""
+    """Prepare every rig once (a twin's calibration, the compiled engines) before a pool
+    forks."""
     from hilqual.adapters import make_adapter
-    from hilqual.rig import Scenario
 
     for rig in spec.rigs:
-        adapter = make_adapter(rig)
-        if adapter.kind == "twin":
-            from hilqual.suite.runner import prepare_rig
-
-            prepare_rig(rig, {})
-        elif adapter.kind == "servo_valve":
-            adapter.run("warm-up", Scenario(0.01), 0)
+        make_adapter(rig).prepare()
 
 
 def _within(value: float, limit: float) -> bool:

@@ -125,19 +125,20 @@ def check_experiment_keys(experiment_overrides: Mapping[str, Any], rig_file: str
 
 
 def check_rigs(adapter, tasks) -> None:
-    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too).
+    """Every rig the tasks run on loads with its overrides (an experiment's own rig file, a
+    sweep point's ``rig.`` values); ``adapter`` is the run's rig as given, already loaded.
 
     Raises
     ------
     RigFileError, InputError
     """
-    if adapter.kind != "twin":
-        return
-    from hilqual.rig import load_rig
+    from hilqual.adapters import make_adapter
 
+    given = (adapter.describe().get("file"), ())
     for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
                                    for t in tasks}):
-        load_rig(path, dict(overrides) or None)
+        if (path, overrides) != given:
+            make_adapter(path, overrides=dict(overrides) or None)
 
 
 def check_out_folder(run_dir: Path, key: str = "--out") -> None:

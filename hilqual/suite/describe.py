@@ -5,26 +5,24 @@ ran registered, and the real-backhoe features and reference comparisons (evaluat
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
-from hilqual.suite.runner import file_sha256
 
-__all__ = ["fitted_by_experiment", "rig_file_sha256", "rig_info", "registered_citations", "add_references",
-           "rig_parameters"]
+__all__ = ["fitted_by_experiment", "rig_file_sha256", "rig_info", "registered_citations",
+           "add_references"]
 
 
 def fitted_by_experiment(experiments, rig) -> dict[str, dict[str, tuple[str, ...]]]:
     """experiment id -> {figure: rig and environment keys chosen with it}.
 
-    ``rig``: the twin's rig file, or an adapter (only the simulated rigs' values -- the twin's,
-    the servo-valve rig's and its bench's -- were chosen with figures; an FMU or a real rig's
-    recordings predict or measure every figure)."""
+    ``rig``: the twin's rig file, or an adapter (only a rig whose ``values_fitted`` -- the
+    simulated rigs' values were chosen with figures; an FMU or a real rig's recordings predict
+    or measure every figure)."""
     from hilqual.environments.base import REFERENCE_DIR, fitted_figures
     from hilqual.environments.dispatch import ENVIRONMENTS
 
-    if hasattr(rig, "kind"):
-        if rig.kind not in ("twin", "servo_valve"):  # the simulated rigs' values were chosen
+    if hasattr(rig, "values_fitted"):
+        if not rig.values_fitted:
             return {exp.id: {} for exp in experiments}
         rig = rig.parameters
     rig_fitted = rig.fitted_figures()
@@ -42,30 +40,21 @@ def fitted_by_experiment(experiments, rig) -> dict[str, dict[str, tuple[str, ...
 
 
 def rig_file_sha256(adapter) -> str:
-    """What a baseline must share: the twin's rig file as written, an FMU (its file), or the
-    recordings of a trace folder (every file's hash)."""
-    described = adapter.describe()
-    if adapter.kind == "twin":
-        return file_sha256(adapter.parameters.file)
-    if adapter.kind == "recorded":
-        digest = hashlib.sha256(described.get("sha256", "").encode())
-        for name, entry in sorted(described.get("traces", {}).items()):
-            digest.update(f"{name}:{entry['sha256']}".encode())
-        return digest.hexdigest()
-    return described.get("sha256", "")
+    """What a baseline must share (:meth:`hilqual.adapters.RigAdapter.baseline_sha256`): the
+    twin's rig file as written, an FMU (its file), or the recordings of a trace folder."""
+    return adapter.baseline_sha256()
 
 
 def rig_info(adapter, rig_file_sha: str, overrides: dict) -> dict:
-    """results.json's ``rig``: what ran, its hashes, and (the twin) every parameter."""
+    """results.json's ``rig``: what ran, its hashes, and (a rig of a rig file) every
+    parameter."""
     described = adapter.describe()
     rig = adapter.parameters
     info = {"name": described.get("name", rig.name), "sha256": rig.sha256,
             "file": described.get("file", str(rig.file)), "file_sha256": rig_file_sha,
             "overrides": overrides, "adapter": adapter.kind,
             "description": described.get("description") or "",
-            "parameters": rig_parameters(rig) if adapter.kind == "twin" else []}
-    if adapter.kind == "twin":
-        info["description"] = f"the simulated rig of {Path(rig.file).name}"
+            "parameters": adapter.parameter_rows()}
     if "traces" in described:
         info["traces"] = described["traces"]
     return info
@@ -103,12 +92,3 @@ def add_references(document: dict, run_dir: Path) -> None:
     if document["reference_features"]:
         document["citations"] += [e for e in citations.entries(["DeereBackhoe2005"])
                                   if e not in document["citations"]]
-
-
-def rig_parameters(rig) -> list[dict]:
-    from hilqual.rig.params import RIG_SCHEMA
-
-    return [{"key": f"{section}.{key}", "value": rig.values[section][key], "unit": spec.unit,
-             "text": rig.texts[f"{section}.{key}"], "source": rig.sources[f"{section}.{key}"],
-             "fitted_to": list(rig.fitted_to.get(f"{section}.{key}", ()))}
-            for section, specs in RIG_SCHEMA.items() for key, spec in specs.items()]

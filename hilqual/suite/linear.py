@@ -78,7 +78,7 @@ def _document(linear: LinearTask) -> dict[str, Any]:
 
     task = linear.of
     adapter = make_adapter(task.rig_path, overrides=dict(task.rig_overrides) or None)
-    if adapter.kind != "twin":
+    if not adapter.linearizable:
         return {"error": NOT_TWIN_ERROR.format(kind=adapter.kind)}
     experiment = load_experiment(task.source, overrides=task.experiment_overrides)
     rig = adapter.parameters

@@ -44,7 +44,6 @@ from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
 from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
 from hilqual.executors import forget_run, per_run
-from hilqual.rig import Scenario, load_rig, simulate
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 from hilqual.suite.quiet import QuietRun, adapter_of, attach_quiet, quiet_run
 from hilqual.suite.traces import trace_identity, write_trace
@@ -124,20 +123,15 @@ def file_sha256(path: str | Path) -> str:
 
 
 def prepare_rig(rig_path: str | Path, rig_overrides: Mapping[str, Any]):
-    """Load the rig and make sure its calibrated tables are in the disk cache.
+    """The rig of ``rig_path`` (a ``--rig`` value) with ``rig_overrides``, prepared
+    (:meth:`hilqual.adapters.RigAdapter.prepare`: a twin's tables calibrated into the disk
+    cache, the compiled engine loaded) in this process before a pool forks, so the workers
+    only read the cache and no two processes calibrate the same rig at once."""
+    from hilqual.adapters import make_adapter
 
-    Done once in the parent so the workers only read the cache (no two processes
-    calibrate the same rig at once), and the compiled engine is loaded before the pool
-    forks.
-    """
-    from hilqual.rig.calibration import calibrated_tables
-
-    rig = load_rig(rig_path, dict(rig_overrides) or None)
-    calibrated_tables(rig)
-    # load the compiled engine once here: forked workers inherit it instead of each
-    # reading the numba cache again
-    simulate(rig, Scenario(0.01), seed=0)
-    return rig
+    adapter = make_adapter(str(rig_path), overrides=dict(rig_overrides) or None)
+    adapter.prepare()
+    return adapter
 
 
 def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
@@ -264,12 +258,12 @@ def _finite(value) -> float | None:
 class _Loaded:
     """What the tasks of one run load alike, loaded once per process instead of once per task.
 
-    The reference figures, each experiment (by file and overrides), each twin adapter (by
-    ``--rig`` value and overrides: a frozen rig, its tables read from the disk cache at each
-    run) and each experiment's environment on its rig (by
+    The reference figures, each experiment (by file and overrides), each stateless adapter
+    (by ``--rig`` value and overrides: the twin's frozen rig, its tables read from the disk
+    cache at each run) and each experiment's environment on its rig (by
     :func:`~hilqual.catalogue.scenario.environment_key`).  Every one is immutable, so a task
-    given a loaded one runs exactly as on a fresh load.  An FMU or recorded rig holds state
-    (an FMU instance, a folder listing): those are made afresh for each task.
+    given a loaded one runs exactly as on a fresh load.  A rig that holds state (an FMU
+    instance, a folder listing: not ``stateless``) is made afresh for each task.
     """
 
     def __init__(self) -> None:
@@ -294,7 +288,7 @@ class _Loaded:
         if key in self._adapters:
             return self._adapters[key]
         adapter = make_adapter(rig_path, overrides=dict(overrides) or None)
-        if adapter.kind == "twin":
+        if adapter.stateless:  # an FMU instance or a folder listing is made afresh per task
             self._adapters[key] = adapter
         return adapter
 

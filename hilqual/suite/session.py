@@ -208,7 +208,7 @@ def _baseline(options: SessionOptions, rig_file_sha: str, catalogue_sha: str, se
 def run_seeds(adapter, seeds: Sequence[int]) -> tuple[int, ...]:
     """The seeds a run uses on ``adapter``: all of them, but one for recorded runs (a
     recording is what it is; its noise cannot be drawn again)."""
-    return tuple(seeds) if adapter.kind != "recorded" else tuple(seeds)[:1]
+    return tuple(seeds) if adapter.draws_noise else tuple(seeds)[:1]
 
 
 def _run_dir(options: SessionOptions, run_id: str) -> Path:
@@ -295,21 +295,22 @@ def _rig_label(path: str, overrides: tuple) -> str:
 
 
 def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
-    """Calibrate each of the twin's rigs once; {(rig path, overrides): error} of those whose
-    calibration raised (type and message), so their experiments err and the rest run."""
+    """Prepare each rig once (:meth:`hilqual.adapters.RigAdapter.prepare`: the twin's
+    calibration); {(rig path, overrides): error} of those whose preparation raised (type and
+    message), so their experiments err and the rest run."""
     failed: dict[tuple, str] = {}
-    if plan.adapter.kind != "twin":
+    if plan.adapter.preparing is None:
         return failed
     for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
                                    for t in plan.tasks}):
         label = _rig_label(path, overrides)
-        _stage(progress, f"preparing {label}: compiling the engine and calibrating the "
-                         "controller tables (cached: a first run takes ~15 s, later ones ~1 s)")
+        _stage(progress, f"preparing {label}: {plan.adapter.preparing} (cached: a first run "
+                         "takes ~15 s, later ones ~1 s)")
         start = time.perf_counter()
         try:
             prepare_rig(path, dict(overrides))
         except Exception as exc:  # noqa: BLE001 - one rig's calibration must not end the suite
-            failed[(path, overrides)] = (f"calibration of {label} failed: "
+            failed[(path, overrides)] = (f"preparing {label} failed: "
                                          f"{type(exc).__name__}: {exc}")
             _stage(progress, failed[(path, overrides)])
             continue

@@ -48,7 +48,8 @@ def test_a_verdict_flipped_by_hand_fails_the_check(run_cli, approved_run, tmp_pa
     folder = tmp_path / "flipped"
     folder.mkdir()
     document = json.loads((approved_run / "approved" / "gatech-2005.json").read_text())
-    key = "S3-speed-step-short :: S3 settling_time_s #0"
+    key = "S3-speed-step-short :: S4 delay_s #0"
+    assert document["verdicts"][key] == "pass pass pass"  # Fig. 37's 9 ms, at every seed
     document["verdicts"][key] = "fail pass pass"
     (folder / "gatech-2005.json").write_text(json.dumps(document))
     check = run_cli("approve", approved_run / "run", "--check", "--approved", folder)

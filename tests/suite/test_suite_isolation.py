@@ -43,12 +43,13 @@ def test_failing_experiments_err_and_the_others_run(run_cli, tmp_path, catalogue
     assert result.returncode == 1, result.stdout + result.stderr  # the two errors count
     document = json.loads((tmp_path / "run" / "results.json").read_text())
     status = {e["id"]: e for e in document["experiments"]}
-    assert status["S3-speed-step-short"]["status"] == "pass"
-    assert status["K3-speed-chirp-short"]["status"] == "pass"
+    for healthy in ("S3-speed-step-short", "K3-speed-chirp-short"):  # ran and were judged
+        assert status[healthy]["error"] is None and status[healthy]["status"] != "error"
+        assert status[healthy]["health"]["verdict"] == "pass"
     calibration = status["S3-near-zero-inertia"]
     assert calibration["status"] == "error"
     # the compiled engine divides with numpy's error model: a shaft without inertia diverges
-    assert ("calibration of near-zero-inertia.toml failed: SimulationError: the simulation diverged"
+    assert ("preparing near-zero-inertia.toml failed: SimulationError: the simulation diverged"
             in calibration["error"])
     running = status["S3-supply-flow-too-high"]
     assert running["status"] == "error"

@@ -126,7 +126,8 @@ def test_failing_analysis_is_the_entrys_error(tmp_path, monkeypatch, capsys):
 
 def test_a_rig_that_is_not_the_twin_is_the_entrys_error(monkeypatch):
     monkeypatch.setattr(adapters_module, "make_adapter",
-                        lambda *args, **kwargs: SimpleNamespace(kind="recorded"))
+                        lambda *args, **kwargs: SimpleNamespace(kind="recorded",
+                                                                linearizable=False))
     task = LinearTask(Task("S3-speed-step", str(DEFAULT_CATALOGUE / "S3-speed-step.toml"), 0, {},
                            {}, "traces:somewhere", {}, 0, None))
     result = run_linear_task(task)

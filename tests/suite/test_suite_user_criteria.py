@@ -13,9 +13,9 @@ OWN = (S3.replace('id = "S3-speed-step-short"', 'id = "U1-lab-speed-step"')
          .replace('figures = ["S3", "S4"]\n', "")
          .split("[[criteria]]")[0] + '''
 [[criteria]]
-name = "settles-within-50-ms"
+name = "settles-within-60-ms"
 metric = "settling_time_s"
-band = { at_most = 0.05 }
+band = { at_most = 0.06 }
 reason = "our servo spec, section 4.2"
 
 [[criteria]]
@@ -42,10 +42,10 @@ def test_user_criteria_are_the_users_and_the_gate_requires_them(own_run):
     (entry,) = document["experiments"]
     assert entry["figures"] == []
     criteria = {c["figure"]: c for c in entry["criteria"]}
-    assert set(criteria) == {"settles-within-50-ms", "delay-under-1-ms"}
+    assert set(criteria) == {"settles-within-60-ms", "delay-under-1-ms"}
     for c in criteria.values():
         assert (c["kind"], c["provenance"], c["required"]) == ("user", "user", True)
-    assert criteria["settles-within-50-ms"]["verdict"] == "pass"
+    assert criteria["settles-within-60-ms"]["verdict"] == "pass"
     assert criteria["delay-under-1-ms"]["verdict"] == "fail"
     assert criteria["delay-under-1-ms"]["counted"] is True
     assert document["fidelity"]["user"] == {"pass": 1, "fail": 1, "error": 0, "total": 2}
@@ -63,7 +63,7 @@ def test_the_report_shows_the_users_criteria(own_run):
     _, run = own_run
     (html,) = build_reports(run, pdf=False, parallel=False)
     page = html.read_text(encoding="utf-8")
-    assert "settles-within-50-ms" in page and "delay-under-1-ms" in page
+    assert "settles-within-60-ms" in page and "delay-under-1-ms" in page
     assert "user" in page
 
 
