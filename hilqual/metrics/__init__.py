@@ -32,15 +32,17 @@ Whole-record health (requirement H1)
 
 from hilqual.metrics._common import MetricResult
 from hilqual.metrics.effort import ChirpSchedule, EffortMetrics, effort_at_frequency, effort_share
-from hilqual.metrics.frequency import (
+from hilqual.metrics.chirp import (
     FrequencyMetrics,
-    FrequencyResponse,
     SecondOrderDelayFit,
-    bandwidth_db,
-    bandwidth_phase,
     chirp_metrics,
     fit_second_order_delay,
     frequency_metrics,
+)
+from hilqual.metrics.frequency import (
+    FrequencyResponse,
+    bandwidth_db,
+    bandwidth_phase,
     frequency_response,
     magnitude_slope,
 )
