@@ -25,6 +25,7 @@ import numpy as np
 
 from hilqual.errors import InputError
 from hilqual.metrics import chirp_metrics, oscillation_metrics, step_metrics
+from hilqual.metrics.defaults import SETTLING_BAND
 from hilqual.metrics.step import detect_step_time
 
 __all__ = ["analyze_trace", "metrics_document", "format_table", "unit_of", "KINDS"]
@@ -36,7 +37,7 @@ _SUFFIX_UNITS = {"_pa": "Pa", "_psi": "psi", "_rad_s": "rad/s", "_nm": "N·m", "
                  "_m3_s": "m³/s", "_m_s": "m/s", "_m": "m", "_c": "°C"}
 
 
-def analyze_trace(t, u, y, *, kind: str, band: float = 0.02, t_step: float | None = None,
+def analyze_trace(t, u, y, *, kind: str, band: float = SETTLING_BAND, t_step: float | None = None,
                   input_name: str = "input", output_name: str = "output"):
     """The metric result of one kind of experiment on arrays ``t`` [s], ``u``, ``y``."""
     names = dict(name=output_name)

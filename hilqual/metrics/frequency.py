@@ -41,6 +41,7 @@ import numpy as np
 import scipy.signal
 
 from hilqual.errors import TraceError
+from hilqual.metrics.defaults import COHERENCE_MIN
 from hilqual.metrics._validate import as_signal, as_time, sample_period, uniform
 
 if TYPE_CHECKING:  # python-control is imported when an FRD or a transfer function is asked for
@@ -55,6 +56,7 @@ __all__ = [
     "phase_crossing",
     "db_crossing",
     "SLOPE_BAND",
+    "COHERENCE_MIN",
 ]
 
 #: a Welch segment must span at least this many periods of the lowest frequency [1]
@@ -131,7 +133,7 @@ def frequency_response(
     segment_s: float | None = None,
     f_min_hz: float | None = None,
     f_max_hz: float | None = None,
-    coherence_min: float = 0.8,
+    coherence_min: float = COHERENCE_MIN,
     input_floor_db: float = -40.0,
     window: str = "hann",
     input_name: str = "input",

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hilqual.errors import TraceError
+from hilqual.metrics.defaults import SETTLING_BAND
 from hilqual.metrics._common import (
     SIGNAL_UNIT,
     MetricResult,
@@ -56,7 +57,7 @@ from hilqual.metrics._common import (
 )
 from hilqual.metrics._validate import as_signal, as_time
 
-__all__ = ["StepMetrics", "step_metrics", "detect_step_time"]
+__all__ = ["StepMetrics", "step_metrics", "detect_step_time", "SETTLING_BAND"]
 
 #: default share of the post-step record averaged for the final value [1]
 FINAL_WINDOW_SHARE = 0.05
@@ -124,7 +125,8 @@ def detect_step_time(t, u, *, name: str = "input") -> float:
     return float(t[int(np.argmax(du)) + 1])
 
 
-def step_metrics(t, y, *, u=None, t_step: float | None = None, band: float = 0.02,
+def step_metrics(t, y, *, u=None, t_step: float | None = None,
+                 band: float = SETTLING_BAND,
                  rise_limits: tuple[float, float] = (0.1, 0.9),
                  initial_window_s: float | None = None, final_window_s: float | None = None,
                  noise_sigmas: float = 5.0, delay_fraction: float = 0.01, unit: str = "",

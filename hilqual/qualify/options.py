@@ -21,6 +21,7 @@ from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
+from hilqual.metrics.defaults import COHERENCE_MIN, SETTLING_BAND
 from hilqual.units import parse_any_quantity, quantity_problem
 
 __all__ = ["MetricOptions", "STEP_FIELDS", "EFFORT_FIELDS", "OSCILLATION_FIELDS",
@@ -90,7 +91,7 @@ class StepOptions(MetricOptions):
     _needs = ("t_step", 't_step = "2 s"')
 
     t_step: tuple[Time, ...] | None = None
-    band: float = Field(default=0.02, gt=0.0, lt=1.0)
+    band: float = Field(default=SETTLING_BAND, gt=0.0, lt=1.0)
     field: Literal[STEP_FIELDS] = "settling_time_s"
     span: Time = 1.5
 
@@ -111,7 +112,7 @@ class ChirpOptions(MetricOptions):
     f_min_hz: float | None = Field(default=None, gt=0.0)
     f_max_hz: float | None = Field(default=None, gt=0.0)
     segment_s: Time | None = None
-    coherence_min: float = Field(default=0.8, gt=0.0, le=1.0)
+    coherence_min: float = Field(default=COHERENCE_MIN, gt=0.0, le=1.0)
 
 
 class EffortOptions(MetricOptions):

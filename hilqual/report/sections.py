@@ -10,6 +10,7 @@ from pathlib import Path
 
 from hilqual.errors import HilqualError, InputError
 from hilqual.metrics.health import CHECK_LABELS
+from hilqual.metrics.defaults import SETTLING_BAND
 from hilqual.qualify.features import first_number
 from hilqual.qualify.text import format_value
 from hilqual.report import plots, series
@@ -21,8 +22,6 @@ from hilqual.units import parse_quantity
 __all__ = ["anchor", "experiment_section", "sweep_points", "sweep_groups", "load_frame",
            "load_quiet_frame"]
 
-#: default settling band of a step metric [fraction of the step] (results.json schema 2)
-DEFAULT_BAND = 0.02
 _HEALTH_MISSING = "health not recorded by this run"
 
 
@@ -75,7 +74,7 @@ def step_marks(exp: dict) -> plots.StepMarks:
     bands, settled, columns = [], [], set()
     for name, m in steps.items():
         options = m.get("options") if isinstance(m.get("options"), dict) else {}
-        band = options.get("band", DEFAULT_BAND)
+        band = options.get("band", SETTLING_BAND)
         if finite(band) and band not in bands:
             bands.append(float(band))
         if m.get("output"):

@@ -57,8 +57,7 @@ def chirp(spec: Spec, ctx: Context) -> float:
     chirp = _chirp_signal(ctx, spec.input)
     options = {k: v for k, v in (("f_min_hz", opts.f_min_hz), ("f_max_hz", opts.f_max_hz),
                                  ("segment_s", opts.segment_s)) if v is not None}
-    if opts.coherence_min != 0.8:
-        options["coherence_min"] = opts.coherence_min
+    options["coherence_min"] = opts.coherence_min
     if chirp is not None:
         options.setdefault("f_min_hz", min(chirp.f0, chirp.f1))
         options.setdefault("f_max_hz", max(chirp.f0, chirp.f1))
