@@ -5,9 +5,14 @@
 
 In CI (``CI`` set, as .ci/run runs) hypothesis is derandomized: the same examples every run,
 so a submission's CI result does not depend on luck; locally it explores new examples.
+
+The session's header names the optional system packages that are missing (the tests needing
+them skip, saying so; .ci/install-system-deps installs them).
 """
 
+import ctypes.util
 import os
+import shutil
 
 import pytest
 from hypothesis import settings
@@ -17,6 +22,24 @@ from hilqual.rig import load_rig
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+#: Debian package -> how its presence is found
+_OPTIONAL_SYSTEM_PACKAGES = {
+    "libharfbuzz-subset0": lambda: ctypes.util.find_library("harfbuzz-subset"),
+    "chromium": lambda: any(map(shutil.which, ("chromium", "chromium-browser",
+                                                "google-chrome"))),
+    "poppler-utils": lambda: shutil.which("pdftotext"),
+}
+
+
+def pytest_report_header(config):
+    missing = [name for name, found in _OPTIONAL_SYSTEM_PACKAGES.items() if not found()]
+    if not missing:
+        return None
+    return (f"optional system packages not installed: {', '.join(missing)} (the tests that "
+            "need them skip; report.pdf's fonts are subset by fontTools without "
+            "libharfbuzz-subset0; .ci/install-system-deps installs them)")
 
 
 @pytest.fixture(scope="session")

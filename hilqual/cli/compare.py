@@ -13,6 +13,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from hilqual.cli.options import say_font_note
+
 __all__ = ["add_arguments", "run"]
 
 
@@ -42,4 +44,5 @@ def run(args: argparse.Namespace) -> int:
         return 1
     for path in paths:
         print(path)
+    say_font_note(lambda text: print(text, file=sys.stderr))
     return 0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-__all__ = ["add_executor_arguments"]
+__all__ = ["add_executor_arguments", "say_font_note"]
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
@@ -14,3 +14,13 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scheduler", default=None, metavar="URL",
                         help="Dask scheduler, e.g. tcp://host:8786 (default "
                              "$HILQUAL_DASK_SCHEDULER; unset: local processes)")
+
+
+def say_font_note(say) -> None:
+    """``say("note: ...")`` naming the optional font library WeasyPrint did not find, if any
+    (after a PDF was written)."""
+    from hilqual.report.pdf import font_subset_note
+
+    note = font_subset_note()
+    if note:
+        say(f"note: {note}")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from hilqual.cli.options import say_font_note
 from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["add_arguments", "run", "add_common", "add_verbosity", "verbosity_of",
@@ -112,6 +113,7 @@ def _build_reports(run_dir: Path, progress) -> list[Path]:
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
         return []
     progress.stage(f"reports rendered ({time.perf_counter() - start:.1f} s)")
+    say_font_note(progress.stage)
     return paths
 
 

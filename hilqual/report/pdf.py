@@ -12,19 +12,23 @@ still being drawn, and its zlib-compressed RGB rows go into the PDF as they are 
 ``/FlateDecode`` image), not decoded and compressed again as WeasyPrint does with a PNG.
 WeasyPrint needs Pango (with HarfBuzz and fontconfig) from the system: on Debian
 ``libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libharfbuzz-subset0 libfontconfig1
-libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).
+libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).  Without
+``libharfbuzz-subset0`` WeasyPrint subsets the fonts with fontTools instead (the same PDF) and
+warns that a future version will need the library: that warning is caught where WeasyPrint is
+imported and said once, as a note naming the package (:func:`font_subset_note`).
 """
 
 from __future__ import annotations
 
 import hashlib
 import logging
+import warnings
 from pathlib import Path
 from typing import Callable
 
 from hilqual.errors import HilqualError
 
-__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "PLOT_SCHEME"]
+__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "PLOT_SCHEME", "font_subset_note"]
 
 #: the URL scheme of a plot's ``<img>`` in the page the PDF is laid out from
 PLOT_SCHEME = "hilqual-plot:"
@@ -34,9 +38,32 @@ class PdfUnavailable(HilqualError, RuntimeError):
     """WeasyPrint or the system libraries it needs are missing (the message says which)."""
 
 
+#: WeasyPrint's DeprecationWarning when libharfbuzz-subset is not found (weasyprint.text.ffi)
+_NO_HARFBUZZ_SUBSET = "HarfBuzz-Subset will be required"
+
+
+def font_subset_note() -> str | None:
+    """A note naming libharfbuzz-subset0 when WeasyPrint found no HarfBuzz-Subset, else None.
+
+    Only meaningful once WeasyPrint was imported (by :func:`render_pdf`); None before.
+    """
+    import sys
+
+    ffi = sys.modules.get("weasyprint.text.ffi")
+    if ffi is None or getattr(ffi, "harfbuzz_subset", True) is not None:
+        return None
+    return ("libharfbuzz-subset0 is not installed: WeasyPrint subsets report.pdf's fonts with "
+            "fontTools (.ci/install-system-deps installs the library)")
+
+
 def _weasyprint():
     try:
-        import weasyprint
+        with warnings.catch_warnings():
+            # the one warning of a missing optional library: said by font_subset_note, never
+            # an error (every other warning keeps the caller's filters)
+            warnings.filterwarnings("ignore", message=_NO_HARFBUZZ_SUBSET,
+                                    category=DeprecationWarning)
+            import weasyprint
     except (ImportError, OSError) as exc:  # OSError: Pango not found by cffi
         raise PdfUnavailable(
             f"report.pdf needs WeasyPrint and Pango ({exc}); install the system packages "

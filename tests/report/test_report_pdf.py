@@ -128,8 +128,10 @@ def test_long_table_repeats_its_header_and_cuts_no_row(rendered_run, tmp_path):
 
 def test_broken_words_would_be_found(tmp_path):
     """The check of test_no_word_broken finds a word a narrow cell breaks."""
-    import weasyprint
+    from hilqual.report.pdf import _weasyprint
 
+    need("pdftotext")
+    weasyprint = _weasyprint()
     html = ('<table style="width: 14mm"><tr><td style="word-break: break-all">'
             "requirement configuration</td></tr></table>")
     weasyprint.HTML(string=html).write_pdf(tmp_path / "narrow.pdf")
@@ -195,3 +197,55 @@ def test_missing_weasyprint_is_said(rendered_run, monkeypatch, missing, tmp_path
         render_pdf("<p>x</p>", tmp_path / "report.pdf")
     assert not list(tmp_path.iterdir())
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+
+@pytest.fixture
+def fake_weasyprint(tmp_path, monkeypatch):
+    """A folder put first on sys.path for a stand-in ``weasyprint``; the real modules are
+    back in sys.modules afterwards."""
+    import sys
+
+    saved = {n: m for n, m in sys.modules.items() if n.split(".")[0] == "weasyprint"}
+    for name in saved:
+        del sys.modules[name]
+    monkeypatch.syspath_prepend(str(tmp_path))
+    yield tmp_path
+    for name in [n for n in sys.modules if n.split(".")[0] == "weasyprint"]:
+        del sys.modules[name]
+    sys.modules.update(saved)
+
+
+def test_a_missing_harfbuzz_subset_is_a_note_not_an_error(fake_weasyprint):
+    """WeasyPrint's DeprecationWarning when libharfbuzz-subset0 is missing never becomes an
+    error (the tests turn warnings into errors), and the note names the package."""
+    import types
+    import warnings
+
+    from hilqual.report import pdf
+
+    package = fake_weasyprint / "weasyprint"
+    (package / "text").mkdir(parents=True)
+    (package / "__init__.py").write_text("from weasyprint.text import ffi\n")
+    (package / "text" / "__init__.py").write_text("")
+    (package / "text" / "ffi.py").write_text(
+        "import warnings\nharfbuzz_subset = None\nwarnings.warn('HarfBuzz-Subset will be "
+        "required by future versions of WeasyPrint.', category=DeprecationWarning)\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        module = pdf._weasyprint()
+    assert isinstance(module, types.ModuleType)
+    assert module.__file__.startswith(str(fake_weasyprint))
+    assert "libharfbuzz-subset0" in pdf.font_subset_note()
+
+
+def test_other_warnings_at_import_still_raise(fake_weasyprint):
+    import warnings
+
+    from hilqual.report import pdf
+
+    (fake_weasyprint / "weasyprint.py").write_text(
+        "import warnings\nwarnings.warn('something else', category=DeprecationWarning)\n")
+    with warnings.catch_warnings(), pytest.raises(DeprecationWarning, match="something else"):
+        warnings.simplefilter("error")
+        pdf._weasyprint()
