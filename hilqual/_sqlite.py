@@ -161,8 +161,10 @@ def database_problem(path: str | Path, *, schema_version: int, what: str = "hist
                      notify=_stderr) -> None:
     """Check, writing nothing, that a run can be recorded in ``path`` at the end.
 
-    An existing file must be a database of ``schema_version`` (read-only check, waiting for
-    a lock as :func:`open_database` does); a missing one must be creatable.
+    An existing file must be an undamaged database (SQLite's ``quick_check``: every page
+    read once, milliseconds for a history of thousands of runs) of ``schema_version``
+    (read-only check, waiting for a lock as :func:`open_database` does); a missing one must
+    be creatable.
 
     Raises
     ------
@@ -189,8 +191,11 @@ def database_problem(path: str | Path, *, schema_version: int, what: str = "hist
             found = connection.execute("PRAGMA user_version").fetchone()[0]
             tables = {r[0] for r in connection.execute(
                 "SELECT name FROM sqlite_master WHERE type = 'table'")}
+            damage = [r[0] for r in connection.execute("PRAGMA quick_check(3)")]
         finally:
             connection.close()
+        if damage != ["ok"]:
+            raise sqlite3.DatabaseError(f"database disk image is malformed: {'; '.join(damage)}")
         if tables and found != schema_version:
             raise InputError(f"{what} database of schema {found or 1}, this hilqual writes "
                              f"schema {schema_version}: move the file aside or give {key} "

@@ -33,12 +33,41 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Callable, Iterable, Iterator
 
 from hilqual.errors import InputError
+from hilqual.limits import MAX_JOBS, check_count
 
 __all__ = ["InlineExecutor", "LocalPoolExecutor", "DaskExecutor", "make_executor",
-           "SCHEDULER_ENV", "per_run", "forget_run"]
+           "SCHEDULER_ENV", "per_run", "forget_run", "MAX_JOBS", "check_jobs",
+           "check_scheduler_address"]
 
 #: Environment variable naming the Dask scheduler when ``--scheduler`` is not given.
 SCHEDULER_ENV = "HILQUAL_DASK_SCHEDULER"
+
+#: address schemes of Dask's ``distributed`` communications
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+
+
+def check_jobs(jobs: int, key: str = "--jobs") -> None:
+    """``jobs`` is 1 to :data:`~hilqual.limits.MAX_JOBS` worker processes, or an InputError
+    naming ``key``."""
+    check_count(jobs, key, high=MAX_JOBS, what="worker processes")
+
+
+def check_scheduler_address(address: str | None, key: str = "--scheduler") -> None:
+    """A Dask scheduler address of the form ``scheme://host:port`` or ``host:port`` (port a
+    number), checked without connecting; None passes."""
+    from urllib.parse import urlsplit
+
+    if address is None:
+        return
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    try:
+        port = parts.port
+    except ValueError:
+        port = -1
+    if parts.scheme not in _SCHEMES or not parts.hostname or port == -1:
+        raise InputError(f"not a Dask scheduler address: {address!r} (give tcp://host:port, "
+                         f"e.g. tcp://127.0.0.1:8786; schemes: {', '.join(_SCHEMES)})",
+                         key=key)
 
 
 class InlineExecutor:
@@ -232,9 +261,9 @@ def forget_run(fingerprint: str) -> None:
 
 def make_executor(jobs: int = 1, scheduler: str | None = None):
     """The executor for ``--jobs`` / ``--scheduler`` (the environment variable if unset)."""
-    if jobs < 1:
-        raise InputError(f"--jobs must be at least 1, got {jobs}", key="--jobs")
+    check_jobs(jobs)
     address = scheduler or os.environ.get(SCHEDULER_ENV) or None
+    check_scheduler_address(address, "--scheduler" if scheduler else SCHEDULER_ENV)
     if address:
         return DaskExecutor(address)
     if jobs == 1:

@@ -9,21 +9,26 @@ truncated one, and a symlink placed at the destination is replaced, not followed
 temporary file is removed when the write fails.
 
 Inputs are read with :func:`read_regular`: a FIFO, a device or a folder named like an input
-file is refused at once (opened non-blocking, checked with ``fstat``), never waited on.
+file is refused at once (opened non-blocking, checked with ``fstat``), never waited on.  A JSON
+input (:func:`read_json`) nested deeper than Python's parser can follow is a ``ValueError``
+naming the problem, as any other malformed document.
 """
 
 from __future__ import annotations
 
 import contextlib
 import errno
+import json
 import os
 import stat
+import sys
 import tempfile
 from pathlib import Path
 from typing import IO, Iterator
 
-__all__ = ["write_atomic", "atomic_file", "read_regular", "read_regular_text",
-           "NotARegularFile", "first_existing_parent", "output_folder_problem"]
+__all__ = ["write_atomic", "atomic_file", "read_regular", "read_regular_text", "read_json",
+           "not_a_regular_file", "NotARegularFile", "first_existing_parent",
+           "output_folder_problem"]
 
 
 class NotARegularFile(OSError):
@@ -91,11 +96,8 @@ def read_regular(path: str | Path) -> bytes:
     try:
         mode = os.fstat(fd).st_mode
         if not stat.S_ISREG(mode):
-            kind = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else
-                    "a folder" if stat.S_ISDIR(mode) else
-                    "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
-                    "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
-            raise NotARegularFile(errno.EINVAL, f"not a regular file: it is {kind}", str(path))
+            raise NotARegularFile(errno.EINVAL, f"not a regular file: it is {_kind(mode)}",
+                                  str(path))
         chunks = []
         while chunk := os.read(fd, 1 << 20):
             chunks.append(chunk)
@@ -104,12 +106,50 @@ def read_regular(path: str | Path) -> bytes:
         os.close(fd)
 
 
+def _kind(mode: int) -> str:
+    return ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else
+            "a folder" if stat.S_ISDIR(mode) else
+            "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+            "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+
+
+def not_a_regular_file(path: str | Path) -> str | None:
+    """Why ``path`` (followed if a link) cannot be read as a file -- "not a regular file: it
+    is a FIFO (named pipe)" -- or None for a regular file; nothing is opened.  A missing path
+    is None (the reader says it is missing)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    return None if stat.S_ISREG(mode) else f"not a regular file: it is {_kind(mode)}"
+
+
 def read_regular_text(path: str | Path) -> str:
     """The UTF-8 text of the regular file at ``path`` (see :func:`read_regular`).
 
     Raises UnicodeDecodeError (a ``ValueError``) for bytes that are not UTF-8.
     """
     return read_regular(path).decode("utf-8")
+
+
+def read_json(path: str | Path):
+    """The JSON document of the regular UTF-8 file at ``path`` (see :func:`read_regular`).
+
+    Raises
+    ------
+    OSError
+        As :func:`read_regular`.
+    ValueError
+        Not UTF-8 (``UnicodeDecodeError``), not JSON (``json.JSONDecodeError``), or nested
+        deeper than the parser follows (arrays in arrays thousands deep: a ``RecursionError``
+        inside ``json``, said as a ``ValueError``).
+    """
+    text = read_regular_text(path)
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise ValueError(f"not a usable JSON document: nested more than "
+                         f"{sys.getrecursionlimit()} levels deep") from None
 
 
 def first_existing_parent(path: Path) -> Path:

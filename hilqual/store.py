@@ -160,6 +160,11 @@ def _query(path: str | Path, read, timeout_s: float = DEFAULT_WAIT_S):
 
     try:
         return wait.run(_attempt)
+    except sqlite3.DatabaseError as exc:  # a damaged file (a lock is waited for by wait.run)
+        if is_locked(exc):
+            raise
+        raise InputError(f"cannot read the history: {exc} (move the damaged file aside, or "
+                         "give --history another)", file=str(path), key="--history") from None
     finally:
         connection.close()
 
@@ -208,7 +213,9 @@ def baseline_from_history(path: str | Path, *, rig_file_sha256: str, catalogue_s
 
 def baseline_from_results(path: str | Path) -> tuple[dict, dict[tuple, float]]:
     """The baseline in a results.json file (``--baseline PATH``), schema 2."""
-    document = json.loads(Path(path).read_text(encoding="utf-8"))
+    from hilqual.fileio import read_json
+
+    document = read_json(path)
     if document.get("schema") != 2:
         raise ValueError(f"results.json of schema {document.get('schema')}, expected 2")
     rows = []

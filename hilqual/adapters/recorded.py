@@ -24,7 +24,6 @@ lists them.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +33,7 @@ from hilqual.adapters.base import column_unit, command_profile, file_sha256, ref
 from hilqual.adapters.fmu_rig import Conversion
 from hilqual.adapters.stimuli import MANIFEST_NAME, SAMPLE_RATE_HZ
 from hilqual.errors import InputError, TraceError
+from hilqual.fileio import not_a_regular_file, read_json
 from hilqual.traceio import read_trace
 
 __all__ = ["RecordedAdapter", "TraceFolderError", "recording_files"]
@@ -82,6 +82,9 @@ class RecordedAdapter:
             raise TraceFolderError("no recordings in the trace folder: save each run as "
                                    "<experiment id>.csv or .mat (see the manifest of "
                                    "'hilqual stimuli export')", file=str(self.directory))
+        for path in (p for paths in self._recordings.values() for p in paths):
+            if not_a_regular_file(path):  # a FIFO would be waited on when its task reads it
+                raise TraceFolderError(not_a_regular_file(path), file=str(path))
         self._manifest = _read_manifest(self.directory / MANIFEST_NAME)
         if parameters is None:
             from hilqual.rig import load_rig
@@ -166,11 +169,11 @@ def _rebuild(directory: str, parameters_file: str) -> "RecordedAdapter":
 
 
 def _read_manifest(path: Path) -> dict | None:
-    if not path.is_file():
+    if not path.exists() and not path.is_symlink():
         return None
     try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        manifest = read_json(path)
+    except (OSError, ValueError) as exc:
         raise TraceFolderError(f"cannot read the manifest: {exc}", file=str(path)) from None
     if not isinstance(manifest, dict) or not isinstance(manifest.get("experiments"), list):
         raise TraceFolderError("not a manifest of 'hilqual stimuli export' (no experiments list)",

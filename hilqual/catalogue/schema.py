@@ -13,7 +13,7 @@ Top level
     ``rig``       rig name in ``reference_data/rigs/`` (``"gatech-2005"``) or a path to a rig
                   file (relative to the experiment file); default ``"gatech-2005"``
     ``duration``  time > 0 and at most :data:`MAX_DURATION_S` (20 min), e.g. ``"12 s"``
-    ``seed``      int ≥ 0 (noise generators), default 0
+    ``seed``      int 0 … 2³²−1 (noise generators), default 0
     ``notes``     free text
     ``expected_unfit``  the thesis's words and page where the 2005 rig itself failed this
                   experiment (C1, C2, B5 only, REQUIREMENTS.md): its H1 and requirements are
@@ -82,6 +82,7 @@ from pydantic import (
 )
 
 from hilqual.catalogue.signals import VALVE_COMMAND_RANGE_V, signal_type, tag_of
+from hilqual.limits import MAX_SEED
 from hilqual.qualify.figures import metric_unit, parse_band
 from hilqual.qualify.options import parse_options
 from hilqual.units import parse_any_quantity, quantity_problem
@@ -125,6 +126,8 @@ _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 #: The longest experiment [s]: twice the thesis's 10-minute run (p. 60, R15).  A trace is
 #: 1 kHz × ~35 float columns, so 1200 s is ≈ 340 MB in memory per run (and per worker).
 MAX_DURATION_S = 1200.0
+#: 0 K in degC: no temperature is at or below it
+ABSOLUTE_ZERO_C = -273.15
 
 #: One valid entry per top-level key, shown in parse errors.
 SECTION_EXAMPLES = {
@@ -207,7 +210,11 @@ class Setup(_Model):
     @field_validator("oil_temperature", mode="before")
     @classmethod
     def _temperature(cls, value):
-        return _si(value, "degC")
+        celsius = _si(value, "degC")
+        if celsius <= ABSOLUTE_ZERO_C:
+            raise ValueError(f"oil_temperature {value!r} is at or below absolute zero "
+                             f"({ABSOLUTE_ZERO_C:g} degC)")
+        return celsius
 
 
 class SpeedPort(_Model):
@@ -449,7 +456,7 @@ class Experiment(_Model):
     figures: tuple[str, ...] = ()
     rig: str = "gatech-2005"
     duration: float
-    seed: int = Field(default=0, ge=0)
+    seed: int = Field(default=0, ge=0, le=MAX_SEED)
     notes: str = ""
     expected_unfit: str | None = Field(default=None, min_length=1)
     setup: Setup = Field(default_factory=Setup)
@@ -463,6 +470,13 @@ class Experiment(_Model):
 
     _source: Any = PrivateAttr(default=None)
     _rig_path: Any = PrivateAttr(default=None)
+
+    @field_validator("seed", mode="before")
+    @classmethod
+    def _seed(cls, value):
+        if isinstance(value, bool):
+            raise ValueError(f"seed must be a whole number (0 to {MAX_SEED}), got {value!r}")
+        return value
 
     @field_validator("id")
     @classmethod

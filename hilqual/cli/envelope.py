@@ -31,11 +31,10 @@ def run(args) -> int:
     from hilqual.envelope import load_envelope_spec
     from hilqual.envelope.report import render_envelope_html
     from hilqual.envelope.run import RULES, run_envelope
-    from hilqual.errors import InputError
+    from hilqual.cli.options import check_executor_arguments
     from hilqual.interrupts import terminate_as_interrupt
 
-    if args.jobs < 1:
-        raise InputError(f"--jobs must be at least 1, got {args.jobs}", key="--jobs")
+    check_executor_arguments(args)
     spec = load_envelope_spec(args.spec)
     out = args.out or Path("reports") / "envelope" / args.spec.stem
     progress = Progress("envelope", lambda done, total: f"{done}/{total} runs",

@@ -8,18 +8,41 @@ from pathlib import Path
 
 __all__ = ["add_arguments", "run"]
 
+DEFAULT_HISTORY = Path("reports") / "history.sqlite"
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--experiment", help="only experiments whose id contains or "
                         "glob-matches this (as -k)")
     parser.add_argument("--metric", help="only metrics whose name contains or glob-matches this")
-    parser.add_argument("--history", type=Path, default=Path("reports") / "history.sqlite")
+    parser.add_argument("--history", type=Path, default=None,
+                        help=f"history database (default {DEFAULT_HISTORY})")
     parser.add_argument("--json", action="store_true", help="rows as a JSON list")
+
+
+def _history_file(given: Path | None) -> Path:
+    """The history to read: ``--history`` must be an undamaged history file; the default may
+    be missing (no run recorded yet)."""
+    from hilqual.errors import InputError
+    from hilqual.store import SCHEMA_VERSION, database_problem
+
+    path = given or DEFAULT_HISTORY
+    if given is not None and not path.exists():
+        raise InputError("no such file: no history there (run-suite records into "
+                         f"{DEFAULT_HISTORY} unless given --history)", file=str(path),
+                         key="--history")
+    if path.exists() and path.is_dir():
+        raise InputError("is a folder, not a history database", file=str(path),
+                         key="--history")
+    if path.exists():
+        database_problem(path, schema_version=SCHEMA_VERSION)
+    return path
 
 
 def run(args) -> int:
     from hilqual.store import metric_history
 
+    args.history = _history_file(args.history)
     rows = metric_history(args.history, args.experiment, args.metric)
     if args.json:
         print(json.dumps(rows, indent=2))

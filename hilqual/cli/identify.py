@@ -79,11 +79,13 @@ def run(args) -> int:
         return 0
     if args.spec is None:
         raise InputError("give an identification SPEC (or --figures-from RESULTS.json)", key="SPEC")
+    from hilqual.cli.options import check_executor_arguments
     from hilqual.cli.progress import Progress
     from hilqual.identify.runner import run_identification
     from hilqual.interrupts import terminate_as_interrupt
     from hilqual.identify.spec import load_identify_spec
 
+    check_executor_arguments(args)
     spec = load_identify_spec(args.spec)
     progress = Progress("identify", lambda computed, reused: f"{computed} computed, {reused} reused")
     with terminate_as_interrupt():

@@ -76,13 +76,14 @@ def run(args) -> int:
     from hilqual.analysis.summary import analysis_document, default_time
     from hilqual.catalogue.scenario import build_scenario
     from hilqual.errors import InputError
+    from hilqual.limits import MAX_LINEAR_SAMPLES, check_count, check_seed
     from hilqual.rig import calibrated_tables
 
     at, window = _time(args.at, "--at"), _time(args.window, "--window")
     if window is None or not window >= 0 or not math.isfinite(window):
         raise InputError(f"must be a non-negative time, got {args.window!r}", key="--window")
-    if args.samples < 1:
-        raise InputError(f"must be at least 1, got {args.samples}", key="--samples")
+    check_count(args.samples, "--samples", high=MAX_LINEAR_SAMPLES, what="instants")
+    check_seed(args.seed, "--seed")
     experiment, rig = _experiment_and_rig(args)
     at = default_time(experiment) if at is None else at
     if at - window < 0 or at > experiment.duration:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from hilqual.cli.options import say_font_note
+from hilqual.cli.options import check_executor_arguments, say_font_note
 from hilqual.paths import DEFAULT_CATALOGUE
 
 __all__ = ["add_arguments", "run", "add_common", "add_verbosity", "verbosity_of",
@@ -83,8 +83,7 @@ def options_from(args, **extra):
 
     from hilqual.errors import InputError
 
-    if getattr(args, "jobs", 1) < 1:
-        raise InputError(f"--jobs must be at least 1, got {args.jobs}", key="--jobs")
+    check_executor_arguments(args)
     wait = args.history_wait
     if wait is not None and not 0 <= wait <= 86400:
         raise InputError(f"--history-wait takes 0 to 86400 seconds, got {wait:g}",

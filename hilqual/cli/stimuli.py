@@ -34,7 +34,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from hilqual.adapters.stimuli import export_stimuli
+    from hilqual.errors import InputError
+    from hilqual.fileio import output_folder_problem
 
+    problem = output_folder_problem(args.directory)
+    if problem:
+        raise InputError(f"the stimuli folder {problem}", file=str(args.directory), key="DIR")
     manifest = export_stimuli(args.directory, catalogue_dir=args.catalogue,
                               pattern=args.pattern, rig=args.rig)
     entries = json.loads(manifest.read_text(encoding="utf-8"))["experiments"]

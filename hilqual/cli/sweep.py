@@ -64,8 +64,10 @@ def _print_summary(run, quiet: bool = False) -> None:
 
 
 def run(args) -> int:
+    from hilqual.cli.options import check_executor_arguments
     from hilqual.cli.progress import Progress
     from hilqual.cli.run_suite import verbosity_of
+    from hilqual.limits import MAX_SWEEP_SAMPLES, check_count, check_seed
     from hilqual.errors import InputError
     from hilqual.interrupts import terminate_as_interrupt
     from hilqual.sweep.runner import run_sweep
@@ -74,8 +76,12 @@ def run(args) -> int:
     if args.samples is not None and args.samples < 1:
         raise InputError(f"--samples must be at least 1, got {args.samples} (zero samples: "
                          "nothing to sweep)", key="--samples")
-    if args.seed is not None and args.seed < 0:
-        raise InputError(f"--seed must be >= 0, got {args.seed}", key="--seed")
+    if args.samples is not None:
+        check_count(args.samples, "--samples", high=MAX_SWEEP_SAMPLES,
+                    what="samples per grid point")
+    if args.seed is not None:
+        check_seed(args.seed, "--seed")
+    check_executor_arguments(args)
     spec = load_sweep_spec(args.spec, samples=args.samples, seed=args.seed)
     progress = Progress("sweep", lambda done, total: f"{done}/{total} samples",
                         verbosity_of(args), finished=lambda done, total: done == total)

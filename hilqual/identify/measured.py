@@ -16,7 +16,6 @@ loader before it is written.  An identification spec names it with ``figures = "
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ import tomlkit
 
 from hilqual._toml import read_toml
 from hilqual.errors import CatalogueError, InputError
+from hilqual.fileio import read_json
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
 
 __all__ = ["figures_from_results", "measured_values"]
@@ -128,8 +128,8 @@ def figures_from_results(results: str | Path, out: str | Path, *, tolerance: flo
     if out.exists():
         raise InputError("the figures file exists already; give another path", file=str(out))
     try:
-        document = json.loads(results.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
+        document = read_json(results)
+    except (OSError, ValueError) as exc:
         raise InputError(f"cannot read the results: {exc}", file=str(results)) from None
     measured = measured_values(document, str(results))
     base = Path(base) if base else FIGURES_FILE

@@ -95,6 +95,13 @@ class StepOptions(MetricOptions):
     field: Literal[STEP_FIELDS] = "settling_time_s"
     span: Time = 1.5
 
+    @model_validator(mode="after")
+    def _span_positive(self):
+        if self.span <= 0:
+            raise ValueError(f"span must be a positive time (the window read after each step), "
+                             f"got {self.span:g} s")
+        return self
+
     @model_validator(mode="before")
     @classmethod
     def _one_or_more(cls, data):

@@ -11,7 +11,6 @@ reference_comparisons`).
 
 from __future__ import annotations
 
-import json
 import sqlite3
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ import pandas as pd
 from hilqual._git import git_commit
 from hilqual.columns import TIME_COLUMN
 from hilqual.errors import InputError, TraceError
+from hilqual.fileio import read_json
 from hilqual.qualify.text import finite
 
 
@@ -80,8 +80,8 @@ def read_document(folder: Path, name: str, *, folder_kind: str, how: str,
     if not path.is_file():
         raise InputError(f"no {name} in the {folder_kind} folder ({how})", file=str(path))
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        document = read_json(path)
+    except (OSError, ValueError) as exc:
         raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
     if not isinstance(document, dict) or document.get("schema") not in schemas:
         allowed = " or ".join(str(s) for s in schemas)
@@ -114,12 +114,49 @@ def load_run(run_dir: str | Path) -> RunData:
                              key=f"experiments[{n}].id")
         exp.setdefault("criteria", [])
         exp.setdefault("metrics", {})
+        for key, relative in _named_files(exp):
+            problem = _outside(run_dir, relative)
+            if problem:
+                raise InputError(problem, file=str(path), key=f"experiments[{n}].{key}")
     commit = str(results.get("git_commit") or "")
     if not commit:
         here = git_commit()
         commit = (f"{here} (of the checkout rendering this report; results.json records none)"
                   if here else "")
     return RunData(run_dir, results, experiments, commit)
+
+
+def _named_files(exp: dict):
+    """(key, path) of every file an experiment entry of results.json names."""
+    yield "trace", exp.get("trace")
+    traces = exp.get("traces")
+    for k, relative in enumerate(traces if isinstance(traces, list) else []):
+        yield f"traces[{k}]", relative
+    responses = exp.get("frequency_responses")
+    for k, entry in enumerate(responses if isinstance(responses, list) else []):
+        if isinstance(entry, dict):
+            yield f"frequency_responses[{k}].file", entry.get("file")
+
+
+def _outside(run_dir: Path, relative) -> str | None:
+    """Why a file results.json names is not the report's to read -- a path leading out of
+    the run folder, itself or through a symbolic link -- or None."""
+    if not relative:
+        return None
+    if not isinstance(relative, str):
+        return f"a file of the run must be a path relative to the run folder, got {relative!r}"
+    folder = run_dir.resolve()
+    target = (run_dir / relative).resolve()
+    if target == folder or folder in target.parents:
+        return None
+    parts = Path(relative).parts
+    link = next((p for p in (run_dir.joinpath(*parts[:i]) for i in range(1, len(parts) + 1))
+                 if p.is_symlink()), None)
+    if link is not None:
+        return (f"{relative!r} is a symbolic link ({link} -> {link.readlink()}) to {target}, "
+                "outside the run folder: the report reads only the run's own files")
+    return (f"{relative!r} leads outside the run folder (to {target}): the report reads only "
+            "the run's own files")
 
 
 def inside(run_dir: Path, relative) -> Path | None:
@@ -174,8 +211,8 @@ def read_frequency_response(path: Path) -> dict:
     if not path.is_file():
         raise TraceError("frequency-response file missing", file=str(path))
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        document = read_json(path)
+    except (OSError, ValueError) as exc:
         raise TraceError(f"cannot read the frequency response ({exc})", file=str(path)) from None
     if not isinstance(document, dict):
         raise TraceError("not a JSON object", file=str(path))

@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 
 from hilqual.errors import InputError
-from hilqual.fileio import write_atomic
+from hilqual.fileio import read_json, write_atomic
 from hilqual.qualify.criteria import check_regression
 from hilqual.qualify.figures import load_figures
 from hilqual.paths import APPROVED_DIR
@@ -33,10 +33,10 @@ def read_run(run_dir: Path) -> dict:
     """A run folder's results.json (schema 2), or an InputError naming the file."""
     path = Path(run_dir) / "results.json"
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
+        document = read_json(path)
     except FileNotFoundError:
         raise InputError("no results.json: not a run folder", file=str(path)) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, ValueError) as exc:
         raise InputError(f"cannot read results.json: {exc}", file=str(path)) from None
     if not isinstance(document, dict) or document.get("schema") != 2:
         raise InputError("results.json of another schema (expected 2)", file=str(path),

@@ -8,6 +8,8 @@
 - the history (``--history``): an existing file must be a history of this schema, a missing
   one creatable (:func:`hilqual.store.database_problem`, read-only).
 - the baseline (``--baseline``): a readable results.json of schema 2.
+- the seeds (``--seeds``, ``--seed``): distinct, non-negative, at most
+  :data:`hilqual.limits.MAX_SEED`, and at most :data:`hilqual.limits.MAX_SEEDS` of them.
 """
 
 from __future__ import annotations
@@ -17,12 +19,15 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from hilqual.errors import InputError, RigFileError
+from hilqual.limits import MAX_SEEDS, check_count, check_seed
 
 __all__ = ["check_rig_keys", "check_experiment_keys", "check_out_folder", "check_history",
-           "read_baseline", "RUN_SUBFOLDERS"]
+           "read_baseline", "parse_seeds", "RUN_SUBFOLDERS", "DEFAULT_SEEDS"]
 
 #: Folders a run creates inside its run folder.
 RUN_SUBFOLDERS = ("traces",)
+#: The seeds of a run unless ``--seeds`` says otherwise.
+DEFAULT_SEEDS = (0, 1, 2)
 
 
 def _rig_keys(rig_file: str | Path | None = None) -> dict[str, tuple[str, ...]]:
@@ -179,3 +184,42 @@ def read_baseline(path: str | Path):
     except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
         raise InputError(f"not a results.json of schema 2: {type(exc).__name__}: {exc}",
                          file=str(path), key="--baseline") from None
+
+
+def _seed_count(text: str) -> tuple[int, ...]:
+    """``--seeds N``: seeds 0 … N-1."""
+    count = int(text)
+    if count == 0:
+        raise InputError("--seeds 0 is a count of zero seeds; for seed 0 alone give --seed 0 "
+                         "(or the list --seeds 0,)", key="--seeds")
+    return tuple(range(check_count(count, "--seeds", high=MAX_SEEDS, what="seeds")))
+
+
+def parse_seeds(text: str | None, seed: int | None = None) -> tuple[int, ...]:
+    """``--seeds``: a count (``3`` → 0, 1, 2) or a list (``0,5,7``); ``--seed N`` → (N,).
+
+    Seeds are non-negative integers without repeats (module doc: the bounds).
+    """
+    if seed is not None and text is not None:
+        raise InputError("give --seed or --seeds, not both", key="--seeds")
+    if seed is not None:
+        values: tuple[int, ...] = (seed,)
+    elif text is None:
+        return DEFAULT_SEEDS
+    else:
+        parts = [p.strip() for p in str(text).split(",") if p.strip()]
+        try:
+            numbers = [int(p) for p in parts]
+        except ValueError:
+            raise InputError(f"--seeds takes a count or a comma list of integers, got {text!r}",
+                             key="--seeds") from None
+        if len(numbers) == 1 and "," not in str(text):
+            return _seed_count(parts[0])
+        values = tuple(numbers)
+    if not values or any(v < 0 for v in values) or len(set(values)) != len(values):
+        raise InputError(f"seeds must be distinct non-negative integers, got {list(values)}",
+                         key="--seeds")
+    check_count(len(values), "--seeds", high=MAX_SEEDS, what="seeds")
+    for value in values:
+        check_seed(value, "--seed" if seed is not None else "--seeds")
+    return values

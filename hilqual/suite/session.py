@@ -53,6 +53,7 @@ from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
+from hilqual.suite.checks import DEFAULT_SEEDS, parse_seeds
 from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
@@ -62,8 +63,6 @@ __all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
            "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
            "catalogue_sha256", "fitted_by_experiment", "run_seeds"]
 
-#: The seeds of a run unless ``--seeds`` says otherwise.
-DEFAULT_SEEDS = (0, 1, 2)
 EXIT_OK, EXIT_FAIL = 0, 1
 
 
@@ -115,36 +114,6 @@ def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
         except ValueError:  # pragma: no cover
             out[key.strip()] = value
     return out
-
-
-def parse_seeds(text: str | None, seed: int | None = None) -> tuple[int, ...]:
-    """``--seeds``: a count (``3`` → 0, 1, 2) or a list (``0,5,7``); ``--seed N`` → (N,).
-
-    Seeds are non-negative integers without repeats.
-    """
-    if seed is not None and text is not None:
-        raise InputError("give --seed or --seeds, not both", key="--seeds")
-    if seed is not None:
-        values = (seed,)
-    elif text is None:
-        return DEFAULT_SEEDS
-    else:
-        parts = [p.strip() for p in str(text).split(",") if p.strip()]
-        try:
-            numbers = [int(p) for p in parts]
-        except ValueError:
-            raise InputError(f"--seeds takes a count or a comma list of integers, got {text!r}",
-                             key="--seeds") from None
-        if len(numbers) == 1 and "," not in str(text):
-            if numbers[0] < 1:
-                raise InputError(f"--seeds count must be at least 1, got {numbers[0]}",
-                                 key="--seeds")
-            return tuple(range(numbers[0]))
-        values = tuple(numbers)
-    if not values or any(v < 0 for v in values) or len(set(values)) != len(values):
-        raise InputError(f"seeds must be distinct non-negative integers, got {list(values)}",
-                         key="--seeds")
-    return values
 
 
 def catalogue_sha256(experiments, figures_file: Path) -> str:

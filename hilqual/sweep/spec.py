@@ -42,6 +42,7 @@ from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, Validati
 from hilqual._spec import at_least_one
 from hilqual._toml import read_toml
 from hilqual.errors import InputError
+from hilqual.limits import MAX_SEED, MAX_SWEEP_SAMPLES
 
 __all__ = ["Uniform", "Normal", "LogNormal", "Grid", "Distribution", "CriterionSpec", "SweepSpec",
            "load_sweep_spec", "parse_sweep_spec", "PARAMETER_EXAMPLE"]
@@ -194,8 +195,8 @@ class SweepSpec(_Model):
 
     experiment: str
     samples: Annotated[int, at_least_one("samples must be at least 1, got {value} (zero samples: "
-                                         "nothing to sweep)")] = 1
-    seed: int = Field(default=0, ge=0)
+                                         "nothing to sweep)"), Field(le=MAX_SWEEP_SAMPLES)] = 1
+    seed: int = Field(default=0, ge=0, le=MAX_SEED)
     #: ``--seed N``: added to the spec's ``seed`` (already in ``seed``) and to the experiment's
     #: own seed (the noise seed when ``vary_noise_seed = false``), as ``run --seed`` adds it
     seed_offset: int = Field(default=0, ge=0)
