@@ -158,6 +158,8 @@ class LocalPoolExecutor:
         self.pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
+        for process in processes:  # ended before the caller cleans up what they were writing
+            process.join(timeout=5.0)
 
 
 def _probe(address: str, timeout_s: float = 3.0) -> None:

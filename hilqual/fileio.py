@@ -20,6 +20,7 @@ import contextlib
 import errno
 import json
 import os
+import secrets
 import stat
 import sys
 import tempfile
@@ -28,7 +29,8 @@ from typing import IO, Iterator
 
 __all__ = ["write_atomic", "atomic_file", "read_regular", "read_regular_text", "read_json",
            "not_a_regular_file", "NotARegularFile", "first_existing_parent",
-           "output_folder_problem"]
+           "output_folder_problem", "LinkInPath", "open_folder_without_links",
+           "remove_leftovers"]
 
 
 class NotARegularFile(OSError):
@@ -50,14 +52,24 @@ def _fsync_folder(folder: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_file(path: str | Path, mode: str = "w") -> Iterator[IO]:
+def atomic_file(path: str | Path, mode: str = "w", *, no_links: bool = False) -> Iterator[IO]:
     """An open temporary file beside ``path`` that becomes ``path`` when the block ends.
 
     ``mode`` is ``"w"`` (UTF-8 text) or ``"wb"``.  On success the file is flushed, fsynced,
     made world-readable (``mkstemp`` creates 0600) and renamed over ``path``; on any exception
     (a full disk, an interrupt) the temporary file is removed and ``path`` is untouched.
+
+    ``no_links``: ``path`` is absolute and resolved (no symbolic link in it when the caller
+    resolved it); its folder is reached component by component without following a link
+    (:func:`open_folder_without_links`), and the file is made and renamed inside that
+    folder, so a folder swapped for a link meanwhile (a run's ``traces/``, its ``--out``)
+    is refused (:class:`LinkInPath`) and nothing is written through it.
     """
     path = Path(path)
+    if no_links:
+        with _atomic_in_folder(path, mode) as handle:
+            yield handle
+        return
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -73,11 +85,97 @@ def atomic_file(path: str | Path, mode: str = "w") -> Iterator[IO]:
     _fsync_folder(path.parent)
 
 
-def write_atomic(path: str | Path, data: str | bytes) -> Path:
+def write_atomic(path: str | Path, data: str | bytes, *, no_links: bool = False) -> Path:
     """Write ``data`` (text as UTF-8, or bytes) to ``path`` through :func:`atomic_file`."""
-    with atomic_file(path, "wb" if isinstance(data, bytes) else "w") as handle:
+    with atomic_file(path, "wb" if isinstance(data, bytes) else "w", no_links=no_links) as handle:
         handle.write(data)
     return Path(path)
+
+
+class LinkInPath(OSError):
+    """A folder on the way to an output that is a symbolic link (placed after the run began)."""
+
+
+_FOLDER_NOFOLLOW = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | getattr(os, "O_NOFOLLOW", 0)
+
+
+def _step(fd: int, name: str, here: Path) -> int:
+    """The folder ``name`` inside the open folder ``fd`` (made if missing), not a link."""
+    for attempt in (0, 1):
+        try:
+            return os.open(name, _FOLDER_NOFOLLOW, dir_fd=fd)
+        except FileNotFoundError:
+            if attempt:
+                raise
+            with contextlib.suppress(FileExistsError):
+                os.mkdir(name, dir_fd=fd)
+        except OSError as exc:
+            if exc.errno in (errno.ELOOP, errno.ENOTDIR) and os.path.islink(here):
+                raise LinkInPath(errno.ELOOP, f"{here} is a symbolic link (to "
+                                 f"{os.readlink(here)}), placed after the run began: nothing "
+                                 "is written through it", str(here)) from None
+            raise
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def open_folder_without_links(folder: str | Path) -> int:
+    """A descriptor of the absolute ``folder``, made where missing, reached from the root
+    without following a symbolic link at any component (``O_NOFOLLOW``).
+
+    Raises LinkInPath when a component is a link."""
+    folder = Path(os.path.abspath(folder))
+    fd = os.open(folder.anchor, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    here = Path(folder.anchor)
+    try:
+        for name in folder.parts[1:]:
+            here = here / name
+            step = _step(fd, name, here)
+            os.close(fd)
+            fd = step
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+@contextlib.contextmanager
+def _atomic_in_folder(path: Path, mode: str) -> Iterator[IO]:
+    """:func:`atomic_file` with ``no_links``: made and renamed relative to the folder's fd."""
+    folder = open_folder_without_links(path.parent)
+    tmp = f".{path.name}.{secrets.token_hex(4)}.tmp"
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0),
+                     0o600, dir_fd=folder)
+        try:
+            with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as handle:
+                yield handle
+                handle.flush()
+                os.fsync(handle.fileno())
+                os.fchmod(handle.fileno(), 0o644)
+            os.replace(tmp, path.name, src_dir_fd=folder, dst_dir_fd=folder)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp, dir_fd=folder)
+            raise
+        with contextlib.suppress(OSError):
+            os.fsync(folder)
+    finally:
+        os.close(folder)
+
+
+def remove_leftovers(paths) -> None:
+    """Remove the temporary files a write of any of ``paths`` (or of a file named after one's
+    stem: ``NAME.*``) left behind when its process was killed mid-write (``.NAME.*.tmp``)."""
+    import glob
+
+    for path in paths:
+        if path is None:
+            continue
+        path = Path(path)
+        for left in glob.glob(os.path.join(glob.escape(str(path.parent)),
+                                           f".{glob.escape(path.stem)}.*.tmp")):
+            with contextlib.suppress(OSError):
+                os.unlink(left)
 
 
 def read_regular(path: str | Path) -> bytes:

@@ -81,6 +81,7 @@ def _unknown_command(word: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``hilqual`` console script; returns the exit code."""
+    from hilqual.cli.options import check_path_lengths
     from hilqual.errors import HilqualError, InputError
 
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -90,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser(command)
     args = parser.parse_args(argv)
     try:
-        _check_path_lengths(parser, args)
+        check_path_lengths(parser, args)
         return int(args._module.run(args))
     except InputError as exc:
         print(f"hilqual: error: {exc}", file=sys.stderr)
@@ -103,30 +104,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("hilqual: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-
-
-#: the longest file name and path Linux opens (NAME_MAX, PATH_MAX)
-_NAME_MAX, _PATH_MAX = 255, 4096
-
-
-def _check_path_lengths(parser: argparse.ArgumentParser, args) -> None:
-    """Every path option names a path the system can open (InputError naming the option)."""
-    from pathlib import PurePath
-
-    from hilqual.errors import InputError
-
-    command = parser._subparsers._group_actions[0].choices[args.command]  # noqa: SLF001
-    for action in command._actions:  # noqa: SLF001
-        value = getattr(args, action.dest, None)
-        for path in value if isinstance(value, list) else [value]:
-            if not isinstance(path, PurePath):
-                continue
-            longest = max((len(part.encode()) for part in path.parts), default=0)
-            if longest > _NAME_MAX or len(str(path).encode()) > _PATH_MAX:
-                option = (action.option_strings or [action.metavar or action.dest])[-1]
-                raise InputError(f"the path is too long ({len(str(path))} characters; a name "
-                                 f"is at most {_NAME_MAX} bytes, a path {_PATH_MAX}): "
-                                 f"{str(path)[:60]}...", key=option)
 
 
 def _closed_pipe() -> int:

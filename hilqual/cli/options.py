@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-__all__ = ["add_executor_arguments", "check_executor_arguments", "say_font_note"]
+__all__ = ["add_executor_arguments", "check_executor_arguments", "check_path_lengths",
+           "say_font_note"]
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,3 +38,27 @@ def say_font_note(say) -> None:
     note = font_subset_note()
     if note:
         say(f"note: {note}")
+
+
+#: the longest file name and path Linux opens (NAME_MAX, PATH_MAX)
+_NAME_MAX, _PATH_MAX = 255, 4096
+
+
+def check_path_lengths(parser: argparse.ArgumentParser, args) -> None:
+    """Every path option names a path the system can open (InputError naming the option)."""
+    from pathlib import PurePath
+
+    from hilqual.errors import InputError
+
+    command = parser._subparsers._group_actions[0].choices[args.command]  # noqa: SLF001
+    for action in command._actions:  # noqa: SLF001
+        value = getattr(args, action.dest, None)
+        for path in value if isinstance(value, list) else [value]:
+            if not isinstance(path, PurePath):
+                continue
+            longest = max((len(part.encode()) for part in path.parts), default=0)
+            if longest > _NAME_MAX or len(str(path).encode()) > _PATH_MAX:
+                option = (action.option_strings or [action.metavar or action.dest])[-1]
+                raise InputError(f"the path is too long ({len(str(path))} characters; a name "
+                                 f"is at most {_NAME_MAX} bytes, a path {_PATH_MAX}): "
+                                 f"{str(path)[:60]}...", key=option)

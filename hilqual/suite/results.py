@@ -157,9 +157,10 @@ def build_results(outcomes: Sequence[Outcome], *, run_id: str, started_at: str,
     return clean(document)
 
 
-def write_results(document: dict, run_dir: Path) -> Path:
+def write_results(document: dict, run_dir: Path, *, no_links: bool = False) -> Path:
     path = Path(run_dir) / "results.json"
-    write_atomic(path, json.dumps(document, indent=2, ensure_ascii=False) + "\n")
+    write_atomic(path, json.dumps(document, indent=2, ensure_ascii=False) + "\n",
+                 no_links=no_links)
     return path
 
 
@@ -182,7 +183,7 @@ def _state(counted: bool, outcome: str) -> str:
     return "pass" if outcome == "pass" else "skipped"
 
 
-def write_junit(document: dict, run_dir: Path) -> Path:
+def write_junit(document: dict, run_dir: Path, *, no_links: bool = False) -> Path:
     """junit.xml: a test suite per experiment, a test case per criterion and one for H1.
 
     A case fails exactly when the gate counts it; fidelity misses and expected failures
@@ -230,5 +231,6 @@ def write_junit(document: dict, run_dir: Path) -> Path:
     for k, v in totals.items():
         root.set(k, str(v))
     path = Path(run_dir) / "junit.xml"
-    write_atomic(path, ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n")
+    write_atomic(path, ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n",
+                 no_links=no_links)
     return path

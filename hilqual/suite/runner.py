@@ -32,7 +32,7 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
-from hilqual.fileio import atomic_file, write_atomic
+from hilqual.fileio import atomic_file, remove_leftovers, write_atomic
 from hilqual.metrics.health import HealthMetrics
 from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
@@ -160,6 +160,9 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
     point makes an experiment invalid, before anything runs.
     """
     tasks = []
+    # resolved once (a --out that is a link is followed now): a task writes its trace through
+    # no link (fileio.atomic_file no_links), so a folder swapped for one during the run is refused
+    traces_dir = None if traces_dir is None else Path(traces_dir).resolve()
     for experiment in experiments:
         points = sweep_points(experiment)
         for k, point in enumerate(points):
@@ -194,7 +197,7 @@ def _frequency_response_file(trace_path: str, spec, measurement: Measurement) ->
         "bandwidth_90deg_hz": _finite(getattr(result, "bandwidth_90deg_hz", None)),
         "bandwidth_3db_hz": _finite(getattr(result, "bandwidth_3db_hz", None)),
     }
-    write_atomic(path, json.dumps(document))
+    write_atomic(path, json.dumps(document), no_links=True)
     return {"metric": spec.name, "input": spec.input, "output": spec.output, "file": str(path)}
 
 
@@ -265,8 +268,7 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
         result.citations = list(used)
         result.metrics, result.health = run.metrics, run.health
         if task.trace_path is not None:
-            Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-            write_trace(run.trace, task.trace_path)
+            write_trace(run.trace, task.trace_path, no_links=True)
             result.trace = task.trace_path
             for spec in experiment.metrics:
                 written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
@@ -278,19 +280,20 @@ def run_task(task: Task, loaded: _Loaded | None = None) -> TaskResult:
     return result
 
 
-def write_trace(trace, path: str | Path) -> None:
+def write_trace(trace, path: str | Path, *, no_links: bool = False) -> None:
     """The trace as CSV, ``time_s`` first, 7 significant digits (NaN written ``nan``).
 
     The bytes of ``numpy.savetxt(..., fmt="%.7g", delimiter=",")`` with the column names as
     header, formatted by compiled code (:func:`hilqual.csvformat.csv_bytes`): numpy's own
     writer formats row by row in Python, which was most of a task's time.  Written through
     :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none,
-    never a truncated trace, and a symlink at ``path`` is replaced.
+    never a truncated trace, and a symlink at ``path`` is replaced (``no_links``: and no
+    folder on the way to it may have become one).
     """
     from hilqual.csvformat import csv_bytes
 
     data = csv_bytes(trace.to_numpy(dtype=float), ",".join(trace.columns))
-    with atomic_file(path, "wb") as handle:
+    with atomic_file(path, "wb", no_links=no_links) as handle:
         handle.write(data)
 
 
@@ -357,6 +360,7 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
         raise
     finally:
         forget_run(fingerprint)  # what --jobs 1 loaded in this process
+        remove_leftovers(getattr(t, "trace_path", None) for t in tasks)  # of killed workers
     executor.close()
     return results  # type: ignore[return-value]
 

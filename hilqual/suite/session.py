@@ -99,6 +99,9 @@ class SessionResult:
     regressions: list[dict]
     failures: list
     baseline: dict | None = None
+    #: the run folder resolved when the run was planned: the final writes reach it through
+    #: no symbolic link (one swapped in meanwhile is refused: RunNotWritten)
+    resolved_dir: Path | None = None
 
 
 def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
@@ -199,6 +202,7 @@ class _Plan:
     rig_file_sha: str
     baseline: dict | None
     baseline_values: dict
+    resolved_dir: Path    # run_dir with every link resolved when planned (SessionResult)
 
 
 def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
@@ -245,7 +249,7 @@ def _plan(options: SessionOptions) -> _Plan:
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds,
-                       traces_dir=run_dir / "traces", figures=figures)
+                       traces_dir=run_dir.resolve() / "traces", figures=figures)
     _check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
@@ -256,7 +260,8 @@ def _plan(options: SessionOptions) -> _Plan:
             "selection": options.pattern or (" ".join(options.ids) if options.ids else None),
             "experiments": [e.id for e in experiments]}
     return _Plan(options, figures, figures_file, experiments, info, adapter, rig_overrides,
-                 seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values)
+                 seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values,
+                 run_dir.resolve())
 
 
 def _stage(progress, text: str) -> None:
@@ -346,7 +351,7 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
     describe.add_references(document, plan.run_dir)
     linear_tasks.add_linear(document, linear)
     return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
-                         plan.baseline)
+                         plan.baseline, plan.resolved_dir)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
@@ -374,8 +379,9 @@ def _record(result: SessionResult, options: SessionOptions) -> None:
 def _write(result: SessionResult) -> None:
     """Steps 2 and 3: junit.xml, then results.json (its presence = a complete run folder)."""
     try:
-        results_io.write_junit(result.document, result.run_dir)
-        results_io.write_results(result.document, result.run_dir)
+        into, no_links = result.resolved_dir or result.run_dir, result.resolved_dir is not None
+        results_io.write_junit(result.document, into, no_links=no_links)
+        results_io.write_results(result.document, into, no_links=no_links)
     except OSError as exc:
         history = result.document["gate"]["history"]
         where = (f"the history {history['file']} holds the run {result.document['run_id']}"

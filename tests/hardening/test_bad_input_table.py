@@ -264,46 +264,9 @@ def _mat(tmp: Path, content: dict) -> Path:
     return tmp / "t.mat"
 
 
-def _tree(folder: Path) -> dict[str, int]:
-    return {str(p.relative_to(folder)): (p.lstat().st_size if not p.is_dir() else -1)
-            for p in folder.rglob("*")}
-
-
-@pytest.fixture
-def no_simulation(monkeypatch):
-    """Reaching a calibration, a task or an executor fails the test: the error must be found
-    before any of them."""
-    def forbidden(*args, **kwargs):
-        raise AssertionError("simulation reached: the input error was not found first")
-
-    import hilqual.executors
-    import hilqual.rig
-    import hilqual.suite.session
-
-    monkeypatch.setattr(hilqual.suite.session, "prepare_rig", forbidden)
-    monkeypatch.setattr(hilqual.suite.session, "run_tasks", forbidden)
-    monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
-    monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)
-
-
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_bad_input_exits_2_names_file_and_key_and_writes_nothing(case, tmp_path, monkeypatch,
-                                                                 capsys, no_simulation):
-    from hilqual.cli import main
-
-    work = tmp_path / "work"
-    work.mkdir()
-    monkeypatch.chdir(work)
-    monkeypatch.setenv("CI", "1")
-    argv, named = CASES[case](work)
-    before = _tree(work)
-    code = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert code == 2, err
-    for text in named:
-        assert text in err, (text, err)
-    assert "Traceback" not in err
-    assert _tree(work) == before, "something was written"
+def test_bad_input_exits_2_names_file_and_key_and_writes_nothing(case, refused):
+    refused(CASES[case])
 
 
 def test_the_table_holds_at_least_40_cases():

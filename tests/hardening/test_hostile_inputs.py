@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import sqlite3
 from pathlib import Path
 
 import pytest
@@ -217,11 +216,6 @@ def _mkdir(path: Path) -> Path:
     return path
 
 
-def _tree(folder: Path) -> dict[str, int]:
-    return {str(p.relative_to(folder)): (p.lstat().st_size if not p.is_dir() else -1)
-            for p in folder.rglob("*")}
-
-
 #: the run folder made by the first test that needs it (module fixture ``finished_run``)
 FINISHED: dict[str, Path] = {}
 
@@ -238,36 +232,6 @@ def finished_run(tmp_path_factory):
     return folder / "run"
 
 
-@pytest.fixture
-def no_simulation(monkeypatch):
-    def forbidden(*args, **kwargs):
-        raise AssertionError("simulation reached: the input error was not found first")
-
-    import hilqual.executors
-    import hilqual.rig
-    import hilqual.suite.session
-
-    monkeypatch.setattr(hilqual.suite.session, "prepare_rig", forbidden)
-    monkeypatch.setattr(hilqual.suite.session, "run_tasks", forbidden)
-    monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
-    monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)
-
-
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_hostile_input_exits_2_names_it_and_writes_nothing(case, finished_run, tmp_path,
-                                                           monkeypatch, capsys, no_simulation):
-    from hilqual.cli import main
-
-    work = tmp_path / "work"
-    work.mkdir()
-    monkeypatch.chdir(work)
-    monkeypatch.setenv("CI", "1")
-    argv, named = CASES[case](work)
-    before = _tree(work)
-    code = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert code == 2, err
-    for text in named:
-        assert text in err, (text, err)
-    assert "Traceback" not in err
-    assert _tree(work) == before, "something was written"
+def test_hostile_input_exits_2_names_it_and_writes_nothing(case, refused, finished_run):
+    refused(CASES[case])
