@@ -27,27 +27,19 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from hilqual import store
-    from hilqual.errors import InputError
-    from hilqual.suite.approve import approved_path, check_approved, read_run, write_approved
+    from hilqual.suite.approve import (approved_path, compare_with_approved, read_run,
+                                       write_approved)
 
     document = read_run(args.run_dir)
-    path = approved_path(document["rig"]["name"], args.approved)
     if args.check:
-        if not path.is_file():
-            raise InputError("no approved verdicts for this rig: approve a full run first "
-                             "(hilqual approve RUN_DIR)", file=str(path))
-        try:
-            approved = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError) as exc:
-            raise InputError(f"cannot read the approved verdicts: {exc}", file=str(path)) from None
-        figures = document["catalogue"].get("figures")
-        problems = check_approved(document, approved, Path(figures) if figures else None)
+        path, approved, problems = compare_with_approved(document, args.approved)
         for problem in problems:
             print(problem)
         verdict = "MATCH" if not problems else f"DIFFERENT ({len(problems)})"
         print(f"approved verdicts {path}: {verdict} (run {document['run_id']}, approved run "
               f"{approved['run_id']})")
         return 0 if not problems else 1
+    path = approved_path(document["rig"]["name"], args.approved)
     written, changed = write_approved(document, path)
     for line in changed:
         print(f"changed {line}")

@@ -1,6 +1,8 @@
 """``hilqual report RUN_DIR``: re-render report.html and report.pdf from a run folder.
 
-Reads ``results.json``, the traces and the files the run wrote; nothing is simulated.  A sweep folder
+Reads ``results.json``, the traces and the files the run wrote; nothing is simulated.  Each
+stage (reading, drawing the plots and laying out the PDF, writing the page) is said on stderr
+as it begins, with the time the whole took the last time here (``-q``: only the paths).  A sweep folder
 (``summary.json``, no ``results.json``) gets its ``sweep.html`` re-rendered instead.  Exit 0
 when the reports were written, 1 when report.pdf could not be written (WeasyPrint or its
 system libraries missing; report.html is written), 2 when the folder or its results cannot
@@ -14,6 +16,7 @@ import sys
 from pathlib import Path
 
 from hilqual.cli.options import say_font_note
+from hilqual.cli.run_suite import add_verbosity, verbosity_of
 
 
 __all__ = ["add_arguments", "run"]
@@ -25,6 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a run folder with results.json, or a sweep folder with summary.json")
     parser.add_argument("--no-pdf", action="store_true", help="write report.html only")
     parser.add_argument("--no-html", action="store_true", help="write report.pdf only")
+    add_verbosity(parser, quiet="print only the paths written (and errors)",
+                  verbose="the same stages (they are printed by default)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -35,16 +40,26 @@ def run(args: argparse.Namespace) -> int:
 
         print(render_sweep_html(folder))
         return 0
+    import time
+
+    from hilqual import timings
+    from hilqual.cli.progress import Progress
     from hilqual.report import build_reports
     from hilqual.report.pdf import PdfUnavailable
 
+    progress = Progress("report", str, verbosity_of(args))
+    start = time.perf_counter()
+    progress.stage(f"rendering {folder} ({timings.estimate('report-alone', 1.0)})")
     try:
-        paths = build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf)
+        paths = build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf,
+                              say=progress.stage)
     except PdfUnavailable as exc:
         if not args.no_html:
             print(Path(args.run_dir) / "report.html")
         print(f"hilqual: error: {exc}", file=sys.stderr)
         return 1
+    timings.record("report-alone", time.perf_counter() - start)
+    progress.stage(f"written ({time.perf_counter() - start:.1f} s)")
     for path in paths:
         print(path)
     say_font_note(lambda text: print(text, file=sys.stderr))

@@ -97,23 +97,43 @@ def options_from(args, **extra):
                           **extra)
 
 
-def _build_reports(run_dir: Path, progress) -> list[Path]:
+def _build_reports(run_dir: Path, progress, experiments: int) -> list[Path]:
     """report.html and report.pdf; a failure is a note, never another exit code."""
     import time
 
+    from hilqual import timings
     from hilqual.report import build_reports
 
-    progress.stage(f"rendering {run_dir / 'report.html'} and report.pdf (plots, then "
-                   "WeasyPrint: ~10 s)")
+    progress.stage(f"rendering {run_dir / 'report.html'} and report.pdf ("
+                   f"{timings.estimate('report', experiments, 'not rendered here before')})")
     start = time.perf_counter()
     try:
-        paths = build_reports(run_dir)
+        paths = build_reports(run_dir, say=lambda text: progress.stage(f"  {text}")
+                              if progress.verbosity > 0 else None)
     except Exception as exc:  # noqa: BLE001 - a report failure never changes the exit code
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
         return []
+    timings.record("report", time.perf_counter() - start, experiments)
     progress.stage(f"reports rendered ({time.perf_counter() - start:.1f} s)")
     say_font_note(progress.stage)
     return paths
+
+
+def _approved_state(result, verbosity: int):
+    """(approved file, differences) of a whole-catalogue run whose rig has approved verdicts,
+    read back from its results.json as ``hilqual approve RUN --check`` reads it; else None."""
+    from hilqual.errors import InputError
+    from hilqual.suite.approve import approved_path, compare_with_approved, read_run
+
+    document = result.document
+    if (verbosity < 0 or document["catalogue"].get("partial")
+            or not approved_path(document["rig"]["name"]).is_file()):
+        return None
+    try:
+        path, _, problems = compare_with_approved(read_run(result.run_dir))
+    except InputError:
+        return None
+    return path, problems
 
 
 def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
@@ -129,11 +149,11 @@ def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
     print_summary(result.outcomes, figures, plain=plain, document=result.document,
                   regressions=result.regressions, failures=result.failures,
                   exit_code=result.exit_code, run_dir=result.run_dir, baseline=result.baseline,
-                  verbosity=verbosity)
+                  verbosity=verbosity, approved=_approved_state(result, verbosity))
     written = [result.run_dir / "results.json", result.run_dir / "junit.xml"]
     if not no_report:
         with Progress(plain, verbosity=verbosity) as progress:
-            written += _build_reports(result.run_dir, progress)
+            written += _build_reports(result.run_dir, progress, len(result.outcomes))
     print("written: " + ", ".join(map(str, written)))
     return result.exit_code
 

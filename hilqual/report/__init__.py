@@ -22,7 +22,7 @@ __all__ = ["build_reports"]
 
 
 def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
-                  parallel: bool = True) -> list[Path]:
+                  parallel: bool = True, say=None) -> list[Path]:
     """Write ``report.html`` and ``report.pdf`` into ``run_dir``; return their paths.
 
     Parameters
@@ -34,6 +34,9 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     parallel : bool, default True
         Draw the plots in a forked process while the PDF is laid out (where ``fork`` exists
         and there is more than one core).
+    say : callable, optional
+        ``say(text)`` as each stage begins (reading the run, drawing the plots and laying out
+        the PDF, writing the page).
 
     Raises
     ------
@@ -47,15 +50,19 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     from hilqual.report.figures import FigureJobs
 
     run_dir = Path(run_dir)
+    stage = say or (lambda text: None)
+    stage(f"reading {run_dir / 'results.json'} and the traces")
     content = build_content(run_dir)
     plots = content.all_plots()
     written = []
     with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel) as jobs:
         try:
             if pdf:
+                stage(f"drawing {len(plots)} plots and laying out report.pdf (WeasyPrint)")
                 written.append(_write_pdf(content, plots, jobs, run_dir / "report.pdf"))
         finally:  # report.html also when the PDF cannot be made
             if html:
+                stage(f"{'drawing the plots and ' if not pdf else ''}writing report.html")
                 written.insert(0, _write_html(content, jobs, run_dir / "report.html"))
     return written
 

@@ -22,11 +22,34 @@ from hilqual.qualify.figures import load_figures
 from hilqual.paths import APPROVED_DIR
 
 __all__ = ["APPROVED_DIR", "approved_path", "approved_document", "write_approved",
-           "check_approved", "read_run", "verdict_keys", "metric_values"]
+           "check_approved", "read_run", "read_approved", "compare_with_approved",
+           "verdict_keys", "metric_values"]
 
 
 def approved_path(rig_name: str, directory: Path | None = None) -> Path:
     return Path(directory or APPROVED_DIR) / f"{rig_name}.json"
+
+
+def read_approved(path: Path) -> dict:
+    """The approved verdicts at ``path``, or an InputError naming the file."""
+    if not path.is_file():
+        raise InputError("no approved verdicts for this rig: approve a full run first "
+                         "(hilqual approve RUN_DIR)", file=str(path))
+    try:
+        return read_json(path)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read the approved verdicts: {exc}", file=str(path)) from None
+
+
+def compare_with_approved(document: dict, directory: Path | None = None
+                          ) -> tuple[Path, dict, list[str]]:
+    """(approved file, its document, every difference of the run from it: empty when the run
+    matches) -- what ``hilqual approve RUN_DIR --check`` prints.  InputError when the rig
+    has no approved file or it cannot be read."""
+    path = approved_path(document["rig"]["name"], directory)
+    approved = read_approved(path)
+    figures = document["catalogue"].get("figures")
+    return path, approved, check_approved(document, approved, Path(figures) if figures else None)
 
 
 def read_run(run_dir: Path) -> dict:

@@ -1,9 +1,12 @@
 """What a person reads: progress while the suite runs and the summary at the end.
 
 On a terminal (and not under CI) a rich progress bar and table; otherwise plain lines, one
-per finished task and one per verdict, so CI logs stay readable.  The summary leads with the
-verdicts (the reason next to every fail and error, long names wrapped, not cut), then the
-fidelity score by provenance, the baseline, the history and the gate.
+per finished task and one per verdict, so CI logs stay readable.  The summary's first lines
+say what was run, on which rig, the gate, and whether the run is the approved state (its
+verdicts compared with ``reference_data/approved/`` as ``hilqual approve RUN --check`` does);
+then the verdicts (the reason of every fail and error, long names wrapped, not cut; plain
+output grouped by experiment), the fidelity score by provenance, the baseline, the history
+and the gate.  Every line fits the terminal, or 100 columns in a file or a pipe.
 
 Three levels (``--quiet``, default, ``--verbose``):
 
@@ -18,14 +21,16 @@ Three levels (``--quiet``, default, ``--verbose``):
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 from typing import Sequence
 
 from hilqual.qualify.figures import FigureTable
 from hilqual.qualify.text import expected_text, format_value
+from hilqual.suite.screen import plain_table, screen_width, wrap
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
 
 __all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "baseline_line",
-           "history_line", "QUIET", "NORMAL", "VERBOSE"]
+           "history_line", "headline", "approved_line", "QUIET", "NORMAL", "VERBOSE"]
 
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
@@ -127,17 +132,36 @@ def baseline_line(baseline: dict | None) -> str:
 
 
 def _uncovered(outcomes: Sequence[Outcome], figures: FigureTable) -> list[str]:
+    """``kind: F1, F2`` per kind of the figures no experiment of the run covers."""
     covered = {v.figure for o in outcomes for v in o.verdicts} | {HEALTH_FIGURE}
-    return [f"{f} ({figures[f].kind})" for f in figures if f not in covered]
+    kinds: dict[str, list[str]] = {}
+    for f in figures:
+        if f not in covered:
+            kinds.setdefault(figures[f].kind, []).append(f)
+    return [f"{kind} {', '.join(names)}" for kind, names in kinds.items()]
+
+
+def _plain_table(rows: list[tuple], header: tuple, stream, width: int) -> None:
+    """Grouped by experiment (its id on a line of its own), the reason of a miss wrapped on
+    the lines below its row: every line fits ``width``."""
+    columns = (0, 2, 3, 4, 5, 6, 7, 8)  # all but the experiment and the reason
+    blocks = plain_table([tuple(header[i] for i in columns)] +
+                         [tuple(r[i] for i in columns) for r in rows], width,
+                         flexible=(1, 3))  # the metric and the expected band wrap first
+    print("\n".join(blocks[0]), file=stream)
+    experiment = None
+    for row, block in zip(rows, blocks[1:]):
+        if row[1] != experiment:
+            experiment = row[1]
+            print(f"-- {experiment}", file=stream)
+        print("\n".join(block), file=stream)
+        if row[-1]:
+            print(wrap(f"      reason: {row[-1]}", width, indent="      "), file=stream)
 
 
 def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
     if plain:
-        widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header) - 1)]
-        for row in [header, *rows]:
-            cells = [str(c).ljust(w) for c, w in zip(row[:-1], widths)]
-            line = "  ".join(cells).rstrip()
-            print(f"{line}  {row[-1]}".rstrip() if row[-1] else line, file=stream)
+        _plain_table(rows, header, stream, screen_width())
         return
     from rich.console import Console
     from rich.table import Table
@@ -163,43 +187,121 @@ def history_line(document: dict) -> str | None:
     return None
 
 
-def _misses(regressions: Sequence[dict], failures: Sequence[dict], stream) -> None:
+def _misses(regressions: Sequence[dict], failures: Sequence[dict], say) -> None:
     for r in regressions:
         point = "" if r["point"] == 0 else f" [point {r['point']}]"
-        print(f"REGRESSED {r['experiment']} {r['metric']}{point} seed {r['seed']}: "
-              f"{r['reason']}", file=stream)
+        say(f"REGRESSED {r['experiment']} {r['metric']}{point} seed {r['seed']}: {r['reason']}")
     for f in failures:
-        print(f"REQUIRED {f['outcome'].upper()} {f['experiment']} {f['figure']}:{f['metric']}: "
-              f"{f['reason']}", file=stream)
+        say(f"REQUIRED {f['outcome'].upper()} {f['experiment']} {f['figure']}:{f['metric']}: "
+            f"{f['reason']}")
+
+
+def _catalogue_text(document: dict) -> str:
+    from hilqual.paths import DEFAULT_CATALOGUE
+
+    catalogue = document.get("catalogue", {})
+    folder = str(catalogue.get("directory", "?"))
+    where = ("the bundled catalogue (experiments/)" if folder == str(DEFAULT_CATALOGUE)
+             else f"the catalogue {folder}")
+    chosen = catalogue.get("experiments") or []
+    selection = f" selected by {catalogue['selection']!r}" if catalogue.get("selection") else ""
+    return (f"{len(chosen)} experiment{'s' if len(chosen) != 1 else ''}{selection} of {where}"
+            + (" (a partial run)" if catalogue.get("partial") else ""))
+
+
+def _short(path) -> str:
+    """``path`` from the repository's folder when it is inside it."""
+    from hilqual.paths import REFERENCE_DATA
+
+    try:
+        return str(Path(path).relative_to(REFERENCE_DATA.parent))
+    except ValueError:
+        return str(path)
+
+
+def approved_line(approved, run_dir) -> str | None:
+    """Whether the run is the approved state: ``approved`` is (approved file, differences)
+    from :func:`hilqual.suite.approve.compare_with_approved`, or None (not compared)."""
+    if approved is None:
+        return None
+    path, problems = approved
+    path = _short(path)
+    if not problems:
+        return (f"approved state: every verdict matches {path}: this run is the approved "
+                "state (a required verdict failing here is known and approved, not a "
+                f"regression; as `hilqual approve {run_dir} --check` says)")
+    if problems[0].startswith("the approved verdicts are for other"):
+        return f"approved state: not compared ({problems[0].split(' (')[0]} in {path})"
+    return (f"approved state: DIFFERENT from {path} in {len(problems)} verdict(s) or "
+            f"metric(s) (`hilqual approve {run_dir} --check` lists them)")
+
+
+def headline(document: dict, exit_code: int, failures: Sequence[dict],
+             regressions: Sequence[dict], approved=None, run_dir=None) -> list[str]:
+    """The summary's first lines: what was run on which rig, the gate, the approved state."""
+    rig = document.get("rig", {})
+    seeds = ", ".join(map(str, document.get("seeds", ())))
+    counts: dict[str, set] = {}
+    for f in failures:
+        counts.setdefault(f["figure"], set()).add(f["experiment"])
+    figures = [name if len(ids) == 1 else f"{name} (in {len(ids)} experiments)"
+               for name, ids in counts.items()]
+    lines = [f"ran {_catalogue_text(document)} at seed(s) {seeds} on {rig.get('name', '?')} "
+             f"({rig.get('description') or rig.get('adapter', '')})",
+             f"gate: {'PASS' if exit_code == 0 else 'FAIL'} (exit {exit_code}): "
+             f"{len(failures)} required verdict(s) fail or err"
+             + (f": {', '.join(figures)}" if figures else "")
+             + f"; {len(regressions)} regression(s)"
+             + ("; the reasons are at the end" if failures or regressions else "")]
+    state = approved_line(approved, run_dir)
+    return lines + ([state] if state else [])
+
+
+def _experiment_errors(document: dict, rows: list[tuple], say) -> None:
+    """An experiment that erred where no row of the table says why (its verdicts were made
+    from what it measured before the error)."""
+    reasons = " ".join(str(r[-1]) for r in rows)
+    for exp in document.get("experiments", []):
+        error = exp.get("error")
+        if exp.get("status") == "error" and error and error not in reasons:
+            say(f"ERROR {exp.get('id')}: {error}")
 
 
 def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: bool,
                   document: dict, regressions: Sequence[dict], failures: Sequence[dict],
                   exit_code: int, run_dir, baseline: dict | None = None,
-                  stream=None, verbosity: int = NORMAL) -> None:
-    """The verdict table, the fidelity score, the required verdicts, regressions, the history
-    and the gate (``verbosity`` QUIET: the misses, the history problem and the gate only)."""
+                  stream=None, verbosity: int = NORMAL, approved=None) -> None:
+    """The headline, the verdict table, the fidelity score, the required verdicts,
+    regressions, the history and the gate (``verbosity`` QUIET: the misses, the history
+    problem and the gate only), every line fitting the screen (:mod:`hilqual.suite.screen`)."""
     stream = stream or sys.stdout
+    width = screen_width()
+
+    def say(text: str) -> None:
+        print(wrap(text, width), file=stream)
+
     if verbosity > QUIET:
+        for line in headline(document, exit_code, failures, regressions, approved, run_dir):
+            say(line)
         header = ("figure", "experiment", "metric", "measured", "expected", "provenance",
                   "seeds", "required", "verdict", "reason")
-        _table(summary_rows(outcomes), header, plain, stream)
-        seeds = document["seeds"]
-        print(f"seeds: {', '.join(map(str, seeds))} (a criterion passes only at every seed; "
-              f"k/n = seeds passed)", file=stream)
-        print("fidelity score (how close the twin is to the 2005 rig):", file=stream)
+        rows = summary_rows(outcomes)
+        _table(rows, header, plain, stream)
+        _experiment_errors(document, rows, say)
+        say(f"seeds: {', '.join(map(str, document['seeds']))} (a criterion passes only at "
+            "every seed; k/n = seeds passed)")
+        say("fidelity score (how close the twin is to the 2005 rig):")
         for line in fidelity_lines(document):
-            print(line, file=stream)
+            say(line)
         missing = _uncovered(outcomes, figures)
         if missing:
-            print("figures without an experiment in this run: " + ", ".join(missing),
-                  file=stream)
-        print(baseline_line(baseline), file=stream)
-    _misses(regressions, failures, stream)
+            say("figures without an experiment in this run: " + "; ".join(missing))
+        say(baseline_line(baseline))
+    _misses(regressions, failures, say)
     recorded = history_line(document)
     if recorded and (verbosity > QUIET or "NOT RECORDED" in recorded):
-        print(recorded, file=stream)
+        say(recorded)
     gate = "PASS" if exit_code == 0 else "FAIL"
     not_recorded = ", the run was not recorded" if "NOT RECORDED" in (recorded or "") else ""
-    print(f"gate: {gate} (exit {exit_code}): {len(failures)} required verdicts counted, "
-          f"{len(regressions)} regressions{not_recorded}; results in {run_dir}", file=stream)
+    say(f"gate: {gate} (exit {exit_code}): {len(failures)} required verdicts counted, "
+        f"{len(regressions)} regressions{not_recorded}; results in {run_dir}")

@@ -49,7 +49,7 @@ from hilqual.errors import HilqualError, InputError
 from hilqual.interrupts import deferred_signals, terminate_as_interrupt
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
-from hilqual import store
+from hilqual import store, timings
 from hilqual.adapters import make_adapter
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
@@ -275,6 +275,18 @@ def _rig_label(path: str, overrides: tuple) -> str:
     return Path(path).name + (f" with {changed}" if changed else "")
 
 
+def _preparation_estimate(label: str) -> tuple[str, str]:
+    """(the timing to record, what to say before): the first preparation of this source and
+    rig here compiles and calibrates; later ones read the cache (hilqual.timings)."""
+    from hilqual._jit_cache import source_hash
+
+    first = f"prepare:{source_hash()}:{label}"
+    if timings.last_seconds(first) is None:
+        return first, "not prepared here before: compiled and calibrated once, then cached"
+    return f"{first}:cached", "cached; " + timings.estimate(
+        f"{first}:cached", unknown=f"the first time here took {timings.last_seconds(first):.0f} s")
+
+
 def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
     """Calibrate each of the twin's rigs once; {(rig path, overrides): error} of those whose
     calibration raised (type and message), so their experiments err and the rest run."""
@@ -284,8 +296,9 @@ def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
     for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
                                    for t in plan.tasks}):
         label = _rig_label(path, overrides)
+        timed, hint = _preparation_estimate(label)
         _stage(progress, f"preparing {label}: compiling the engine and calibrating the "
-                         "controller tables (cached: a first run takes ~15 s, later ones ~1 s)")
+                         f"controller tables ({hint})")
         start = time.perf_counter()
         try:
             prepare_rig(path, dict(overrides))
@@ -294,6 +307,7 @@ def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
                                          f"{type(exc).__name__}: {exc}")
             _stage(progress, failed[(path, overrides)])
             continue
+        timings.record(timed, time.perf_counter() - start)
         _stage(progress, f"{label} ready ({time.perf_counter() - start:.1f} s)")
     return failed
 

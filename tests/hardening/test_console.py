@@ -1,5 +1,6 @@
-"""What a person reads: --quiet, the default and --verbose, the stages, the paths written, the
-"did you mean"s, and one meaning of --seed."""
+"""What a person reads: the summary's first lines (what ran, the gate, the approved state),
+lines that fit the screen, --quiet, the default and --verbose, the stages, the paths written,
+the "did you mean"s, and one meaning of --seed."""
 
 from pathlib import Path
 
@@ -29,7 +30,14 @@ def test_default_output_has_stages_table_gate_and_the_paths_written(cli):
     assert code == 0
     assert "preparing gatech-2005.toml: compiling the engine and calibrating" in err
     assert "[1/1] S3-speed-step-short seed 0: done" in err
-    assert "figure  experiment" in out and "settling_time_s" in out
+    lines = out.splitlines()
+    assert lines[0].startswith("ran 1 experiment selected by 'S3' of the catalogue ")
+    assert "at seed(s) 0 on gatech-2005 (the simulated rig of gatech-2005.toml)" in \
+        " ".join(out.split())
+    assert any(line.startswith("gate: PASS (exit 0): 0 required verdict(s) fail or err")
+               for line in lines[:4])
+    assert "figure  metric" in out and "-- S3-speed-step-short" in out
+    assert "settling_time_s" in out
     assert "history: recorded in reports/history.sqlite" in out
     assert out.rstrip().endswith("written: run/results.json, run/junit.xml")
 
@@ -95,3 +103,38 @@ def test_history_says_which_metric_names_exist(cli):
 def test_unknown_command_gets_a_did_you_mean(cli):
     code, _, err = cli("run-suit")
     assert code == 2 and "did you mean 'run-suite'" in err
+
+
+FULL = ["run-suite", "--catalogue", str(OK), "--seeds", "1", "--no-report"]
+
+
+def test_the_first_lines_say_the_run_is_the_approved_state(cli, tmp_path, monkeypatch):
+    import hilqual.suite.approve
+
+    assert cli(*FULL, "--out", "first", "-q")[0] == 0
+    assert cli("approve", "first", "--approved", "approved")[0] == 0
+    monkeypatch.setattr(hilqual.suite.approve, "APPROVED_DIR", tmp_path / "approved")
+    code, out, _ = cli(*FULL, "--out", "again")
+    head = " ".join("\n".join(out.splitlines()[:8]).split())
+    assert code == 0
+    assert (f"approved state: every verdict matches {tmp_path / 'approved' / 'gatech-2005.json'}:"
+            " this run is the approved state") in head
+    code, out, _ = cli(*FULL, "--out", "changed", "--set", "amplifier.torque_limit=0.5 N*m")
+    head = " ".join("\n".join(out.splitlines()[:8]).split())
+    assert code == 1 and "approved state: DIFFERENT from" in head
+    assert "`hilqual approve changed --check` lists them" in head
+
+
+def test_a_partial_run_is_not_compared_and_says_so(cli):
+    code, out, _ = cli(*S3, "--no-report", "--out", "run")
+    assert code == 0
+    assert "(a partial run)" in " ".join(out.split()) and "approved state" not in out
+
+
+@pytest.mark.parametrize("columns", ["100", "60"])
+def test_every_line_of_the_summary_fits_the_screen(cli, monkeypatch, columns):
+    monkeypatch.setenv("COLUMNS", columns)
+    code, out, _ = cli(*FULL, "--out", "run", "--set", "amplifier.torque_limit=0.5 N*m")
+    assert code == 1
+    assert "reason: saturated: torque_cmd_a_nm" in out  # a long reason, wrapped
+    assert max(map(len, out.splitlines())) <= int(columns), max(out.splitlines(), key=len)

@@ -1,0 +1,65 @@
+"""How long a slow stage took the last time on this machine: the estimates the commands print.
+
+The engine's compilation and a rig's calibration, and the rendering of the reports, take from
+about a second to over a minute depending on the machine, its load and what is cached.  So
+the command line says what it measured here before -- "last time here: 37 s" -- instead of a
+fixed guess.  Each stage's last wall time (and the size of the work it did, to scale by) is
+kept in ``timings.json`` of hilqual's cache folder (``$HILQUAL_CACHE_DIR`` or
+``~/.cache/hilqual``); nothing else reads it, and a missing or unreadable file only means no
+estimate.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+__all__ = ["last_seconds", "record", "estimate"]
+
+_FILE = "timings.json"
+
+
+def _path() -> Path:
+    from hilqual._jit_cache import cache_root
+
+    return cache_root() / _FILE
+
+
+def _read() -> dict:
+    try:
+        data = json.loads(_path().read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def last_seconds(stage: str, size: float = 1.0) -> float | None:
+    """The stage's last wall time here [s], scaled from the size it had to ``size``; None
+    when it has not been timed here."""
+    entry = _read().get(stage)
+    try:
+        seconds, was = float(entry["seconds"]), float(entry.get("size", 1.0))
+    except (TypeError, KeyError, ValueError):
+        return None
+    return seconds * size / was if was > 0 else seconds
+
+
+def record(stage: str, seconds: float, size: float = 1.0) -> None:
+    """Keep ``seconds`` as the stage's last wall time (for ``size`` units of work)."""
+    from hilqual.fileio import write_atomic
+
+    data = _read()
+    data[stage] = {"seconds": round(float(seconds), 2), "size": float(size)}
+    try:
+        write_atomic(_path(), json.dumps(data, indent=1, sort_keys=True))
+    except OSError:  # a read-only cache folder: no estimate next time, nothing else
+        pass
+
+
+def estimate(stage: str, size: float = 1.0, unknown: str = "not timed here before") -> str:
+    """``"last time here: 37 s"`` (scaled to ``size``), or ``unknown``."""
+    seconds = last_seconds(stage, size)
+    if seconds is None:
+        return unknown
+    return f"last time here: {seconds:.0f} s" if seconds >= 10 else \
+        f"last time here: {seconds:.1f} s"
