@@ -101,7 +101,8 @@ def _run_rows(document: dict, finished_at: str, exit_code: int):
     run = (document["run_id"], document["started_at"], finished_at,
            document["hilqual_version"], rig["name"], rig["sha256"], rig["file_sha256"],
            catalogue["sha256"], json.dumps(document["seeds"]),
-           int(bool(catalogue["partial"])), json.dumps(rig["overrides"], sort_keys=True),
+           int(bool(catalogue["partial"])),  # any --set, rig or experiment key: no baseline
+           json.dumps({**rig["overrides"], **catalogue.get("overrides", {})}, sort_keys=True),
            document["gate"]["verdict"], exit_code)
     verdicts = [(document["run_id"], exp["id"], c["figure"], c["metric"], c["kind"],
                  c["verdict"], json.dumps(c["measured"]), c["reason"], c["provenance"],

@@ -28,6 +28,7 @@ columns may hold NaN (a reference that does not apply, docs/CONTRACTS.md).  Ever
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
@@ -91,9 +92,11 @@ def check_trace(frame: pd.DataFrame, *, time: str = TIME_COLUMN, columns: Iterab
     for name in names:
         if name not in frame.columns:
             hint = "; choose it with --time COL" if name == time else ""
+            near = difflib.get_close_matches(name, [str(c) for c in frame.columns], n=1)
+            guess = f"did you mean {near[0]!r}? " if near else ""
             raise TraceError(
-                f"no column '{name}' in the trace (columns: {_listing(frame.columns)}){hint}",
-                file=source, key=name)
+                f"no column '{name}' in the trace ({guess}columns: {_listing(frame.columns)})"
+                f"{hint}", file=source, key=name)
         if not pd.api.types.is_numeric_dtype(frame[name]):
             raise TraceError("is not numeric", file=source, key=name)
     try:

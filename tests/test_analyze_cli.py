@@ -79,6 +79,44 @@ class TestAnalyzeStep:
         wide = _run_json(capsys, ["analyze", str(step_csv), *self.ARGS, "--band", "0.05"])
         assert wide["settling_time_s"]["value"] < narrow["settling_time_s"]["value"]
 
+    def test_window_takes_one_step_of_a_500_300_500_record(self, capsys, step_csv, tmp_path):
+        one = _step_trace()
+        back = one.copy()  # the same plant back up to 500 psi at 4 s
+        back["time_s"] += 3.0
+        back["ref_pressure_a_pa"] = 800.0 * PSI - back["ref_pressure_a_pa"]
+        back["pressure_a_pa"] = 800.0 * PSI - back["pressure_a_pa"]
+        path = tmp_path / "both.csv"
+        pd.concat([one, back], ignore_index=True).to_csv(path, index=False)
+        alone = _run_json(capsys, ["analyze", str(step_csv), *self.ARGS])
+        cut = _run_json(capsys, ["analyze", str(path), *self.ARGS, "--window", "0,2.999"])
+        for name in ("overshoot_pct", "settling_time_s", "peak_time_s", "rise_time_s"):
+            assert cut[name]["value"] == pytest.approx(alone[name]["value"], abs=1e-9), name
+        second = _run_json(capsys, ["analyze", str(path), *self.ARGS, "--window", "3 s,6 s"])
+        assert second["overshoot_pct"]["value"] == pytest.approx(alone["overshoot_pct"]["value"],
+                                                                 rel=1e-6)
+
+    @pytest.mark.parametrize("window", ["4,2", "7,8", "1"])
+    def test_a_window_outside_the_record_is_an_input_error(self, capsys, step_csv, window):
+        assert main(["analyze", str(step_csv), *self.ARGS, "--window", window]) == 2
+        assert "--window" in capsys.readouterr().err
+
+    def test_every_metric_nan_exits_1_saying_so(self, capsys, tmp_path):
+        flat = _step_trace()
+        flat["ref_pressure_a_pa"] = 500.0 * PSI
+        flat["pressure_a_pa"] = 500.0 * PSI
+        path = tmp_path / "flat.csv"
+        flat.to_csv(path, index=False)
+        code = main(["analyze", str(path), "--input", "ref_pressure_a_pa", "--output",
+                     "pressure_a_pa", "--kind", "oscillation"])
+        out, err = capsys.readouterr()
+        assert code == 1 and "every metric" in err and "NaN" in err
+        assert "nan values:" in out
+
+    def test_a_misspelt_column_gets_a_did_you_mean(self, capsys, step_csv):
+        args = [a if a != "pressure_a_pa" else "presure_a_pa" for a in self.ARGS]
+        assert main(["analyze", str(step_csv), *args]) == 2
+        assert "did you mean 'pressure_a_pa'?" in capsys.readouterr().err
+
     def test_t_step_option(self, capsys, step_csv):
         metrics = _run_json(capsys, ["analyze", str(step_csv), *self.ARGS, "--t-step", "1.0"])
         assert metrics["delay_s"]["value"] < 0.01

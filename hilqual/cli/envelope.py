@@ -17,6 +17,7 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from hilqual.cli.options import add_executor_arguments
+    from hilqual.cli.run_suite import add_verbosity
 
     parser.add_argument("spec", type=Path, help="envelope spec TOML "
                         "(experiments/envelope/cylinder-envelope.toml)")
@@ -24,21 +25,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder for summary.json and envelope.html "
                              "(default reports/envelope/<spec name>/)")
     add_executor_arguments(parser)
+    add_verbosity(parser, quiet="no progress on stderr (the summary is still printed)",
+                  verbose="a progress line per run also when stderr is not a terminal")
 
 
 def run(args) -> int:
-    from hilqual.cli.progress import Progress
+    import time
+
+    from hilqual.cli.options import check_executor_arguments
+    from hilqual.cli.progress import Progress, time_left
+    from hilqual.cli.run_suite import verbosity_of
     from hilqual.envelope import load_envelope_spec
     from hilqual.envelope.report import render_envelope_html
     from hilqual.envelope.run import RULES, run_envelope
-    from hilqual.cli.options import check_executor_arguments
     from hilqual.interrupts import terminate_as_interrupt
 
     check_executor_arguments(args)
     spec = load_envelope_spec(args.spec)
     out = args.out or Path("reports") / "envelope" / args.spec.stem
-    progress = Progress("envelope", lambda done, total: f"{done}/{total} runs",
-                        finished=lambda done, total: done == total)
+    start = time.monotonic()
+    progress = Progress("envelope", lambda done, total: " ".join(
+        [f"{done}/{total} runs", time_left(start, done, total)]).rstrip(),
+        verbosity_of(args), finished=lambda done, total: done == total)
     with terminate_as_interrupt():
         summary = run_envelope(spec, out, jobs=args.jobs, scheduler=args.scheduler,
                                progress=progress)

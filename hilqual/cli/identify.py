@@ -27,6 +27,7 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from hilqual.cli.options import add_executor_arguments
+    from hilqual.cli.run_suite import add_verbosity
 
     parser.add_argument("spec", type=Path, nargs="?", default=None,
                         help="identification spec TOML (experiments/identify/*.toml)")
@@ -34,6 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output folder (default reports/identify-<spec name>/); a folder "
                              "of the same identification is resumed")
     add_executor_arguments(parser)
+    add_verbosity(parser, quiet="no progress on stderr (the summary is still printed)",
+                  verbose="a progress line per evaluation also when stderr is not a terminal")
     parser.add_argument("--figures-from", type=Path, default=None, metavar="RESULTS",
                         help="make a figures file from a results.json instead (measured bands)")
     parser.add_argument("--figures-out", type=Path, default=None, metavar="FILE",
@@ -80,14 +83,18 @@ def run(args) -> int:
     if args.spec is None:
         raise InputError("give an identification SPEC (or --figures-from RESULTS.json)", key="SPEC")
     from hilqual.cli.options import check_executor_arguments
-    from hilqual.cli.progress import Progress
+    import time
+
+    from hilqual.cli.progress import Progress, evaluations_text
+    from hilqual.cli.run_suite import verbosity_of
     from hilqual.identify.runner import run_identification
     from hilqual.interrupts import terminate_as_interrupt
     from hilqual.identify.spec import load_identify_spec
 
     check_executor_arguments(args)
     spec = load_identify_spec(args.spec)
-    progress = Progress("identify", lambda computed, reused: f"{computed} computed, {reused} reused")
+    progress = Progress("identify", evaluations_text(spec.budget, time.monotonic()),
+                        verbosity_of(args))
     with terminate_as_interrupt():
         result = run_identification(spec, args.out, jobs=args.jobs, scheduler=args.scheduler,
                                     progress=progress)

@@ -11,7 +11,7 @@ import sys
 import time
 from typing import Callable
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "time_left", "evaluations_text"]
 
 
 class Progress:
@@ -52,3 +52,30 @@ class Progress:
         if self.open:
             print(file=sys.stderr, flush=True)
             self.open = False
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 90 else f"{seconds / 60:.0f} min"
+
+
+def time_left(start: float, done: int, total: int, measured: int | None = None) -> str:
+    """``"about 3 min left"`` at the rate so far (``time.monotonic()`` at ``start``;
+    ``measured``: how many of ``done`` took time, default all), or "" before any."""
+    measured = done if measured is None else measured
+    if measured <= 0 or done >= total:
+        return ""
+    return f"about {_duration((time.monotonic() - start) / measured * (total - done))} left"
+
+
+def evaluations_text(budget: int, start: float) -> Callable[[int, int], str]:
+    """The progress text of an identification: its evaluations against the search's budget
+    (which the search may not spend: it stops when it converges) and the time left at most."""
+    def describe(computed: int, reused: int) -> str:
+        done = computed + reused
+        counts = f"{computed} computed, {reused} reused"
+        if done >= budget:
+            return f"{done} evaluations ({counts}): the search's budget of {budget} is spent"
+        left = time_left(start, done, budget, computed)
+        return (f"{done}/{budget} evaluations of the search's budget at most ({counts}"
+                + (f"; {left} at most" if left else "") + ")")
+    return describe

@@ -60,13 +60,24 @@ class Comparison:
 
 
 def run_label(run: RunData, taken: set[str]) -> str:
-    """``rig name (adapter)``, with the run id when two runs share it."""
+    """``rig name (adapter)`` and the ``--set`` what-ifs it ran with (``with KEY=VALUE``),
+    with the run id when two runs share all of it."""
     rig = run.results.get("rig") if isinstance(run.results.get("rig"), dict) else {}
-    label = f"{rig.get('name', '?')} ({rig.get('adapter', 'twin')})"
+    label = f"{rig.get('name', '?')} ({rig.get('adapter', 'twin')})" + _what_if(run.results)
     if label in taken:
         label = f"{label} {run.results.get('run_id', run.run_dir.name)}"
     taken.add(label)
     return label
+
+
+def _what_if(results: dict) -> str:
+    """`` with KEY=VALUE, ...`` of the run's ``--set`` overrides (rig and experiment keys)."""
+    sets = {}
+    for block in (results.get("rig"), results.get("catalogue")):
+        overrides = block.get("overrides") if isinstance(block, dict) else None
+        if isinstance(overrides, dict):
+            sets.update(overrides)
+    return (" with " + ", ".join(f"{k}={v}" for k, v in sorted(sets.items()))) if sets else ""
 
 
 def _column(run: RunData, label: str, color: str) -> RunColumn:

@@ -258,7 +258,7 @@ def _plan(options: SessionOptions) -> _Plan:
     info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
             "figures": str(figures_file), "partial": len(experiments) != len(catalogue),
             "selection": options.pattern or (" ".join(options.ids) if options.ids else None),
-            "experiments": [e.id for e in experiments]}
+            "experiments": [e.id for e in experiments], "overrides": exp_overrides}
     return _Plan(options, figures, figures_file, experiments, info, adapter, rig_overrides,
                  seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values,
                  run_dir.resolve())

@@ -99,3 +99,23 @@ def test_input_errors(runs, tmp_path, capsys):
     assert main(["compare", *map(str, runs), "--out", str(out), "--no-pdf"]) == 0
     assert (out / "compare.html").is_file() and not (out / "compare.pdf").exists()
     assert re.search(r"compare\.html", capsys.readouterr().out)
+
+
+def test_a_what_if_run_is_labelled_with_its_set_values(tmp_path):
+    from hilqual.compare.content import run_label
+    from hilqual.report.run import RunData
+
+    def run(rig_overrides, experiment_overrides, run_id):
+        results = {"run_id": run_id, "rig": {"name": "gatech-2005", "adapter": "twin",
+                                            "overrides": rig_overrides},
+                   "catalogue": {"overrides": experiment_overrides}}
+        return RunData(tmp_path / run_id, results, [])
+
+    taken: set[str] = set()
+    plain = run_label(run({}, {}, "a"), taken)
+    what_if = run_label(run({"amplifier.torque_limit": "9.75 N*m"},
+                            {"environment.mass": "1000 lb"}, "b"), taken)
+    assert plain == "gatech-2005 (twin)"
+    assert what_if == ("gatech-2005 (twin) with amplifier.torque_limit=9.75 N*m, "
+                       "environment.mass=1000 lb")
+    assert run_label(run({}, {}, "c"), taken) == "gatech-2005 (twin) c"  # the same: its run id

@@ -138,3 +138,28 @@ def test_every_line_of_the_summary_fits_the_screen(cli, monkeypatch, columns):
     assert code == 1
     assert "reason: saturated: torque_cmd_a_nm" in out  # a long reason, wrapped
     assert max(map(len, out.splitlines())) <= int(columns), max(out.splitlines(), key=len)
+
+
+@pytest.mark.parametrize("command", ["identify", "envelope", "report"])
+def test_long_commands_take_quiet_and_verbose(command, capsys):
+    from hilqual.cli import main
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    help_text = capsys.readouterr().out
+    assert "-q, --quiet" in help_text and "-v, --verbose" in help_text
+
+
+def test_identify_progress_counts_against_the_budget_with_the_time_left():
+    import time
+
+    from hilqual.cli.progress import evaluations_text
+
+    describe = evaluations_text(200, time.monotonic() - 20.0)  # 20 s for 40 computed
+    text = describe(40, 10)
+    assert text.startswith("50/200 evaluations of the search's budget at most (40 computed, "
+                           "10 reused; about ")
+    assert "left at most" in text
+    seconds = float(text.split("about ")[1].split(" s")[0])
+    assert 70 <= seconds <= 80  # 150 more at 0.5 s each
+    assert "budget of 200 is spent" in describe(190, 15)
