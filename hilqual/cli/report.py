@@ -32,6 +32,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                   verbose="the same stages (they are printed by default)")
 
 
+def _experiments(folder: Path) -> int | str:
+    """How many experiments the run folder's results.json holds ("?" when it cannot say:
+    the report then says why)."""
+    from hilqual.fileio import read_json
+
+    try:
+        return len(read_json(folder / "results.json")["experiments"])
+    except Exception:  # noqa: BLE001 - only an estimate; build_reports names the problem
+        return "?"
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``hilqual report``; returns the exit code."""
     folder = Path(args.run_dir)
@@ -49,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
 
     progress = Progress("report", str, verbosity_of(args))
     start = time.perf_counter()
-    progress.stage(f"rendering {folder} ({timings.estimate('report-alone', 1.0)})")
+    timed = f"report:{_experiments(folder)}"  # as run-suite keys the time of its reports
+    progress.stage(f"rendering {folder} ({timings.estimate(timed, 'not rendered here before')})")
     try:
         paths = build_reports(args.run_dir, html=not args.no_html, pdf=not args.no_pdf,
                               say=progress.stage)
@@ -58,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
             print(Path(args.run_dir) / "report.html")
         print(f"hilqual: error: {exc}", file=sys.stderr)
         return 1
-    timings.record("report-alone", time.perf_counter() - start)
+    timings.record(timed, time.perf_counter() - start)
     progress.stage(f"written ({time.perf_counter() - start:.1f} s)")
     for path in paths:
         print(path)

@@ -105,7 +105,7 @@ def _build_reports(run_dir: Path, progress, experiments: int) -> list[Path]:
     from hilqual.report import build_reports
 
     progress.stage(f"rendering {run_dir / 'report.html'} and report.pdf ("
-                   f"{timings.estimate('report', experiments, 'not rendered here before')})")
+                   f"{timings.estimate(f'report:{experiments}', 'not rendered here before')})")
     start = time.perf_counter()
     try:
         paths = build_reports(run_dir, say=lambda text: progress.stage(f"  {text}")
@@ -113,7 +113,7 @@ def _build_reports(run_dir: Path, progress, experiments: int) -> list[Path]:
     except Exception as exc:  # noqa: BLE001 - a report failure never changes the exit code
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
         return []
-    timings.record("report", time.perf_counter() - start, experiments)
+    timings.record(f"report:{experiments}", time.perf_counter() - start)
     progress.stage(f"reports rendered ({time.perf_counter() - start:.1f} s)")
     say_font_note(progress.stage)
     return paths
@@ -140,6 +140,7 @@ def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
     """Run the session, print the summary, render the reports; the gate's exit code."""
     from hilqual.qualify.figures import load_figures
     from hilqual.suite.display import Progress, print_summary
+    from hilqual.suite.screen import wrap
     from hilqual.suite.session import environment_is_ci, run_session
 
     plain = environment_is_ci()
@@ -154,7 +155,7 @@ def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
     if not no_report:
         with Progress(plain, verbosity=verbosity) as progress:
             written += _build_reports(result.run_dir, progress, len(result.outcomes))
-    print("written: " + ", ".join(map(str, written)))
+    print(wrap("written: " + ", ".join(map(str, written))))
     return result.exit_code
 
 

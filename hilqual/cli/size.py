@@ -15,6 +15,9 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``size`` options to ``parser``."""
+    parser.epilog = ("exit codes: 0 at least one servo motor x gear motor combination passes "
+                     "every check; 1 none fits (the table says which check each fails); 2 bad "
+                     "or missing input (the option or the file and key named, nothing written)")
     given = parser.add_argument_group("the environment given directly")
     given.add_argument("--q-max", metavar="FLOW", help='largest flow, e.g. "7.5 gpm"')
     given.add_argument("--p-max", metavar="PRESSURE", help='largest pressure, e.g. "1700 psi"')

@@ -20,6 +20,10 @@ __all__ = ["add_arguments", "run"]
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from hilqual.cli.options import add_executor_arguments
 
+    parser.epilog = ("exit codes: 0 the sweep ran, whatever its pass probabilities (they are "
+                     "findings, not a gate: a requirement passing with probability 0 still "
+                     "exits 0, and the summary says so; run-suite is the gate); 2 usage or input "
+                     "error, nothing written; 130 interrupted (run again to resume)")
     parser.add_argument("spec", type=Path, help="sweep spec TOML (experiments/sweeps/*.toml)")
     parser.add_argument("--out", type=Path, default=None,
                         help="sweep folder (default reports/sweeps/<spec name>/); an existing "
@@ -53,6 +57,12 @@ def _print_summary(run, quiet: bool = False) -> None:
         p, (low, high) = c["probability"], c["ci"]
         text = "n/a" if p is None else f"{p:.3f} [{low:.3f}, {high:.3f}]"
         print(f"  P(pass) {c['name']:<40} {c['kind']:<11} {text}")
+    never = [c["name"] for c in s["criteria"]
+             if c["kind"] == "requirement" and c["probability"] is not None
+             and c["probability"] < 1.0]
+    if never:
+        print(f"  not a gate: exit 0 although {', '.join(never)} (requirement) may fail "
+              "(P(pass) < 1 above): a sweep's probabilities are findings; run-suite gates")
     for metric, ranking in s["sensitivity"].items():
         top = [r for r in ranking if r["spearman_rho"] is not None][:3]
         if top:

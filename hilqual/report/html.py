@@ -10,6 +10,7 @@ print style sheet, is what :mod:`hilqual.report.pdf` lays out as report.pdf.
 from __future__ import annotations
 
 import base64
+import re
 from pathlib import Path
 
 import jinja2
@@ -27,12 +28,18 @@ BREAKABLE_CHARS = 16
 
 
 def breakable(text) -> markupsafe.Markup:
-    """``text`` escaped; a long metric or parameter name gets line-break opportunities after
-    its ``_`` and ``.`` (``<wbr>``), so it wraps at its parts, never inside a word."""
+    """``text`` escaped; a long metric or parameter name -- alone or in a band such as
+    ``> 1 × C1:torque_noise_share_pct`` -- gets line-break opportunities after its ``_``,
+    ``:`` and a ``.`` between letters (``<wbr>``), so it wraps at its parts, never inside a
+    word or a number."""
     escaped = str(markupsafe.escape(text))
     if len(str(text)) < BREAKABLE_CHARS:
         return markupsafe.Markup(escaped)
-    return markupsafe.Markup(escaped.replace("_", "_<wbr>").replace(".", ".<wbr>"))
+    return markupsafe.Markup(_NAME_PARTS.sub(r"\g<0><wbr>", escaped))
+
+
+#: where a name may break: after ``_`` or ``:``, or a ``.`` between letters
+_NAME_PARTS = re.compile(r"[_:]|(?<=[A-Za-z])\.(?=[A-Za-z])")
 
 
 def _anchor(exp_id) -> str:

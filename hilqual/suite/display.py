@@ -54,7 +54,7 @@ class Progress:
             if self.verbosity >= VERBOSE:
                 self._bar.console.print(text)
         else:
-            print(text, file=self.stream, flush=True)
+            print(wrap(text), file=self.stream, flush=True)
 
     def __enter__(self):
         if not self.plain and self.verbosity > QUIET:
@@ -85,7 +85,7 @@ class Progress:
                 self._bar.console.print(f"[{done}/{total}] {label}: {state} "
                                         f"({result.wall_s:.2f} s)")
         else:
-            print(f"[{done}/{total}] {label}: {state} ({result.wall_s:.2f} s)",
+            print(wrap(f"[{done}/{total}] {label}: {state} ({result.wall_s:.2f} s)"),
                   file=self.stream, flush=True)
 
 
@@ -143,20 +143,23 @@ def _uncovered(outcomes: Sequence[Outcome], figures: FigureTable) -> list[str]:
 
 def _plain_table(rows: list[tuple], header: tuple, stream, width: int) -> None:
     """Grouped by experiment (its id on a line of its own), the reason of a miss wrapped on
-    the lines below its row: every line fits ``width``."""
+    the lines below its row ("as above" when the row before said it): every line fits
+    ``width``."""
     columns = (0, 2, 3, 4, 5, 6, 7, 8)  # all but the experiment and the reason
     blocks = plain_table([tuple(header[i] for i in columns)] +
                          [tuple(r[i] for i in columns) for r in rows], width,
                          flexible=(1, 3))  # the metric and the expected band wrap first
     print("\n".join(blocks[0]), file=stream)
-    experiment = None
+    experiment = said = None
     for row, block in zip(rows, blocks[1:]):
         if row[1] != experiment:
-            experiment = row[1]
+            experiment, said = row[1], None
             print(f"-- {experiment}", file=stream)
         print("\n".join(block), file=stream)
         if row[-1]:
-            print(wrap(f"      reason: {row[-1]}", width, indent="      "), file=stream)
+            reason = "as above" if row[-1] == said else row[-1]
+            print(wrap(f"      reason: {reason}", width, indent="      "), file=stream)
+            said = row[-1]
 
 
 def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:

@@ -249,3 +249,15 @@ def test_other_warnings_at_import_still_raise(fake_weasyprint):
     with warnings.catch_warnings(), pytest.raises(DeprecationWarning, match="something else"):
         warnings.simplefilter("error")
         pdf._weasyprint()
+
+
+def test_a_long_expected_band_breaks_at_its_name_parts_not_in_a_number():
+    """``> 1 × C1:torque_noise_share_pct`` wraps inside its column of report.pdf's verdict
+    table (after ``:`` and ``_``), never inside ``0.0375``."""
+    from hilqual.report.html import breakable
+
+    assert str(breakable("> 1 × C1:torque_noise_share_pct (= 77.21)")) == \
+        "&gt; 1 × C1:<wbr>torque_<wbr>noise_<wbr>share_<wbr>pct (= 77.21)"
+    assert "<wbr>" not in str(breakable("≈ 0.05 s (0.0375 … 0.0625)"))
+    assert str(breakable("decreasing along environment.inertia")).endswith(
+        "environment.<wbr>inertia")
