@@ -12,27 +12,14 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.io
 
-from hilqual.paths import RIGS_DIR
+from hardening_data import RIG, S3, SWEEP
 
-OK = Path(__file__).resolve().parents[1] / "suite" / "data" / "ok"
-S3 = (OK / "S3-speed-step-short.toml").read_text()
-RIG = (RIGS_DIR / "gatech-2005.toml").read_text()
-SWEEP = textwrap.dedent('''
-    experiment = "S3-speed-step"
-    samples = 4
-    [parameters]
-    "rig.hose.bulk_modulus" = { dist = "uniform", low = 0.4e9, high = 1.4e9, unit = "Pa" }
-    [[criteria]]
-    metric = "settling_time_s"
-    band = { at_most = 0.05 }
-''')
 
 
 def _catalogue(tmp: Path, text: str = S3, name: str = "bad.toml") -> Path:

@@ -163,3 +163,21 @@ def test_identify_progress_counts_against_the_budget_with_the_time_left():
     seconds = float(text.split("about ")[1].split(" s")[0])
     assert 70 <= seconds <= 80  # 150 more at 0.5 s each
     assert "budget of 200 is spent" in describe(190, 15)
+
+
+def test_a_sweep_says_it_is_no_gate_when_a_requirement_may_fail(capsys, tmp_path):
+    from types import SimpleNamespace
+
+    from hilqual.cli.sweep import _print_summary
+
+    criteria = [{"name": "K3-bandwidth", "kind": "requirement", "probability": 0.0,
+                 "ci": [0.0, 0.6]},
+                {"name": "S3-settling", "kind": "fidelity", "probability": 0.5, "ci": [0.1, 0.9]}]
+    run = SimpleNamespace(summary={"experiment": "S1-speed-chirp", "samples": {"done": 4},
+                                   "criteria": criteria, "sensitivity": {}},
+                          total=4, computed=4, skipped=0, errors=0, wall_s=1.0,
+                          executor="inline", out=tmp_path)
+    _print_summary(run)
+    out = capsys.readouterr().out
+    assert "not a gate: exit 0 although K3-bandwidth (requirement) may fail" in out
+    assert "S3-settling (requirement)" not in out

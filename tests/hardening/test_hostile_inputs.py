@@ -14,11 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from hilqual.paths import RIGS_DIR
+from hardening_data import OK, RIG, S3, SWEEP
 
-OK = Path(__file__).resolve().parents[1] / "suite" / "data" / "ok"
-S3 = (OK / "S3-speed-step-short.toml").read_text()
-RIG = (RIGS_DIR / "gatech-2005.toml").read_text()
 DEEP = 200_000
 
 
@@ -200,15 +197,6 @@ CASES = {
         ["results.json", "symbolic link", "/etc/passwd"]),
 }
 
-SWEEP = '''
-experiment = "S3-speed-step"
-samples = 4
-[parameters]
-"rig.hose.bulk_modulus" = { dist = "uniform", low = 0.4e9, high = 1.4e9, unit = "Pa" }
-[[criteria]]
-metric = "settling_time_s"
-band = { at_most = 0.05 }
-'''
 
 
 def _mkdir(path: Path) -> Path:
