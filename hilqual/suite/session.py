@@ -216,14 +216,21 @@ def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
 
 
 def _check_rigs(adapter, tasks) -> None:
-    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too)."""
-    if adapter.kind != "twin":
-        return
+    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too),
+    and every experiment's environment is built on it: a negative mass, area or inertia is an
+    input error now, not an error verdict of its task."""
+    from hilqual.catalogue.loader import load_experiment
+    from hilqual.catalogue.scenario import environment_on_rig
     from hilqual.rig import load_rig
 
-    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                   for t in tasks}):
-        load_rig(path, dict(overrides) or None)
+    rigs = {}
+    for task in tasks:
+        key = (task.rig_path, tuple(sorted(task.rig_overrides.items())))
+        if key not in rigs:
+            rigs[key] = (load_rig(task.rig_path, task.rig_overrides or None)
+                         if adapter.kind == "twin" else adapter.parameters)
+        experiment = load_experiment(task.source, overrides=task.experiment_overrides)
+        environment_on_rig(experiment, rigs[key])
 
 
 def _check_outputs(options: SessionOptions, run_dir: Path) -> None:

@@ -176,6 +176,12 @@ CASES = {
                                        'duration = "3 s"\nseed = 99999999999999999999999',
                                        "'seed'"),
     "span_zero": _experiment('span = "0.5 s"', 'span = "0 s"', "span"),
+    "environment_negative_mass": lambda tmp: (
+        ["run", "C1-flow-to-pressure-30000lb", "--set", "environment.mass=-1000 lb", "--out",
+         tmp / "run"], ["C1-flow-to-pressure-30000lb.toml", "'mass'", "must be positive"]),
+    "environment_negative_area": lambda tmp: (
+        ["run", "C1-flow-to-pressure-30000lb", "--set", "environment.area_cap=-1 m^2", "--out",
+         tmp / "run"], ["C1-flow-to-pressure-30000lb.toml", "'area_cap'", "must be positive"]),
     # ------------------------------------------------------------ rig values
     "rig_initial_temperature_below_absolute_zero": _rig(
         'value = "30 degC"', 'value = "-300 degC"', "thermal.initial_temperature",
