@@ -223,14 +223,17 @@ def _check_rigs(adapter, tasks) -> None:
     from hilqual.catalogue.scenario import environment_on_rig
     from hilqual.rig import load_rig
 
-    rigs = {}
+    rigs, built = {}, set()
     for task in tasks:
         key = (task.rig_path, tuple(sorted(task.rig_overrides.items())))
         if key not in rigs:
             rigs[key] = (load_rig(task.rig_path, task.rig_overrides or None)
                          if adapter.kind == "twin" else adapter.parameters)
-        experiment = load_experiment(task.source, overrides=task.experiment_overrides)
-        environment_on_rig(experiment, rigs[key])
+        once = (key, task.source, repr(sorted(task.experiment_overrides.items())))
+        if once not in built:  # the seeds of a task share its environment
+            built.add(once)
+            environment_on_rig(load_experiment(task.source, overrides=task.experiment_overrides),
+                               rigs[key])
 
 
 def _check_outputs(options: SessionOptions, run_dir: Path) -> None:
