@@ -8,16 +8,24 @@ so a submission's CI result does not depend on luck; locally it explores new exa
 
 The session's header names the optional system packages that are missing (the tests needing
 them skip, saying so; .ci/install-system-deps installs them).
+
+A session started in the background of a non-interactive shell (``pytest &`` in a script)
+inherits SIGINT ignored (POSIX), and Python then makes no KeyboardInterrupt of it: the Ctrl-C
+tests get the interactive disposition back, for this process and the command lines it starts.
 """
 
 import ctypes.util
 import os
 import shutil
+import signal
 
 import pytest
 from hypothesis import settings
 
 from hilqual.rig import load_rig
+
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):

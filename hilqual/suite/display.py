@@ -1,7 +1,8 @@
 """What a person reads: progress while the suite runs and the summary at the end.
 
-On a terminal (and not under CI) a rich progress bar and table; otherwise plain lines, one
-per finished task and one per verdict, so CI logs stay readable.  The summary's first lines
+On a terminal (and not under CI) a rich progress bar, and the rich verdict table when the
+terminal is wide enough for it (:data:`RICH_TABLE_WIDTH`); otherwise plain lines, one per
+finished task and a row (and its reason) per verdict, so CI logs stay readable.  The summary's first lines
 say what was run, on which rig, the gate, and whether the run is the approved state (its
 verdicts compared with ``reference_data/approved/`` as ``hilqual approve RUN --check`` does);
 then the verdicts (the reason of every fail and error, long names wrapped, not cut; plain
@@ -146,7 +147,8 @@ def _plain_table(rows: list[tuple], header: tuple, stream, width: int) -> None:
     the lines below its row ("as above" when the row before said it): every line fits
     ``width``."""
     columns = (0, 2, 3, 4, 5, 6, 7, 8)  # all but the experiment and the reason
-    blocks = plain_table([tuple(header[i] for i in columns)] +
+    names = {"required": "req."}  # its cells say "yes": the metric gets the room
+    blocks = plain_table([tuple(names.get(header[i], header[i]) for i in columns)] +
                          [tuple(r[i] for i in columns) for r in rows], width,
                          flexible=(1, 3))  # the metric and the expected band wrap first
     print("\n".join(blocks[0]), file=stream)
@@ -162,8 +164,13 @@ def _plain_table(rows: list[tuple], header: tuple, stream, width: int) -> None:
             said = row[-1]
 
 
+#: the narrowest terminal that gets the rich table (ten columns, the reasons beside): on a
+#: narrower one its cells would fold to a few characters a line, so it gets the plain layout
+RICH_TABLE_WIDTH = 160
+
+
 def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
-    if plain:
+    if plain or screen_width() < RICH_TABLE_WIDTH:
         _plain_table(rows, header, stream, screen_width())
         return
     from rich.console import Console
