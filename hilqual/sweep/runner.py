@@ -20,7 +20,7 @@ from typing import Callable
 
 from hilqual import __version__
 from hilqual.errors import InputError
-from hilqual import store
+from hilqual import store, timings
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
 from hilqual.rig.params import split_overrides
@@ -270,10 +270,12 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     stage = getattr(progress, "stage", None) or (lambda text: None)
     out = Path(out) if out is not None else default_out(spec)
     _check_out(out)
-    stage(f"checking the spec and calibrating the nominal rig of {spec.experiment} (cached: "
-          "a first run compiles the engine, ~15 s)")
+    timed = f"sweep-prepare:{spec.experiment}"
+    stage(f"checking the spec and calibrating the nominal rig of {spec.experiment} (cached; "
+          f"{timings.estimate(timed, 'a first run here compiles the engine and calibrates')})")
     prepared = prepare_sweep(spec, figures_path=figures_path,
                              keep_traces_in=(out / "traces") if keep_traces else None)
+    timings.record(timed, time.perf_counter() - start)
     store.check_fingerprint(out, prepared.fingerprint)
     executor = make_executor(jobs, scheduler)  # an unreachable scheduler raises here
     total = spec.total_samples
