@@ -2,6 +2,11 @@
 
 ``rig``: the thesis rig (reference_data/rigs/gatech-2005.toml), loaded once per session
 (:class:`hilqual.rig.RigParameters` is frozen: no test can change it for the next).
+``built_once``: an expensive read-only input (a run folder, a rendered report, an FMU) built
+once per test session, also when pytest-xdist runs the tests in several worker processes.
+
+The tests run in parallel by default (``-n auto`` in pyproject's addopts: one pytest-xdist
+worker per core); ``-n 0`` runs them in this process, one after the other.
 
 In CI (``CI`` set, as .ci/run runs) hypothesis is derandomized: the same examples every run,
 so a submission's CI result does not depend on luck; locally it explores new examples.
@@ -12,9 +17,11 @@ them skip, saying so; .ci/install-system-deps installs them).
 A session started in the background of a non-interactive shell (``pytest &`` in a script)
 inherits SIGINT ignored (POSIX), and Python then makes no KeyboardInterrupt of it: the Ctrl-C
 tests get the interactive disposition back, for this process and the command lines it starts.
+The command lines' text is read at 100 columns (``COLUMNS``), the width of a pipe.
 """
 
-import ctypes.util
+import ctypes
+import fcntl
 import os
 import shutil
 import signal
@@ -26,6 +33,9 @@ from hilqual.rig import load_rig
 
 if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+# the command line wraps its text to the screen (hilqual.suite.screen): the tests read it at
+# the width of a pipe, whatever the terminal (or a pytest-xdist worker) says
+os.environ["COLUMNS"] = "100"
 
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
@@ -34,11 +44,19 @@ if os.environ.get("CI"):
 
 #: Debian package -> how its presence is found
 _OPTIONAL_SYSTEM_PACKAGES = {
-    "libharfbuzz-subset0": lambda: ctypes.util.find_library("harfbuzz-subset"),
+    "libharfbuzz-subset0": lambda: _loads("libharfbuzz-subset.so.0"),
     "chromium": lambda: any(map(shutil.which, ("chromium", "chromium-browser",
                                                 "google-chrome"))),
     "poppler-utils": lambda: shutil.which("pdftotext"),
 }
+
+
+def _loads(library: str) -> bool:
+    try:
+        ctypes.CDLL(library)
+    except OSError:
+        return False
+    return True
 
 
 def pytest_report_header(config):
@@ -53,3 +71,30 @@ def pytest_report_header(config):
 @pytest.fixture(scope="session")
 def rig():
     return load_rig()
+
+
+@pytest.fixture(scope="session")
+def built_once(tmp_path_factory):
+    """``built_once(name, build) -> folder``: ``build(folder)`` run once per test session.
+
+    Under pytest-xdist the workers share the session's base folder: the first worker that
+    asks for ``name`` builds it while holding a lock, the others wait for it and get the same
+    folder.  A build that raises leaves no mark (the next request builds again).  The folder
+    is shared: tests read it and write elsewhere.
+    """
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent   # the run's base folder, shared by the workers
+
+    def once(name: str, build) -> "os.PathLike":
+        folder = root / f"built-once-{name}"
+        with open(root / f"built-once-{name}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not (folder / ".built").is_file():
+                shutil.rmtree(folder, ignore_errors=True)
+                folder.mkdir()
+                build(folder)
+                (folder / ".built").write_text("", encoding="utf-8")
+        return folder
+
+    return once

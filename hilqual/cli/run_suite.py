@@ -108,8 +108,7 @@ def _build_reports(run_dir: Path, progress, experiments: int) -> list[Path]:
                    f"{timings.estimate(f'report:{experiments}', 'not rendered here before')})")
     start = time.perf_counter()
     try:
-        paths = build_reports(run_dir, say=lambda text: progress.stage(f"  {text}")
-                              if progress.verbosity > 0 else None)
+        paths = build_reports(run_dir, stage=lambda text: progress.stage(f"report: {text}"))
     except Exception as exc:  # noqa: BLE001 - a report failure never changes the exit code
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
         return []

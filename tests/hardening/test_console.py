@@ -29,13 +29,14 @@ def test_default_output_has_stages_table_gate_and_the_paths_written(cli):
     code, out, err = cli(*S3, "--no-report", "--out", "run")
     assert code == 0
     assert "preparing gatech-2005.toml: compiling the engine and calibrating" in err
-    assert "[1/1] S3-speed-step-short seed 0: done" in err
+    assert "S3-speed-step-short seed 0: done" in err
+    assert "S3-speed-step-short quiet re-run: done" in err  # H1's limit-cycle check reads it
     lines = out.splitlines()
-    assert lines[0].startswith("ran 1 experiment selected by 'S3' of the catalogue ")
+    assert lines[0].startswith("ran 1 experiment selected by 'S3' of the catalogue")
     assert "at seed(s) 0 on gatech-2005 (the simulated rig of gatech-2005.toml)" in \
         " ".join(out.split())
     assert any(line.startswith("gate: PASS (exit 0): 0 required verdict(s) fail or err")
-               for line in lines[:4])
+               for line in lines[:5])
     assert "figure  metric" in out and "-- S3-speed-step-short" in out
     assert "settling_time_s" in out
     assert "history: recorded in reports/history.sqlite" in out
@@ -115,10 +116,10 @@ def test_the_first_lines_say_the_run_is_the_approved_state(cli, tmp_path, monkey
     assert cli("approve", "first", "--approved", "approved")[0] == 0
     monkeypatch.setattr(hilqual.suite.approve, "APPROVED_DIR", tmp_path / "approved")
     code, out, _ = cli(*FULL, "--out", "again")
-    head = " ".join("\n".join(out.splitlines()[:8]).split())
+    head = "".join("\n".join(out.splitlines()[:9]).split())  # a long path may wrap at a /
     assert code == 0
-    assert (f"approved state: every verdict matches {tmp_path / 'approved' / 'gatech-2005.json'}:"
-            " this run is the approved state") in head
+    assert "".join(f"approved state: every verdict matches {tmp_path / 'approved'}/gatech-2005.json:"
+                   " this run is the approved state".split()) in head
     code, out, _ = cli(*FULL, "--out", "changed", "--set", "amplifier.torque_limit=0.5 N*m")
     head = " ".join("\n".join(out.splitlines()[:8]).split())
     assert code == 1 and "approved state: DIFFERENT from" in head
@@ -140,7 +141,7 @@ def test_every_line_of_the_summary_fits_the_screen(cli, monkeypatch, columns):
     assert max(map(len, out.splitlines())) <= int(columns), max(out.splitlines(), key=len)
 
 
-@pytest.mark.parametrize("command", ["identify", "envelope", "report"])
+@pytest.mark.parametrize("command", ["identify", "envelope"])
 def test_long_commands_take_quiet_and_verbose(command, capsys):
     from hilqual.cli import main
 

@@ -114,7 +114,7 @@ def test_a_folder_swapped_for_a_link_mid_run_gets_nothing_through_it(cli, monkey
 
     _wrap_writer(monkeypatch, swap)
     code, out = cli("--jobs", "1")
-    assert len(calls) == 2
+    assert len(calls) >= 2  # the traces after the swap: each refused (the quiet re-runs' too)
     assert code in (0, 1), out.err  # the experiment errs; the gate counts required ones only
     if swapped == "run":  # results.json and junit.xml are not written through it either
         assert "symbolic link" in out.err and "cannot write junit.xml" in out.err, out.err

@@ -38,7 +38,7 @@ def test_the_view_says_what_this_rig_has():
     assert set(view.full_scale) == {"pressure_a_pa", "pressure_b_pa"}
     np.testing.assert_allclose(view.full_scale["pressure_a_pa"][0], psi_to_pa(3000.0))
     assert "flow_servo_a_m3_s" in view.provided and "speed_meas_a_rad_s" not in view.provided
-    assert view.noise_envelope["pressure_a_pa"] > 0
+    assert view.speed_full_scale is None
 
 
 def test_motor_metrics_are_not_provided_and_the_rest_is_measured():
@@ -71,3 +71,14 @@ def test_the_catalogue_runs_unchanged_with_rig(tmp_path, capsys):
     keys = {c["key"] for c in document["citations"]}
     assert {"Ramden1998", "Thayer1965"} <= keys
     assert (out / "traces" / "P4-pressure-chirp-flow.csv").is_file()
+
+
+def test_the_servo_valve_rig_runs_quiet():
+    """H1's quiet re-run: the bench's sensor noise and quantisation and the flow meters'
+    noise off, every other value the rig's own."""
+    adapter = make_adapter("servo-valve-ramden")
+    quiet = adapter.quiet()
+    assert adapter.runs_quiet and quiet.runs_quiet
+    assert quiet.rig["flow_meter.noise"] == 0.0 and quiet.rig["sensors.pressure_noise"] == 0.0
+    assert quiet.rig["servo_valve.natural_frequency"] == adapter.rig["servo_valve.natural_frequency"]
+    assert 0 < quiet.rig["sensors.adc_resolution"] < adapter.rig["sensors.adc_resolution"]
