@@ -55,5 +55,6 @@ def run(args: argparse.Namespace) -> int:
         return 1
     for path in paths:
         print(path)
-    say_font_note(lambda text: print(text, file=sys.stderr))
+    if not args.no_pdf:  # said after a PDF only, as a step (--quiet: not said)
+        say_font_note(progress.stage)
     return 0
