@@ -1,10 +1,10 @@
 """``hilqual analyze TRACE --input COL --output COL --kind step|chirp|oscillation``.
 
-The metrics of :mod:`hilqual.analyze` on a recorded trace (CSV or MATLAB ``.mat``): a table,
-or ``--json`` ``{"metrics": {name: {"value", "unit"}}}``.  ``--window START,END`` (seconds)
-measures only that part of the record: one step of a 500 → 300 → 500 psi record.  Exit 0
-when a metric has a value, 1 when every metric is NaN (each with its reason: nothing was
-measured), 2 for an input error.
+The metrics of :mod:`hilqual.analyze` on a recorded trace (Parquet, CSV or MATLAB ``.mat``): a
+table, or ``--json`` ``{"metrics": {name: {"value", "unit"}}}``.  ``--window START,END``
+(seconds) measures only that part of the record: one step of a 500 → 300 → 500 psi record.
+Exit 0 when a metric has a value, 1 when every metric is NaN (each with its reason: nothing
+was measured), 2 for an input error.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from hilqual.columns import TIME_COLUMN
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``analyze`` options to ``parser``."""
-    parser.add_argument("trace", help="trace file (.csv or .mat)")
+    parser.add_argument("trace", help="trace file (.parquet, .csv or .mat)")
     parser.add_argument("--input", required=True, metavar="COL", help="input (command) column")
     parser.add_argument("--output", required=True, metavar="COL", help="output (response) column")
     parser.add_argument("--kind", required=True, metavar="step|chirp|oscillation",

@@ -26,7 +26,7 @@ QUIET_VALUES = {
     "sensors.pressure_noise": "0", "sensors.line_24hz": "0", "sensors.line_75hz": "0",
     "sensors.drift_noise": "0", "sensors.adc_resolution": "1e-6 Pa",
     "sensors.temperature_resolution": "1e-9 K", "amplifier.speed_resolution": "1e-9 rad/s",
-    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_ripple": "0",
+    "gear_motor.displacement_ripple": "0", "gear_motor.once_per_rev_leakage": "0",
     "gear_motor.leakage_ripple": "0",
 }
 
@@ -71,6 +71,17 @@ def simulate(rig: RigParameters | CalibratedRig, scenario: Scenario, seed: int =
     pandas.DataFrame
         Columns of :data:`hilqual.rig.engine.TRACE_COLUMNS` (SI, unit suffixes), then the
         environment's signals prefixed ``env_``.
+
+    Examples
+    --------
+    Half a second of port A held at 0.1 normalized speed (31.4 rad/s) on the thesis rig:
+
+    >>> from hilqual.rig import PortSetup, Scenario, load_rig, simulate
+    >>> trace = simulate(load_rig(), Scenario(0.5, port_a=PortSetup("speed", 31.4)), seed=0)
+    >>> len(trace), trace.columns[0]
+    (500, 'time_s')
+    >>> bool(abs(trace["speed_meas_a_rad_s"].iloc[-100:].mean() - 31.4) < 1.0)
+    True
     """
     if isinstance(rig, CalibratedRig):
         rig, tables = rig.rig, rig.tables if tables is None else tables

@@ -1,5 +1,6 @@
 """Input checks of a run made before anything runs or is written (exit 2, nothing written).
 
+- the rigs: every rig the tasks run on loads (a sweep point's ``rig.`` values too);
 - ``--set`` keys: a key under a rig section (``hose.length``) that the rig does not have is
   the rig's problem, named with the rig file, a "did you mean" and the keys of that section;
   a key that is neither an experiment value nor a rig parameter says both where to look.
@@ -21,8 +22,8 @@ from typing import Any, Mapping
 from hilqual.errors import InputError, RigFileError
 from hilqual.limits import MAX_SEEDS, check_count, check_seed
 
-__all__ = ["check_rig_keys", "check_experiment_keys", "check_out_folder", "check_history",
-           "read_baseline", "parse_seeds", "RUN_SUBFOLDERS", "DEFAULT_SEEDS"]
+__all__ = ["check_rig_keys", "check_experiment_keys", "check_rigs", "check_out_folder",
+           "check_history", "read_baseline", "parse_seeds", "RUN_SUBFOLDERS", "DEFAULT_SEEDS"]
 
 #: Folders a run creates inside its run folder.
 RUN_SUBFOLDERS = ("traces",)
@@ -126,6 +127,33 @@ def check_experiment_keys(experiment_overrides: Mapping[str, Any], rig_file: str
                              f"{_guess(key, everything) or _guess(top, known)}experiment keys: "
                              f"{', '.join(known)} (experiments/README.md); rig keys: "
                              f"section.name as in {rig_file}", file=str(experiment_file), key=key)
+
+
+def check_rigs(adapter, tasks) -> None:
+    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too), and
+    every experiment's environment is built on it: a negative mass, area or inertia is an
+    input error now, not an error verdict of its task (once per experiment, overrides and
+    rig: the seeds of a task share it).
+
+    Raises
+    ------
+    RigFileError, InputError
+    """
+    from hilqual.catalogue.loader import load_experiment
+    from hilqual.catalogue.scenario import environment_on_rig
+    from hilqual.rig import load_rig
+
+    rigs, built = {}, set()
+    for task in tasks:
+        key = (task.rig_path, tuple(sorted(task.rig_overrides.items())))
+        if key not in rigs:
+            rigs[key] = (load_rig(task.rig_path, task.rig_overrides or None)
+                         if adapter.kind == "twin" else adapter.parameters)
+        once = (key, task.source, repr(sorted(task.experiment_overrides.items())))
+        if once not in built:
+            built.add(once)
+            environment_on_rig(load_experiment(task.source, overrides=task.experiment_overrides),
+                               rigs[key])
 
 
 def check_out_folder(run_dir: Path, key: str = "--out") -> None:

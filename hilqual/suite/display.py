@@ -31,7 +31,8 @@ from hilqual.suite.screen import plain_table, screen_width, wrap
 from hilqual.suite.verdicts import HEALTH_FIGURE, Outcome
 
 __all__ = ["Progress", "summary_rows", "print_summary", "fidelity_lines", "baseline_line",
-           "history_line", "headline", "approved_line", "QUIET", "NORMAL", "VERBOSE"]
+           "history_line", "trace_lines", "headline", "approved_line", "QUIET", "NORMAL",
+           "VERBOSE"]
 
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
@@ -187,6 +188,23 @@ def _table(rows: list[tuple], header: tuple, plain: bool, stream) -> None:
     Console(file=stream).print(table)
 
 
+def trace_lines(document: dict) -> list[str]:
+    """One line per signal that left its tube, then what was compared (hilqual.baselines)."""
+    gate = document.get("gate", {})
+    lines = [f"REGRESSED TRACE {r['experiment']} {r['trace']} {r['signal']}: {r['reason']}"
+             for r in gate.get("trace_regressions") or []]
+    done = gate.get("trace_baseline") or {}
+    if not done.get("folder"):
+        return [*lines, "trace baselines: not compared (--no-trace-baseline, or hilqual run)"]
+    if not done.get("compared"):
+        return [*lines, f"trace baselines: none compared, {done.get('not_compared', 0)} signals "
+                        f"without an approved trace of this seed and experiment file in "
+                        f"{done['folder']} (hilqual approve RUN_DIR keeps them)"]
+    return [*lines, f"trace baselines: {done['compared']} signals compared with "
+                    f"{done['folder']}, {done['left_tube']} out of their tubes, "
+                    f"{done.get('not_compared', 0)} not compared"]
+
+
 def history_line(document: dict) -> str | None:
     """Where the run was recorded, or why it was not (None: not a recording command)."""
     history = document.get("gate", {}).get("history") or {}
@@ -251,6 +269,7 @@ def headline(document: dict, exit_code: int, failures: Sequence[dict],
     """The summary's first lines: what was run on which rig, the gate, the approved state."""
     rig = document.get("rig", {})
     seeds = ", ".join(map(str, document.get("seeds", ())))
+    left = len(document.get("gate", {}).get("trace_regressions") or [])
     counts: dict[str, set] = {}
     for f in failures:
         counts.setdefault(f["figure"], set()).add(f["experiment"])
@@ -262,7 +281,8 @@ def headline(document: dict, exit_code: int, failures: Sequence[dict],
              f"{len(failures)} required verdict(s) fail or err"
              + (f": {', '.join(figures)}" if figures else "")
              + f"; {len(regressions)} regression(s)"
-             + ("; the reasons are at the end" if failures or regressions else "")]
+             + (f"; {left} trace(s) out of their tubes" if left else "")
+             + ("; the reasons are at the end" if failures or regressions or left else "")]
     state = approved_line(approved, run_dir)
     return lines + ([state] if state else [])
 
@@ -308,10 +328,15 @@ def print_summary(outcomes: Sequence[Outcome], figures: FigureTable, *, plain: b
             say("figures without an experiment in this run: " + "; ".join(missing))
         say(baseline_line(baseline))
     _misses(regressions, failures, say)
+    traces = trace_lines(document)
+    for line in traces if verbosity > QUIET else traces[:-1]:
+        say(line)
     recorded = history_line(document)
     if recorded and (verbosity > QUIET or "NOT RECORDED" in recorded):
         say(recorded)
     gate = "PASS" if exit_code == 0 else "FAIL"
     not_recorded = ", the run was not recorded" if "NOT RECORDED" in (recorded or "") else ""
+    left = len(document.get("gate", {}).get("trace_regressions") or [])
     say(f"gate: {gate} (exit {exit_code}): {len(failures)} required verdicts counted, "
-        f"{len(regressions)} regressions{not_recorded}; results in {run_dir}")
+        f"{len(regressions)} regressions, {left} traces out of their tubes{not_recorded}; "
+        f"results in {run_dir}")

@@ -51,13 +51,14 @@ from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
 from hilqual import store, timings
 from hilqual.adapters import make_adapter
+from hilqual.baselines.document import gate_traces
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.checks import DEFAULT_SEEDS, parse_seeds
 from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
-from hilqual.paths import DEFAULT_CATALOGUE
+from hilqual.paths import APPROVED_DIR, DEFAULT_CATALOGUE
 
 __all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
            "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
@@ -84,6 +85,8 @@ class SessionOptions:
     record: bool = True
     history_wait: float = store.DEFAULT_WAIT_S   # seconds a locked history is waited for
     linear: bool = False             # each experiment's linear analysis (--linear)
+    trace_format: str = "parquet"    # the run's trace files: parquet | csv (--trace-format)
+    trace_baseline: Path | None = APPROVED_DIR   # approved traces' folder (None: not compared)
 
 
 class RunNotWritten(HilqualError):
@@ -215,27 +218,6 @@ def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
     return rig_overrides, exp_overrides
 
 
-def _check_rigs(adapter, tasks) -> None:
-    """Every rig the tasks run on loads (the twin's: a sweep point's ``rig.`` values too),
-    and every experiment's environment is built on it: a negative mass, area or inertia is an
-    input error now, not an error verdict of its task."""
-    from hilqual.catalogue.loader import load_experiment
-    from hilqual.catalogue.scenario import environment_on_rig
-    from hilqual.rig import load_rig
-
-    rigs, built = {}, set()
-    for task in tasks:
-        key = (task.rig_path, tuple(sorted(task.rig_overrides.items())))
-        if key not in rigs:
-            rigs[key] = (load_rig(task.rig_path, task.rig_overrides or None)
-                         if adapter.kind == "twin" else adapter.parameters)
-        once = (key, task.source, repr(sorted(task.experiment_overrides.items())))
-        if once not in built:  # the seeds of a task share its environment
-            built.add(once)
-            environment_on_rig(load_experiment(task.source, overrides=task.experiment_overrides),
-                               rigs[key])
-
-
 def _check_outputs(options: SessionOptions, run_dir: Path) -> None:
     """The run folder and the history can be written (nothing is written here)."""
     checks.check_out_folder(run_dir)
@@ -260,8 +242,9 @@ def _plan(options: SessionOptions) -> _Plan:
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
                        experiment_overrides=exp_overrides, seeds=seeds,
                        traces_dir=run_dir.resolve() / "traces", figures=figures,
-                       quiet=adapter.runs_quiet)
-    _check_rigs(adapter, tasks)
+                       quiet=adapter.runs_quiet, trace_format=options.trace_format,
+                       run_id=run_id)
+    checks.check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
     baseline, baseline_values = _baseline(options, rig_file_sha, catalogue_sha, seeds)
@@ -376,8 +359,10 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
         citations=describe.registered_citations(task_results))
     describe.add_references(document, plan.run_dir)
     linear_tasks.add_linear(document, linear)
-    return SessionResult(exit_code, plan.run_dir, document, outcomes, regressions, counted,
-                         plan.baseline, plan.resolved_dir)
+    # the traces against the approved ones: one that left its tube fails the gate
+    gate_traces(document, plan.run_dir, plan.experiments, options.trace_baseline)
+    return SessionResult(document["gate"]["exit_code"], plan.run_dir, document, outcomes,
+                         regressions, counted, plan.baseline, plan.resolved_dir)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
@@ -425,6 +410,15 @@ def run_session(options: SessionOptions,
     InputError  before anything runs or is written (exit 2)
     RunNotWritten  results.json or junit.xml could not be written (exit 1)
     KeyboardInterrupt  SIGINT/SIGTERM; during the final writes only after the last of them
+
+    Examples
+    --------
+    One experiment at one seed, into the folder ``run`` (no history, no report):
+
+    >>> result = run_session(SessionOptions(ids=("S3-speed-step",), seeds=(0,), out="run",
+    ...                                     history=None))
+    >>> result.exit_code, sorted(p.name for p in result.run_dir.iterdir())[:2]
+    (0, ['junit.xml', 'results.json'])
     """
     with terminate_as_interrupt():
         plan = _plan(options)

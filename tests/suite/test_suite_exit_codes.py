@@ -1,10 +1,12 @@
-"""End to end: ``hilqual run-suite`` exit codes 0/1 (DESIGN §9), results.json, junit.xml, history."""
+"""End to end: ``hilqual run-suite`` exit codes 0/1, results.json, junit.xml, history."""
 
 import json
 import sqlite3
 import xml.etree.ElementTree as ET
 
 from suite_helpers import DATA
+
+from hilqual.tracefile import trace_file_columns
 
 
 def test_exit_0_when_every_required_verdict_passes(run_cli, tmp_path):
@@ -28,7 +30,7 @@ def test_exit_0_when_every_required_verdict_passes(run_cli, tmp_path):
                               "reason", "provenance", "seeds", "passed_seeds"}
     assert [s["seed"] for s in criterion["seeds"]] == [0, 1, 2]
     assert exp["health"]["verdict"] == "pass"
-    assert (out / exp["trace"]).read_text().startswith("time_s,")
+    assert trace_file_columns(out / exp["trace"])[0] == "time_s"
     suites = ET.parse(out / "junit.xml").getroot()
     n_criteria = sum(len(e["criteria"]) for e in document["experiments"])
     assert len(suites.findall(".//testcase")) == n_criteria + len(document["experiments"])  # + H1
