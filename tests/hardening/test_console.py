@@ -46,9 +46,9 @@ def test_default_output_has_stages_table_gate_and_the_paths_written(cli):
 def test_quiet_prints_the_gate_and_the_paths_only(cli):
     code, out, err = cli(*S3, "--no-report", "--out", "run", "-q")
     assert code == 0 and err == ""
-    assert out.splitlines() == [
-        "gate: PASS (exit 0): 0 required verdicts counted, 0 regressions; results in run",
-        "written: run/results.json, run/junit.xml"]
+    assert out.splitlines() == [  # at 100 columns (tests/conftest.py)
+        "gate: PASS (exit 0): 0 required verdicts counted, 0 regressions, 0 traces out of their "
+        "tubes;", "    results in run", "written: run/results.json, run/junit.xml"]
 
 
 def test_quiet_still_prints_every_miss_with_its_reason(cli, tmp_path):

@@ -105,14 +105,18 @@ def _trace_outside(document: dict) -> None:
     document["experiments"][0]["trace"] = "../outside.csv"
 
 
+def _trace(folder: Path) -> Path:
+    return next(p for p in sorted(folder.iterdir()) if p.suffix in (".parquet", ".csv"))
+
+
 def _trace_to_a_system_file(folder: Path) -> None:
-    trace = next((folder / "traces").glob("*.csv"))
+    trace = _trace(folder / "traces")
     trace.unlink()
     trace.symlink_to("/etc/passwd")
 
 
 def _outside_file(tmp: Path) -> Path:
-    shutil.copy(next((FINISHED["run"] / "traces").glob("*.csv")), tmp / "outside.csv")
+    shutil.copy(_trace(FINISHED["run"] / "traces"), tmp / "outside.csv")
     return tmp
 
 

@@ -52,9 +52,9 @@ def _wrap_writer(monkeypatch, action) -> None:
     real = runner.write_trace
     parent = os.getpid()
 
-    def writer(trace, path, **kwargs):
+    def writer(trace, path, *args, **kwargs):
         action(path, os.getpid() != parent)
-        return real(trace, path, **kwargs)
+        return real(trace, path, *args, **kwargs)
 
     monkeypatch.setattr(runner, "write_trace", writer)
 

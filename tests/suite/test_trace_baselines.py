@@ -68,7 +68,7 @@ def test_the_same_run_again_is_identical_and_passes(approved):
     again = _run(approved, "again")
     assert again.returncode == 0, again.stdout + again.stderr
     assert re.search(r"trace baselines: 8 signals compared with .*, 0 out of their tubes",
-                     again.stdout)
+                     " ".join(again.stdout.split()))  # the summary's lines wrap at 100 columns
     check = hilqual("approve", approved / "again", "--check", "--approved",
                     approved / "approved", cwd=approved)
     assert check.returncode == 0 and "MATCH" in check.stdout, check.stdout + check.stderr
@@ -77,10 +77,10 @@ def test_the_same_run_again_is_identical_and_passes(approved):
 def test_a_model_change_that_moves_a_trace_fails_the_gate_naming_signal_and_time(approved):
     moved = _run(approved, "moved", *MOVE)
     assert moved.returncode == 1, moved.stdout + moved.stderr
+    said = " ".join(moved.stdout.split())  # the summary's lines wrap at 100 columns
     assert ("REGRESSED TRACE S3-speed-step-short S3-speed-step-short speed_meas_a_rad_s: "
-            "leaves its tube at t = 1.0") in moved.stdout
-    assert "0 required verdicts counted, 0 regressions, 2 traces out of their tubes" \
-        in moved.stdout
+            "leaves its tube at t = 1.0") in said
+    assert "0 required verdicts counted, 0 regressions, 2 traces out of their tubes" in said
     document = json.loads((approved / "moved" / "results.json").read_text())
     left = document["gate"]["trace_regressions"]
     assert {(r["experiment"], r["signal"]) for r in left} == {
