@@ -101,7 +101,8 @@ def _run_rows(document: dict, finished_at: str, exit_code: int):
     run = (document["run_id"], document["started_at"], finished_at,
            document["hilqual_version"], rig["name"], rig["sha256"], rig["file_sha256"],
            catalogue["sha256"], json.dumps(document["seeds"]),
-           int(bool(catalogue["partial"])), json.dumps(rig["overrides"], sort_keys=True),
+           int(bool(catalogue["partial"])),  # any --set, rig or experiment key: no baseline
+           json.dumps({**rig["overrides"], **catalogue.get("overrides", {})}, sort_keys=True),
            document["gate"]["verdict"], exit_code)
     verdicts = [(document["run_id"], exp["id"], c["figure"], c["metric"], c["kind"],
                  c["verdict"], json.dumps(c["measured"]), c["reason"], c["provenance"],
@@ -160,6 +161,11 @@ def _query(path: str | Path, read, timeout_s: float = DEFAULT_WAIT_S):
 
     try:
         return wait.run(_attempt)
+    except sqlite3.DatabaseError as exc:  # a damaged file (a lock is waited for by wait.run)
+        if is_locked(exc):
+            raise
+        raise InputError(f"cannot read the history: {exc} (move the damaged file aside, or "
+                         "give --history another)", file=str(path), key="--history") from None
     finally:
         connection.close()
 
@@ -208,7 +214,9 @@ def baseline_from_history(path: str | Path, *, rig_file_sha256: str, catalogue_s
 
 def baseline_from_results(path: str | Path) -> tuple[dict, dict[tuple, float]]:
     """The baseline in a results.json file (``--baseline PATH``), schema 2."""
-    document = json.loads(Path(path).read_text(encoding="utf-8"))
+    from hilqual.fileio import read_json
+
+    document = read_json(path)
     if document.get("schema") != 2:
         raise ValueError(f"results.json of schema {document.get('schema')}, expected 2")
     rows = []

@@ -72,12 +72,13 @@ def column_units(columns: Iterable[str]) -> dict[str, str]:
 
 def write_trace_file(trace: pd.DataFrame, path: str | Path, *,
                      identity: Mapping | None = None, float32: Iterable[str] = (),
-                     level: int = RUN_LEVEL) -> Path:
+                     level: int = RUN_LEVEL, no_links: bool = False) -> Path:
     """Write ``trace`` (numeric columns, ``time_s`` first) to ``path``: Parquet or CSV by the
     path's suffix (see the module docstring).
 
     ``identity`` (JSON-safe values) and ``float32`` (column names) apply to Parquet only;
-    ``level`` is the zstd level.  Raises ValueError for another suffix.
+    ``level`` is the zstd level; ``no_links``: as :func:`hilqual.fileio.atomic_file`.
+    Raises ValueError for another suffix.
     """
     path = Path(path)
     suffix = path.suffix.lower()
@@ -89,7 +90,7 @@ def write_trace_file(trace: pd.DataFrame, path: str | Path, *,
         data = _parquet_bytes(trace, dict(identity or {}), set(float32), level)
     else:
         raise ValueError(f"a trace file is .parquet or .csv, not {path.name!r}")
-    with atomic_file(path, "wb") as handle:
+    with atomic_file(path, "wb", no_links=no_links) as handle:
         handle.write(data)
     return path
 

@@ -81,14 +81,17 @@ def _unknown_command(word: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``hilqual`` console script; returns the exit code."""
+    from hilqual.cli.options import check_path_lengths
     from hilqual.errors import HilqualError, InputError
 
     argv = list(sys.argv[1:] if argv is None else argv)
     command = _chosen(argv)
     if command is not None and command not in COMMANDS:
         return _unknown_command(command)
-    args = build_parser(command).parse_args(argv)
+    parser = build_parser(command)
+    args = parser.parse_args(argv)
     try:
+        check_path_lengths(parser, args)
         return int(args._module.run(args))
     except InputError as exc:
         print(f"hilqual: error: {exc}", file=sys.stderr)

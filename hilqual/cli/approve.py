@@ -29,20 +29,11 @@ def add_arguments(parser) -> None:
                         help="history in which to mark the run approved")
 
 
-def _check(document: dict, path: Path, args, folder: Path) -> int:
+def _check(document: dict, args, folder: Path) -> int:
     from hilqual.baselines.document import regression_line, trace_regressions
-    from hilqual.errors import InputError
-    from hilqual.suite.approve import check_approved
+    from hilqual.suite.approve import compare_with_approved
 
-    if not path.is_file():
-        raise InputError("no approved verdicts for this rig: approve a full run first "
-                         "(hilqual approve RUN_DIR)", file=str(path))
-    try:
-        approved = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"cannot read the approved verdicts: {exc}", file=str(path)) from None
-    figures = document["catalogue"].get("figures")
-    problems = check_approved(document, approved, Path(figures) if figures else None)
+    path, approved, problems = compare_with_approved(document, args.approved)
     _, left = trace_regressions(document, args.run_dir, folder)
     problems += [f"trace left its tube: {r['experiment']} {regression_line(r)}" for r in left]
     for problem in problems:
@@ -84,7 +75,7 @@ def run(args) -> int:
     path = approved_path(document["rig"]["name"], args.approved)
     folder = approved_traces_dir(document["rig"]["name"], args.approved)
     if args.check:
-        return _check(document, path, args, folder)
+        return _check(document, args, folder)
     approved_document(document)  # a partial or --set run is refused before anything is written
     for line in _accepting(document, args.run_dir, folder):
         print(line)

@@ -15,6 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from hilqual.cli.options import say_font_note
+
 
 __all__ = ["add_arguments", "run"]
 
@@ -53,4 +55,6 @@ def run(args: argparse.Namespace) -> int:
         return 1
     for path in paths:
         print(path)
+    if not args.no_pdf:  # said after a PDF only, as a step (--quiet: not said)
+        say_font_note(progress.stage)
     return 0

@@ -36,7 +36,7 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
-from hilqual.fileio import write_atomic
+from hilqual.fileio import remove_leftovers, write_atomic
 from hilqual.metrics.health import HealthMetrics, with_quiet
 from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
@@ -204,7 +204,7 @@ def plan_tasks(experiments, *, rig_path: str | None, rig_overrides: Mapping[str,
     own.  Raises CatalogueError (through :func:`load_experiment`) when an override or sweep
     point makes an experiment invalid, before anything runs.
     """
-    tasks = []
+    tasks, traces_dir = [], traces_dir and Path(traces_dir).resolve()  # written via no link
     for experiment in experiments:
         points = sweep_points(experiment)
         for k, point in enumerate(points):
@@ -247,7 +247,7 @@ def _frequency_response_file(trace_path: str, spec, measurement: Measurement) ->
         "bandwidth_90deg_hz": _finite(getattr(result, "bandwidth_90deg_hz", None)),
         "bandwidth_3db_hz": _finite(getattr(result, "bandwidth_3db_hz", None)),
     }
-    write_atomic(path, json.dumps(document))
+    write_atomic(path, json.dumps(document), no_links=True)
     return {"metric": spec.name, "input": spec.input, "output": spec.output, "file": str(path)}
 
 
@@ -332,8 +332,7 @@ def _run_record(task: Task, experiment, adapter, environment, result: TaskResult
                          quiet="apart" if result.quiet_apart else "run")
     result.metrics, result.health = run.metrics, run.health
     if task.trace_path is not None:
-        Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-        write_trace(run.trace, task.trace_path, trace_identity(task))
+        write_trace(run.trace, task.trace_path, trace_identity(task), no_links=True)
         result.trace = task.trace_path
         for spec in experiment.metrics:
             written = _frequency_response_file(task.trace_path, spec, run.metrics[spec.name])
@@ -350,8 +349,7 @@ def _run_quiet(task: Task, experiment, adapter, environment, result: TaskResult)
         return
     result.health = run.health
     if task.trace_path is not None and run.trace is not None:
-        Path(task.trace_path).parent.mkdir(parents=True, exist_ok=True)
-        write_trace(run.trace, task.trace_path, trace_identity(task))
+        write_trace(run.trace, task.trace_path, trace_identity(task), no_links=True)
         result.trace = task.trace_path
 
 
@@ -419,6 +417,7 @@ def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None =
         raise
     finally:
         forget_run(fingerprint)  # what --jobs 1 loaded in this process
+        remove_leftovers(getattr(t, "trace_path", None) for t in tasks)  # of killed workers
     executor.close()
     return results  # type: ignore[return-value]
 

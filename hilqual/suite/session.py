@@ -49,11 +49,12 @@ from hilqual.errors import HilqualError, InputError
 from hilqual.interrupts import deferred_signals, terminate_as_interrupt
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
-from hilqual import store
+from hilqual import store, timings
 from hilqual.adapters import make_adapter
 from hilqual.baselines.document import gate_traces
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
+from hilqual.suite.checks import DEFAULT_SEEDS, parse_seeds
 from hilqual.suite.describe import fitted_by_experiment
 from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
@@ -63,8 +64,6 @@ __all__ = ["SessionOptions", "SessionResult", "RunNotWritten", "run_session",
            "DEFAULT_CATALOGUE", "DEFAULT_SEEDS", "parse_set_pairs", "parse_seeds",
            "catalogue_sha256", "fitted_by_experiment", "run_seeds"]
 
-#: The seeds of a run unless ``--seeds`` says otherwise.
-DEFAULT_SEEDS = (0, 1, 2)
 EXIT_OK, EXIT_FAIL = 0, 1
 
 
@@ -103,6 +102,9 @@ class SessionResult:
     regressions: list[dict]
     failures: list
     baseline: dict | None = None
+    #: the run folder resolved when the run was planned: the final writes reach it through
+    #: no symbolic link (one swapped in meanwhile is refused: RunNotWritten)
+    resolved_dir: Path | None = None
 
 
 def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
@@ -118,36 +120,6 @@ def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
         except ValueError:  # pragma: no cover
             out[key.strip()] = value
     return out
-
-
-def parse_seeds(text: str | None, seed: int | None = None) -> tuple[int, ...]:
-    """``--seeds``: a count (``3`` → 0, 1, 2) or a list (``0,5,7``); ``--seed N`` → (N,).
-
-    Seeds are non-negative integers without repeats.
-    """
-    if seed is not None and text is not None:
-        raise InputError("give --seed or --seeds, not both", key="--seeds")
-    if seed is not None:
-        values = (seed,)
-    elif text is None:
-        return DEFAULT_SEEDS
-    else:
-        parts = [p.strip() for p in str(text).split(",") if p.strip()]
-        try:
-            numbers = [int(p) for p in parts]
-        except ValueError:
-            raise InputError(f"--seeds takes a count or a comma list of integers, got {text!r}",
-                             key="--seeds") from None
-        if len(numbers) == 1 and "," not in str(text):
-            if numbers[0] < 1:
-                raise InputError(f"--seeds count must be at least 1, got {numbers[0]}",
-                                 key="--seeds")
-            return tuple(range(numbers[0]))
-        values = tuple(numbers)
-    if not values or any(v < 0 for v in values) or len(set(values)) != len(values):
-        raise InputError(f"seeds must be distinct non-negative integers, got {list(values)}",
-                         key="--seeds")
-    return values
 
 
 def catalogue_sha256(experiments, figures_file: Path) -> str:
@@ -233,6 +205,7 @@ class _Plan:
     rig_file_sha: str
     baseline: dict | None
     baseline_values: dict
+    resolved_dir: Path    # run_dir with every link resolved when planned (SessionResult)
 
 
 def _check_overrides(options: SessionOptions, experiments, rig_spec: str):
@@ -267,9 +240,10 @@ def _plan(options: SessionOptions) -> _Plan:
     run_id = _run_id()
     run_dir = _run_dir(options, run_id)
     tasks = plan_tasks(experiments, rig_path=options.rig, rig_overrides=rig_overrides,
-                       experiment_overrides=exp_overrides, seeds=seeds, traces_dir=run_dir / "traces",
-                       figures=figures, quiet=adapter.runs_quiet,
-                       trace_format=options.trace_format, run_id=run_id)
+                       experiment_overrides=exp_overrides, seeds=seeds,
+                       traces_dir=run_dir.resolve() / "traces", figures=figures,
+                       quiet=adapter.runs_quiet, trace_format=options.trace_format,
+                       run_id=run_id)
     checks.check_rigs(adapter, tasks)
     rig_file_sha = describe.rig_file_sha256(adapter)
     catalogue_sha = catalogue_sha256(catalogue.experiments, figures_file)
@@ -278,9 +252,10 @@ def _plan(options: SessionOptions) -> _Plan:
     info = {"directory": str(catalogue.directory), "sha256": catalogue_sha,
             "figures": str(figures_file), "partial": len(experiments) != len(catalogue),
             "selection": options.pattern or (" ".join(options.ids) if options.ids else None),
-            "experiments": [e.id for e in experiments]}
+            "experiments": [e.id for e in experiments], "overrides": exp_overrides}
     return _Plan(options, figures, figures_file, experiments, info, adapter, rig_overrides,
-                 seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values)
+                 seeds, run_id, run_dir, tasks, rig_file_sha, baseline, baseline_values,
+                 run_dir.resolve())
 
 
 def _stage(progress, text: str) -> None:
@@ -294,6 +269,18 @@ def _rig_label(path: str, overrides: tuple) -> str:
     return Path(path).name + (f" with {changed}" if changed else "")
 
 
+def _preparation_estimate(label: str) -> tuple[str, str]:
+    """(the timing to record, what to say before): the first preparation of this source and
+    rig here compiles and calibrates; later ones read the cache (hilqual.timings)."""
+    from hilqual._jit_cache import source_hash
+
+    first = f"prepare:{source_hash()}:{label}"
+    if timings.last_seconds(first) is None:
+        return first, "not prepared here before: compiled and calibrated once, then cached"
+    return f"{first}:cached", "cached; " + timings.estimate(
+        f"{first}:cached", unknown=f"the first time here took {timings.last_seconds(first):.0f} s")
+
+
 def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
     """Prepare each rig once (:meth:`hilqual.adapters.RigAdapter.prepare`: the twin's
     calibration); {(rig path, overrides): error} of those whose preparation raised (type and
@@ -304,8 +291,8 @@ def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
     for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
                                    for t in plan.tasks}):
         label = _rig_label(path, overrides)
-        _stage(progress, f"preparing {label}: {plan.adapter.preparing} (cached: a first run "
-                         "takes ~15 s, later ones ~1 s)")
+        timed, hint = _preparation_estimate(label)
+        _stage(progress, f"preparing {label}: {plan.adapter.preparing} ({hint})")
         start = time.perf_counter()
         try:
             prepare_rig(path, dict(overrides))
@@ -314,6 +301,7 @@ def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
                                          f"{type(exc).__name__}: {exc}")
             _stage(progress, failed[(path, overrides)])
             continue
+        timings.record(timed, time.perf_counter() - start)
         _stage(progress, f"{label} ready ({time.perf_counter() - start:.1f} s)")
     return failed
 
@@ -374,7 +362,7 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
     # the traces against the approved ones: one that left its tube fails the gate
     gate_traces(document, plan.run_dir, plan.experiments, options.trace_baseline)
     return SessionResult(document["gate"]["exit_code"], plan.run_dir, document, outcomes,
-                         regressions, counted, plan.baseline)
+                         regressions, counted, plan.baseline, plan.resolved_dir)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
@@ -402,8 +390,9 @@ def _record(result: SessionResult, options: SessionOptions) -> None:
 def _write(result: SessionResult) -> None:
     """Steps 2 and 3: junit.xml, then results.json (its presence = a complete run folder)."""
     try:
-        results_io.write_junit(result.document, result.run_dir)
-        results_io.write_results(result.document, result.run_dir)
+        into, no_links = result.resolved_dir or result.run_dir, result.resolved_dir is not None
+        results_io.write_junit(result.document, into, no_links=no_links)
+        results_io.write_results(result.document, into, no_links=no_links)
     except OSError as exc:
         history = result.document["gate"]["history"]
         where = (f"the history {history['file']} holds the run {result.document['run_id']}"

@@ -10,14 +10,17 @@ from typing import Any, Mapping
 __all__ = ["write_trace", "trace_identity"]
 
 
-def write_trace(trace, path: str | Path, identity: Mapping[str, Any] | None = None) -> None:
+def write_trace(trace, path: str | Path, identity: Mapping[str, Any] | None = None, *,
+                no_links: bool = False) -> None:
     """Write a run's trace: Parquet or CSV by the path's suffix (:mod:`hilqual.tracefile`:
     ``time_s`` first; Parquet exact with each column's unit and ``identity`` -- the run,
     experiment, point and seed -- in its metadata, CSV at 7 significant digits), through
-    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none."""
+    :func:`hilqual.fileio.atomic_file`: a kill or a full disk leaves the old file or none
+    (``no_links``: ``path`` was resolved when the run was planned, and no folder on the way
+    to it may have become a symbolic link since)."""
     from hilqual.tracefile import write_trace_file
 
-    write_trace_file(trace, path, identity=identity)
+    write_trace_file(trace, path, identity=identity, no_links=no_links)
 
 
 def trace_identity(task) -> dict[str, Any]:

@@ -12,27 +12,14 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.io
 
-from hilqual.paths import RIGS_DIR
+from hardening_data import RIG, S3, SWEEP
 
-OK = Path(__file__).resolve().parents[1] / "suite" / "data" / "ok"
-S3 = (OK / "S3-speed-step-short.toml").read_text()
-RIG = (RIGS_DIR / "gatech-2005.toml").read_text()
-SWEEP = textwrap.dedent('''
-    experiment = "S3-speed-step"
-    samples = 4
-    [parameters]
-    "rig.hose.bulk_modulus" = { dist = "uniform", low = 0.4e9, high = 1.4e9, unit = "Pa" }
-    [[criteria]]
-    metric = "settling_time_s"
-    band = { at_most = 0.05 }
-''')
 
 
 def _catalogue(tmp: Path, text: str = S3, name: str = "bad.toml") -> Path:
@@ -264,46 +251,9 @@ def _mat(tmp: Path, content: dict) -> Path:
     return tmp / "t.mat"
 
 
-def _tree(folder: Path) -> dict[str, int]:
-    return {str(p.relative_to(folder)): (p.lstat().st_size if not p.is_dir() else -1)
-            for p in folder.rglob("*")}
-
-
-@pytest.fixture
-def no_simulation(monkeypatch):
-    """Reaching a calibration, a task or an executor fails the test: the error must be found
-    before any of them."""
-    def forbidden(*args, **kwargs):
-        raise AssertionError("simulation reached: the input error was not found first")
-
-    import hilqual.executors
-    import hilqual.rig
-    import hilqual.suite.session
-
-    monkeypatch.setattr(hilqual.suite.session, "prepare_rig", forbidden)
-    monkeypatch.setattr(hilqual.suite.session, "run_tasks", forbidden)
-    monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
-    monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)
-
-
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_bad_input_exits_2_names_file_and_key_and_writes_nothing(case, tmp_path, monkeypatch,
-                                                                 capsys, no_simulation):
-    from hilqual.cli import main
-
-    work = tmp_path / "work"
-    work.mkdir()
-    monkeypatch.chdir(work)
-    monkeypatch.setenv("CI", "1")
-    argv, named = CASES[case](work)
-    before = _tree(work)
-    code = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert code == 2, err
-    for text in named:
-        assert text in err, (text, err)
-    assert "Traceback" not in err
-    assert _tree(work) == before, "something was written"
+def test_bad_input_exits_2_names_file_and_key_and_writes_nothing(case, refused):
+    refused(CASES[case])
 
 
 def test_the_table_holds_at_least_40_cases():
