@@ -27,6 +27,7 @@ The registry is private to hilqual: pint's application registry is not touched.
 
 from __future__ import annotations
 
+import functools
 import math
 import pickle
 import re
@@ -191,8 +192,22 @@ def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None
 
     The value is in SI base units when ``dimension_or_unit`` is a dimension
     (``"[pressure]"`` → Pa), otherwise in that unit (``"degC"`` → °C, ``"rad/s"``).
-    A bare number is accepted only for a dimensionless target.
+    A bare number is accepted only for a dimensionless target.  The answer for a text and
+    target seen before is remembered (a sweep parses the same rig values for every sample).
     """
+    if isinstance(text, (str, int, float)) and isinstance(dimension_or_unit, str):
+        return _quantity_problem(type(text), text, dimension_or_unit)
+    return _parse(text, dimension_or_unit)
+
+
+@functools.lru_cache(maxsize=4096)
+def _quantity_problem(kind: type, text, dimension_or_unit: str):
+    """:func:`_parse` by (the text's type, the text, the target): ``1`` and ``1.0`` and
+    ``True`` are equal keys to a dict, not the same input."""
+    return _parse(text, dimension_or_unit)
+
+
+def _parse(text: object, dimension_or_unit: str) -> tuple[float | None, str | None]:
     expected = _dimensionality(dimension_or_unit)
     example = _example(expected)
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
@@ -286,8 +301,25 @@ def parse_any_quantity(text: object) -> tuple[float, str]:
 
 def convert(value, from_unit: str, to_unit: str):
     """Convert a float or array between two units (offset units such as degF allowed)."""
-    result = ureg.Quantity(np.asarray(value, dtype=float), from_unit).m_as(to_unit)
+    factor = _scale(from_unit, to_unit)
+    values = np.asarray(value, dtype=float)
+    result = values * factor if factor is not None else ureg.Quantity(values, from_unit).m_as(
+        to_unit)
     return float(result) if np.ndim(result) == 0 else result
+
+
+_PROBE = np.array([0.0, 1.0, -2.5, 1.0e3, 7.0e-9])
+
+
+@functools.lru_cache(maxsize=256)
+def _scale(from_unit: str, to_unit: str) -> float | None:
+    """The factor pint multiplies by between two units, or None where its conversion is not
+    a plain product (an offset unit such as degC, a logarithmic one).  pint converts between
+    multiplicative units as ``value * factor``, so the product here is its result to the bit;
+    a conversion that is anything else fails the probe and goes through pint."""
+    converted = ureg.Quantity(_PROBE, from_unit).m_as(to_unit)
+    factor = float(converted[1])
+    return factor if np.array_equal(converted, _PROBE * factor) else None
 
 
 def psi_to_pa(value):

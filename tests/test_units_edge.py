@@ -107,3 +107,30 @@ def test_registry_is_private():
 
     assert pint.get_application_registry().get() is not units.ureg
     assert "normalized" not in dir(pint.get_application_registry().get())
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(min_value=-1e12, max_value=1e12, allow_nan=False), min_size=1,
+                max_size=20),
+       st.sampled_from([("Pa", "psi"), ("psi", "Pa"), ("rad/s", "normalized"),
+                        ("m^3/s", "gpm"), ("rad/s", "rpm"), ("m^3/rad", "in^3/rev"),
+                        ("degC", "degF"), ("degF", "K"), ("N*m", "lbf*ft")]))
+def test_convert_is_pints_own_result_to_the_bit(values, pair):
+    """A multiplicative conversion is one product by pint's factor, an offset one goes
+    through pint: either way the very numbers pint gives, for arrays and for floats."""
+    source, target = pair
+    expected = units.ureg.Quantity(np.asarray(values), source).m_as(target)
+    np.testing.assert_array_equal(units.convert(values, source, target), expected)
+    for value, one in zip(values, expected):
+        assert units.convert(value, source, target) == float(one)
+
+
+def test_remembered_parse_tells_number_types_apart():
+    """The same text twice gives the same answer; 1, 1.0 and True are different inputs."""
+    assert units.quantity_problem("300 psi", "[pressure]") == \
+        units.quantity_problem("300 psi", "[pressure]")
+    assert units.quantity_problem(1, "dimensionless") == (1.0, None)
+    assert units.quantity_problem(True, "dimensionless")[0] is None
+    assert units.quantity_problem(1.0, "dimensionless") == (1.0, None)
+    with pytest.raises(InputError, match="missing unit"):
+        units.parse_quantity("3", "s", file="f.toml", key="k")

@@ -34,6 +34,7 @@ __all__ = [
     "UserCheck",
     "load_catalogue",
     "load_experiment",
+    "experiment_from_data",
     "resolve_rig",
     "resolve_criteria",
     "sweep_points",
@@ -294,9 +295,26 @@ def load_experiment(path: str | Path, *, figures: FigureTable | None = None,
     CatalogueError
         Naming the file, the experiment id and the key.
     """
+    return experiment_from_data(read_toml(Path(path)), path, figures=figures,
+                                rigs_dir=rigs_dir, overrides=overrides)
+
+
+def experiment_from_data(data: dict, path: str | Path, *, figures: FigureTable | None = None,
+                         rigs_dir: str | Path | None = None,
+                         overrides: Mapping[str, Any] | None = None) -> Experiment:
+    """:func:`load_experiment` of the TOML ``data`` already read from ``path`` (a sweep reads
+    its experiment file once and builds each sample's experiment from it; ``data`` is not
+    modified).
+
+    Raises
+    ------
+    CatalogueError
+        Naming the file, the experiment id and the key.
+    """
     path = Path(path)
     figures = load_figures() if figures is None else figures
-    data = read_toml(path)
+    if not overrides:
+        data = copy.deepcopy(data)
     try:
         data = apply_overrides(data, overrides)
     except ValueError as exc:

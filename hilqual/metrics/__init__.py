@@ -26,83 +26,46 @@ Levels (window statistics, peaks, plateaus)
     cycle_growth, plateaus, plateau_statistic, ... ; MetricUndefined
 Whole-record health (requirement H1)
     record_health, HealthMetrics, HealthProblem
+
+Names are read from their module when first used (PEP 562 ``__getattr__``): importing one
+module of the package, e.g. ``hilqual.metrics.health`` for the report's labels, does not
+import the frequency-response code and scipy.signal with it.
 """
 
-from hilqual.metrics._common import MetricResult
-from hilqual.metrics.effort import ChirpSchedule, EffortMetrics, effort_at_frequency, effort_share
-from hilqual.metrics.frequency import (
-    FrequencyMetrics,
-    FrequencyResponse,
-    SecondOrderDelayFit,
-    bandwidth_db,
-    bandwidth_phase,
-    chirp_metrics,
-    fit_second_order_delay,
-    frequency_metrics,
-    frequency_response,
-    magnitude_slope,
-)
-from hilqual.metrics.health import HealthMetrics, HealthProblem, record_health
-from hilqual.metrics.levels import MetricUndefined
-from hilqual.metrics.noise import NoiseMetrics, SensorNoiseMetrics, noise_share, sensor_noise
-from hilqual.metrics.oscillation import OscillationMetrics, oscillation_metrics
-from hilqual.metrics.step import StepMetrics, detect_step_time, step_metrics
-from hilqual.metrics.tracking import (
-    ComparisonMetrics,
-    FunnelResult,
-    TrackingMetrics,
-    common_time_base,
-    compare_traces,
-    estimate_shift,
-    funnel_check,
-    recovery_time,
-    tracking_error,
-)
+from __future__ import annotations
 
-__all__ = [
-    "MetricResult",
-    # step
-    "step_metrics",
-    "detect_step_time",
-    "StepMetrics",
-    # frequency
-    "frequency_response",
-    "frequency_metrics",
-    "chirp_metrics",
-    "bandwidth_phase",
-    "bandwidth_db",
-    "magnitude_slope",
-    "fit_second_order_delay",
-    "FrequencyResponse",
-    "FrequencyMetrics",
-    "SecondOrderDelayFit",
-    # effort
-    "effort_share",
-    "effort_at_frequency",
-    "ChirpSchedule",
-    "EffortMetrics",
-    # oscillation
-    "oscillation_metrics",
-    "OscillationMetrics",
-    # noise
-    "noise_share",
-    "sensor_noise",
-    "SensorNoiseMetrics",
-    "NoiseMetrics",
-    # tracking
-    "tracking_error",
-    "recovery_time",
-    "compare_traces",
-    "common_time_base",
-    "estimate_shift",
-    "funnel_check",
-    "TrackingMetrics",
-    "ComparisonMetrics",
-    "FunnelResult",
-    # levels
-    "MetricUndefined",
-    # health
-    "record_health",
-    "HealthMetrics",
-    "HealthProblem",
-]
+import importlib
+
+#: module of the package -> the names it gives the package
+_MODULES = {
+    "_common": ("MetricResult",),
+    "step": ("step_metrics", "detect_step_time", "StepMetrics"),
+    "frequency": ("frequency_response", "frequency_metrics", "chirp_metrics",
+                  "bandwidth_phase", "bandwidth_db", "magnitude_slope",
+                  "fit_second_order_delay", "FrequencyResponse", "FrequencyMetrics",
+                  "SecondOrderDelayFit"),
+    "effort": ("effort_share", "effort_at_frequency", "ChirpSchedule", "EffortMetrics"),
+    "oscillation": ("oscillation_metrics", "OscillationMetrics"),
+    "noise": ("noise_share", "sensor_noise", "SensorNoiseMetrics", "NoiseMetrics"),
+    "tracking": ("tracking_error", "recovery_time", "compare_traces", "common_time_base",
+                 "estimate_shift", "funnel_check", "TrackingMetrics", "ComparisonMetrics",
+                 "FunnelResult"),
+    "levels": ("MetricUndefined",),
+    "health": ("record_health", "HealthMetrics", "HealthProblem"),
+}
+_WHERE = {name: module for module, names in _MODULES.items() for name in names}
+
+__all__ = [name for names in _MODULES.values() for name in names]
+
+
+def __getattr__(name: str):
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
