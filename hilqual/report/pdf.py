@@ -17,8 +17,10 @@ libglib2.0-0 fonts-dejavu-core`` (``.ci/install-system-deps``).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
+import sys
 from pathlib import Path
 from typing import Callable
 
@@ -34,9 +36,43 @@ class PdfUnavailable(HilqualError, RuntimeError):
     """WeasyPrint or the system libraries it needs are missing (the message says which)."""
 
 
+@contextlib.contextmanager
+def _sonames_only():
+    """While WeasyPrint is imported on Linux, ``ctypes.util.find_library`` finds nothing.
+
+    WeasyPrint opens each system library by a list of names (``libgobject-2.0-0``, ...,
+    ``libgobject-2.0.so.0``); cffi asks ``find_library`` for every name it cannot open
+    directly, which on Linux runs ``ldconfig``, ``gcc`` and ``ld`` as subprocesses -- about
+    fifty for one import, a second of wall time on a busy machine.  The Linux sonames in
+    those lists open directly, so the libraries found are the same; if the import fails
+    this way it is tried again with the search (:func:`_weasyprint`)."""
+    import ctypes.util
+
+    search = ctypes.util.find_library
+    ctypes.util.find_library = lambda name: None
+    try:
+        yield
+    finally:
+        ctypes.util.find_library = search
+
+
+def _import_weasyprint():
+    if sys.platform.startswith("linux") and "weasyprint" not in sys.modules:
+        try:
+            with _sonames_only():
+                import weasyprint
+            return weasyprint
+        except (ImportError, OSError):
+            for name in [n for n in sys.modules if n == "weasyprint" or
+                         n.startswith("weasyprint.")]:
+                del sys.modules[name]
+    import weasyprint
+    return weasyprint
+
+
 def _weasyprint():
     try:
-        import weasyprint
+        weasyprint = _import_weasyprint()
     except (ImportError, OSError) as exc:  # OSError: Pango not found by cffi
         raise PdfUnavailable(
             f"report.pdf needs WeasyPrint and Pango ({exc}); install the system packages "

@@ -23,6 +23,7 @@ from hilqual._git import git_commit
 from hilqual.columns import TIME_COLUMN
 from hilqual.errors import InputError, TraceError
 from hilqual.qualify.text import finite
+from hilqual.report.tracecache import cached_columns
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
@@ -130,7 +131,8 @@ def inside(run_dir: Path, relative) -> Path | None:
 def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
     """Read the columns of ``wanted`` that a trace file has (``time_s`` always).
 
-    CSV or Parquet.  Reading only the needed columns keeps 10-minute traces cheap.
+    CSV or Parquet.  Reading only the needed columns keeps 10-minute traces cheap; a CSV
+    parsed before is read back from :mod:`hilqual.report.tracecache`.
 
     Raises
     ------
@@ -145,15 +147,19 @@ def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
             use = [c for c in names if c == TIME_COLUMN or c in wanted]
             frame = pd.read_parquet(path, columns=use)
         else:
-            names = [c.strip() for c in pd.read_csv(path, nrows=0).columns]
-            use = [c for c in names if c == TIME_COLUMN or c in wanted or
-                   any(c.startswith(w[:-1]) for w in wanted if w.endswith("*"))]
-            frame = pd.read_csv(path, usecols=use, engine="c")
+            frame = cached_columns(path, wanted, lambda: _read_csv_columns(path, wanted))
     except (OSError, ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise TraceError(f"cannot read the trace ({exc})", file=str(path)) from None
     if TIME_COLUMN not in frame.columns:
         raise TraceError(f"no '{TIME_COLUMN}' column", file=str(path), key=TIME_COLUMN)
     return frame
+
+
+def _read_csv_columns(path: Path, wanted) -> pd.DataFrame:
+    names = [c.strip() for c in pd.read_csv(path, nrows=0).columns]
+    use = [c for c in names if c == TIME_COLUMN or c in wanted or
+           any(c.startswith(w[:-1]) for w in wanted if w.endswith("*"))]
+    return pd.read_csv(path, usecols=use, engine="c")
 
 
 _FRF_ARRAYS = ("frequency_hz", "magnitude_db", "phase_deg", "coherence", "coherent")
