@@ -178,15 +178,17 @@ def _done(value) -> Future:
     return future
 
 
-def _cached(plots, cache, pixels: bool, svg: bool):
-    """(fingerprints, cached pixels, cached SVGs) of ``plots``; None where not cached."""
+def _cached(plots, cache, pixels: list[bool], svg: bool):
+    """(fingerprints, cached pixels, cached SVGs) of ``plots``; None where not cached or not
+    wanted (``pixels``: per plot)."""
     from hilqual.report.plotcache import drawing_version, fingerprint
 
     if cache is None:
         return [None] * len(plots), [None] * len(plots), [None] * len(plots)
     version = drawing_version((sorted(RC_PARAMS.items()), PLOT_WIDTH_IN, PDF_DPI, ZLIB_LEVEL))
     prints = [fingerprint(p, version) for p in plots]
-    return (prints, [_cached_pixels(cache, k) if pixels else None for k in prints],
+    return (prints, [_cached_pixels(cache, k) if want else None
+                     for k, want in zip(prints, pixels)],
             [cache.get(k, "svg") if svg else None for k in prints])
 
 
@@ -195,28 +197,34 @@ class FigureJobs:
 
     ``pixels(key)`` waits for a plot's :class:`Pixels`, ``svgs()`` for every SVG; both, and
     ``take_pixels()``, draw here what the worker has not started.  With ``pixels=False`` or
-    ``svg=False`` that output is not drawn.  With a ``cache``
+    ``svg=False`` that output is not drawn.  The pixels of the plots ``pixels_elsewhere``
+    (keys: another process draws them, the second half of the PDF's) are neither read nor
+    drawn unless ``pixels(key)`` asks for them.  With a ``cache``
     (:class:`hilqual.report.plotcache.PlotCache`) a plot drawn before with the same data is
     read from it, and what is drawn is written into it.
     """
 
     def __init__(self, plots: list[Plot], *, pixels: bool = True, svg: bool = True,
-                 parallel: bool = True, cache=None):
+                 parallel: bool = True, cache=None, pixels_elsewhere=()):
         self._plots, self._keys, self._cache = list(plots), [p.key for p in plots], cache
         self._pool = None
-        self._prints, hit_pixels, hit_svg = _cached(self._plots, cache, pixels, svg)
+        elsewhere = set(pixels_elsewhere)
+        self._later = {i for i, key in enumerate(self._keys) if key in elsewhere} if pixels \
+            else set()
+        wanted = [pixels and i not in self._later for i in range(len(plots))]
+        self._prints, hit_pixels, hit_svg = _cached(self._plots, cache, wanted, svg)
         self._pixels = [_done(h) if h is not None else None for h in hit_pixels] if pixels else []
         self._svg = [_done(h) if h is not None else None for h in hit_svg] if svg else []
-        todo = [i for i in range(len(plots)) if (pixels and self._pixels[i] is None)
+        todo = [i for i in range(len(plots)) if (wanted[i] and self._pixels[i] is None)
                 or (svg and self._svg[i] is None)]
-        #: how many plots are drawn (not all read from the cache)
+        #: how many plots are drawn here or by this worker (not all read from the cache)
         self.to_draw = len(todo)
         forkable = "fork" in multiprocessing.get_all_start_methods()
         if parallel and todo and forkable and (os.cpu_count() or 1) > 1:
             self._start_worker()
             return
         for index in todo:
-            self._draw_here(index, pixels=pixels and self._pixels[index] is None,
+            self._draw_here(index, pixels=wanted[index] and self._pixels[index] is None,
                             svg=svg and self._svg[index] is None)
 
     def _start_worker(self) -> None:
@@ -225,7 +233,7 @@ class FigureJobs:
         self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
         for outputs, task in ((self._pixels, _pixels_task), (self._svg, _svg_task)):
             for index, future in enumerate(outputs):
-                if future is None:
+                if future is None and not (task is _pixels_task and index in self._later):
                     outputs[index] = self._pool.submit(task, index)
 
     def _draw_here(self, index: int, *, pixels: bool, svg: bool) -> None:
@@ -238,14 +246,22 @@ class FigureJobs:
             _keep(self._cache, self._prints[index], svg=self._svg[index].result())
 
     def pixels(self, key: str) -> Pixels:
-        """The :class:`Pixels` of the plot ``key`` (waits for the worker)."""
-        return self._pixels[self._keys.index(key)].result()
+        """The :class:`Pixels` of the plot ``key`` (waits for the worker; one of
+        ``pixels_elsewhere`` is read from the cache or drawn here)."""
+        index = self._keys.index(key)
+        if self._pixels[index] is None:
+            cached = _cached_pixels(self._cache, self._prints[index]) if self._cache else None
+            if cached is None:
+                self._draw_here(index, pixels=True, svg=False)
+            else:
+                self._pixels[index] = _done(cached)
+        return self._pixels[index].result()
 
     def take_pixels(self) -> None:
         """Draw here the pixels the worker has not started, the last plot first (the worker
         goes on from the first)."""
         for index in reversed(range(len(self._pixels))):
-            if self._pixels[index].cancel():
+            if self._pixels[index] is not None and self._pixels[index].cancel():
                 self._draw_here(index, pixels=True, svg=False)
 
     def svgs(self) -> dict[str, bytes]:

@@ -26,7 +26,8 @@ from typing import Callable
 
 from hilqual.errors import HilqualError
 
-__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "PLOT_SCHEME"]
+__all__ = ["render_pdf", "render_parts", "print_html", "weasyprint_module", "PdfUnavailable",
+           "PlotImage", "PLOT_SCHEME"]
 
 #: the URL scheme of a plot's ``<img>`` in the page the PDF is laid out from
 PLOT_SCHEME = "hilqual-plot:"
@@ -70,6 +71,11 @@ def _import_weasyprint():
     return weasyprint
 
 
+def weasyprint_module():
+    """The weasyprint module (PdfUnavailable when it or Pango is missing)."""
+    return _weasyprint()
+
+
 def _weasyprint():
     try:
         weasyprint = _import_weasyprint()
@@ -78,6 +84,8 @@ def _weasyprint():
             f"report.pdf needs WeasyPrint and Pango ({exc}); install the system packages "
             "with .ci/install-system-deps (Debian: libpango-1.0-0 libpangoft2-1.0-0 "
             "libharfbuzz0b libharfbuzz-subset0 fonts-dejavu-core)") from None
+    for name in ("weasyprint", "fontTools"):
+        logging.getLogger(name).setLevel(logging.ERROR)
     return weasyprint
 
 
@@ -114,6 +122,41 @@ class PlotImage:
             "Interpolate": "true" if interpolate else "false", "Filter": "/FlateDecode"}))
 
 
+def print_html(html: str) -> str:
+    """The page as WeasyPrint is given it.
+
+    WeasyPrint draws <wbr> as its user-agent style sheet says, ``wbr::before { content:
+    "\\200B" }``: the same zero-width space, typed in, is the same text and the same break
+    opportunity without an element and a pseudo-element box each (a full report has over a
+    thousand; they took a fifth of its layout time)."""
+    return html.replace("<wbr>", "\u200b")
+
+
+def render_parts(first: str, path: Path, images: dict, second,
+                 laid_out: Callable[[], None] | None = None) -> Path:
+    """report.pdf of a page cut in two (:mod:`hilqual.report.pdfparts`): the ``first`` half
+    (a :func:`print_html` page) laid out here while ``second`` (a
+    :class:`~hilqual.report.pdfparts.SecondHalf`) lays out the other, then joined and
+    written beside ``path`` and renamed.
+
+    Raises
+    ------
+    PdfUnavailable
+        WeasyPrint or Pango is missing.
+    hilqual.report.pdfparts.PartsFailed
+        The halves could not be laid out apart (nothing is written).
+    """
+    from hilqual.fileio import atomic_file
+    from hilqual.report.pdfparts import join_parts, layout_part
+
+    weasyprint = _weasyprint()
+    part = layout_part(weasyprint, first, str(path.parent), images, second.exchange, laid_out)
+    joined = join_parts([part, second.result()])
+    with atomic_file(path, "wb") as handle:
+        handle.write(joined)
+    return path
+
+
 def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None,
                laid_out: Callable[[], None] | None = None) -> Path:
     """Lay ``html`` (the report page) out as ``path``, written beside it and renamed.
@@ -129,14 +172,7 @@ def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None
     from hilqual.fileio import atomic_file
 
     weasyprint = _weasyprint()
-    # WeasyPrint draws <wbr> as its user-agent style sheet says, ``wbr::before { content:
-    # "\200B" }``: the same zero-width space, typed in, is the same text and the same break
-    # opportunity without an element and a pseudo-element box each (a full report has over a
-    # thousand; they took a fifth of its layout time)
-    html = html.replace("<wbr>", "\u200b")
-    for name in ("weasyprint", "fontTools"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    document = weasyprint.HTML(string=html, base_url=str(path.parent)).render(
+    document = weasyprint.HTML(string=print_html(html), base_url=str(path.parent)).render(
         cache=dict(images or {}))
     if laid_out is not None:
         laid_out()

@@ -1,0 +1,275 @@
+"""report.pdf laid out in two processes: the page cut in two, each half laid out by
+WeasyPrint at the same time, the halves joined into one PDF.
+
+WeasyPrint lays a document out one page after the other in one thread (a full run's 51
+pages: about four fifths of ``hilqual report``'s time once its plots are cached).  Two
+halves of the page are two documents, laid out side by side on two cores: the page is cut
+before the experiment section or heading that splits its elements most evenly
+(:func:`cut_page`), the second half is laid out by a forked process while this one lays out
+the first, and :func:`join_parts` makes one PDF of the two (pypdf).  What a single layout
+gives that two would not is made whole:
+
+- page numbers: each half, when its pages are made and before their footers are, sends its
+  page count to the other and numbers its footers in the whole ("page n of N"): a wrapper of
+  WeasyPrint's ``make_margin_boxes`` (:func:`numbered_footers`) adds the first half's pages
+  to the page counter and sets the ``pages`` counter;
+- links: an anchor a half links to that the other half holds gets an empty placeholder
+  element in the linking half (WeasyPrint drops a link to a missing anchor), and the joined
+  PDF's named destinations are the halves' real anchors only;
+- the outline (bookmarks): made by WeasyPrint's own rule from both halves' headings in
+  order, so the second half's experiments stay under "Experiments".
+
+The second half starts on a page of its own.  Anything that fails here -- no ``fork``, a
+WeasyPrint without the hook, the other process gone -- is raised as :class:`PartsFailed`,
+and the caller lays the whole page out in one process instead.
+"""
+
+from __future__ import annotations
+
+import io
+import multiprocessing
+import re
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Callable
+
+__all__ = ["cut_page", "PartLayout", "numbered_footers", "layout_part", "join_parts",
+           "PartsFailed", "forkable", "SecondHalf"]
+
+#: the CSS px -> PDF pt scale WeasyPrint writes pages with (zoom 1)
+_SCALE = 0.75
+_TAG = re.compile(r"<[a-z]")
+_CUT = re.compile(r'<section class="exp"|<h2 id="')
+_ID = re.compile(r'\bid="([^"]*)"')
+_HREF = re.compile(r'\bhref="#([^"]*)"')
+
+
+class PartsFailed(RuntimeError):
+    """The two-process layout could not be done (the caller lays the page out whole)."""
+
+
+def forkable() -> bool:
+    """Whether this platform forks (the second half inherits the page and the plots)."""
+    return "fork" in multiprocessing.get_all_start_methods()
+
+
+def cut_page(page: str) -> tuple[str, str] | None:
+    """The report page as two HTML documents, or None when it has no place to cut.
+
+    The cut is before the ``<section class="exp">`` or ``<h2 id=...>`` inside ``<main>``
+    that leaves about as many elements on each side (WeasyPrint's time goes with them).
+    Both halves carry the page's head (its style sheets) and a ``<main>`` with the same
+    attributes; each gets placeholders for the anchors of the other that it links to.
+    """
+    main = re.search(r"<main\b[^>]*>", page)
+    end = page.rfind("</main>")
+    body = page.find("<body>")
+    if main is None or end < main.end() or body < 0:
+        return None
+    inner = page[main.end():end]
+    cuts = [m.start() for m in _CUT.finditer(inner)]
+    if not cuts:
+        return None
+    total = len(_TAG.findall(inner))
+    cut = main.end() + min(cuts, key=lambda at: abs(2 * len(_TAG.findall(inner, 0, at))
+                                                   - total))
+    first, second = page[main.end():cut], page[cut:end]
+    head = page[:body + len("<body>")] + "\n" + main.group(0)
+    return (page[:cut] + _placeholders(first, second) + page[end:],
+            head + _placeholders(second, first) + page[cut:])
+
+
+def _placeholders(linking: str, other: str) -> str:
+    here = set(_ID.findall(linking))
+    wanted = sorted((set(_HREF.findall(linking)) - here) & set(_ID.findall(other)))
+    return "".join(f'<span id="{name}"></span>' for name in wanted)
+
+
+@dataclass
+class PartLayout:
+    """One half laid out and written: its PDF, and what joining needs of its pages."""
+
+    pdf: bytes
+    heights: list[float] = field(default_factory=list)     # CSS px
+    bookmarks: list[list] = field(default_factory=list)    # per page: WeasyPrint's tuples
+    anchors: list[dict] = field(default_factory=list)      # per page: name -> (x1, y1, x2, y2) px
+    placeholders: frozenset = frozenset()
+
+    @property
+    def pages(self) -> int:
+        return len(self.heights)
+
+
+@contextmanager
+def numbered_footers(exchange: Callable[[int], tuple[int, int]]):
+    """While this is open, WeasyPrint numbers a document's footers in the whole report.
+
+    ``exchange(pages)`` is called once, with this half's page count, when its pages are made
+    and before their margin boxes are; it returns ``(pages before this half, pages in
+    all)``.  Raises PartsFailed when this WeasyPrint has no such hook."""
+    try:
+        import weasyprint.layout as layout
+        original = layout.make_margin_boxes
+    except (ImportError, AttributeError) as exc:
+        raise PartsFailed(f"WeasyPrint has no make_margin_boxes hook ({exc})") from None
+    known: list[tuple[int, int]] = []
+
+    def make_margin_boxes(context, page, state):
+        if not known:
+            known.append(exchange(len(context.page_maker) - 1))
+        before, total = known[0]
+        quote_depth, counters, scopes, groups = state
+        counters = {**counters, "page": [counters["page"][0] + before], "pages": [total]}
+        return original(context, page, (quote_depth, counters, scopes, groups))
+
+    layout.make_margin_boxes = make_margin_boxes
+    try:
+        yield
+    finally:
+        layout.make_margin_boxes = original
+
+
+def layout_part(weasyprint, html: str, base_url: str, images: dict, exchange,
+                laid_out: Callable[[], None] | None = None) -> PartLayout:
+    """Lay one half out (footers numbered through ``exchange``) and write its PDF."""
+    with numbered_footers(exchange):
+        document = weasyprint.HTML(string=html, base_url=base_url).render(cache=dict(images))
+    if laid_out is not None:
+        laid_out()
+    placeholders = frozenset(re.findall(r'<span id="([^"]*)"></span>', html))
+    return PartLayout(document.write_pdf(), [p.height for p in document.pages],
+                      [list(p.bookmarks) for p in document.pages],
+                      [dict(p.anchors) for p in document.pages], placeholders)
+
+
+class _Pages:
+    """What WeasyPrint's bookmark tree reads of a page: its bookmarks and height."""
+
+    def __init__(self, height, bookmarks):
+        self.height, self.bookmarks = height, bookmarks
+
+
+def _outline(parts: list[PartLayout]) -> list:
+    """WeasyPrint's own bookmark tree over the pages of every part, in PDF coordinates."""
+    from weasyprint.document import Document
+
+    pages = [_Pages(h, b) for part in parts for h, b in zip(part.heights, part.bookmarks)]
+    holder = type("Pages", (), {"pages": pages})()
+    return Document.make_bookmark_tree(holder, _SCALE, transform_pages=True)
+
+
+def _destinations(parts: list[PartLayout]) -> list[tuple[str, int, float, float]]:
+    """(name, page index, x, y) [pt, PDF] of every real anchor, sorted by name."""
+    out, offset = {}, 0
+    for part in parts:
+        for index, (height, anchors) in enumerate(zip(part.heights, part.anchors)):
+            for name, (x, y, *_) in anchors.items():
+                if name not in part.placeholders:
+                    out.setdefault(name, (offset + index, x * _SCALE,
+                                          (height - y) * _SCALE))
+        offset += part.pages
+    return sorted((name, *where) for name, where in out.items())
+
+
+def join_parts(parts: list[PartLayout]) -> bytes:
+    """One PDF of the parts in order: their pages, one outline, one set of named
+    destinations (the placeholders left out), the document information of the first."""
+    from pypdf import PdfReader, PdfWriter
+    from pypdf.generic import (ArrayObject, DictionaryObject, FloatObject, NameObject,
+                               NumberObject, TextStringObject)
+
+    writer = PdfWriter()
+    for part in parts:
+        writer.append(PdfReader(io.BytesIO(part.pdf)), import_outline=False)
+    writer.add_metadata(PdfReader(io.BytesIO(parts[0].pdf)).metadata or {})
+    names = ArrayObject()
+    for name, index, x, y in _destinations(parts):
+        names += [TextStringObject(name), ArrayObject([
+            writer.pages[index].indirect_reference, NameObject("/XYZ"), FloatObject(x),
+            FloatObject(y), NumberObject(0)])]
+    root = writer._root_object
+    root[NameObject("/Names")] = DictionaryObject({NameObject("/Dests"): writer._add_object(
+        DictionaryObject({NameObject("/Names"): names}))})
+    _add_outline(writer, _outline(parts), None)
+    out = io.BytesIO()
+    writer.write(out)
+    return out.getvalue()
+
+
+def _add_outline(writer, tree, parent) -> None:
+    from pypdf.generic import Fit
+
+    for label, (page, x, y), children, state in tree:
+        item = writer.add_outline_item(title=label, page_number=page, parent=parent,
+                                       fit=Fit.xyz(left=x, top=y, zoom=0),
+                                       is_open=state != "closed")
+        _add_outline(writer, children, item)
+
+
+def _receive(conn, process, kind: str):
+    """The next message of ``kind`` on ``conn``; PartsFailed when the other side failed or
+    is gone."""
+    while not conn.poll(0.2):
+        if process is not None and not process.is_alive() and not conn.poll(0):
+            raise PartsFailed(f"the second half's process ended (exit {process.exitcode})")
+    try:
+        got, value = conn.recv()
+    except (EOFError, OSError) as exc:
+        raise PartsFailed(f"the other half's process is gone ({exc})") from None
+    if got != kind:
+        raise PartsFailed(str(value) if got == "failed" else f"expected {kind}, got {got}")
+    return value
+
+
+def _second_half(weasyprint, html: str, base_url: str, images: Callable[[], dict],
+                 conn) -> None:
+    """The forked process: lay the second half out and send it (or why not) back."""
+    try:
+        def exchange(pages: int) -> tuple[int, int]:
+            conn.send(("pages", pages))
+            before = _receive(conn, None, "pages")
+            return before, before + pages
+
+        conn.send(("done", layout_part(weasyprint, html, base_url, images(), exchange)))
+    except BaseException as exc:  # noqa: BLE001 - whatever it is, the parent lays out alone
+        try:
+            conn.send(("failed", f"second half: {type(exc).__name__}: {exc}"))
+        except (OSError, ValueError):
+            pass
+    finally:
+        conn.close()
+
+
+class SecondHalf:
+    """The second half of the page laid out by a forked process, started at once.
+
+    ``images()`` is called in that process for the plots' :class:`~.pdf.PlotImage`s (it
+    draws or reads back their pixels there).  Fork before any thread is started here."""
+
+    def __init__(self, weasyprint, html: str, base_url: str, images: Callable[[], dict]):
+        context = multiprocessing.get_context("fork")
+        self._conn, there = context.Pipe()
+        self._process = context.Process(target=_second_half, daemon=True,
+                                        args=(weasyprint, html, base_url, images, there))
+        self._process.start()
+        there.close()
+
+    def exchange(self, pages: int) -> tuple[int, int]:
+        """For the first half: send its page count, return (0, pages in all)."""
+        try:
+            self._conn.send(("pages", pages))
+        except (OSError, ValueError):
+            pass   # the process is gone: its last message, if any, says why
+        return 0, pages + _receive(self._conn, self._process, "pages")
+
+    def result(self) -> PartLayout:
+        """The second half laid out and written (waits for it)."""
+        return _receive(self._conn, self._process, "done")
+
+    def close(self) -> None:
+        """Stop the process if it still runs."""
+        self._conn.close()
+        self._process.join(timeout=5)
+        if self._process.is_alive():
+            self._process.kill()
+            self._process.join()

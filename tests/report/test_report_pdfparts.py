@@ -1,0 +1,105 @@
+"""report.pdf laid out in two halves at once and joined: the same pages, text, footers,
+outline and links as one layout; a half that fails leaves the PDF to one layout."""
+
+import re
+import shutil
+import subprocess
+
+import pytest
+from pypdf import PdfReader
+from report_helpers import need
+
+from hilqual.report import build_reports, pdfparts
+from hilqual.report.pdfparts import cut_page
+
+PAGE = ('<!DOCTYPE html><html><head><style>p{}</style></head><body>\n<header>'
+        '<h1>T</h1></header><main data-runid="r1"><h2 id="a">A</h2><p><a href="#b">to b</a>'
+        '</p><section class="exp" id="b"><h3>B</h3><p><a href="#a">to a</a></p></section>'
+        '</main></body></html>')
+
+
+def test_cut_gives_two_whole_pages_with_placeholders_for_each_others_anchors():
+    first, second = cut_page(PAGE)
+    assert first.startswith("<!DOCTYPE html><html><head><style>") and "<h1>T</h1>" in first
+    assert second.count('<main data-runid="r1">') == 1 and "<h1>" not in second
+    assert first.endswith("</main></body></html>") and second.endswith("</main></body></html>")
+    assert '<span id="b"></span>' in first and '<span id="a"></span>' in second
+    assert 'id="b"><h3>' in second and 'id="b"><h3>' not in first
+
+
+def test_a_page_without_a_place_to_cut_is_not_cut():
+    assert cut_page("<html><body><main><p>one</p></main></body></html>") is None
+    assert cut_page("<html><body><p>no main</p></body></html>") is None
+
+
+def _outline(reader):
+    out = []
+
+    def walk(items, depth):
+        for item in items:
+            if isinstance(item, list):
+                walk(item, depth + 1)
+            else:
+                out.append((depth, item.title))
+    walk(reader.outline, 0)
+    return out
+
+
+def _text(pdf):
+    text = subprocess.run([need("pdftotext"), "-raw", str(pdf), "-"], capture_output=True,
+                          text=True, check=True, timeout=60).stdout
+    return re.sub(r"report rendered by .*? at \S+", "", text)
+
+
+@pytest.fixture(scope="module")
+def both(rendered_run, tmp_path_factory):
+    """(laid out in halves, laid out whole) of the demo run, in one folder (the page names
+    it)."""
+    folder = tmp_path_factory.mktemp("both") / "run"
+    shutil.copytree(rendered_run, folder)
+    build_reports(folder, html=False, parallel=False)
+    (folder / "report.pdf").rename(folder / "whole.pdf")
+    build_reports(folder, html=False)
+    return folder / "report.pdf", folder / "whole.pdf"
+
+
+def test_halves_join_into_the_report_one_layout_gives(both):
+    halves, whole = (PdfReader(p) for p in both)
+    assert abs(len(halves.pages) - len(whole.pages)) <= 1   # the second half's new page
+    assert _outline(halves) == _outline(whole) and len(_outline(whole)) > 10
+    assert set(halves.named_destinations) == set(whole.named_destinations)
+    words = [sorted(re.findall(r"\w+", _text(p))) for p in both]
+    footer = ["hilqual", "qualification", "report", "run", "page", "of"]
+    assert [w for w in words[0] if w not in footer and not w.isdigit()] == \
+        [w for w in words[1] if w not in footer and not w.isdigit()]
+
+
+def test_every_page_is_numbered_in_the_whole_and_every_link_resolves(both):
+    reader = PdfReader(both[0])
+    total = len(reader.pages)
+    for n in range(1, total + 1):
+        page = subprocess.run([need("pdftotext"), "-f", str(n), "-l", str(n), "-raw",
+                               str(both[0]), "-"], capture_output=True, text=True,
+                              check=True, timeout=60).stdout
+        assert f"page {n} of {total}" in page, n
+    names = reader.named_destinations
+    links = [a.get_object() for p in reader.pages for a in p.get("/Annots") or []]
+    internal = [a["/Dest"] for a in links if a.get("/Subtype") == "/Link" and "/Dest" in a]
+    assert internal and all(str(d) in names for d in internal)
+
+
+def test_a_second_half_that_fails_leaves_the_pdf_to_one_layout(rendered_run, tmp_path,
+                                                                monkeypatch):
+    folder = tmp_path / "run"
+    shutil.copytree(rendered_run, folder)
+    (folder / "report.pdf").unlink()
+
+    def broken(weasyprint, html, base_url, images, conn):
+        conn.send(("failed", "second half: a test broke it"))
+        conn.close()
+
+    monkeypatch.setattr(pdfparts, "_second_half", broken)
+    said = []
+    build_reports(folder, html=False, stage=said.append)
+    assert any("whole: second half: a test broke it" in s for s in said), said
+    assert len(PdfReader(folder / "report.pdf").pages) > 3
