@@ -136,7 +136,7 @@ def _write_pdf(page: str, plots, jobs, path: Path, stage, halves) -> Path:
     """The PDF of the page with every plot's pixels (laid out while they are drawn): in two
     halves at once when ``halves`` (whole when that fails)."""
     from hilqual.report.pdf import render_parts, render_pdf
-    from hilqual.report.pdfparts import PartsFailed
+    from hilqual.report.pdfparts import PartsFailed, whole_page
 
     images = _images(plots, jobs.pixels)
     stage(f"laying out {path} (WeasyPrint{', in two halves at once' if halves else ''})")
@@ -150,7 +150,7 @@ def _write_pdf(page: str, plots, jobs, path: Path, stage, halves) -> Path:
             return render_parts(halves[0], path, images, halves[2], laid_out=laid_out)
         except PartsFailed as exc:
             stage(f"laying out {path} whole: {exc}")
-    return render_pdf(page, path, images, laid_out=laid_out)
+    return render_pdf(whole_page(page), path, images, laid_out=laid_out)
 
 
 def _write_html(content, jobs, path: Path) -> Path:

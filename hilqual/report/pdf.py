@@ -170,13 +170,15 @@ def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None
         WeasyPrint or Pango is missing.
     """
     from hilqual.fileio import atomic_file
+    from hilqual.report.pdfparts import paused_gc
 
     weasyprint = _weasyprint()
-    document = weasyprint.HTML(string=print_html(html), base_url=str(path.parent)).render(
-        cache=dict(images or {}))
+    with paused_gc():
+        document = weasyprint.HTML(string=print_html(html), base_url=str(path.parent)).render(
+            cache=dict(images or {}))
     if laid_out is not None:
         laid_out()
     # a unique temporary name beside path, fsynced, renamed: never a link placed at path
-    with atomic_file(path, "wb") as handle:
+    with atomic_file(path, "wb") as handle, paused_gc():
         document.write_pdf(handle)
     return path

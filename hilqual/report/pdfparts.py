@@ -19,13 +19,15 @@ gives that two would not is made whole:
 - the outline (bookmarks): made by WeasyPrint's own rule from both halves' headings in
   order, so the second half's experiments stay under "Experiments".
 
-The second half starts on a page of its own.  Anything that fails here -- no ``fork``, a
+The second half starts on a page of its own, and the page laid out whole gets a page break
+there (:func:`whole_page`): the same pages either way.  Anything that fails here -- no ``fork``, a
 WeasyPrint without the hook, the other process gone -- is raised as :class:`PartsFailed`,
 and the caller lays the whole page out in one process instead.
 """
 
 from __future__ import annotations
 
+import gc
 import io
 import multiprocessing
 import re
@@ -33,8 +35,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable
 
-__all__ = ["cut_page", "PartLayout", "numbered_footers", "layout_part", "join_parts",
-           "PartsFailed", "forkable", "SecondHalf"]
+__all__ = ["cut_page", "whole_page", "PartLayout", "numbered_footers", "layout_part", "join_parts",
+           "PartsFailed", "forkable", "SecondHalf", "paused_gc"]
 
 #: the CSS px -> PDF pt scale WeasyPrint writes pages with (zoom 1)
 _SCALE = 0.75
@@ -53,14 +55,8 @@ def forkable() -> bool:
     return "fork" in multiprocessing.get_all_start_methods()
 
 
-def cut_page(page: str) -> tuple[str, str] | None:
-    """The report page as two HTML documents, or None when it has no place to cut.
-
-    The cut is before the ``<section class="exp">`` or ``<h2 id=...>`` inside ``<main>``
-    that leaves about as many elements on each side (WeasyPrint's time goes with them).
-    Both halves carry the page's head (its style sheets) and a ``<main>`` with the same
-    attributes; each gets placeholders for the anchors of the other that it links to.
-    """
+def _cut_at(page: str):
+    """(``<main ...>`` match, ``</main>`` index, ``<body>`` index, cut index) or None."""
     main = re.search(r"<main\b[^>]*>", page)
     end = page.rfind("</main>")
     body = page.find("<body>")
@@ -73,6 +69,31 @@ def cut_page(page: str) -> tuple[str, str] | None:
     total = len(_TAG.findall(inner))
     cut = main.end() + min(cuts, key=lambda at: abs(2 * len(_TAG.findall(inner, 0, at))
                                                    - total))
+    return main, end, body, cut
+
+
+def whole_page(page: str) -> str:
+    """The page to lay out in one process: a page break where :func:`cut_page` cuts, so one
+    layout gives the pages the two halves give."""
+    found = _cut_at(page)
+    if found is None:
+        return page
+    cut = found[3]
+    return page[:cut] + '<div style="break-before: page"></div>' + page[cut:]
+
+
+def cut_page(page: str) -> tuple[str, str] | None:
+    """The report page as two HTML documents, or None when it has no place to cut.
+
+    The cut is before the ``<section class="exp">`` or ``<h2 id=...>`` inside ``<main>``
+    that leaves about as many elements on each side (WeasyPrint's time goes with them).
+    Both halves carry the page's head (its style sheets) and a ``<main>`` with the same
+    attributes; each gets placeholders for the anchors of the other that it links to.
+    """
+    found = _cut_at(page)
+    if found is None:
+        return None
+    main, end, body, cut = found
     first, second = page[main.end():cut], page[cut:end]
     head = page[:body + len("<body>")] + "\n" + main.group(0)
     return (page[:cut] + _placeholders(first, second) + page[end:],
@@ -98,6 +119,20 @@ class PartLayout:
     @property
     def pages(self) -> int:
         return len(self.heights)
+
+
+@contextmanager
+def paused_gc():
+    """No cyclic garbage collection while this is open (WeasyPrint's boxes are millions of
+    young objects, freed by their reference counts; the collector's passes over them took a
+    quarter of a layout's time, and what it found was a few thousand objects)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 @contextmanager
@@ -132,12 +167,14 @@ def numbered_footers(exchange: Callable[[int], tuple[int, int]]):
 def layout_part(weasyprint, html: str, base_url: str, images: dict, exchange,
                 laid_out: Callable[[], None] | None = None) -> PartLayout:
     """Lay one half out (footers numbered through ``exchange``) and write its PDF."""
-    with numbered_footers(exchange):
+    with numbered_footers(exchange), paused_gc():
         document = weasyprint.HTML(string=html, base_url=base_url).render(cache=dict(images))
     if laid_out is not None:
         laid_out()
     placeholders = frozenset(re.findall(r'<span id="([^"]*)"></span>', html))
-    return PartLayout(document.write_pdf(), [p.height for p in document.pages],
+    with paused_gc():
+        pdf = document.write_pdf()
+    return PartLayout(pdf, [p.height for p in document.pages],
                       [list(p.bookmarks) for p in document.pages],
                       [dict(p.anchors) for p in document.pages], placeholders)
 

@@ -10,7 +10,7 @@ from pypdf import PdfReader
 from report_helpers import need
 
 from hilqual.report import build_reports, pdfparts
-from hilqual.report.pdfparts import cut_page
+from hilqual.report.pdfparts import cut_page, whole_page
 
 PAGE = ('<!DOCTYPE html><html><head><style>p{}</style></head><body>\n<header>'
         '<h1>T</h1></header><main data-runid="r1"><h2 id="a">A</h2><p><a href="#b">to b</a>'
@@ -25,6 +25,14 @@ def test_cut_gives_two_whole_pages_with_placeholders_for_each_others_anchors():
     assert first.endswith("</main></body></html>") and second.endswith("</main></body></html>")
     assert '<span id="b"></span>' in first and '<span id="a"></span>' in second
     assert 'id="b"><h3>' in second and 'id="b"><h3>' not in first
+
+
+def test_the_whole_page_breaks_where_the_halves_meet():
+    first, second = cut_page(PAGE)
+    whole = whole_page(PAGE)
+    at = whole.index('<div style="break-before: page"></div>')
+    assert whole[:at] + whole[at + 38:] == PAGE and whole[at + 38:].startswith(
+        '<section class="exp" id="b">')
 
 
 def test_a_page_without_a_place_to_cut_is_not_cut():
@@ -65,7 +73,7 @@ def both(rendered_run, tmp_path_factory):
 
 def test_halves_join_into_the_report_one_layout_gives(both):
     halves, whole = (PdfReader(p) for p in both)
-    assert abs(len(halves.pages) - len(whole.pages)) <= 1   # the second half's new page
+    assert len(halves.pages) == len(whole.pages)
     assert _outline(halves) == _outline(whole) and len(_outline(whole)) > 10
     assert set(halves.named_destinations) == set(whole.named_destinations)
     words = [sorted(re.findall(r"\w+", _text(p))) for p in both]
