@@ -7,11 +7,16 @@ Prints ``name: value`` lines (DESIGN §9):
   command as a user waits for it — start-up, 1000 simulations and metrics, SQLite, summary,
   plots.  Goal on the 2-core machine: ≤ 60 s.
 - ``engine_only_1000_s``: what the engine alone needs for the same simulated seconds on the
-  same cores: 1000 x the wall time of one C3 record through the twin's ``simulate`` (the
-  scenario made ready, the sensor noise, the compiled steps, the trace; median of 5 after a
-  warm-up, in this process) / 2 workers.  ``monte_carlo_1000_vs_engine_ratio`` is the sweep's
-  wall time over it (goal: <= 1.5): what a sweep adds -- start-up, the metrics and health of
-  every sample, SQLite, summary, plots.
+  same cores: 1000 x the wall time of one sample's two C3 runs through the twin's
+  ``simulate`` -- the record and H1's quiet re-run (:func:`hilqual.rig.twin.quiet_rig`, the
+  nominal tables), each with the scenario made ready, the sensor noise, the compiled steps
+  and the trace; median of 5 after a warm-up, in this process -- / 2 workers.
+  ``monte_carlo_1000_vs_engine_ratio`` is the sweep's wall time over it (goal: <= 1.5): what a
+  sweep adds -- start-up, the metrics and health of every sample, SQLite, summary, plots.
+  ``monte_carlo_1000_cpu_s`` is the CPU time of the sweep process and its workers and
+  ``engine_only_1000_cpu_s`` 1000 x the CPU time of one sample's two runs; their ratio
+  (``monte_carlo_1000_vs_engine_cpu_ratio``) moves less with the other work of a shared
+  machine than the wall times do.
 - ``dask_scaling_2_vs_1``: samples per second with a 2-worker ``LocalCluster`` over a
   1-worker one (same sweep, after a warm-up sweep on each cluster, cluster start-up
   excluded).  ≤ 2 by construction; near 2 when the two cores are free.
@@ -54,16 +59,18 @@ def _sweep(out: Path, samples: int, jobs: int = 2, plots: bool = True) -> tuple[
     argv = ["sweep", str(SPEC), "--samples", str(samples), "--jobs", str(jobs), "--out", str(out)]
     if not plots:
         argv.append("--no-plots")
-    start = time.perf_counter()
+    start, before = time.perf_counter(), os.times()
     result = subprocess.run([sys.executable, "-c", _CHILD, *argv], capture_output=True,
                             text=True, cwd=ROOT)
-    wall = time.perf_counter() - start
+    wall, after = time.perf_counter() - start, os.times()
     lines = [line for line in result.stdout.splitlines() if line.startswith("RSS ")]
     if result.returncode != 0 or not lines:
         raise SystemExit(f"sweep failed ({result.returncode}): {result.stderr[-2000:]}")
     rss = json.loads(lines[-1][4:])
     if rss["code"] != 0:
         raise SystemExit(f"sweep exited {rss['code']}: {result.stderr[-2000:]}")
+    rss["cpu_s"] = (after.children_user - before.children_user
+                    + after.children_system - before.children_system)
     return wall, rss
 
 
@@ -85,26 +92,35 @@ def _dask_throughput(workers: int, samples: int, tmp: Path) -> float:
     return samples / wall
 
 
-def _engine_record_s() -> float:
-    """Wall [s] of one C3 record through the twin's simulate (median of 5, after a warm-up)."""
+def _engine_sample_s() -> tuple[float, float]:
+    """(wall, CPU) [s] of one sample's two C3 runs through the twin's simulate -- the record
+    and its quiet re-run -- (medians of 5, after a warm-up)."""
     import statistics
 
     from hilqual.catalogue.loader import load_experiment
     from hilqual.catalogue.scenario import build_scenario
     from hilqual.rig import calibrated_tables, load_rig, simulate
+    from hilqual.rig.twin import quiet_rig
     from hilqual.sweep.runner import resolve_experiment
 
     experiment = load_experiment(resolve_experiment("C3-pressure-to-flow-30000lb", None))
     rig = load_rig(experiment.rig_path)
+    quiet = quiet_rig(rig)
     tables = calibrated_tables(rig)
-    scenario = build_scenario(experiment, rig)
-    simulate(rig, scenario, seed=0, tables=tables)
-    walls = []
-    for seed in range(1, 6):
-        start = time.perf_counter()
+    scenario, quiet_scenario = build_scenario(experiment, rig), build_scenario(experiment, quiet)
+
+    def sample(seed: int) -> None:
         simulate(rig, scenario, seed=seed, tables=tables)
+        simulate(quiet, quiet_scenario, seed=seed, tables=tables)
+
+    sample(0)
+    walls, cpus = [], []
+    for seed in range(1, 6):
+        start, cpu = time.perf_counter(), time.process_time()
+        sample(seed)
         walls.append(time.perf_counter() - start)
-    return statistics.median(walls)
+        cpus.append(time.process_time() - cpu)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -125,9 +141,14 @@ def main() -> None:
         _, rss_small = _sweep(tmp / "small", small)
         wall, rss_large = _sweep(tmp / "large", large)
         print(f"monte_carlo_{large}_wall_s: {wall:.2f}")
-        engine = large * _engine_record_s() / 2
+        sample_wall, sample_cpu = _engine_sample_s()
+        engine = large * sample_wall / 2
         print(f"engine_only_{large}_s: {engine:.2f}")
         print(f"monte_carlo_{large}_vs_engine_ratio: {wall / engine:.2f}")
+        print(f"monte_carlo_{large}_cpu_s: {rss_large['cpu_s']:.2f}")
+        print(f"engine_only_{large}_cpu_s: {large * sample_cpu:.2f}")
+        print(f"monte_carlo_{large}_vs_engine_cpu_ratio: "
+              f"{rss_large['cpu_s'] / (large * sample_cpu):.2f}")
         peak_small = rss_small["self_kb"] + rss_small["worker_kb"]
         peak_large = rss_large["self_kb"] + rss_large["worker_kb"]
         print(f"peak_rss_{small}_mb: {peak_small / 1024:.1f}")

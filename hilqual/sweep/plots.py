@@ -28,13 +28,30 @@ __all__ = ["plot_summary", "PLOT_NAMES"]
 PLOT_NAMES = ("metrics", "pass_probability", "sensitivity")
 
 
+class _Figures:
+    """The two calls of pyplot the plots make, without pyplot (importing it, with its
+    backends, was half of a sweep's plotting time): a figure on matplotlib's Agg canvas, as
+    pyplot makes one with the Agg backend; nothing to close (no figure manager keeps it)."""
+
+    @staticmethod
+    def subplots(*args, figsize=None, **kwargs):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=figsize)
+        FigureCanvasAgg(fig)
+        return fig, fig.subplots(*args, **kwargs)
+
+    @staticmethod
+    def close(fig) -> None:
+        return None
+
+
 def _pyplot():
-    import matplotlib
+    import matplotlib.backends.backend_agg  # noqa: F401 - imported once, before a fork
+    import matplotlib.figure  # noqa: F401
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
+    return _Figures
 
 
 def _save(fig, folder: Path, name: str) -> list[Path]:
