@@ -20,15 +20,18 @@ imported and said once, as a note naming the package (:func:`font_subset_note`).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
+import sys
 import warnings
 from pathlib import Path
 from typing import Callable
 
 from hilqual.errors import HilqualError
 
-__all__ = ["render_pdf", "PdfUnavailable", "PlotImage", "PLOT_SCHEME", "font_subset_note"]
+__all__ = ["render_pdf", "render_parts", "print_html", "weasyprint_module", "PdfUnavailable",
+           "PlotImage", "PLOT_SCHEME", "font_subset_note"]
 
 #: the URL scheme of a plot's ``<img>`` in the page the PDF is laid out from
 PLOT_SCHEME = "hilqual-plot:"
@@ -56,6 +59,45 @@ def font_subset_note() -> str | None:
             "fontTools (.ci/install-system-deps installs the library)")
 
 
+@contextlib.contextmanager
+def _sonames_only():
+    """While WeasyPrint is imported on Linux, ``ctypes.util.find_library`` finds nothing.
+
+    WeasyPrint opens each system library by a list of names (``libgobject-2.0-0``, ...,
+    ``libgobject-2.0.so.0``); cffi asks ``find_library`` for every name it cannot open
+    directly, which on Linux runs ``ldconfig``, ``gcc`` and ``ld`` as subprocesses -- about
+    fifty for one import, a second of wall time on a busy machine.  The Linux sonames in
+    those lists open directly, so the libraries found are the same; if the import fails
+    this way it is tried again with the search (:func:`_weasyprint`)."""
+    import ctypes.util
+
+    search = ctypes.util.find_library
+    ctypes.util.find_library = lambda name: None
+    try:
+        yield
+    finally:
+        ctypes.util.find_library = search
+
+
+def _import_weasyprint():
+    if sys.platform.startswith("linux") and "weasyprint" not in sys.modules:
+        try:
+            with _sonames_only():
+                import weasyprint
+            return weasyprint
+        except (ImportError, OSError):
+            for name in [n for n in sys.modules if n == "weasyprint" or
+                         n.startswith("weasyprint.")]:
+                del sys.modules[name]
+    import weasyprint
+    return weasyprint
+
+
+def weasyprint_module():
+    """The weasyprint module (PdfUnavailable when it or Pango is missing)."""
+    return _weasyprint()
+
+
 def _weasyprint():
     try:
         with warnings.catch_warnings():
@@ -63,12 +105,14 @@ def _weasyprint():
             # an error (every other warning keeps the caller's filters)
             warnings.filterwarnings("ignore", message=_NO_HARFBUZZ_SUBSET,
                                     category=DeprecationWarning)
-            import weasyprint
+            weasyprint = _import_weasyprint()
     except (ImportError, OSError) as exc:  # OSError: Pango not found by cffi
         raise PdfUnavailable(
             f"report.pdf needs WeasyPrint and Pango ({exc}); install the system packages "
             "with .ci/install-system-deps (Debian: libpango-1.0-0 libpangoft2-1.0-0 "
             "libharfbuzz0b libharfbuzz-subset0 fonts-dejavu-core)") from None
+    for name in ("weasyprint", "fontTools"):
+        logging.getLogger(name).setLevel(logging.ERROR)
     return weasyprint
 
 
@@ -105,6 +149,41 @@ class PlotImage:
             "Interpolate": "true" if interpolate else "false", "Filter": "/FlateDecode"}))
 
 
+def print_html(html: str) -> str:
+    """The page as WeasyPrint is given it.
+
+    WeasyPrint draws <wbr> as its user-agent style sheet says, ``wbr::before { content:
+    "\\200B" }``: the same zero-width space, typed in, is the same text and the same break
+    opportunity without an element and a pseudo-element box each (a full report has over a
+    thousand; they took a fifth of its layout time)."""
+    return html.replace("<wbr>", "\u200b")
+
+
+def render_parts(first: str, path: Path, images: dict, second,
+                 laid_out: Callable[[], None] | None = None) -> Path:
+    """report.pdf of a page cut in two (:mod:`hilqual.report.pdfparts`): the ``first`` half
+    (a :func:`print_html` page) laid out here while ``second`` (a
+    :class:`~hilqual.report.pdfparts.SecondHalf`) lays out the other, then joined and
+    written beside ``path`` and renamed.
+
+    Raises
+    ------
+    PdfUnavailable
+        WeasyPrint or Pango is missing.
+    hilqual.report.pdfparts.PartsFailed
+        The halves could not be laid out apart (nothing is written).
+    """
+    from hilqual.fileio import atomic_file
+    from hilqual.report.pdfparts import join_parts, layout_part
+
+    weasyprint = _weasyprint()
+    part = layout_part(weasyprint, first, str(path.parent), images, second.exchange, laid_out)
+    joined = join_parts([part, second.result()])
+    with atomic_file(path, "wb") as handle:
+        handle.write(joined)
+    return path
+
+
 def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None,
                laid_out: Callable[[], None] | None = None) -> Path:
     """Lay ``html`` (the report page) out as ``path``, written beside it and renamed.
@@ -118,20 +197,15 @@ def render_pdf(html: str, path: Path, images: dict[str, PlotImage] | None = None
         WeasyPrint or Pango is missing.
     """
     from hilqual.fileio import atomic_file
+    from hilqual.report.pdfparts import paused_gc
 
     weasyprint = _weasyprint()
-    # WeasyPrint draws <wbr> as its user-agent style sheet says, ``wbr::before { content:
-    # "\200B" }``: the same zero-width space, typed in, is the same text and the same break
-    # opportunity without an element and a pseudo-element box each (a full report has over a
-    # thousand; they took a fifth of its layout time)
-    html = html.replace("<wbr>", "\u200b")
-    for name in ("weasyprint", "fontTools"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    document = weasyprint.HTML(string=html, base_url=str(path.parent)).render(
-        cache=dict(images or {}))
+    with paused_gc():
+        document = weasyprint.HTML(string=print_html(html), base_url=str(path.parent)).render(
+            cache=dict(images or {}))
     if laid_out is not None:
         laid_out()
     # a unique temporary name beside path, fsynced, renamed: never a link placed at path
-    with atomic_file(path, "wb") as handle:
+    with atomic_file(path, "wb") as handle, paused_gc():
         document.write_pdf(handle)
     return path

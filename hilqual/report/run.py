@@ -23,6 +23,7 @@ from hilqual.columns import TIME_COLUMN
 from hilqual.errors import InputError, TraceError
 from hilqual.fileio import read_json
 from hilqual.qualify.text import finite
+from hilqual.report.tracecache import cached_columns
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
@@ -169,7 +170,8 @@ def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
     in ``*`` stands for every column it begins).
 
     Parquet or CSV (:mod:`hilqual.tracefile`).  Reading only the needed columns keeps
-    10-minute traces cheap.
+    10-minute traces cheap; a CSV parsed before is read back from
+    :mod:`hilqual.report.tracecache`.
 
     Raises
     ------
@@ -183,7 +185,10 @@ def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
     names = trace_file_columns(path)
     use = [c for c in names if c == TIME_COLUMN or c in wanted or
            any(c.startswith(w[:-1]) for w in wanted if w.endswith("*"))]
-    frame = read_trace_file(path, use)
+    if path.suffix.lower() == ".csv":
+        frame = cached_columns(path, wanted, lambda: read_trace_file(path, use))
+    else:
+        frame = read_trace_file(path, use)
     if TIME_COLUMN not in frame.columns:
         raise TraceError(f"no '{TIME_COLUMN}' column", file=str(path), key=TIME_COLUMN)
     return frame
