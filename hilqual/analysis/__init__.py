@@ -1,4 +1,4 @@
-"""Linear analysis of the running twin (issue "The twin's missing damping", parts 1-3).
+"""Linear analysis of the running twin: its modes, their damping and its loops' margins.
 
 - :func:`linearize`: the closed loop at an operating point taken from a simulation, a
   numerical Jacobian of the compiled step the engine runs -> :class:`LinearModel` (the lifted

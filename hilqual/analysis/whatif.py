@@ -15,7 +15,7 @@ what-ifs are questions to the linear analysis, not fixes.
   measured speed (Fig. 20: "an adjustment based on ... flow rate"), its speed slope removed;
 - ``no_stribeck``: breakaway friction equal to Coulomb friction (no fall with speed);
 - ``double_d_gain`` / ``no_d_gain``: the pressure D gain of the design in use doubled / 0;
-- ``hand_estimate``: the loop of the issue's estimate by hand: no delay, no filter, no speed
+- ``hand_estimate``: the loop as a hand estimate draws it: no delay, no filter, no speed
   input to the look-up, no Stribeck fall.
 """
 

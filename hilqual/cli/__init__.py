@@ -1,4 +1,4 @@
-"""The ``hilqual`` command line (DESIGN.md §9): every command is a module of this package.
+"""The ``hilqual`` command line: every command is a module of this package.
 
 Each command module provides ``add_arguments(parser)`` and ``run(args) -> int`` and imports
 what it needs inside ``run``, so ``hilqual --help`` and ``hilqual CMD --help`` load nothing

@@ -1,6 +1,6 @@
 """``hilqual run-suite``: every experiment of the catalogue, verdicts, results, the gate.
 
-Exit codes (DESIGN §9): 0 every required verdict passes and nothing regressed; 1 a required
+Exit codes: 0 every required verdict passes and nothing regressed; 1 a required
 verdict fails (or errs) or a metric regressed against the baseline; 2 usage or input error.
 Required = figures of kind ``requirement`` (all fidelity figures too with ``--strict``).
 ``--linear`` (here and in ``hilqual run``) adds each experiment's linear analysis to its

@@ -1,6 +1,6 @@
 """Side-by-side comparison of run folders: ``compare.html`` and ``compare.pdf``.
 
-``hilqual compare RUN_DIR RUN_DIR [...]`` (issue 16, item 2): two or more runs -- the motor
+``hilqual compare RUN_DIR RUN_DIR [...]``: two or more runs -- the motor
 pair against the servo-valve rig first of all -- figure by figure, metric by metric, with
 their verdicts and health, and each experiment's traces and frequency responses overlaid.
 It reads what the runs wrote (results.json, traces, frequency-response files) and renders in

@@ -4,7 +4,7 @@ The copy keeps every comment, value and source of the original (``tomlkit`` edit
 document in place); each identified entry gets its new value (6 significant digits, in the
 unit the rig schema stores it in), a source that says how it was found and what it was, its
 ``uncertain`` declaration unchanged (the bounds), and ``fitted_to`` = the training figures:
-those figures' verdicts are *fitted* from now on (issue "Honest verdicts").  ``meta.name``
+those figures' verdicts are *fitted* from now on.  ``meta.name``
 becomes ``<name>-identified-<id>``.  The copy must load with the rig-file loader before it is
 written (:func:`write_identified_rig`).
 """

@@ -1,10 +1,10 @@
-"""Metrics of a trace, defined once and usable on simulated and recorded data (DESIGN.md §6).
+"""Metrics of a trace, defined once and usable on simulated and recorded data.
 
 Every function takes raw arrays (time [s] and signals), returns a frozen
 dataclass with documented fields, a ``reasons`` mapping for the values that
-are nan, and ``as_metrics()`` giving ``{metric_name: (value, unit)}`` with the
-names of DESIGN.md §9.  Bad input raises :class:`hilqual.errors.TraceError`
-naming the column.
+are nan, and ``as_metrics()`` giving ``{metric_name: (value, unit)}``, each name
+snake_case with its unit as suffix (:func:`hilqual.units.metric_unit`).  Bad input
+raises :class:`hilqual.errors.TraceError` naming the column.
 
 Step response
     step_metrics, detect_step_time, StepMetrics

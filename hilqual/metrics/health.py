@@ -1,4 +1,4 @@
-"""Whole-record health of a trace: requirement H1 of the qualification (REQUIREMENTS.md).
+"""Whole-record health of a trace: requirement H1 of the qualification (its figures.toml row).
 
 A windowed metric says nothing about what a trace does outside its window; H1 looks at the
 whole record.  It holds when

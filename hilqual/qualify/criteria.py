@@ -36,7 +36,8 @@ __all__ = [
     "evaluate_at", "check_regression", "KINDS", "DIRECTIONS", "margin_scale",
 ]
 
-#: What a criterion is (ACCEPTANCE.md): near the thesis, a threshold for use, or context.
+#: What a criterion is (a figures.toml row's kind): near the thesis, a threshold for use, or
+#: context.
 KINDS = ("fidelity", "requirement", "context", "user")  # user: a lab's own criterion
 #: Which way a metric may move before it counts as a regression.
 DIRECTIONS = ("higher_is_better", "lower_is_better", "two_sided")

@@ -1,6 +1,6 @@
 """The reference figures of the thesis as validated, frozen data.
 
-``reference_data/thesis/figures.toml`` holds one ``[[row]]`` per ACCEPTANCE.md row (R1–R16,
+``reference_data/thesis/figures.toml`` holds one ``[[row]]`` per reference figure (R1–R16,
 P1–P6, Z1–Z4, S1–S4, F1, C1–C5, B1–B6, K1–K4) plus our requirement rows (Q1, Q2): the
 thesis's figure and page, the sentence quoted, the values reported, the kind (fidelity,
 requirement, context) and, for quantitative rows, named checks -- a metric, a band with the
@@ -180,7 +180,7 @@ class RequirementText(_Frozen):
 
 
 class Figure(_Frozen):
-    """One row of figures.toml (an ACCEPTANCE.md row, or one of REQUIREMENTS.md).
+    """One row of figures.toml (a reference figure, or a requirement).
 
     ``health = true`` marks the whole-record health requirement (H1): it is checked on every
     experiment's record, not by a ``[[row.check]]``.

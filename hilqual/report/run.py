@@ -1,4 +1,4 @@
-"""Read a run folder (DESIGN.md §9) for the reports: results.json, traces, history.
+"""Read a run folder (docs/RESULTS.md) for the reports: results.json, traces, history.
 
 Reports only read: nothing here simulates or evaluates.  ``results.json`` is schema 2 (the
 contract between the runner and the report) or schema 1 (older run folders: what schema 2
@@ -248,7 +248,7 @@ _TIME_KEYS = ("started_at", "time", "date", "created_at")
 def read_history(run_dir: Path) -> History:
     """Read the suite runner's history for trend plots; never raises.
 
-    The runner writes ``reports/history.sqlite`` (DESIGN §7); this looks in the run folder,
+    The runner writes ``reports/history.sqlite``; this looks in the run folder,
     its parent, and the run folder's ``reports/``.  The schema is found, not assumed: a
     table with ``metric`` and ``value`` columns and an experiment and run column, joined to
     a runs table for the start time when there is one.  Anything else gives an empty

@@ -1,8 +1,8 @@
 """Verdicts of a run: the figures' checks applied to what each experiment measured, per seed.
 
 A criterion of an experiment resolves (``resolve_criteria``) to one check per figure check
-on its metric, evaluated at every seed of the run (REQUIREMENTS.md: "it passes only when it
-passes at every seed"):
+on its metric, evaluated at every seed of the run (the requirement rows' rule: "it passes
+only when it passes at every seed"):
 
 - a ``trend`` check across the sweep points (:func:`evaluate_trend`),
 - a check with ``at`` at one sweep point (:func:`evaluate_at`),
@@ -59,7 +59,7 @@ __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments",
            "find_regressions", "gate_failures", "required_verdicts", "HEALTH_LABELS", "HEALTH_FIGURE"]
 
 _ORDER = {"pass": 0, "fail": 1, "error": 2}
-#: the figure id of the whole-record health requirement (REQUIREMENTS.md)
+#: the figure id of the whole-record health requirement
 HEALTH_FIGURE = "H1"
 #: what a failed health check turns a verdict into
 HEALTH_LABELS = CHECK_LABELS
