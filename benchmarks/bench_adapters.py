@@ -1,4 +1,4 @@
-"""Speed of the rig adapters (DESIGN.md §8): an FMU co-simulated at 1 ms, recorded runs read.
+"""Speed of the rig adapters: an FMU co-simulated at 1 ms, recorded runs read.
 
 Prints ``name: value`` lines::
 

@@ -2,7 +2,7 @@
 
 Runs ``hilqual run-suite --no-report`` once (Parquet traces) and once with
 ``--trace-format csv``, approves the first into a temporary folder, then prints as
-``name: value`` lines (DESIGN §9):
+``name: value`` lines:
 
 - ``traces_parquet_mb``, ``traces_csv_mb``: the run folder's traces (records and quiet re-runs);
 - ``approved_traces_mb``: what ``hilqual approve`` keeps (the compared columns, float32);

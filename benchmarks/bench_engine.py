@@ -1,4 +1,4 @@
-"""Speed of the rig engine, printed as ``name: value`` lines (issue 2).
+"""Speed of the rig engine, printed as ``name: value`` lines.
 
 - ``real_time_factor_full_rig``: simulated seconds per wall second for the full two-port rig
   (both motor units, valve, supply and its flow controller, sensors, temperature, both port

@@ -2,9 +2,9 @@
 --jobs 2`` as a user waits for it (start-up, every point on both rigs at three seeds, the
 ideal-actuator comparisons, summary.json and envelope.html).
 
-Prints ``name: value`` lines (DESIGN §9):
+Prints ``name: value`` lines:
 
-- ``envelope_wall_s``: the whole command; goal on the 2-core machine: <= 600 s (issue 16);
+- ``envelope_wall_s``: the whole command; goal on the 2-core machine: <= 600 s;
 - ``envelope_runs``: simulations in it (points x rigs x seeds);
 - ``envelope_runs_per_s``.
 

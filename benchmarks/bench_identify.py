@@ -1,13 +1,13 @@
 """A six-parameter identification, timed as a user waits for it.
 
-Prints ``name: value`` lines (DESIGN §9):
+Prints ``name: value`` lines:
 
 - ``identify_wall_s``: ``hilqual identify experiments/identify/pressure-loop.toml --jobs 2``
   (six declared rig values, the two pressure chirps P4 and Z1 at three seeds, CMA-ES with a
   budget of 270 evaluations, then 13 evaluations for the identifiability, the identified rig
   file, and the suite's verdicts of the rig before and after on every training and held-out
   experiment at three seeds) -- the whole command in a fresh folder, start-up included.
-  Goal on the 2-core machine: ≤ 900 s (issue 13).
+  Goal on the 2-core machine: ≤ 900 s.
 - ``identify_evaluations``: evaluations computed (none reused: a fresh folder);
 - ``identify_evaluations_per_s``: of the whole command;
 - ``identify_resume_wall_s``: the same command again on the finished folder (every evaluation

@@ -1,4 +1,4 @@
-"""Speed of the metrics on a 20 s, 1 kHz chirp record (DESIGN.md §8).
+"""Speed of the metrics on a 20 s, 1 kHz chirp record.
 
 Prints ``name: value`` lines (milliseconds, best of several runs)::
 

@@ -1,7 +1,7 @@
 """Wall time of the whole bundled suite: ``hilqual run-suite --jobs 2 --no-report``.
 
 Prints ``suite_wall_s: <value>`` (and the single-process time for comparison) as
-``name: value`` lines (DESIGN §9).  Goal on the 2-core machine: ≤ 20 s with --jobs 2.
+``name: value`` lines.  Goal on the 2-core machine: ≤ 20 s with --jobs 2.
 The rig's calibrated tables and the compiled code come from the disk cache (a warm-up run
 fills it first, so the figure is the suite, not the one-off calibration).
 """

@@ -1,6 +1,6 @@
 """Sweeps at scale: Monte Carlo wall time, Dask scaling, memory of 1000 vs 100 samples.
 
-Prints ``name: value`` lines (DESIGN §9):
+Prints ``name: value`` lines:
 
 - ``monte_carlo_1000_wall_s``: ``hilqual sweep experiments/sweeps/mc-c3-rig-uncertainty.toml
   --samples 1000 --jobs 2`` (C3: a 10 s experiment, six uncertain rig values), the whole
