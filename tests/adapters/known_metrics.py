@@ -22,7 +22,7 @@ KNOWN_IDS = ("P4-pressure-chirp-flow", "S1-speed-chirp", "S3-speed-step")
 
 #: how far a measurement may be from its known value [1, relative] ...
 UNCERTAINTY = {
-    "bandwidth_90deg_hz": 0.03,             # issue 15: the -90 deg frequency within 3 %
+    "bandwidth_90deg_hz": 0.03,             # the -90 deg frequency within 3 %
     "torque_share_at_bandwidth_pct": 0.03,  # the peak over two periods of a chirp whose
                                             # J*w*|G| grows by about 2 % across them
     "magnitude_slope_db_per_decade": 0.08,  # Welch bins, coherence mask: 3 of 40 dB/decade

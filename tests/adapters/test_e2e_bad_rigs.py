@@ -1,4 +1,4 @@
-"""End to end (issue 15, must show): a malformed FMU, FMU-rig file or trace folder given to
+"""End to end: a malformed FMU, FMU-rig file or trace folder given to
 ``hilqual run-suite --rig`` exits 2 naming the file and the problem, and writes nothing (no
 run folder, no history)."""
 

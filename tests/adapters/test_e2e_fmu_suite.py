@@ -1,4 +1,4 @@
-"""End to end (issue 15, must show): ``hilqual run-suite --rig model.fmu -k ...`` on S1, S3
+"""End to end: ``hilqual run-suite --rig model.fmu -k ...`` on S1, S3
 and P4 of an FMU built with pythonfmu (FMI 2.0) and pythonfmu3 (FMI 3.0): results.json holds
 the analytic -90 deg bandwidths, settling time and delay, and the verdicts they give."""
 
@@ -55,7 +55,7 @@ def test_the_fmu_is_the_rig_and_k_selects(run):
 
 def test_bandwidths_are_the_analytic_ones(run):
     _, _, experiments = run
-    # issue 15: within 3 % of the -90 deg frequency of c2d(G, zoh) * z^-d, the response
+    # within 3 % of the -90 deg frequency of c2d(G, zoh) * z^-d, the response
     # the harness sees at its 1 kHz samples
     np.testing.assert_allclose(_value(experiments, "S1-speed-chirp", "bandwidth_90deg_hz"),
                                analytic_bandwidth_hz(SPEED, DT), rtol=0.03)

@@ -1,4 +1,4 @@
-"""End to end (issue 15, must show): ``hilqual stimuli export DIR -k ...``, recordings made
+"""End to end: ``hilqual stimuli export DIR -k ...``, recordings made
 by simulating the exported stimuli through a python-control model, ``hilqual run-suite --rig
 traces:DIR``: the verdicts are those of the model's known metrics; a missing, a truncated
 and a NaN-holding recording each give that experiment an error naming the file, and the

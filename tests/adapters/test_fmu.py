@@ -67,7 +67,7 @@ def test_is_a_rig_adapter(adapter):
 
 
 def test_speed_chirp_bandwidth(runs):
-    # issue 15: within 3 % of the analytic -90 deg frequency of the sampled system
+    # within 3 % of the analytic -90 deg frequency of the sampled system
     # (c2d(G, zoh) * z^-d: the response the harness sees at its 1 kHz samples)
     measured = runs["S1-speed-chirp"][1]["bandwidth_90deg_hz"].value
     np.testing.assert_allclose(measured, analytic_bandwidth_hz(SPEED, DT), rtol=0.03)

@@ -1,5 +1,5 @@
 """Requirement H1 on rigs that cannot run quiet: an FMU and recorded runs are judged on their
-record, with a floor of 1 % of the sensor's full scale (REQUIREMENTS.md)."""
+record, with a floor of 1 % of the sensor's full scale (H1's figures.toml row)."""
 
 import numpy as np
 import pandas as pd

@@ -14,8 +14,9 @@ from hilqual.rig import simulate
 def test_linear_bandwidth_is_within_10_percent_of_the_chirp(rig, experiment_id):
     """The chirp's H1 estimate (the suite's own metric on the twin's trace) and the response
     of the models at 8 instants of the 0.1 s before the chirp starts, averaged.  10 %: the
-    issue's requirement; the chirp also sees the 50 psi / 0.03 normalized amplitude and the
-    operating point moving over 12 s (measured: S1 0.1 %, P4 1.7 %)."""
+    agreement the linear analysis is held to; the chirp also sees the 50 psi / 0.03
+    normalized amplitude and the operating point moving over 12 s (measured: S1 0.1 %,
+    P4 1.7 %)."""
     experiment, scenario = catalogue_scenario(experiment_id, rig)
     name, input_column, output_column = chirp_bandwidth_specs(experiment)[0]
     measured = measure(experiment, simulate(rig, scenario, seed=experiment.seed), twin_view(rig))[name].value

@@ -1,4 +1,4 @@
-"""Regression floors on the damping the linear analysis found (issue 12, item 4).
+"""Regression floors on the damping the linear analysis found.
 
 Before the Stribeck speed was tied to the low-speed threshold (rig file, gear_motor.
 stribeck_speed), the falling friction curve at the creep speed of a shaft holding the boom at

@@ -1,7 +1,7 @@
 """Experiment schema and loader: valid examples load; malformed entries fail clearly.
 
 Every malformed case asserts that the CatalogueError names the file, the experiment id and
-the key (DESIGN §9: exit 2 with a message naming the file, the key and the problem).
+the key (the command line then exits 2 with a message naming the file, the key and the problem).
 """
 
 from pathlib import Path

@@ -259,7 +259,7 @@ def test_steady_raising_needs_rod_pressure_above_cap_pressure(angle, boom_veloci
     whatever the cap back-pressure through the meter-out orifice.  The thesis's 'pressure
     in the cap side is much higher during raising' can only mean higher than while
     lowering (Fig. 54: near zero), which B2/B3 show; cap above rod in steady raising, as
-    ACCEPTANCE.md's B2 row reads it, contradicts this balance."""
+    the B2 row's summary in figures.toml reads it, contradicts this balance."""
     env = build()
     pressure_cap = pressure_cap_psi * PSI_TO_PA
     pressure_rod = steady_raising_rod_pressure(env, angle, boom_velocity, pressure_cap)

@@ -1,4 +1,4 @@
-"""B1 at valve neutral: the boom holds, no limit cycle (issue 12, part 4).
+"""B1 at valve neutral: the boom holds, no limit cycle.
 
 Before the hose kept its vapour void (hilqual.rig.plant.hose_rates), B1 fell into a 7 Hz
 0 <-> 3000 psi cycle once the valve returned to neutral at 4 s: each hose parted at the floor,

@@ -1,8 +1,8 @@
-"""The environments run on the simulated rig (issue 3): what the twin reproduces.
+"""The environments run on the simulated rig: what the twin reproduces.
 
 Each test builds its scenario here (the catalogue's experiments are separate) and checks a
-contrast the thesis reports.  Known misses of the twin are listed in the issue note, not
-hidden by loose tolerances here.
+contrast the thesis reports.  Known misses of the twin are described in docs/ENVIRONMENTS.md,
+not hidden by loose tolerances here.
 """
 
 import numpy as np

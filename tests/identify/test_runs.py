@@ -108,7 +108,7 @@ def test_local_pool_equals_one_process(spec, inline, tmp_path):
 
 
 def test_dask_local_cluster_equals_local_pool(spec, inline, tmp_path):
-    """Issue 13: a Dask LocalCluster gives the same result as the local pool for the same seed."""
+    """A Dask LocalCluster gives the same result as the local pool for the same seed."""
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=":0") as cluster:  # any free port

@@ -109,7 +109,7 @@ def test_synthetic_recovery(tmp_path):
     '''), encoding="utf-8")
     run = run_identification(load_identify_spec(spec), tmp_path / "out", jobs=2)
     found = {p["key"]: p for p in run.summary["parameters"]}
-    for key in TRUTH:  # the issue's rule: recovered within 5 %, or reported not determined
+    for key in TRUTH:  # recovered within 5 %, or reported not determined
         if found[key]["determined"]:
             np.testing.assert_allclose(found[key]["identified"], truth[key], rtol=0.05, err_msg=key)
     for key in IDENTIFIABLE:

@@ -45,7 +45,7 @@ def delayed(request):
 
 class TestKnownAnswers:
     def test_90deg_bandwidth_within_2_percent_of_wn(self, plain):
-        # the figure: phase of a 2nd-order system is −90° at exactly wn
+        # the phase of a 2nd-order system is −90° at exactly wn
         zeta, (t, u, y) = plain
         m = chirp_metrics(t, u, y)
         np.testing.assert_allclose(m.bandwidth_90deg_hz, WN / (2 * np.pi), rtol=0.02)
@@ -205,7 +205,7 @@ class TestOverPlants:
     @given(fn=st.floats(3.0, 20.0), zeta=st.floats(0.1, 1.0), delay_ms=st.integers(0, 12),
            seed=st.integers(0, 2**16))
     def test_90deg_bandwidth_over_plants_and_noise(self, fn, zeta, delay_ms, seed):
-        # 3 % tolerance with a delay (the figure), 2 % without
+        # 3 % tolerance with a delay, 2 % without
         wn = 2 * np.pi * fn
         t, u, y = chirp_record(wn, zeta, delay=delay_ms * 1e-3, seed=seed)
         m = chirp_metrics(t, u, y)

@@ -1,9 +1,11 @@
-"""The reference figures file: every ACCEPTANCE.md row present, quoted, banded, valid.
+"""The reference figures file: every reference row (R1–R16, P1–P6, Z1–Z4, S1–S4, F1, C1–C5,
+B1–B6, K1–K4) present, quoted, banded, valid.
 
 The project must not depend on the thesis text at run time or in tests, so the checks are
-against the data itself (ids, pages as ACCEPTANCE.md lists them, quotes non-empty and
-containing the number they support).  Set HILQUAL_THESIS_TEXT to the thesis text file to
-also check that each quote occurs verbatim (line breaks and page-number lines removed).
+against the data itself (ids, the thesis's figures and pages written out below, quotes
+non-empty and containing the number they support).  Set HILQUAL_THESIS_TEXT to the thesis
+text file to also check that each quote occurs verbatim (line breaks and page-number lines
+removed).
 """
 
 import os
@@ -16,15 +18,15 @@ from hilqual.errors import CatalogueError
 from hilqual.qualify.criteria import Approx, Between, LessThanReference, GreaterThanReference, Trend
 from hilqual.qualify.figures import FIGURES_FILE, load_figures, metric_unit
 
-ACCEPTANCE_IDS = (
+REFERENCE_IDS = (
     [f"R{n}" for n in range(1, 17)] + [f"P{n}" for n in range(1, 7)]
     + [f"Z{n}" for n in range(1, 5)] + [f"S{n}" for n in range(1, 5)] + ["F1"]
     + [f"C{n}" for n in range(1, 6)] + [f"B{n}" for n in range(1, 7)]
     + [f"K{n}" for n in range(1, 5)]
 )
 
-# Figure and page as ACCEPTANCE.md lists them (None: the list gives no page).
-ACCEPTANCE_FIGURES = {
+# The thesis's figure and page of each row (None: its list of figures gives no page).
+LISTED_FIGURES = {
     "P1": ("Fig. 14", 31), "P2": ("Fig. 15", 32), "P3": ("Fig. 23", 42), "P4": ("Fig. 22", 41),
     "P5": ("Fig. 24", 44), "P6": ("Fig. 25", None), "Z1": ("Fig. 26", 47),
     "Z2": ("Fig. 27", 48), "Z3": ("Fig. 28", 49), "Z4": ("Fig. 31", 52),
@@ -53,15 +55,15 @@ def table():
     return load_figures()
 
 
-def test_every_acceptance_row_is_present(table):
-    missing = [i for i in ACCEPTANCE_IDS if i not in table]
+def test_every_reference_row_is_present(table):
+    missing = [i for i in REFERENCE_IDS if i not in table]
     assert not missing
     assert len(set(table)) == len(table)
 
 
-@pytest.mark.parametrize("row_id", sorted(ACCEPTANCE_FIGURES))
+@pytest.mark.parametrize("row_id", sorted(LISTED_FIGURES))
 def test_figure_and_page_as_listed(table, row_id):
-    figure, page = ACCEPTANCE_FIGURES[row_id]
+    figure, page = LISTED_FIGURES[row_id]
     assert (table[row_id].figure, table[row_id].page) == (figure, page)
 
 
@@ -76,7 +78,7 @@ def test_kinds(table):
     assert {table[i].kind for i in ("K1", "K2", "K4")} == {"context"}
     assert table["K3"].kind == "requirement"
     assert table["K3"].check[0].band.low == 10.0 and table["K3"].check[0].metric == "bandwidth_90deg_hz"
-    assert all(table[i].kind == "fidelity" for i in ACCEPTANCE_IDS if i[0] in "RPZSFCB")
+    assert all(table[i].kind == "fidelity" for i in REFERENCE_IDS if i[0] in "RPZSFCB")
     requirement_rows = [r.id for r in table.rows if r.kind == "requirement"]
     assert set(requirement_rows) >= {"K3", "Q1", "Q2"}
 

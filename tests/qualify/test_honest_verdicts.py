@@ -1,4 +1,4 @@
-"""Verdicts over seeds, health, provenance and the requirement rows (issue "Honest verdicts")."""
+"""Verdicts over seeds, health, provenance and the requirement rows."""
 
 import os
 import re
@@ -101,8 +101,9 @@ def test_configuration_criteria_are_rig_values_read_back(figures):
 
 
 def test_only_c1_c2_b5_and_z3_are_expected_unfit(figures):
-    """REQUIREMENTS.md: where the thesis itself shows the rig failing (C1 and C2, B5, Z3's
-    stair beyond 1400 psi at zero flow), 'Nothing else may carry that key.'"""
+    """The expected_unfit rule (H1's rules in figures.toml): where the thesis itself shows
+    the rig failing (C1 and C2, B5, Z3's stair beyond 1400 psi at zero flow), 'Nothing else
+    may carry that key.'"""
     catalogue = load_catalogue(DEFAULT_CATALOGUE, figures=figures)
     unfit = {e.id.split("-")[0] for e in catalogue if e.expected_unfit}
     assert unfit == {"C1", "C2", "B5", "Z3"}

@@ -1,4 +1,4 @@
-"""The thesis's rig behaviour emerges from the physics and timing (issue 2, "must show").
+"""The thesis's rig behaviour emerges from the physics and timing.
 
 Nothing here is typed into the model: the numbers come out of the motor inertia, the torque
 limit, the friction, the hoses and the amplifier's 4 ms clock.  Each tolerance says why.

@@ -1,4 +1,4 @@
-"""Physics invariants of the simulated rig (issue 2, "must show")."""
+"""Physics invariants of the simulated rig."""
 
 import math
 

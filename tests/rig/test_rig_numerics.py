@@ -1,4 +1,4 @@
-"""Numerical honesty and determinism of the engine (issue 2, "must show")."""
+"""Numerical honesty and determinism of the engine."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Rig files: loading, provenance, and bad input named by file and key (issue 2)."""
+"""Rig files: loading, provenance, and bad input named by file and key."""
 
 import re
 from pathlib import Path

@@ -21,7 +21,7 @@ positive = st.floats(min_value=1e-3, max_value=1e3, allow_nan=False, allow_infin
 
 
 def test_thesis_torque_from_pressure():
-    """Issue 16 / ch. VI: 1700 psi on 0.58 in³/rev is 17.7 N·m (the rig's 19.5 N·m motor
+    """Ch. VI: 1700 psi on 0.58 in³/rev is 17.7 N·m (the rig's 19.5 N·m motor
     holds it, which is why the appendix gives 1200-1700 psi)."""
     torque = eq.torque_from_pressure_nm(psi_to_pa(1700.0), THESIS_KD)
     np.testing.assert_allclose(torque, 17.7, atol=0.05)  # 17.73: the thesis rounds to 17.7

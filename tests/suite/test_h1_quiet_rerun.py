@@ -1,6 +1,6 @@
 """Requirement H1 on the twin: the limit-cycle check reads a quiet re-run of the experiment
 (sensor noise, quantisation and gear ripple off, the record rig's own tables), which tells a
-limit cycle from forced ripple and noise (REQUIREMENTS.md)."""
+limit cycle from forced ripple and noise (H1's figures.toml row)."""
 
 import numpy as np
 import pytest

@@ -29,7 +29,7 @@ CASES = {
     "window_after_end": (lambda s: s.replace('output = "speed_meas_a_rad_s"',
                                              'output = "speed_meas_a_rad_s"\nwindow = ["1 s", "20 s"]', 1),
                          ID, "window"),
-    # caught when the catalogue loads, not while running (issue "Honest verdicts")
+    # caught when the catalogue loads, not while running
     "misspelt_trace_column": (lambda s: s.replace('output = "speed_meas_a_rad_s"',
                                                   'output = "speed_mes_a_rad_s"', 1),
                               ID, "metrics[0].output"),

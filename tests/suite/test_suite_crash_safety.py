@@ -1,5 +1,5 @@
 """No lost runs, no half files: the history under a lock, a signal during the record, a full
-disk, links placed where a run writes (issue "Hardening and everyday use").
+disk, links placed where a run writes.
 
 The order of the final writes (hilqual.suite.session): the history row, then junit.xml, then
 results.json.  A run that could not be recorded fails the gate and both files say so.
@@ -100,7 +100,7 @@ def test_a_history_locked_before_the_run_is_an_input_error_and_nothing_runs(
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_a_signal_while_the_run_is_recorded_waits_for_the_whole_record(
         signum, tmp_path, recorded_once):
-    """The issue's reproduction: the history held by another process while the run records,
+    """The history held by another process while the run records,
     a signal meanwhile.  The signal is held until the run is recorded and written."""
     env = {**os.environ, "CI": "1"}
     with _holding(recorded_once, "IMMEDIATE"):

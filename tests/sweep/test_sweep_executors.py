@@ -47,7 +47,7 @@ def test_local_pool_equals_one_process(spec, local_pool_rows, tmp_path):
 
 
 def test_dask_local_cluster_equals_local_pool(spec, local_pool_rows, tmp_path):
-    """Issue 7: a Dask LocalCluster with 2 workers gets metrics identical to the local pool."""
+    """A Dask LocalCluster with 2 workers gets metrics identical to the local pool."""
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=":0") as cluster:  # any free port

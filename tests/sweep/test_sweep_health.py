@@ -1,4 +1,4 @@
-"""A sweep judges each sample as the suite judges a run: under H1 (REQUIREMENTS.md), so a
+"""A sweep judges each sample as the suite judges a run: under H1 (its figures.toml row), so a
 sample that limit-cycles or saturates fails every criterion, whatever its metric reads."""
 
 from __future__ import annotations
