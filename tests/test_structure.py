@@ -1,5 +1,6 @@
-"""The package's shape (issue "One pipeline"): no import cycle, modules and functions of a
-readable size, every command in hilqual/cli/, and a command line that starts fast.
+"""The package's shape: no import cycle, modules and functions of a readable size, every
+command in hilqual/cli/, a command line that starts fast, and sources that speak of the code
+(no design notes outside the repository, no issue numbers).
 
 The import graph is grimp's (module-level and function-level imports alike: a cycle through
 a lazy import is still a cycle of the design).  Sizes: no module over 450 lines without a
@@ -7,6 +8,7 @@ reason in its docstring, no function over 60 lines except the compiled engine lo
 """
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -22,6 +24,8 @@ LONG_FUNCTIONS = {
                  "function, the valve-to-supply flow path in order",
 }
 MAX_MODULE_LINES, MAX_FUNCTION_LINES = 450, 60
+#: a citation of a note that is not in the repository, or of an issue by number
+OUTSIDE_REFERENCE = re.compile(r"DESIGN\.md|ACCEPTANCE\.md|\bissue #?\d+", re.IGNORECASE)
 
 
 def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
@@ -149,3 +153,20 @@ def test_help_loads_nothing_heavy():
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                              timeout=60).stdout.strip().splitlines()[-1]
         assert out == "[]", (command, out)
+
+
+def test_sources_cite_no_outside_notes_and_no_issue_numbers():
+    """The .py files of hilqual/, tests/ and benchmarks/ say what they mean in terms of the
+    code: no ``DESIGN.md`` / ``ACCEPTANCE.md`` (notes outside the repository) and no
+    ``issue <n>``.  The thesis's figures and pages are sources and may be cited; this file
+    holds the pattern and is not read."""
+    root = PACKAGE.parent
+    found = []
+    for folder in ("hilqual", "tests", "benchmarks"):
+        for path in sorted((root / folder).rglob("*.py")):
+            if path == Path(__file__).resolve():
+                continue
+            for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+                if OUTSIDE_REFERENCE.search(line):
+                    found.append(f"{path.relative_to(root)}:{n}: {line.strip()}")
+    assert found == [], "\n".join(found)
