@@ -1,6 +1,6 @@
-"""The package's shape: no import cycle, modules and functions of a readable size, every
-command in hilqual/cli/, a command line that starts fast, and sources that speak of the code
-(no design notes outside the repository, no issue numbers).
+"""The package's shape: no import cycle, no import up the layers, modules and functions of a
+readable size, every command in hilqual/cli/, a command line that starts fast, and sources that
+speak of the code (no design notes outside the repository, no issue numbers).
 
 The import graph is grimp's (module-level and function-level imports alike: a cycle through
 a lazy import is still a cycle of the design).  Sizes: no module over 450 lines without a
@@ -66,6 +66,41 @@ def test_no_import_cycle():
     graph = grimp.build_graph("hilqual", cache_dir=None)
     edges = {m: set(graph.find_modules_directly_imported_by(m)) for m in graph.modules}
     assert _cycles(edges) == []
+
+
+#: the package's layers, top to bottom: a module imports only from its own layer or below
+#: (at run time; an annotation's type may come from above under ``TYPE_CHECKING``).  Within a
+#: layer the packages may use each other.
+LAYERS = (
+    ("cli",),                                               # the command line
+    ("envelope",),                                          # studies over studies
+    ("pytest_plugin", "identify", "sweep", "sizing"),       # the studies
+    ("suite",),                                             # one run of a catalogue
+    ("compare", "adapters"),                                # rigs behind one boundary; runs side by side
+    ("report", "catalogue"),                                # the pages; the experiments as data
+    ("analysis", "servovalve"),                             # the twin linearised; a second rig type
+    ("qualify", "rig"),                                     # metric kinds, bands, verdicts; the motor rig
+    ("analyze", "store", "traceio", "executors", "baselines", "environments", "rigfile"),
+    ("metrics", "_sqlite", "limits", "_toml", "tracefile", "units", "timings", "uncertain",
+     "series"),
+    ("_git", "errors", "citations", "paths", "fileio", "interrupts", "_spec", "csvformat",
+     "columns", "_jit_cache"),
+)
+
+
+def test_no_import_runs_up_the_layers():
+    import grimp
+
+    graph = grimp.build_graph("hilqual", cache_dir=None, exclude_type_checking_imports=True)
+    listed = {name for layer in LAYERS for name in layer}
+    top = {m.split(".")[1] for m in graph.modules if m.count(".") >= 1}
+    assert top - listed == set(), "every top-level module or package of hilqual has a layer"
+    illegal = graph.find_illegal_dependencies_for_layers(
+        layers=[grimp.Layer(*layer, independent=False) for layer in LAYERS],
+        containers={"hilqual"})
+    assert sorted(f"{d.importer} -> {d.imported}: "
+                  + "; ".join(f"{sorted(r.heads)} ... {sorted(r.tails)}" for r in d.routes)
+                  for d in illegal) == []
 
 
 def test_every_module_imports_on_its_own():

@@ -18,7 +18,8 @@ picks what it checks from the trace and the rig (:class:`~hilqual.qualify.rigvie
 
 from __future__ import annotations
 
-from hilqual.catalogue.schema import Experiment
+from typing import TYPE_CHECKING
+
 from hilqual.metrics.health import (
     QUIET_FLOOR_PRESSURE_PA,
     QUIET_FLOOR_SPEED_RAD_S,
@@ -35,6 +36,9 @@ from hilqual.qualify.rigview import (
     TORQUE_COMMAND_COLUMNS,
     RigView,
 )
+
+if TYPE_CHECKING:  # the catalogue's schema: its types only (the catalogue reads this layer)
+    from hilqual.catalogue.schema import Experiment
 
 __all__ = ["experiment_health", "quiet_health", "OSCILLATION_COLUMNS"]
 

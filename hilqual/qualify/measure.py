@@ -19,12 +19,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 import pandas as pd
 
-from hilqual.catalogue.schema import Experiment, MetricSpec
 from hilqual.errors import TraceError
 from hilqual.metrics import levels
 from hilqual.metrics.health import full_scale_samples
@@ -33,6 +32,9 @@ from hilqual.qualify.kinds import METRIC_KINDS
 from hilqual.qualify.kinds.context import ENVIRONMENT_MEMO, NAN, Context, Missing, Value, pint_unit
 from hilqual.qualify.rigview import RigView
 from hilqual.units import convert, metric_si_unit, metric_unit, pa_to_psi
+
+if TYPE_CHECKING:  # the catalogue's schema: its types only (the catalogue reads this layer)
+    from hilqual.catalogue.schema import Experiment, MetricSpec
 
 __all__ = ["Measurement", "measure", "measure_one"]
 
