@@ -32,15 +32,16 @@ DEFAULT_SEEDS = (0, 1, 2)
 
 
 def _rig_keys(rig_file: str | Path | None = None) -> dict[str, tuple[str, ...]]:
-    """section -> keys a ``--set`` may name on ``rig_file``: the twin's schema; a servo-valve
-    rig file's own sections besides (its bench -- valve, hoses, oil, sensors -- is the twin's)."""
+    """section -> keys a ``--set`` may name on ``rig_file``: the twin's schema, and the keys its
+    rig type adds (a servo-valve rig file's own sections; its bench -- valve, hoses, oil,
+    sensors -- is the twin's)."""
+    from hilqual.adapters.select import rig_type_of
     from hilqual.rig.params import RIG_SCHEMA
-    from hilqual.servovalve.params import SERVO_SCHEMA, is_servo_rig_file
 
     keys = {section: tuple(names) for section, names in RIG_SCHEMA.items()}
-    if rig_file is not None and is_servo_rig_file(rig_file):
-        for section, names in SERVO_SCHEMA.items():
-            keys[section] = tuple(dict.fromkeys((*keys.get(section, ()), *names)))
+    own = rig_type_of(rig_file).set_keys
+    for section, names in (own() if own else {}).items():
+        keys[section] = tuple(dict.fromkeys((*keys.get(section, ()), *names)))
     return keys
 
 

@@ -49,7 +49,7 @@ def test_make_adapter_others(fmu2, tmp_path):
     (tmp_path / "S3-speed-step.csv").write_text("time_s\n0\n0.001\n")
     assert isinstance(make_adapter(f"traces:{tmp_path}"), RecordedAdapter)
     for spec in (str(fmu2), f"traces:{tmp_path}"):
-        with pytest.raises(InputError, match="change the simulated twin only"):
+        with pytest.raises(InputError, match="change a simulated rig only"):
             make_adapter(spec, overrides={"amplifier.torque_limit": "9 N*m"})
     with pytest.raises(InputError, match="no such rig file"):
         make_adapter(str(tmp_path / "absent.toml"))
