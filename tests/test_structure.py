@@ -2,8 +2,9 @@
 readable size, every command in hilqual/cli/, and a command line that starts fast.
 
 The import graph is grimp's (module-level and function-level imports alike: a cycle through
-a lazy import is still a cycle of the design).  Sizes: no module over 450 lines without a
-reason in its docstring, no function over 60 lines except the compiled engine loop.
+a lazy import is still a cycle of the design).  Sizes: no module over 450 lines, with no
+exception (a longer one is split by what its parts do), and no function over 60 lines except
+the compiled engine loop.
 """
 
 import ast
@@ -105,14 +106,10 @@ def _modules():
         yield path, path.read_text(encoding="utf-8")
 
 
-def test_no_module_over_450_lines_without_a_reason():
-    long = []
-    for path, text in _modules():
-        n = len(text.splitlines())
-        docstring = ast.get_docstring(ast.parse(text)) or ""
-        if n > MAX_MODULE_LINES and "longer than 450 lines because" not in docstring:
-            long.append((str(path.relative_to(PACKAGE)), n))
-    assert long == [], "a longer module says why in its docstring ('longer than 450 lines because')"
+def test_no_module_over_450_lines():
+    long = [(str(path.relative_to(PACKAGE)), len(text.splitlines())) for path, text in _modules()
+            if len(text.splitlines()) > MAX_MODULE_LINES]
+    assert long == [], f"modules over {MAX_MODULE_LINES} lines: split each by what its parts do"
 
 
 def test_no_function_over_60_lines_but_the_engine_loop():
