@@ -3,7 +3,8 @@
 Every plot is a :class:`Plot`: a title, a caption and ``draw(fig)``.  Signals are shown in the
 units a fluid-power engineer reads (psi, normalized speed 1 = 3000 rpm, gpm, V, N·m), with
 the quantity and the unit on every axis ("pressure [psi]"); the traces are SI
-(docs/CONTRACTS.md) and are converted here with :mod:`hilqual.units`.  Legends stand to the
+(docs/CONTRACTS.md) and are converted here with :mod:`hilqual.units`, each column's quantity
+and shown unit those of its suffix (:data:`hilqual.columns.COLUMN_SUFFIXES`).  Legends stand to the
 right of the axes, never over the data.  Long traces are reduced to a min/max envelope of a
 few hundred points per line, which keeps every peak visible and the files small.  User text
 (titles, notes) never enters a plot: plots carry ids and column names only, and mathtext is
@@ -23,6 +24,7 @@ import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
+from hilqual.columns import ColumnSuffix, column_suffix
 from hilqual.units import convert
 
 __all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", "envelope",
@@ -53,13 +55,6 @@ COLORS = {"reference": "#444444", "a": "#1f5fa8", "b": "#c0392b", "cmd": "#7d3c9
           "band": "#2e8b57", "ref_trace": "#111111", "emu": "#e67e22"}
 PLAIN = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
 
-#: column suffix -> (quantity, display unit, SI unit for hilqual.units.convert or None)
-_QUANTITIES = {"_pa": ("pressure", "psi", "Pa"), "_rad_s": ("speed", "normalized", "rad/s"),
-               "_m3_s": ("flow", "gpm", "m^3/s"), "_nm": ("torque", "N·m", None),
-               "_v": ("valve command", "V", None), "_c": ("temperature", "°C", None),
-               "_m_s": ("velocity", "m/s", None), "_m": ("position", "m", None),
-               "_rad": ("angle", "rad", None), "_n": ("force", "N", None)}
-_SUFFIXES = sorted(_QUANTITIES, key=len, reverse=True)
 _KINDS = {"ref_pressure": "pressure reference", "ref_speed": "speed reference",
           "pressure_true": "pressure (true)", "pressure_hose": "pressure (hose)",
           "pressure": "pressure (sensor)", "speed_meas": "speed (amplifier)",
@@ -95,19 +90,19 @@ class StepMarks:
     note: str = ""
 
 
-def _quantity(column: str):
-    for suffix in _SUFFIXES:
-        if column.endswith(suffix):
-            return _QUANTITIES[suffix]
-    return None
+def _quantity(column: str) -> ColumnSuffix | None:
+    """The column's suffix entry (:data:`hilqual.columns.COLUMN_SUFFIXES`) if the report names
+    its quantity."""
+    found = column_suffix(column)
+    return found if found is not None and found.quantity is not None else None
 
 
 def display_signal(column: str, values: np.ndarray) -> np.ndarray:
     """SI trace values of ``column`` in the unit the report shows (psi, normalized, gpm)."""
     found = _quantity(column)
-    if found is None or found[2] is None:
+    if found is None or found.shown is None:
         return values
-    return np.asarray(convert(values, found[2], found[1]))
+    return np.asarray(convert(values, found.unit, found.shown))
 
 
 def axis_label(column: str) -> str:
@@ -115,8 +110,7 @@ def axis_label(column: str) -> str:
     found = _quantity(column)
     if found is None:
         return column
-    quantity, unit, _ = found
-    return f"{quantity} [{unit}]"
+    return f"{found.quantity} [{found.shown or found.symbol}]"
 
 
 def signal_label(column: str) -> str:
@@ -129,7 +123,7 @@ def signal_label(column: str) -> str:
     if column == "valve_cmd_v":
         return "valve command"
     found = _quantity(column)
-    name = column[:-len(next(s for s in _SUFFIXES if column.endswith(s)))] if found else column
+    name = column[:-len(found.suffix)] if found else column
     return name.replace("env_", "environment ").replace("_", " ")
 
 
