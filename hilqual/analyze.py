@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from hilqual.columns import column_suffix
 from hilqual.errors import InputError
 from hilqual.metrics import chirp_metrics, oscillation_metrics, step_metrics
 from hilqual.metrics.defaults import SETTLING_BAND
@@ -32,9 +33,11 @@ __all__ = ["analyze_trace", "metrics_document", "format_table", "unit_of", "KIND
 
 KINDS = ("step", "chirp", "oscillation")
 
-#: unit suffixes of trace columns (docs/CONTRACTS.md) -> unit shown for signal-valued metrics
-_SUFFIX_UNITS = {"_pa": "Pa", "_psi": "psi", "_rad_s": "rad/s", "_nm": "N·m", "_v": "V",
-                 "_m3_s": "m³/s", "_m_s": "m/s", "_m": "m", "_c": "°C"}
+#: a lab's trace may hold pressures in psi: a suffix beside the SI ones of the trace contract
+_PSI_SUFFIX = "_psi"
+#: the bare seconds suffix names no unit here: it ends compound units the trace contract does
+#: not have (``_pa_s``), and the time column is not a signal analyze measures
+_UNLABELLED = ("_s",)
 
 
 def analyze_trace(t, u, y, *, kind: str, band: float = SETTLING_BAND, t_step: float | None = None,
@@ -53,11 +56,13 @@ def analyze_trace(t, u, y, *, kind: str, band: float = SETTLING_BAND, t_step: fl
 
 
 def unit_of(column: str) -> str:
-    """Unit of a trace column from its suffix (``pressure_a_pa`` -> ``Pa``), "" if unknown."""
-    for suffix in sorted(_SUFFIX_UNITS, key=len, reverse=True):
-        if column.endswith(suffix):
-            return _SUFFIX_UNITS[suffix]
-    return ""
+    """Unit of a trace column from its suffix, as a reader writes it (``pressure_a_pa`` ->
+    ``Pa``, ``torque_a_nm`` -> ``N·m``: :data:`hilqual.columns.COLUMN_SUFFIXES`, and ``_psi``
+    -> ``psi``), "" if unknown or ``_s``."""
+    if column.endswith(_PSI_SUFFIX):
+        return "psi"
+    entry = column_suffix(column)
+    return "" if entry is None or entry.suffix in _UNLABELLED else entry.symbol
 
 
 def _input_change(t, u) -> float | None:
