@@ -16,19 +16,17 @@ from pathlib import Path
 
 import pandas as pd
 
+from hilqual.columns import column_unit
 from hilqual.errors import TraceError
 from hilqual.traceio import TIME_COLUMN, read_trace
 
-__all__ = ["BACKHOE_DATA", "TRACE_KINDS", "SUFFIX_UNITS", "DEFAULT_MAX_SHIFT_S",
+__all__ = ["BACKHOE_DATA", "TRACE_KINDS", "DEFAULT_MAX_SHIFT_S",
            "ReferenceTrace", "load_reference_trace"]
 
 #: ``reference_data/backhoe`` of the repository.
 BACKHOE_DATA = Path(__file__).resolve().parents[2] / "reference_data" / "backhoe"
 #: Provenance kinds of a reference trace.
 TRACE_KINDS = ("measured", "digitised", "synthetic")
-#: Column suffix -> the unit the sidecar must give for it (SI, docs/CONTRACTS.md).
-SUFFIX_UNITS = {"_s": "s", "_pa": "Pa", "_v": "V", "_rad_s": "rad/s", "_m_s": "m/s", "_m": "m",
-                "_c": "degC", "_nm": "N*m", "_m3_s": "m^3/s"}
 #: Default time-shift search of the alignment [s].
 DEFAULT_MAX_SHIFT_S = 0.5
 
@@ -134,7 +132,9 @@ def _read_sidecar(sidecar: Path, csv: Path) -> dict:
 
 
 def _suffix_unit(column: str) -> str | None:
-    for suffix in sorted(SUFFIX_UNITS, key=len, reverse=True):
-        if column.endswith(suffix):
-            return SUFFIX_UNITS[suffix]
-    return None
+    """The unit the sidecar must give for a column: its SI unit by the trace contract's
+    suffixes (:func:`hilqual.columns.column_unit`), None for a name without one."""
+    try:
+        return column_unit(column)
+    except ValueError:
+        return None
