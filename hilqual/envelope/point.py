@@ -52,6 +52,7 @@ class PointResult:
     pressure_nrmse_pct: float = math.nan
     health: bool = False
     problems: list = field(default_factory=list)
+    problem: Any = None  # the first HealthProblem (H1's reason, for the verdicts)
     error: str | None = None
     wall_s: float = 0.0
 
@@ -124,6 +125,7 @@ def run_point(context: PointContext, item: PointItem) -> PointResult:
                 break
         result.health = bool(run.health.passed)
         result.problems = [(p.check, p.signal) for p in run.health.problems]
+        result.problem = run.health.problems[0] if run.health.problems else None
         result.pressure_nrmse_pct = _pressure_nrmse(
             run.trace, _ideal_pressures(experiment, adapter), context.window)
     except Exception as exc:  # noqa: BLE001 - one point's failure must not end the map

@@ -4,7 +4,8 @@ Each (rig, point, seed) is a :class:`~hilqual.envelope.point.PointItem` run by
 :func:`~hilqual.envelope.point.run_point` on :func:`hilqual.executors.make_executor` (the
 suite's run path inside: the same trace, metrics and H1 as ``hilqual run --rig``).
 
-Verdicts at a point, over its seeds (:func:`point_verdict`):
+Verdicts at a point, over its seeds (:func:`point_verdict`), each by the suite's one rule
+(a band at each seed, H1 over it, the seeds combined: :mod:`hilqual.suite.verdicts`):
 
 - **qualifies** -- the map's rule: H1 holds and the rig's Q2-style tracking NRMSE (the
   first finite of the spec's ``tracking_metrics``) is at most ``nrmse_limit_pct``;
@@ -84,8 +85,33 @@ def _prepare(spec: EnvelopeSpec) -> None:
         make_adapter(rig).prepare()
 
 
-def _within(value: float, limit: float) -> bool:
-    return math.isfinite(value) and value <= limit
+def _verdict(results, value_of, metric: str, limit: float, *, health: bool):
+    """The one rule of every study over one rig's seeds at a point: the band ``≤ limit`` at
+    each seed (:func:`hilqual.qualify.criteria.evaluate`), H1 over it when ``health``
+    (:func:`hilqual.suite.verdicts.under_health`), the seeds combined
+    (:func:`hilqual.suite.verdicts.combine_seeds`)."""
+    from hilqual.metrics.health import HealthProblem
+    from hilqual.qualify.criteria import AtMost, Verdict, evaluate
+    from hilqual.suite.verdicts import combine_seeds, under_health
+
+    band, seeds = AtMost(limit), []
+    for r in results:
+        if r.error:
+            verdict = Verdict("envelope", metric, "requirement", band.expected(), None,
+                              "error", r.error, None)
+        else:
+            verdict = evaluate(band, value_of(r), figure="envelope", metric=metric,
+                               kind="requirement")
+            if health and not r.health:
+                problem = r.problem or HealthProblem("record", "", "not measured",
+                                                     math.nan, math.nan)
+                verdict = under_health(verdict, problem, unfit=False)
+        seeds.append((r.run_seed, verdict))
+    return combine_seeds(seeds) if seeds else None
+
+
+def _passes(verdict) -> bool:
+    return verdict is not None and verdict.verdict == "pass"
 
 
 def point_verdict(results, spec: EnvelopeSpec, point: GridPoint) -> dict:
@@ -98,24 +124,27 @@ def point_verdict(results, spec: EnvelopeSpec, point: GridPoint) -> dict:
         if not r.health:
             checks = sorted({f"{check} of {signal}" if signal else check for check, signal in r.problems})
             reasons.append(f"H1 ({', '.join(checks) or 'not measured'}) at seed {r.run_seed}")
-        if not _within(r.tracking_nrmse_pct, limit):
+        if not (math.isfinite(r.tracking_nrmse_pct) and r.tracking_nrmse_pct <= limit):
             reasons.append(f"tracking NRMSE {r.tracking_nrmse_pct:.3g} % > {limit:g} %"
                            if math.isfinite(r.tracking_nrmse_pct) else "tracking NRMSE not measured")
-        if not _within(r.pressure_nrmse_pct, limit):
+        if not (math.isfinite(r.pressure_nrmse_pct) and r.pressure_nrmse_pct <= limit):
             reasons.append(f"pressure NRMSE {r.pressure_nrmse_pct:.3g} % > {limit:g} %"
                            if math.isfinite(r.pressure_nrmse_pct) else "pressures not compared")
+    tracking = _passes(_verdict(results, lambda r: r.tracking_nrmse_pct, "tracking_nrmse_pct",
+                                limit, health=False))
+    qualifies = _passes(_verdict(results, lambda r: r.tracking_nrmse_pct, "tracking_nrmse_pct",
+                                 limit, health=True))
+    pressure = tracking and _passes(_verdict(results, lambda r: r.pressure_nrmse_pct,
+                                             "pressure_nrmse_pct", limit, health=False))
     ran = [r for r in results if not r.error]
-    tracking_ok = bool(ran) and len(ran) == len(results) and all(
-        _within(r.tracking_nrmse_pct, limit) for r in ran)
-    pressure_ok = tracking_ok and all(_within(r.pressure_nrmse_pct, limit) for r in ran)
     healthy = bool(ran) and len(ran) == len(results) and all(r.health for r in ran)
 
     def worst(name):
         values = [getattr(r, name) for r in ran]
         return max(values) if values and all(math.isfinite(v) for v in values) else None
 
-    return {"qualifies": healthy and tracking_ok, "tracking": tracking_ok,
-            "tracking_and_pressure": pressure_ok, "health": "pass" if healthy else "fail",
+    return {"qualifies": qualifies, "tracking": tracking,
+            "tracking_and_pressure": pressure, "health": "pass" if healthy else "fail",
             "tracking_nrmse_pct": worst("tracking_nrmse_pct"),
             "pressure_nrmse_pct": worst("pressure_nrmse_pct"),
             "metric": next((r.tracking_metric for r in ran if r.tracking_metric), None),

@@ -55,7 +55,7 @@ from hilqual.suite.runner import TaskResult
 from hilqual.units import parse_any_quantity
 
 __all__ = ["Outcome", "CriterionResult", "HealthResult", "evaluate_experiments", "is_required",
-           "under_health", "health_text",
+           "under_health", "combine_seeds", "health_text",
            "find_regressions", "gate_failures", "required_verdicts", "HEALTH_LABELS", "HEALTH_FIGURE"]
 
 _ORDER = {"pass": 0, "fail": 1, "error": 2}
@@ -229,8 +229,9 @@ def _unhealthy(outcome: Outcome, seed: int, points: list[int] | None) -> HealthP
     return None
 
 
-def _combine(seeds: list[tuple[int, Verdict]]) -> Verdict:
-    """Pass when every seed passes; error when one errs; else fail (the first seed's value)."""
+def combine_seeds(seeds: list[tuple[int, Verdict]]) -> Verdict:
+    """The one seed rule every study applies: pass when every seed passes; error when one
+    errs; else fail (the first seed's value); ``seeds`` = [(seed, verdict)]."""
     first = seeds[0][1]
     worst = max((v for _, v in seeds), key=lambda v: _ORDER[v.verdict])
     margins = [v.margin for _, v in seeds if v.margin is not None]
@@ -313,7 +314,7 @@ def evaluate_experiments(experiments: Sequence[Experiment], results: Sequence[Ta
                 verdict = _seed_verdict(rc, outcome, outcomes, seed)
                 per_seed.append((seed, under_health(verdict, _unhealthy(outcome, seed, used),
                                                     unfit=unfit)))
-            combined = _combine(per_seed)
+            combined = combine_seeds(per_seed)
             provenance, keys = _provenance(rc, exp, (fitted or {}).get(exp.id, {}))
             required = is_required(combined, strict)
             outcome.criteria.append(CriterionResult(

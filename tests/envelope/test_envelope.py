@@ -160,3 +160,35 @@ def test_better_choice_rules():
     assert better_choice({"a": verdict(True, 2.0), "b": verdict(False, 1.0)}) == "a"
     assert better_choice({"a": verdict(False, 2.0), "b": verdict(False, 1.0)}) == NEITHER
     assert better_choice({"a": verdict(False, 2.0, True), "b": verdict(False, 1.0, True)}) == BEYOND
+
+
+def test_point_verdicts_are_the_suites_rule_over_the_seeds():
+    """A band at each seed, H1 over it, the seeds combined: a seed that limit-cycles takes
+    'qualifies' (not 'tracking'), a seed that erred takes every rule, a pressure not compared
+    takes only 'tracking and pressure'."""
+    from types import SimpleNamespace
+
+    from hilqual.envelope.point import PointResult
+    from hilqual.envelope.run import point_verdict
+    from hilqual.metrics.health import HealthProblem
+
+    spec = SimpleNamespace(nrmse_limit_pct=5.0, load_pressure_limit=1e7)
+    point = SimpleNamespace(load_pressure_pa=1e6)
+
+    def seed(k, tracking=2.0, pressure=3.0, healthy=True, error=None):
+        cycle = HealthProblem("limit_cycle", "pressure_a_pa", "grows", 1.0, 2.0)
+        return PointResult("rig", 0, k, "speed_tracking_nrmse_a_pct", tracking, pressure,
+                           healthy, [] if healthy else [("limit_cycle", "pressure_a_pa")],
+                           None if healthy else cycle, error)
+
+    def rules(*results):
+        v = point_verdict(list(results), spec, point)
+        return v["qualifies"], v["tracking"], v["tracking_and_pressure"], v["health"]
+
+    assert rules(seed(0), seed(1), seed(2)) == (True, True, True, "pass")
+    assert rules(seed(0), seed(1, healthy=False), seed(2)) == (False, True, True, "fail")
+    assert rules(seed(0), seed(1, tracking=5.1), seed(2)) == (False, False, False, "pass")
+    assert rules(seed(0), seed(1, pressure=math.nan), seed(2)) == (True, True, False, "pass")
+    assert rules(seed(0), seed(1, error="SimulationError: diverged"), seed(2)) == (
+        False, False, False, "fail")
+    assert rules() == (False, False, False, "fail")
