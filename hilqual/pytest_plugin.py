@@ -198,20 +198,17 @@ class CatalogueRun:
         return outcomes[0]
 
     def _run(self, experiment_id: str) -> None:
-        from hilqual.suite.runner import prepare_rig, run_tasks
+        from hilqual.suite.execute import execute
 
         if experiment_id in self.results:
             return
-        tasks = self.tasks[experiment_id]
-        for key in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                           for t in tasks} - self.prepared):
-            prepare_rig(key[0], dict(key[1]))
-            self.prepared.add(key)
         with warnings.catch_warnings():
             # as run-suite runs them: a warning is shown (pytest records it), never raised;
             # a "filterwarnings = error" of the test project would make it the task's error
             warnings.simplefilter("default")
-            self.results[experiment_id] = run_tasks(tasks, jobs=self.jobs)
+            self.results[experiment_id] = execute(
+                self.tasks[experiment_id], preparing=self.adapter.preparing, jobs=self.jobs,
+                prepared=self.prepared)[0]
 
 
 def referenced(experiment, pool, figures) -> list:

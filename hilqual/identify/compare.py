@@ -36,10 +36,11 @@ def suite_outcomes(experiments, figures, rig_path: str,
     import dataclasses
 
     from hilqual.identify.parameters import environment_overrides
-    from hilqual.suite.runner import plan_tasks, prepare_rig, run_tasks
+    from hilqual.adapters import make_adapter
+    from hilqual.suite.execute import execute
+    from hilqual.suite.runner import plan_tasks
     from hilqual.suite.verdicts import evaluate_experiments
 
-    prepare_rig(rig_path, {})
     tasks = []
     for experiment in experiments:
         tasks += plan_tasks([experiment], rig_path=rig_path, rig_overrides={},
@@ -47,7 +48,8 @@ def suite_outcomes(experiments, figures, rig_path: str,
                                                                        environment_values),
                             seeds=tuple(seeds), traces_dir=None, figures=figures,
                             quiet=True)  # the twin: one quiet re-run per point for H1
-    results = run_tasks(tasks, jobs=jobs, scheduler=scheduler)
+    results = execute(tasks, preparing=make_adapter(rig_path).preparing, jobs=jobs,
+                      scheduler=scheduler)[0]
     bare = [dataclasses.replace(r, health=None) for r in results]
     return (evaluate_experiments(experiments, results, figures, seeds=tuple(seeds)),
             evaluate_experiments(experiments, bare, figures, seeds=tuple(seeds)))

@@ -38,7 +38,6 @@ import os
 import secrets
 import sqlite3
 import sys
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -49,14 +48,15 @@ from hilqual.errors import HilqualError, InputError
 from hilqual.interrupts import deferred_signals, terminate_as_interrupt
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.suite import results as results_io
-from hilqual import store, timings
+from hilqual import store
 from hilqual.adapters import make_adapter
 from hilqual.baselines.document import gate_traces
 from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.checks import DEFAULT_SEEDS, parse_seeds
 from hilqual.suite.describe import fitted_by_experiment
-from hilqual.suite.runner import TaskResult, plan_tasks, prepare_rig, run_tasks
+from hilqual.suite.execute import execute, rig_key
+from hilqual.suite.runner import plan_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 from hilqual.paths import APPROVED_DIR, DEFAULT_CATALOGUE
 
@@ -264,57 +264,11 @@ def _stage(progress, text: str) -> None:
         stage(text)
 
 
-def _rig_label(path: str, overrides: tuple) -> str:
-    changed = ", ".join(f"{k}={v}" for k, v in overrides)
-    return Path(path).name + (f" with {changed}" if changed else "")
-
-
-def _preparation_estimate(label: str) -> tuple[str, str]:
-    """(the timing to record, what to say before): the first preparation of this source and
-    rig here compiles and calibrates; later ones read the cache (hilqual.timings)."""
-    from hilqual._jit_cache import source_hash
-
-    first = f"prepare:{source_hash()}:{label}"
-    if timings.last_seconds(first) is None:
-        return first, "not prepared here before: compiled and calibrated once, then cached"
-    return f"{first}:cached", "cached; " + timings.estimate(
-        f"{first}:cached", unknown=f"the first time here took {timings.last_seconds(first):.0f} s")
-
-
-def _prepare_rigs(plan: _Plan, progress) -> dict[tuple, str]:
-    """Prepare each rig once (:meth:`hilqual.adapters.RigAdapter.prepare`: the twin's
-    calibration); {(rig path, overrides): error} of those whose preparation raised (type and
-    message), so their experiments err and the rest run."""
-    failed: dict[tuple, str] = {}
-    if plan.adapter.preparing is None:
-        return failed
-    for path, overrides in sorted({(t.rig_path, tuple(sorted(t.rig_overrides.items())))
-                                   for t in plan.tasks}):
-        label = _rig_label(path, overrides)
-        timed, hint = _preparation_estimate(label)
-        _stage(progress, f"preparing {label}: {plan.adapter.preparing} ({hint})")
-        start = time.perf_counter()
-        try:
-            prepare_rig(path, dict(overrides))
-        except Exception as exc:  # noqa: BLE001 - one rig's calibration must not end the suite
-            failed[(path, overrides)] = (f"preparing {label} failed: "
-                                         f"{type(exc).__name__}: {exc}")
-            _stage(progress, failed[(path, overrides)])
-            continue
-        timings.record(timed, time.perf_counter() - start)
-        _stage(progress, f"{label} ready ({time.perf_counter() - start:.1f} s)")
-    return failed
-
-
 def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
-    """Calibrate the twin once per rig, then run every task and linear task on the executor:
-    task results in task order (an error result where the rig's calibration failed) and
-    {experiment id: linear analysis}."""
-    failed = _prepare_rigs(plan, progress)
+    """Prepare each rig once, then run every task and linear task on the executor
+    (:func:`hilqual.suite.execute.execute`): task results in task order (an error result
+    where the rig's preparation failed) and {experiment id: linear analysis}."""
     linear = linear_tasks.plan_linear_tasks(plan.tasks) if plan.options.linear else []
-    key = {id(t): (t.rig_path, tuple(sorted(t.rig_overrides.items())))
-           for t in [*plan.tasks, *linear]}
-    runnable = [t for t in [*plan.tasks, *linear] if key[id(t)] not in failed]
     done = [0]
 
     def _tick(task, result):
@@ -322,21 +276,16 @@ def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
         if progress:
             progress(task, result, done[0], len(plan.tasks))
 
-    ticks = linear_tasks.with_linear_stages(_tick, lambda text: _stage(progress, text))
-    results = iter(run_tasks(runnable, jobs=max(1, plan.options.jobs), progress=ticks,
-                             scheduler=plan.options.scheduler) if runnable else [])
-    out = []
-    for task in plan.tasks:
-        if key[id(task)] in failed:
-            result = TaskResult(task.experiment_id, task.point, task.run_seed,
-                                error=failed[key[id(task)]], quiet=task.quiet,
-                                quiet_apart=task.quiet_apart)
-            _tick(task, result)
-            out.append(result)
-        else:
-            out.append(next(results))
-    not_run = {t.experiment_id: failed.get(key[id(t)]) for t in linear}
-    return out, results_io.clean(linear_tasks.linear_documents(linear, results, not_run))
+    def stage(text):
+        _stage(progress, text)
+
+    results, linear_results, failed = execute(
+        plan.tasks, preparing=plan.adapter.preparing, jobs=plan.options.jobs,
+        scheduler=plan.options.scheduler, progress=linear_tasks.with_linear_stages(_tick, stage),
+        stage=stage, also=linear)
+    not_run = {t.experiment_id: failed.get(rig_key(t)) for t in linear}
+    return results, results_io.clean(linear_tasks.linear_documents(
+        linear, iter(r for r in linear_results if r is not None), not_run))
 
 
 def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: str):

@@ -15,10 +15,10 @@ def no_simulation(monkeypatch):
 
     import hilqual.executors
     import hilqual.rig
-    import hilqual.suite.session
+    import hilqual.suite.runner
 
-    monkeypatch.setattr(hilqual.suite.session, "prepare_rig", forbidden)
-    monkeypatch.setattr(hilqual.suite.session, "run_tasks", forbidden)
+    monkeypatch.setattr(hilqual.suite.runner, "prepare_rig", forbidden)
+    monkeypatch.setattr(hilqual.suite.runner, "run_tasks", forbidden)
     monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
     monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)
 

@@ -94,7 +94,7 @@ VALUES = {"C1-flow-to-pressure-30000lb": 25.0, "C2-flow-to-pressure-70000lb": 70
 
 def _fake_run(calls, catalogue):
     """run_tasks that measures VALUES (healthy runs) and counts each experiment's calls."""
-    def run_tasks(tasks, jobs=1, progress=None):
+    def run_tasks(tasks, jobs=1, progress=None, scheduler=None):
         calls.update({t.experiment_id for t in tasks})
         out = []
         for t in tasks:
@@ -148,7 +148,7 @@ def test_a_run_that_raises_raises_for_every_item(catalogue_run, monkeypatch):
     run, calls = catalogue_run
     run.plan({"S3-speed-step"})
 
-    def broken(tasks, jobs=1, progress=None):
+    def broken(tasks, jobs=1, progress=None, scheduler=None):
         calls.update(["S3-speed-step"])
         raise RuntimeError("the pool died")
 
