@@ -1,8 +1,16 @@
-"""Malformed catalogue, figure and command-line input: exit 2, named file/experiment/key, nothing run."""
+"""Malformed catalogue, figure and command-line input: exit 2, named file/experiment/key, nothing run.
+
+The command line runs in this process (``hilqual.cli.main``, as ``python -m hilqual.cli``
+runs it) with every way to simulate forbidden, so "nothing ran" is checked where it would
+happen, not only by the files left behind; one case runs it as a subprocess, exit code and
+all.
+"""
+
+import subprocess
 
 import pytest
 
-from suite_helpers import DATA
+from suite_helpers import DATA, hilqual
 
 GOOD = (DATA / "ok" / "K3-speed-chirp-short.toml").read_text()
 ID = "K3-speed-chirp-short"
@@ -39,6 +47,35 @@ CASES = {
                                             'options = { at_metrc = "bandwidth_90deg_hz" }'),
                         ID, "metrics[1].options.at_metrc"),
 }
+
+
+@pytest.fixture
+def run_cli(tmp_path, monkeypatch, capsys):
+    """``run_cli(*args)``: the command line in-process in ``tmp_path`` (CI=1), reaching no
+    calibration, task or executor; returns a CompletedProcess of its exit code and output."""
+    import hilqual.executors
+    import hilqual.rig
+    import hilqual.suite.runner
+    from hilqual.cli import main
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("simulation reached: the input error was not found first")
+
+    for module, name in ((hilqual.suite.runner, "prepare_rig"), (hilqual.suite.runner, "run_tasks"),
+                         (hilqual.rig, "calibrated_tables"), (hilqual.executors, "make_executor")):
+        monkeypatch.setattr(module, name, forbidden)
+
+    def _run(*args):
+        monkeypatch.chdir(tmp_path)
+        monkeypatch.setenv("CI", "1")
+        argv = [str(a) for a in args]
+        try:
+            code = main(argv)
+        except SystemExit as exc:  # argparse's usage errors
+            code = exc.code
+        out = capsys.readouterr()
+        return subprocess.CompletedProcess(argv, code, out.out, out.err)
+    return _run
 
 
 def _catalogue(tmp_path, files):
@@ -108,8 +145,8 @@ def test_bad_command_line_exits_2(args, key, run_cli, tmp_path):
     assert key in result.stderr
 
 
-def test_run_unknown_id_exits_2(run_cli, tmp_path):
-    result = run_cli("run", "S9-nothing", "--out", tmp_path / "run")
+def test_run_unknown_id_exits_2(tmp_path):
+    result = hilqual("run", "S9-nothing", "--out", tmp_path / "run", cwd=tmp_path)  # a process
     _assert_nothing_ran(result, tmp_path)
     assert "S9-nothing" in result.stderr
 

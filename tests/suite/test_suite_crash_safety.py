@@ -8,6 +8,7 @@ results.json.  A run that could not be recorded fails the gate and both files sa
 import contextlib
 import json
 import os
+import shutil
 import signal
 import sqlite3
 import subprocess
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from suite_helpers import DATA
+from suite_helpers import DATA, hilqual
 
 from hilqual.tracefile import read_trace_file
 
@@ -57,10 +58,19 @@ def _holding(path: Path, how: str):
 
 
 @pytest.fixture
-def recorded_once(run_cli, tmp_path):
-    """A history with one recorded run (and a warm calibration cache)."""
-    result = run_cli(*S3, "--out", tmp_path / "first")
-    assert result.returncode == 0, result.stdout + result.stderr
+def recorded_once(built_once, tmp_path):
+    """A history with one recorded run (and a warm calibration cache), in ``tmp_path`` as a
+    run there would have left it (the run made once per session, its folder and history
+    copied)."""
+    def build(folder):
+        result = hilqual(*S3, "--out", folder / "first", cwd=folder)
+        assert result.returncode == 0, result.stdout + result.stderr
+
+    made = built_once("crash-safety-recorded-s3", build)
+    shutil.copytree(made / "first", tmp_path / "first")
+    (tmp_path / "reports").mkdir()
+    for part in (made / "reports").glob("history.sqlite*"):  # the database (and any journal)
+        shutil.copy2(part, tmp_path / "reports" / part.name)
     history = tmp_path / "reports" / "history.sqlite"
     assert len(_history_runs(history)) == 1
     return history
