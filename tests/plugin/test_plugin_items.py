@@ -111,6 +111,8 @@ def catalogue_run(monkeypatch, bundled):
     calls = Counter()
     monkeypatch.setattr(runner, "run_tasks", _fake_run(calls, bundled))
     monkeypatch.setattr(runner, "prepare_rig", lambda path, overrides: None)
+    import hilqual.timings  # a faked preparation is no measurement of this machine's
+    monkeypatch.setattr(hilqual.timings, "record", lambda stage, seconds: None)
     run = CatalogueRun.load(catalogue=None, rig=None, seeds="0,1")
     return run, calls
 
