@@ -8,7 +8,7 @@ the values (pint's spelling, for :mod:`hilqual.units`), how that unit is written
 (``N·m``, ``m³/s``), and what the report calls the quantity and in which unit it shows it (a
 pressure in psi, a speed normalized, a flow in gpm).  Every reader of a suffix reads this
 table: :func:`column_unit` (trace files, adapters, baselines, reference traces),
-:func:`hilqual.analyze.unit_of` and the report's axes (:mod:`hilqual.report.plots`).
+:func:`hilqual.metrics.by_kind.unit_of` and the report's axes (:mod:`hilqual.report.plots`).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ trace contract's units, ``hilqual analyze``'s metric units, the report's axes.""
 
 import pytest
 
-from hilqual.analyze import unit_of
+from hilqual.metrics.by_kind import unit_of
 from hilqual.columns import COLUMN_SUFFIXES, column_suffix, column_unit
 from hilqual.units import ureg
 

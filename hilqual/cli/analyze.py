@@ -1,6 +1,6 @@
 """``hilqual analyze TRACE --input COL --output COL --kind step|chirp|oscillation``.
 
-The metrics of :mod:`hilqual.analyze` on a recorded trace (Parquet, CSV or MATLAB ``.mat``): a
+The metrics of :mod:`hilqual.metrics.by_kind` on a recorded trace (Parquet, CSV or MATLAB ``.mat``): a
 table, or ``--json`` ``{"metrics": {name: {"value", "unit"}}}``.  ``--window START,END``
 (seconds) measures only that part of the record: one step of a 500 → 300 → 500 psi record.
 Exit 0 when a metric has a value, 1 when every metric is NaN (each with its reason: nothing
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     import json
     import sys
 
-    from hilqual.analyze import analyze_trace, format_table, metrics_document
+    from hilqual.metrics.by_kind import analyze_trace, format_table, metrics_document
     from hilqual.errors import InputError, TraceError
     from hilqual.traceio import read_trace
 

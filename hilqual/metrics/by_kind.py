@@ -1,4 +1,5 @@
-"""Metrics of a recorded or simulated trace, as ``hilqual analyze`` gives them.
+"""The metrics of one kind (step, chirp, oscillation) read off a recorded or simulated trace,
+as ``hilqual analyze`` gives them.
 
 ::
 
