@@ -196,9 +196,16 @@ class PlotCache:
     def prune(self, max_bytes: int = MAX_BYTES) -> None:
         """Remove the least recently used files until the folder holds at most three
         quarters of ``max_bytes`` (nothing when it holds less than ``max_bytes``)."""
+        entries = []
         try:
-            entries = [(e.stat().st_mtime, e.stat().st_size, e.path)
-                       for e in os.scandir(self.folder) if e.is_file()]
+            with os.scandir(self.folder) as listing:
+                for entry in listing:
+                    try:
+                        if entry.is_file():
+                            info = entry.stat()
+                            entries.append((info.st_mtime, info.st_size, entry.path))
+                    except OSError:  # removed meanwhile (another process pruning)
+                        continue
         except OSError:
             return
         total = sum(size for _, size, _ in entries)

@@ -95,3 +95,39 @@ def test_prune_keeps_the_most_recently_used(tmp_path):
         __import__("os").utime(tmp_path / f"k{n}.svg", (n, n))
     cache.prune(max_bytes=6000)
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"k{n}.svg" for n in range(4, 8)]
+
+
+def test_prune_skips_a_file_another_process_removed_meanwhile(tmp_path, monkeypatch):
+    """Two processes pruning at once: a file gone between the listing and its stat is
+    skipped and the rest is still pruned (the listing closed: no ResourceWarning)."""
+    import os
+
+    cache = PlotCache(tmp_path)
+    for n in range(6):
+        cache.put(f"k{n}", "pix", bytes(2000))
+    real = os.scandir
+
+    class Racing:
+        """The folder's listing, taken just before another process removed one file."""
+
+        def __init__(self, path):
+            with real(path) as entries:
+                self.entries = list(entries)
+            os.unlink(self.entries[0].path)
+
+        def __iter__(self):
+            return iter(self.entries)
+
+        def __enter__(self):
+            return iter(self.entries)
+
+        def __exit__(self, *exc):
+            return False
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(os, "scandir", Racing)
+    cache.prune(max_bytes=6000)
+    monkeypatch.undo()
+    assert sum(p.stat().st_size for p in tmp_path.iterdir()) <= 0.75 * 6000
