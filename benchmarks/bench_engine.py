@@ -55,7 +55,7 @@ def speedup_vs_solve_ivp(rig) -> float:
     from scipy.integrate import solve_ivp
 
     from hilqual.rig.plant import NAUX, NJ, NU, NX, U_BENCH_A, U_BENCH_B, U_MOOG, U_TQ_A, U_TQ_B, U_VALVE, initial_state, plant_params, plant_rhs
-    from hilqual.rig.simulate import _supply_equilibrium
+    from hilqual.rig.scenario import _supply_equilibrium
 
     scenario = speed_step_scenario(rig)
     start = time.perf_counter()

@@ -1,6 +1,6 @@
 """The sources of hilqual's models and methods, registered by the code that uses them.
 
-After PyBaMM's ``pybamm.citations`` (STYLE.md example 6): :data:`SOURCES` is a table of the
+After PyBaMM's ``pybamm.citations``: :data:`SOURCES` is a table of the
 known sources by key with their full text; a model or metric calls :func:`register` with its
 key when it runs; a runner gathers what was registered while it ran an experiment with
 :func:`collecting`, and writes :func:`entries` into results.json (``citations``, schema 2),

@@ -4,7 +4,7 @@ Every error caused by what a user gave us (a rig file, a catalogue entry, a
 recorded trace, a command-line value) is an :class:`InputError`, which the
 command line turns into exit code 2 with a message naming the file, the key
 and the problem.  Errors subclass built-ins so callers may catch them as such
-(scipy / STYLE.md example 14).
+(as scipy's do).
 """
 
 from __future__ import annotations

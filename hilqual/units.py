@@ -2,7 +2,7 @@
 
 Values written by people (catalogue entries, rig files, figures) carry their unit as a
 string -- ``"300 psi"``, ``"2.1 gpm"``, ``"0.1 normalized"``, ``"30 degC"`` -- and are parsed
-once, here, into plain floats in SI.  Physics code never converts units (STYLE.md).
+once, here, into plain floats in SI.  Physics code never converts units.
 
 Units defined on top of pint's defaults
 ---------------------------------------

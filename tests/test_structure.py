@@ -26,7 +26,7 @@ LONG_FUNCTIONS = {
 }
 MAX_MODULE_LINES, MAX_FUNCTION_LINES = 450, 60
 #: a citation of a note that is not in the repository, or of an issue by number
-OUTSIDE_REFERENCE = re.compile(r"DESIGN\.md|ACCEPTANCE\.md|\bissue #?\d+", re.IGNORECASE)
+OUTSIDE_REFERENCE = re.compile(r"DESIGN\.md|ACCEPTANCE\.md|STYLE\.md|\bissue #?\d+", re.IGNORECASE)
 
 
 def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:

@@ -57,7 +57,7 @@ from hilqual.rig.engine import (
 from hilqual.rig.params import RigParameters
 from hilqual.rig.physics import displacement_factor, friction_levels, viscosity_ratio
 from hilqual.rig.plant import P_A, P_B, TEMP, TH_A, TH_B, TQ_A, TQ_B, W_A, W_B
-from hilqual.rig.simulate import PreparedRun, Scenario, prepare_run
+from hilqual.rig.scenario import PreparedRun, Scenario, prepare_run
 
 __all__ = ["OperatingPoint", "LinearModel", "operating_point", "operating_points", "linearize", "model_at",
            "LOOPS", "DELTA"]

@@ -40,7 +40,7 @@ from hilqual.analysis.linearize import OperatingPoint, model_at
 from hilqual.analysis.modes import match_mode, modes, motor_hose_mode
 from hilqual.errors import InputError
 from hilqual.rig.params import RIG_SCHEMA, RigParameters
-from hilqual.rig.simulate import loop_with
+from hilqual.rig.scenario import loop_with
 
 __all__ = ["Sensitivity", "sensitivities", "rig_parameter_keys", "EXCLUDED", "LOG_STEP"]
 

@@ -13,7 +13,7 @@ import json
 import numpy as np
 
 from hilqual.catalogue.schema import Experiment
-from hilqual.rig.simulate import PortSetup, Scenario
+from hilqual.rig.scenario import PortSetup, Scenario
 
 __all__ = ["build_scenario", "environment_on_rig", "environment_key", "EnvironmentMemo"]
 

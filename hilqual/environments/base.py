@@ -1,6 +1,6 @@
 """The description of an emulated environment, built from a parameter file and overrides.
 
-An :class:`Environment` gathers parameters and nothing else (STYLE.md example 1): the
+An :class:`Environment` gathers parameters and nothing else: the
 physics lives in the ``@njit`` step functions of :mod:`.cylinder` and :mod:`.backhoe`,
 which the rig engine calls every 1 ms with the plain arrays this class builds:
 

@@ -34,7 +34,7 @@ import numpy as np
 from hilqual._jit_cache import cache_root, source_hash
 from hilqual.rig.controllers import Tables
 from hilqual.rig.params import RigParameters
-from hilqual.rig.simulate import PortSetup, Scenario, nominal_tables, run_scenario
+from hilqual.rig.scenario import PortSetup, Scenario, nominal_tables, run_scenario
 from hilqual.units import PSI_PA, gpm_to_m3_s
 
 __all__ = ["calibrated_tables", "calibrate"]

@@ -1,7 +1,7 @@
 """The fixed-step engine: controllers, environment and amplifier at 1 ms, plant sub-steps.
 
-The closed loop is one compiled function of explicit values (python-control ``nlsys`` style,
-STYLE.md example 8): :func:`closed_loop_step` advances a :class:`LoopState` by one controller
+The closed loop is one compiled function of explicit values (python-control ``nlsys``
+style): :func:`closed_loop_step` advances a :class:`LoopState` by one controller
 step k (time t_k) under the constants of a :class:`Loop` and the step's :class:`StepInputs`:
 
 1. the sensors read the plant (RC-filtered pressure + noise, quantised); the amplifier

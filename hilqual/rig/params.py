@@ -3,8 +3,7 @@
 A rig file (``reference_data/rigs/*.toml``) has one table per part of the rig.  Each
 parameter is written either as ``key = { value = "19.5 N*m", source = "appendix p. 101" }``
 or, for a quick what-if, as a bare quantity string ``key = "19.5 N*m"``.  Values are parsed
-once, here, into SI floats (PyBaMM-style parameter sets named after their source; STYLE.md
-examples 5 and 7).  Unknown sections or keys, values without a unit, values of the wrong
+once, here, into SI floats (PyBaMM-style parameter sets named after their source).  Unknown sections or keys, values without a unit, values of the wrong
 dimension and values out of range are :class:`~hilqual.errors.RigFileError` naming the file
 and the dotted key; nothing runs.
 

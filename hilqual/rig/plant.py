@@ -1,6 +1,6 @@
 """The plant: two motor units, their hoses, the valve under test and the regulated supply.
 
-One dynamics signature (python-control ``nlsys`` style, STYLE.md example 8):
+One dynamics signature (python-control ``nlsys`` style):
 ``plant_rhs(x, u, P, dx, jac, aux)`` writes the time derivatives of the state ``x`` for the
 held inputs ``u``, the Jacobian entries the integrator needs (the stiff pressure nodes'
 diagonal, the shafts' coupling to hose and torque), and algebraic outputs (flows, port

@@ -3,7 +3,7 @@
 :class:`CalibratedRig` is the value the rig and its tables travel as (tables made once by
 :mod:`hilqual.rig.calibration`, by the rig's hash); :func:`simulate` runs a scenario on it --
 or on a bare rig file, whose tables are then read from the disk cache or calibrated.  This
-module is the only one that knows both the engine's run (:mod:`hilqual.rig.simulate`) and the
+module is the only one that knows both the engine's run (:mod:`hilqual.rig.scenario`) and the
 calibration, which itself runs the engine: no import cycle.
 """
 
@@ -16,7 +16,7 @@ import pandas as pd
 from hilqual.rig.calibration import calibrated_tables
 from hilqual.rig.controllers import Tables
 from hilqual.rig.params import RigParameters
-from hilqual.rig.simulate import Scenario, run_scenario
+from hilqual.rig.scenario import Scenario, run_scenario
 
 __all__ = ["CalibratedRig", "calibrated", "simulate", "QUIET_VALUES", "quiet_rig"]
 
@@ -55,7 +55,7 @@ def quiet_rig(rig: RigParameters) -> RigParameters:
 
 def simulate(rig: RigParameters | CalibratedRig, scenario: Scenario, seed: int = 0,
              tables: Tables | None = None) -> pd.DataFrame:
-    """Run the simulated rig and return its 1 kHz trace (:func:`hilqual.rig.simulate.run_scenario`).
+    """Run the simulated rig and return its 1 kHz trace (:func:`hilqual.rig.scenario.run_scenario`).
 
     Parameters
     ----------

@@ -6,7 +6,7 @@ valve under test, its pump, the hoses, the oil, the pressure transducers and the
 environments are the motor rig's.  The same catalogue runs on it
 (``hilqual run-suite --rig servo-valve-ramden``, adapter :mod:`hilqual.adapters.servovalve`).
 
-Layers (STYLE.md example 1): :mod:`.params` (the rig file), :mod:`.physics` (pure
+Layers: :mod:`.params` (the rig file), :mod:`.physics` (pure
 functions), :mod:`.plant` and :mod:`.controllers` (compiled dynamics), :mod:`.engine` (the
 fixed-step loop), :mod:`.simulate` (this API).
 """

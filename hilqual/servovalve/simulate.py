@@ -27,7 +27,7 @@ from hilqual.errors import InputError, SimulationError
 from hilqual.rig.physics import viscosity_ratio
 from hilqual.rig.plant import plant_params
 from hilqual.rig.sensors import pressure_noise
-from hilqual.rig.simulate import trace_frame
+from hilqual.rig.scenario import trace_frame
 from hilqual.series import per_step
 from hilqual.servovalve.controllers import MODE_FLOW, MODE_OFF, MODE_PRESSURE, ServoControl
 from hilqual.servovalve.engine import MAX_SIGNALS, TRACE_COLUMNS, run_compiled

@@ -17,7 +17,7 @@ from hilqual.adapters import (
 from hilqual.environments.dispatch import make_environment_on_rig
 from hilqual.errors import InputError
 from hilqual.rig import PortSetup, Scenario, simulate
-from hilqual.rig.simulate import nominal_tables
+from hilqual.rig.scenario import nominal_tables
 from hilqual.units import psi_to_pa
 
 DT = 1e-3  # [s]

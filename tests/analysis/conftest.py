@@ -5,7 +5,7 @@ import pytest
 from analysis_helpers import LINEAR_OVERRIDES
 
 from hilqual.rig import load_rig
-from hilqual.rig.simulate import nominal_tables
+from hilqual.rig.scenario import nominal_tables
 
 
 @pytest.fixture(scope="session")

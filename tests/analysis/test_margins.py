@@ -15,7 +15,7 @@ from hilqual.analysis.margins import (
     margins_of,
     stable_gain_range,
 )
-from hilqual.rig.simulate import loop_with
+from hilqual.rig.scenario import loop_with
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ def test_rerender_without_simulating(tmp_path, monkeypatch, capsys):
         raise AssertionError("hilqual report must not simulate")
 
     # the package's simulate(), the twin module's and the engine run under both
-    monkeypatch.setattr(importlib.import_module("hilqual.rig.simulate"), "run_scenario", refuse)
+    monkeypatch.setattr(importlib.import_module("hilqual.rig.scenario"), "run_scenario", refuse)
     monkeypatch.setattr(importlib.import_module("hilqual.rig.twin"), "simulate", refuse)
     monkeypatch.setattr(hilqual.rig, "simulate", refuse)
     assert cli.main(["report", str(run_dir)]) == 0

@@ -22,7 +22,7 @@ def _refuse(*args, **kwargs):
 @pytest.mark.parametrize("module, name", [
     ("hilqual.metrics", "frequency_response"), ("hilqual.metrics.frequency", "frequency_response"),
     ("hilqual.metrics", "compare_traces"), ("hilqual.rig.params", "load_rig"),
-    ("hilqual.rig.simulate", "run_scenario"), ("hilqual.rig.twin", "simulate"), ("hilqual.qualify.features", "evaluate_features"),
+    ("hilqual.rig.scenario", "run_scenario"), ("hilqual.rig.twin", "simulate"), ("hilqual.qualify.features", "evaluate_features"),
     ("hilqual.qualify.features", "load_features"),
     ("hilqual.qualify.comparison", "reference_comparisons"),
     ("hilqual.qualify.comparison", "compare_reference"),

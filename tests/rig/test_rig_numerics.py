@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 from hilqual.rig import PortSetup, Scenario, calibrated_tables, simulate
 from hilqual.rig.plant import NAUX, NJ, NU, NX, U_BENCH_A, U_BENCH_B, U_MOOG, U_TQ_A, U_TQ_B, U_VALVE, initial_state, plant_params, plant_rhs
 from hilqual.rig.sensors import pressure_noise
-from hilqual.rig.simulate import _supply_equilibrium
+from hilqual.rig.scenario import _supply_equilibrium
 
 from hilqual.units import psi_to_pa
 
