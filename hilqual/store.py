@@ -1,4 +1,5 @@
-"""hilqual's results on disk: one SQLite store for the run history and for sweep samples.
+"""hilqual's results on disk: the SQLite files of the run history and of each sweep's samples
+(one schema each, one file per history and per sweep folder).
 
 Both go through :func:`open_database` (:mod:`hilqual._sqlite`): the file's parent is created,
 a database another process holds locked is waited for with a message saying which file and for
