@@ -204,7 +204,7 @@ class PlotCache:
                         if entry.is_file():
                             info = entry.stat()
                             entries.append((info.st_mtime, info.st_size, entry.path))
-                    except OSError:  # removed meanwhile (another process pruning)
+                    except OSError:  # renamed or removed meanwhile by another process
                         continue
         except OSError:
             return

@@ -98,8 +98,9 @@ def test_prune_keeps_the_most_recently_used(tmp_path):
 
 
 def test_prune_skips_a_file_another_process_removed_meanwhile(tmp_path, monkeypatch):
-    """Two processes pruning at once: a file gone between the listing and its stat is
-    skipped and the rest is still pruned (the listing closed: no ResourceWarning)."""
+    """A file another process renamed or removed between the listing and its stat (a
+    temporary file put in place, another prune) is skipped and the rest is still pruned (the
+    listing closed: no ResourceWarning)."""
     import os
 
     cache = PlotCache(tmp_path)
