@@ -98,3 +98,20 @@ def built_once(tmp_path_factory):
         return folder
 
     return once
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    """Reaching a calibration, a task or an executor fails the test: the error must be found
+    before any of them."""
+    def forbidden(*args, **kwargs):
+        raise AssertionError("simulation reached: the input error was not found first")
+
+    import hilqual.executors
+    import hilqual.rig
+    import hilqual.suite.runner
+
+    monkeypatch.setattr(hilqual.suite.runner, "prepare_rig", forbidden)
+    monkeypatch.setattr(hilqual.suite.runner, "run_tasks", forbidden)
+    monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
+    monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)

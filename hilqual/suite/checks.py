@@ -144,11 +144,12 @@ def check_rigs(adapter, tasks) -> None:
     from hilqual.adapters import make_adapter
     from hilqual.catalogue.loader import load_experiment
     from hilqual.catalogue.scenario import environment_on_rig
+    from hilqual.suite.execute import rig_key
 
     given = (adapter.describe().get("file"), ())
     rigs, built = {}, set()
     for task in tasks:
-        key = (task.rig_path, tuple(sorted(task.rig_overrides.items())))
+        key = rig_key(task)
         if key not in rigs:
             rigs[key] = (adapter if key == given
                          else make_adapter(task.rig_path,

@@ -48,7 +48,7 @@ def _estimate(label: str) -> tuple[str, str]:
         f"{first}:cached", unknown=f"the first time here took {timings.last_seconds(first):.0f} s")
 
 
-def prepare_rigs(tasks: Sequence, preparing: str | None = "preparing", *,
+def prepare_rigs(tasks: Sequence, preparing: str | None, *,
                  stage: Callable[[str], None] | None = None,
                  prepared: set | None = None) -> dict[tuple, str]:
     """Prepare each rig of ``tasks`` once; {rig key: error text} of those whose preparation
@@ -89,7 +89,7 @@ def prepare_rigs(tasks: Sequence, preparing: str | None = "preparing", *,
     return failed
 
 
-def execute(tasks: Sequence, *, preparing: str | None = "preparing", jobs: int = 1,
+def execute(tasks: Sequence, *, preparing: str | None, jobs: int = 1,
             scheduler: str | None = None, progress=None, stage=None, prepared: set | None = None,
             also: Sequence = ()) -> tuple[list[TaskResult], list, dict[tuple, str]]:
     """Prepare the tasks' rigs (:func:`prepare_rigs`), then run them.

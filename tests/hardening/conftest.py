@@ -1,26 +1,9 @@
-"""Fixtures of the hardening tests: no simulation may be reached, a folder's files, and the
-check of one refused input (exit 2, named, nothing written)."""
+"""Fixtures of the hardening tests: a folder's files, and the check of one refused input (exit
+2, named, nothing written; ``no_simulation`` of tests/conftest.py guards it)."""
 
 from pathlib import Path
 
 import pytest
-
-
-@pytest.fixture
-def no_simulation(monkeypatch):
-    """Reaching a calibration, a task or an executor fails the test: the error must be found
-    before any of them."""
-    def forbidden(*args, **kwargs):
-        raise AssertionError("simulation reached: the input error was not found first")
-
-    import hilqual.executors
-    import hilqual.rig
-    import hilqual.suite.runner
-
-    monkeypatch.setattr(hilqual.suite.runner, "prepare_rig", forbidden)
-    monkeypatch.setattr(hilqual.suite.runner, "run_tasks", forbidden)
-    monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
-    monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)
 
 
 def _tree(folder: Path) -> dict[str, int]:

@@ -50,20 +50,11 @@ CASES = {
 
 
 @pytest.fixture
-def run_cli(tmp_path, monkeypatch, capsys):
+def run_cli(tmp_path, monkeypatch, capsys, no_simulation):
     """``run_cli(*args)``: the command line in-process in ``tmp_path`` (CI=1), reaching no
-    calibration, task or executor; returns a CompletedProcess of its exit code and output."""
-    import hilqual.executors
-    import hilqual.rig
-    import hilqual.suite.runner
+    calibration, task or executor (``no_simulation``); returns a CompletedProcess of its exit
+    code and output."""
     from hilqual.cli import main
-
-    def forbidden(*args, **kwargs):
-        raise AssertionError("simulation reached: the input error was not found first")
-
-    for module, name in ((hilqual.suite.runner, "prepare_rig"), (hilqual.suite.runner, "run_tasks"),
-                         (hilqual.rig, "calibrated_tables"), (hilqual.executors, "make_executor")):
-        monkeypatch.setattr(module, name, forbidden)
 
     def _run(*args):
         monkeypatch.chdir(tmp_path)
