@@ -19,9 +19,10 @@ or calling a model never leaves state behind between runs.
 
 from __future__ import annotations
 
-import difflib
 from contextlib import contextmanager
 from typing import Iterable, Iterator
+
+from hilqual.errors import did_you_mean
 
 __all__ = ["SOURCES", "register", "collecting", "entries", "text"]
 
@@ -77,8 +78,8 @@ _active: list[list[str]] = []  # the open collections, innermost last
 
 def _check(key: str) -> None:
     if key not in SOURCES:
-        near = difflib.get_close_matches(str(key), SOURCES, n=1)
-        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        hint = did_you_mean(key, SOURCES)
+        hint = f" ({hint})" if hint else ""
         raise KeyError(f"unknown citation key {key!r}{hint}; known: {', '.join(SOURCES)}")
 
 

@@ -9,6 +9,9 @@ and the problem.  Errors subclass built-ins so callers may catch them as such
 
 from __future__ import annotations
 
+import difflib
+from typing import Iterable
+
 __all__ = [
     "HilqualError",
     "InputError",
@@ -17,6 +20,7 @@ __all__ = [
     "TraceError",
     "SimulationError",
     "failure_text",
+    "did_you_mean",
 ]
 
 
@@ -81,3 +85,20 @@ def failure_text(exc: BaseException) -> str:
     if isinstance(exc, InputError):
         return f"input error: {exc}"
     return f"unexpected {type(exc).__name__}: {exc}"
+
+
+def did_you_mean(word: str, choices: Iterable[str], *, n: int = 1, cutoff: float = 0.6) -> str:
+    """``"did you mean 'x'?"`` (or ``"... 'x' or 'y'?"`` for ``n`` > 1) for the closest of
+    ``choices`` to ``word`` by :func:`difflib.get_close_matches`; ``""`` when none is close.
+
+    The one wording of every "unknown key" message's hint; callers place it in their sentence.
+
+    Examples
+    --------
+    >>> did_you_mean("presure", ["pressure", "speed"])
+    "did you mean 'pressure'?"
+    >>> did_you_mean("zzz", ["pressure"])
+    ''
+    """
+    near = difflib.get_close_matches(str(word), [str(c) for c in choices], n=n, cutoff=cutoff)
+    return f"did you mean {' or '.join(map(repr, near))}?" if near else ""

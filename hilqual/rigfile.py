@@ -14,13 +14,13 @@ The motor-pair rig (:mod:`hilqual.rig.params`) and the servo-valve rig
 
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 from hilqual._toml import section_table
 from hilqual.errors import RigFileError
+from hilqual.errors import did_you_mean as _did_you_mean
 from hilqual.units import quantity_problem
 
 __all__ = ["ParameterSpec", "SectionValues", "parse_sections", "parse_value", "parse_entry",
@@ -57,8 +57,8 @@ class SectionValues:
 
 def did_you_mean(word: str, choices, *, prefix: str = "; ") -> str:
     """``"; did you mean 'x'?"`` for the closest of ``choices`` to ``word`` ("" for none)."""
-    guess = difflib.get_close_matches(word, list(choices), n=1)
-    return f"{prefix}did you mean {guess[0]!r}?" if guess else ""
+    hint = _did_you_mean(word, choices)
+    return prefix + hint if hint else ""
 
 
 def parse_value(text: Any, spec: ParameterSpec, file: str, dotted: str) -> float:

@@ -31,7 +31,6 @@ columns may hold NaN (a reference that does not apply, docs/CONTRACTS.md).  Ever
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
@@ -40,7 +39,7 @@ import pandas as pd
 import scipy.io
 
 from hilqual.columns import TIME_COLUMN
-from hilqual.errors import TraceError
+from hilqual.errors import TraceError, did_you_mean
 from hilqual.metrics._validate import as_time
 
 __all__ = ["read_trace", "check_trace", "TIME_COLUMN"]
@@ -99,8 +98,8 @@ def check_trace(frame: pd.DataFrame, *, time: str = TIME_COLUMN, columns: Iterab
     for name in names:
         if name not in frame.columns:
             hint = "; choose it with --time COL" if name == time else ""
-            near = difflib.get_close_matches(name, [str(c) for c in frame.columns], n=1)
-            guess = f"did you mean {near[0]!r}? " if near else ""
+            guess = did_you_mean(name, frame.columns)
+            guess += " " if guess else ""
             raise TraceError(
                 f"no column '{name}' in the trace ({guess}columns: {_listing(frame.columns)})"
                 f"{hint}", file=source, key=name)

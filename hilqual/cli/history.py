@@ -61,8 +61,7 @@ def run(args) -> int:
 def _nothing_matches(args) -> str:
     """Why there is nothing to show: no runs, or no experiment or metric of that name (with a
     "did you mean" from the names the history holds)."""
-    import difflib
-
+    from hilqual.errors import did_you_mean
     from hilqual.store import metric_history
 
     every = metric_history(args.history) if (args.metric or args.experiment) else []
@@ -73,8 +72,8 @@ def _nothing_matches(args) -> str:
                                  ("--metric", args.metric, "metric")):
         names = sorted({r[field] for r in every})
         if value and not any(value in n for n in names):
-            near = difflib.get_close_matches(value, names, n=3, cutoff=0.5)
-            hint = f" (did you mean {' or '.join(map(repr, near))}?)" if near else ""
+            hint = did_you_mean(value, names, n=3, cutoff=0.5)
+            hint = f" ({hint})" if hint else ""
             parts.append(f"no {field} matches {option} {value!r}{hint}; "
                          f"{len(names)} {field}s in {args.history}")
     return "; ".join(parts) or f"no rows match those options in {args.history}"

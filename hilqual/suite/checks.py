@@ -15,11 +15,10 @@
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 from typing import Any, Mapping
 
-from hilqual.errors import InputError, RigFileError
+from hilqual.errors import InputError, RigFileError, did_you_mean
 from hilqual.limits import MAX_SEEDS, check_count, check_seed
 
 __all__ = ["check_rig_keys", "check_experiment_keys", "check_rigs", "check_out_folder",
@@ -46,13 +45,15 @@ def _rig_keys(rig_file: str | Path | None = None) -> dict[str, tuple[str, ...]]:
 
 
 def _close(word: str, choices, cutoff: float = 0.5) -> str | None:
-    found = difflib.get_close_matches(word, list(choices), n=1, cutoff=cutoff)
+    from difflib import get_close_matches
+
+    found = get_close_matches(word, list(choices), n=1, cutoff=cutoff)
     return found[0] if found else None
 
 
 def _guess(word: str, choices, cutoff: float = 0.5) -> str:
-    found = _close(word, choices, cutoff)
-    return f"did you mean {found!r}? " if found else ""
+    hint = did_you_mean(word, choices, cutoff=cutoff)
+    return hint + " " if hint else ""
 
 
 def _unknown_rig_key(key: str, rig_file: str | Path,
