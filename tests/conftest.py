@@ -112,6 +112,6 @@ def no_simulation(monkeypatch):
     import hilqual.suite.runner
 
     monkeypatch.setattr(hilqual.suite.runner, "prepare_rig", forbidden)
-    monkeypatch.setattr(hilqual.suite.runner, "run_tasks", forbidden)
+    monkeypatch.setattr(hilqual.suite.runner, "run_task", forbidden)
     monkeypatch.setattr(hilqual.rig, "calibrated_tables", forbidden)
     monkeypatch.setattr(hilqual.executors, "make_executor", forbidden)

@@ -1,121 +1,108 @@
-"""Prepare, then run: the one execution path of the catalogue's tasks.
+"""The catalogue's tasks as a study: what run-suite, ``pytest --hilqual`` and identify run.
 
-run-suite (:mod:`hilqual.suite.session`), ``pytest --hilqual`` and identify's comparison of
-the suite all plan their runs as :class:`~hilqual.suite.runner.Task` lists
-(:func:`~hilqual.suite.runner.plan_tasks`) and hand them here.  :func:`execute` prepares each
-rig the tasks run on once in this process (:meth:`hilqual.adapters.RigAdapter.prepare`: the
-twin's tables calibrated into the disk cache and the compiled engine loaded before a pool
-forks), then runs the tasks on the executor of ``jobs`` / ``scheduler``
-(:func:`~hilqual.suite.runner.run_tasks`).  A rig whose preparation raises gives each of its
+They plan their runs as :class:`~hilqual.suite.runner.Task` lists
+(:func:`~hilqual.suite.runner.plan_tasks`) and hand them to :func:`execute`, which runs them
+as a :class:`CatalogueStudy` through the one study path (:func:`hilqual.suite.study.run_study`:
+each rig prepared once, the tasks on the executor of ``jobs`` / ``scheduler``, longest
+first when there are several workers).  A rig whose preparation raises gives each of its
 tasks an error result with the exception's type and message, and the other tasks run.
+The verdicts are :func:`hilqual.suite.verdicts.evaluate_experiments` on the results.
 """
 
 from __future__ import annotations
 
-import time
+import math
+import uuid
 from pathlib import Path
 from typing import Callable, Sequence
 
-from hilqual import timings
 from hilqual.suite import runner
+from hilqual.suite.linear import LinearResult, LinearTask
 from hilqual.suite.runner import TaskResult
+from hilqual.suite.study import Study, prepare_rigs, rig_key, rig_label, run_study
 
-__all__ = ["execute", "prepare_rigs", "rig_key", "rig_label"]
-
-
-def rig_key(task) -> tuple[str, tuple]:
-    """The rig a task runs on: (rig path, its ``--set`` overrides sorted), one preparation
-    each."""
-    return (task.rig_path, tuple(sorted(task.rig_overrides.items())))
+__all__ = ["CatalogueStudy", "execute", "prepare_rigs", "rig_key", "rig_label"]
 
 
-def rig_label(key: tuple[str, tuple]) -> str:
-    """``gatech-2005.toml`` or ``gatech-2005.toml with amplifier.torque_limit=9 N*m``."""
-    path, overrides = key
-    changed = ", ".join(f"{k}={v}" for k, v in overrides)
-    return Path(path).name + (f" with {changed}" if changed else "")
+class CatalogueStudy(Study):
+    """The suite's tasks (and ``also``: the linear analyses of ``--linear``, run beside them).
 
-
-def _estimate(label: str) -> tuple[str, str]:
-    """(the timing to record, what to say before): the first preparation of this source and
-    rig here compiles and calibrates; later ones read the cache (:mod:`hilqual.timings`)."""
-    from hilqual._jit_cache import source_hash
-
-    first = f"prepare:{source_hash()}:{label}"
-    if timings.last_seconds(first) is None:
-        return first, "not prepared here before: compiled and calibrated once, then cached"
-    return f"{first}:cached", "cached; " + timings.estimate(
-        f"{first}:cached", unknown=f"the first time here took {timings.last_seconds(first):.0f} s")
-
-
-def prepare_rigs(tasks: Sequence, preparing: str | None, *,
-                 stage: Callable[[str], None] | None = None,
-                 prepared: set | None = None) -> dict[tuple, str]:
-    """Prepare each rig of ``tasks`` once; {rig key: error text} of those whose preparation
-    raised.
-
-    Parameters
-    ----------
-    preparing : str or None
-        What preparing the rig does, for the stage line (the adapter's ``preparing``); None:
-        the rig has nothing to prepare.
-    stage : callable, optional
-        Called with a line before and after each preparation (with the estimate and the
-        time it took).
-    prepared : set, optional
-        Rig keys prepared before (skipped); the keys prepared here are added to it.
+    :meth:`evaluate` gives (the results of ``tasks`` in task order, those of ``also`` or None
+    where their rig failed, {rig key: why its preparation failed}); ``progress(task,
+    result)`` is called as each task finishes.  A subclass adds its own question in
+    :meth:`evaluate` (``tests/suite/test_new_study.py``).
     """
-    failed: dict[tuple, str] = {}
-    if preparing is None:
-        return failed
-    done = prepared if prepared is not None else set()
-    for key in sorted({rig_key(t) for t in tasks} - done):
-        label = rig_label(key)
-        timed, hint = _estimate(label)
-        if stage:
-            stage(f"preparing {label}: {preparing} ({hint})")
-        start = time.perf_counter()
-        try:
-            runner.prepare_rig(key[0], dict(key[1]))
-        except Exception as exc:  # noqa: BLE001 - one rig's preparation must not end the run
-            failed[key] = f"preparing {label} failed: {type(exc).__name__}: {exc}"
-            if stage:
-                stage(failed[key])
-            continue
-        done.add(key)
-        timings.record(timed, time.perf_counter() - start)
-        if stage:
-            stage(f"{label} ready ({time.perf_counter() - start:.1f} s)")
-    return failed
+
+    def __init__(self, tasks: Sequence, *, preparing: str | None, also: Sequence = (),
+                 progress: Callable | None = None):
+        self.tasks, self.also = list(tasks), list(also)
+        self.preparing_text, self.progress = preparing, progress
+        self.results: list = [None] * (len(self.tasks) + len(self.also))
+        self.not_prepared: dict[tuple, str] = {}
+        self.fingerprint = uuid.uuid4().hex  # a new run: nothing loaded by an earlier one reused
+        self._known: dict[str, float] = {}
+
+    def plan(self) -> list:
+        return [*self.tasks, *self.also]
+
+    def work(self):
+        return runner.run_task_item, self.fingerprint
+
+    def preparing(self, key):
+        return self.preparing_text
+
+    def failed(self, task, why: str):
+        if isinstance(task, LinearTask):
+            return None if why.startswith("preparing") else LinearResult(task.experiment_id,
+                                                                         {"error": why})
+        if why.startswith("preparing"):
+            self.not_prepared[rig_key(task)] = why
+        return TaskResult(task.experiment_id, task.point, task.run_seed, error=why,
+                          quiet=task.quiet, quiet_apart=task.quiet_apart)
+
+    def cost(self, task) -> float:
+        """The ``duration`` its experiment file states (read once per file)."""
+        if task.source not in self._known:
+            self._known[task.source] = _duration_s(task.source)
+        return self._known[task.source]
+
+    def record(self, index: int, task, result) -> None:
+        self.results[index] = result
+        if self.progress and result is not None:
+            self.progress(task, result)
+
+    def close(self) -> None:
+        from hilqual.executors import forget_run
+        from hilqual.fileio import remove_leftovers
+
+        forget_run(self.fingerprint)  # what --jobs 1 loaded in this process
+        remove_leftovers(getattr(t, "trace_path", None) for t in self.tasks)  # of killed workers
+
+    def evaluate(self):
+        n = len(self.tasks)
+        return self.results[:n], self.results[n:], self.not_prepared
+
+
+def _duration_s(source: str) -> float:
+    """The ``duration`` an experiment file states [s] (inf when it cannot be read)."""
+    try:
+        import tomllib
+
+        from hilqual.units import parse_any_quantity
+
+        raw = tomllib.loads(Path(source).read_text(encoding="utf-8"))
+        return float(parse_any_quantity(raw.get("duration", "1 s"))[0])
+    except Exception:  # noqa: BLE001 - only an ordering hint
+        return math.inf
 
 
 def execute(tasks: Sequence, *, preparing: str | None, jobs: int = 1,
             scheduler: str | None = None, progress=None, stage=None, prepared: set | None = None,
             also: Sequence = ()) -> tuple[list[TaskResult], list, dict[tuple, str]]:
-    """Prepare the tasks' rigs (:func:`prepare_rigs`), then run them.
-
-    Returns (the results of ``tasks`` in task order, an error result where a rig's
-    preparation failed; the results of ``also`` -- more tasks of the same run, such as the
-    linear analyses, run beside them -- or None where their rig failed; {rig key: why its
-    preparation failed}).
-
-    ``progress(task, result)`` is called as each of ``tasks`` and ``also`` finishes (a failed
-    rig's tasks at once).
-    """
-    also = list(also)
-    failed = prepare_rigs([*tasks, *also], preparing, stage=stage, prepared=prepared)
-    runnable = [t for t in [*tasks, *also] if rig_key(t) not in failed]
-    results = iter(runner.run_tasks(runnable, jobs=max(1, jobs), progress=progress,
-                                    scheduler=scheduler) if runnable else [])
-    out = []
-    for task in tasks:
-        error = failed.get(rig_key(task))
-        if error is None:
-            out.append(next(results))
-            continue
-        result = TaskResult(task.experiment_id, task.point, task.run_seed, error=error,
-                            quiet=task.quiet, quiet_apart=task.quiet_apart)
-        if progress:
-            progress(task, result)
-        out.append(result)
-    return out, [None if rig_key(t) in failed else next(results) for t in also], failed
+    """Run ``tasks`` (and ``also``) as a :class:`CatalogueStudy`: its :meth:`~CatalogueStudy.
+    evaluate` (the results in task order, an error result where a rig's preparation failed;
+    the results of ``also`` or None where their rig failed; {rig key: why its preparation
+    failed})."""
+    study = CatalogueStudy(tasks, preparing=preparing, also=also, progress=progress)
+    return run_study(study, jobs=max(1, jobs), scheduler=scheduler, stage=stage,
+                     prepared=prepared)

@@ -6,7 +6,7 @@ twin's compiled step: modes, the motor-hose modes' damping, loop margins -- at
 :func:`~hilqual.analysis.summary.default_time`, on the rig, scenario, calibrated tables and
 seed of the experiment's first task (its first sweep point at the run's first seed).  The
 suite plans one per experiment (:func:`plan_linear_tasks`) and gives them to
-:func:`hilqual.suite.runner.run_tasks` with the experiment tasks, so they run on the same
+:func:`hilqual.suite.execute.execute` with the experiment tasks, so they run on the same
 executor (``--jobs 2`` runs them in parallel).  The analysis simulates on its own: the
 tasks' seeds, traces, metrics and verdicts are the same with and without it.
 

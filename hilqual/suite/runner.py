@@ -14,10 +14,9 @@ experiment (once per worker process and run: the seeds and experiments of a run 
 runs the experiment, writes the trace (first seed only; Parquet or CSV, :func:`write_trace`;
 the quiet re-run's beside it as ``<name>.quiet.parquet``) and the frequency responses of its
 chirp metrics, and returns what it measured.  Any exception of one task becomes that task's error
-with its type and message; the rest of the suite runs.  :func:`run_tasks` runs them in a pool
-of ``jobs`` processes and returns the results in task order, so ``--jobs 2`` gives exactly
-what ``--jobs 1`` gives.  It runs the linear tasks of ``--linear`` (:mod:`hilqual.suite.linear`)
-among them, on the same executor.
+with its type and message; the rest of the suite runs.  :func:`run_task_item` is the form
+the executors call (:class:`hilqual.suite.execute.CatalogueStudy` runs the tasks, and the
+linear tasks of ``--linear``, :mod:`hilqual.suite.linear`, among them).
 """
 
 from __future__ import annotations
@@ -26,7 +25,6 @@ import hashlib
 import json
 import math
 import time
-import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -36,21 +34,21 @@ import numpy as np
 from hilqual.catalogue.loader import load_experiment, sweep_points
 from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
-from hilqual.fileio import remove_leftovers, write_atomic
+from hilqual.fileio import write_atomic
 from hilqual.metrics.health import HealthMetrics, with_quiet
 from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
 from hilqual.qualify.rigview import RigView
 from hilqual.catalogue.scenario import EnvironmentMemo, build_scenario
-from hilqual.executors import forget_run, per_run
+from hilqual.executors import per_run
 from hilqual.suite.linear import LinearResult, LinearTask, run_linear_task
 from hilqual.suite.quiet import QuietRun, adapter_of, attach_quiet, quiet_run
 from hilqual.suite.traces import trace_identity, write_trace
 from hilqual.tracefile import DEFAULT_TRACE_FORMAT, trace_suffix
 
 __all__ = ["Task", "TaskResult", "ExperimentRun", "QuietRun", "run_experiment", "quiet_run",
-           "attach_quiet", "prepare_rig", "plan_tasks", "run_task", "run_tasks", "file_sha256",
+           "attach_quiet", "prepare_rig", "plan_tasks", "run_task", "run_task_item", "file_sha256",
            "write_trace", "trace_identity"]
 
 
@@ -353,91 +351,10 @@ def _run_quiet(task: Task, experiment, adapter, environment, result: TaskResult)
         result.trace = task.trace_path
 
 
-def _run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:
-    """The executors' calling form (a shared context, an item): the context is the run's
-    fingerprint, which keys the worker's :class:`_Loaded` (one run at a time per process)."""
+def run_task_item(context: str, task: Task | LinearTask) -> TaskResult | LinearResult:
+    """The study's worker (:class:`hilqual.suite.execute.CatalogueStudy`): the context is the
+    run's fingerprint, which keys the worker's :class:`_Loaded` (one run at a time per
+    process); a linear task gives its analysis."""
     if isinstance(task, LinearTask):
         return run_linear_task(task)
     return run_task(task, per_run(context, _Loaded))
-
-
-def _key(item) -> tuple:
-    """What names a task or a linear task (and its result) within one run."""
-    if isinstance(item, (LinearTask, LinearResult)):
-        return ("linear", item.experiment_id)
-    return (item.experiment_id, item.point, item.run_seed, item.quiet)
-
-
-def _not_finished(task: Task | LinearTask, why: str) -> TaskResult | LinearResult:
-    """The error result of a task (or linear task) that a dead worker left without one."""
-    if isinstance(task, LinearTask):
-        return LinearResult(task.experiment_id, {"error": why})
-    return TaskResult(task.experiment_id, task.point, task.run_seed, error=why,
-                      quiet=task.quiet, quiet_apart=task.quiet_apart)
-
-
-def run_tasks(tasks: list, jobs: int = 1, progress=None, scheduler: str | None = None) -> list:
-    """Run every task on the executor of ``jobs`` / ``scheduler`` (hilqual.executors); results
-    in task order, so ``--jobs 2`` gives exactly what ``--jobs 1`` gives.  ``tasks`` may hold
-    :class:`~hilqual.suite.linear.LinearTask` items among the :class:`Task` ones: each gives
-    its :class:`~hilqual.suite.linear.LinearResult` at its place.
-
-    ``progress(task, result)`` is called as each task ends (in completion order).  The
-    longest tasks go first, which keeps the workers busy to the end.  A worker process that
-    dies (killed, out of memory, a crash in compiled code) breaks the pool: every task without
-    a result then becomes an error saying so, and the run goes on to its verdicts.
-    """
-    from concurrent.futures.process import BrokenProcessPool
-
-    from hilqual.executors import make_executor
-
-    executor = make_executor(1 if len(tasks) <= 1 else jobs, scheduler)
-    index = {_key(t): i for i, t in enumerate(tasks)}
-    known: dict[str, float] = {}
-    order = sorted(tasks, key=lambda t: -_cost(t, known)) if executor.workers > 1 else tasks
-    results: list = [None] * len(tasks)
-    fingerprint = uuid.uuid4().hex  # a new run: nothing loaded by an earlier one is reused
-    try:
-        for result in executor.imap_unordered(_run_task_item, fingerprint, order):
-            i = index[_key(result)]
-            results[i] = result
-            if progress:
-                progress(tasks[i], result)
-    except BrokenProcessPool as exc:
-        getattr(executor, "abort", executor.close)()
-        for i, task in enumerate(tasks):
-            if results[i] is None:
-                results[i] = _not_finished(task, f"not run to its end: a worker process "
-                                                 f"died ({type(exc).__name__}: {exc})")
-                if progress:
-                    progress(task, results[i])
-        return results  # type: ignore[return-value]
-    except BaseException:
-        getattr(executor, "abort", executor.close)()
-        raise
-    finally:
-        forget_run(fingerprint)  # what --jobs 1 loaded in this process
-        remove_leftovers(getattr(t, "trace_path", None) for t in tasks)  # of killed workers
-    executor.close()
-    return results  # type: ignore[return-value]
-
-
-def _cost(task: Task | LinearTask, known: dict[str, float]) -> float:
-    """Longest first keeps both workers busy to the end (duration is read cheaply, once per
-    experiment file: ``known``)."""
-    if task.source not in known:
-        known[task.source] = _duration_s(task.source)
-    return known[task.source]
-
-
-def _duration_s(source: str) -> float:
-    """The ``duration`` an experiment file states [s] (inf when it cannot be read)."""
-    try:
-        import tomllib
-
-        raw = tomllib.loads(Path(source).read_text(encoding="utf-8"))
-        from hilqual.units import parse_any_quantity
-
-        return float(parse_any_quantity(raw.get("duration", "1 s"))[0])
-    except Exception:  # noqa: BLE001 - only an ordering hint
-        return math.inf

@@ -93,23 +93,23 @@ VALUES = {"C1-flow-to-pressure-30000lb": 25.0, "C2-flow-to-pressure-70000lb": 70
 
 
 def _fake_run(calls, catalogue):
-    """run_tasks that measures VALUES (healthy runs) and counts each experiment's calls."""
-    def run_tasks(tasks, jobs=1, progress=None, scheduler=None):
-        calls.update({t.experiment_id for t in tasks})
-        out = []
-        for t in tasks:
-            spec = catalogue.get(t.experiment_id)
-            metrics = {m.name: Measurement(VALUES.get(t.experiment_id, 1.0), m.unit)
-                       for m in spec.metrics}
-            out.append(TaskResult(t.experiment_id, t.point, t.run_seed, metrics, HealthMetrics(True)))
-        return out
-    return run_tasks
+    """The tasks' worker, measuring VALUES (healthy runs) and counting each experiment's runs
+    (its first seed's record at its first point)."""
+    def run_task_item(context, t):
+        if t.point == 0 and t.run_seed == 0 and not t.quiet:
+            calls.update([t.experiment_id])
+        spec = catalogue.get(t.experiment_id)
+        metrics = {m.name: Measurement(VALUES.get(t.experiment_id, 1.0), m.unit)
+                   for m in spec.metrics}
+        return TaskResult(t.experiment_id, t.point, t.run_seed, metrics, HealthMetrics(True),
+                          quiet=t.quiet, quiet_apart=t.quiet_apart)
+    return run_task_item
 
 
 @pytest.fixture()
 def catalogue_run(monkeypatch, bundled):
     calls = Counter()
-    monkeypatch.setattr(runner, "run_tasks", _fake_run(calls, bundled))
+    monkeypatch.setattr(runner, "run_task_item", _fake_run(calls, bundled))
     monkeypatch.setattr(runner, "prepare_rig", lambda path, overrides: None)
     import hilqual.timings  # a faked preparation is no measurement of this machine's
     monkeypatch.setattr(hilqual.timings, "record", lambda stage, seconds: None)
@@ -150,11 +150,11 @@ def test_a_run_that_raises_raises_for_every_item(catalogue_run, monkeypatch):
     run, calls = catalogue_run
     run.plan({"S3-speed-step"})
 
-    def broken(tasks, jobs=1, progress=None, scheduler=None):
+    def broken(context, task):
         calls.update(["S3-speed-step"])
         raise RuntimeError("the pool died")
 
-    monkeypatch.setattr(runner, "run_tasks", broken)
+    monkeypatch.setattr(runner, "run_task_item", broken)
     for _ in range(2):
         with pytest.raises(RuntimeError, match="the pool died"):
             run.outcome("S3-speed-step")
