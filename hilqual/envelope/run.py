@@ -1,8 +1,9 @@
 """Running the envelope map: every grid point on every rig, on the executors of ``--jobs``.
 
-Each (rig, point, seed) is a :class:`~hilqual.envelope.point.PointItem` run by
-:func:`~hilqual.envelope.point.run_point` on :func:`hilqual.executors.make_executor` (the
-suite's run path inside: the same trace, metrics and H1 as ``hilqual run --rig``).
+Each (rig, point, seed) is a :class:`~hilqual.envelope.point.PointItem`, a task of the
+:class:`EnvelopeStudy` that :func:`hilqual.suite.study.run_study` runs (each rig prepared
+once; :func:`~hilqual.envelope.point.run_point` on the workers: the suite's run path inside,
+the same trace, metrics and H1 as ``hilqual run --rig``).
 
 Verdicts at a point, over its seeds (:func:`point_verdict`), each by the suite's one rule
 (a band at each seed, H1 over it, the seeds combined: :mod:`hilqual.suite.verdicts`):
@@ -26,10 +27,11 @@ import math
 import time
 from pathlib import Path
 
-from hilqual.envelope.point import PointContext, PointItem, run_point
+from hilqual.envelope.point import PointContext, PointItem, PointResult, run_point
 from hilqual.envelope.spec import EnvelopeSpec, GridPoint, grid_points
+from hilqual.suite.study import Study, run_study
 
-__all__ = ["plan", "run_envelope", "point_verdict", "better_choice", "summarise", "SCHEMA",
+__all__ = ["plan", "EnvelopeStudy", "run_envelope", "point_verdict", "better_choice", "summarise", "SCHEMA",
            "RULES", "NEITHER", "BEYOND"]
 
 SCHEMA = 1
@@ -76,13 +78,41 @@ def plan(spec: EnvelopeSpec) -> tuple[list[GridPoint], list[PointItem], PointCon
     return points, items, PointContext(str(spec.experiment_path()), spec.tracking_metrics, window)
 
 
-def _prepare(spec: EnvelopeSpec) -> None:
-    """Prepare every rig once (a twin's calibration, the compiled engines) before a pool
-    forks."""
-    from hilqual.adapters import make_adapter
+class EnvelopeStudy(Study):
+    """Every rig at every point and seed (:func:`plan`), each rig prepared once;
+    :meth:`evaluate` gives {(rig, point index): its results in seed order}.  A rig whose
+    preparation fails, or a run a dead worker left, is an error result."""
 
-    for rig in spec.rigs:
-        make_adapter(rig).prepare()
+    def __init__(self, spec: EnvelopeSpec, progress=None):
+        self.points, self.items, self.context = plan(spec)
+        self.progress, self.by_point = progress, {}
+
+    def plan(self) -> list[PointItem]:
+        return self.items
+
+    def work(self):
+        return run_point, self.context
+
+    def rig_key(self, item: PointItem) -> tuple[str, tuple]:
+        return (item.rig, ())
+
+    def preparing(self, key) -> str | None:
+        from hilqual.adapters import make_adapter
+
+        return make_adapter(key[0]).preparing
+
+    def failed(self, item: PointItem, why: str) -> PointResult:
+        return PointResult(item.rig, item.point, item.run_seed, error=why)
+
+    def record(self, index: int, item: PointItem, result: PointResult) -> None:
+        self.by_point.setdefault((result.rig, result.point), []).append(result)
+        if self.progress:
+            self.progress(sum(map(len, self.by_point.values())), len(self.items))
+
+    def evaluate(self) -> dict:
+        for results in self.by_point.values():
+            results.sort(key=lambda r: r.run_seed)  # completion order never reaches the verdicts
+        return self.by_point
 
 
 def _verdict(results, value_of, metric: str, limit: float, *, health: bool):
@@ -213,22 +243,13 @@ def run_envelope(spec: EnvelopeSpec, out: Path, *, jobs: int = 1, scheduler: str
     from hilqual.fileio import write_atomic
 
     start = time.perf_counter()
-    points, items, context = plan(spec)
-    _prepare(spec)
-    executor = make_executor(1 if len(items) <= 1 else jobs, scheduler)
-    by_point: dict = {}
+    study = EnvelopeStudy(spec, progress)
+    executor = make_executor(1 if len(study.items) <= 1 else jobs, scheduler)
     try:
-        for n, result in enumerate(executor.imap_unordered(run_point, context, items), 1):
-            by_point.setdefault((result.rig, result.point), []).append(result)
-            if progress:
-                progress(n, len(items))
-    except BaseException:
-        getattr(executor, "abort", executor.close)()
-        raise
-    executor.close()
-    for results in by_point.values():
-        results.sort(key=lambda r: r.run_seed)  # completion order never reaches the verdicts
-    summary = summarise(spec, points, by_point, time.perf_counter() - start, executor.name)
+        by_point = run_study(study, executor=executor, stage=getattr(progress, "stage", None))
+    finally:
+        executor.close()
+    summary = summarise(spec, study.points, by_point, time.perf_counter() - start, executor.name)
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     return summary

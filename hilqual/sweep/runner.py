@@ -5,7 +5,8 @@ parameter key, the distributions' bounds against the rig's own bounds, a dry bui
 sample 0 — and only then :func:`run_sweep` connects to the executor and creates the output
 folder, so a bad input or an unreachable scheduler leaves nothing behind.  Samples already
 in ``<out>/samples.sqlite`` (same fingerprint) are skipped: an interrupted sweep, run again,
-computes only what is missing.
+computes only what is missing.  The samples run as a :class:`SweepStudy` through the one
+study path (:func:`hilqual.suite.study.run_study`).
 """
 
 from __future__ import annotations
@@ -19,15 +20,17 @@ from pathlib import Path
 from typing import Callable
 
 from hilqual import __version__
-from hilqual.errors import InputError
+from hilqual.errors import InputError, SimulationError
 from hilqual import store, timings
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
 from hilqual.rig.params import split_overrides
-from hilqual.sweep.task import SweepContext, SweepCriterion, run_sample
+from hilqual.suite.study import Study, run_study
+from hilqual.sweep.task import SampleResult, SweepContext, SweepCriterion, run_sample
 from hilqual.paths import DEFAULT_CATALOGUE as CATALOGUE_DIR
 
-__all__ = ["PreparedSweep", "SweepRun", "prepare_sweep", "run_sweep", "resolve_experiment"]
+__all__ = ["PreparedSweep", "SweepRun", "SweepStudy", "prepare_sweep", "run_sweep",
+           "resolve_experiment"]
 
 
 @dataclass(frozen=True)
@@ -212,31 +215,49 @@ def default_out(spec: SweepSpec) -> Path:
     return Path("reports") / "sweeps" / stem
 
 
-def _stream(executor, prepared: PreparedSweep, connection, done: set[int],
-            progress) -> tuple[int, int]:
-    """Run every sample not in ``done``, committing rows as they finish; (computed, errors).
+class SweepStudy(Study):
+    """The samples of a sweep not yet in its store (``done``), each written to
+    ``samples.sqlite`` as it finishes (:func:`hilqual.suite.study.run_study`: on an
+    interruption the rows received are committed before it propagates).  Every sample runs
+    on the nominal rig, prepared once; :meth:`evaluate` gives (computed, errors)."""
 
-    On an interruption the rows already received are committed before it propagates.
-    """
-    spec, total = prepared.spec, prepared.spec.total_samples
-    pending = (draw_sample(spec, i, prepared.base_seed) for i in range(total) if i not in done)
-    writer = store.SampleWriter(connection)
-    computed = errors = 0
-    try:
-        for result in executor.imap_unordered(run_sample, prepared.context, pending):
-            writer.add(result)
-            computed += 1
-            errors += result.error is not None
-            if progress:
-                progress(len(done) + computed, total)
-    except BaseException:
-        writer.flush()
-        abort = getattr(executor, "abort", None)
-        if abort:
-            abort()
-        raise
-    writer.flush()
-    return computed, errors
+    def __init__(self, prepared: PreparedSweep, connection, done: set[int], progress):
+        self.prepared, self.done, self.progress = prepared, done, progress
+        self.writer = store.SampleWriter(connection)
+        self.computed = self.errors = 0
+
+    def plan(self) -> list:
+        spec = self.prepared.spec
+        return [draw_sample(spec, i, self.prepared.base_seed) for i in range(spec.total_samples)
+                if i not in self.done]
+
+    def work(self):
+        return run_sample, self.prepared.context
+
+    def rig_key(self, sample) -> tuple[str, tuple]:
+        return (self.prepared.context.rig_path, ())
+
+    def preparing(self, key) -> str | None:
+        from hilqual.adapters import make_adapter
+
+        return make_adapter(key[0]).preparing
+
+    def failed(self, sample, why: str):
+        """Nothing is written for it: the sweep stops, and run again computes the sample."""
+        raise SimulationError(f"sample {sample.index} of the sweep: {why}")
+
+    def record(self, index: int, sample, result: SampleResult) -> None:
+        self.writer.add(result)
+        self.computed += 1
+        self.errors += result.error is not None
+        if self.progress:
+            self.progress(len(self.done) + self.computed, self.prepared.spec.total_samples)
+
+    def close(self) -> None:
+        self.writer.flush()
+
+    def evaluate(self) -> tuple[int, int]:
+        return self.computed, self.errors
 
 
 def _check_out(out: Path) -> None:
@@ -288,7 +309,8 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
             "criteria": json.dumps([c.__dict__ | {"band": c.band.expected()}
                                     for c in prepared.context.criteria])})
         done = store.done_indices(connection)
-        computed, errors = _stream(executor, prepared, connection, done, progress)
+        computed, errors = run_study(SweepStudy(prepared, connection, done, progress),
+                                     executor=executor, stage=stage)
         summary = summarise(connection, spec, prepared)
         connection.close()
     finally:
