@@ -31,8 +31,8 @@ from hilqual.envelope.point import PointContext, PointItem, PointResult, run_poi
 from hilqual.envelope.spec import EnvelopeSpec, GridPoint, grid_points
 from hilqual.suite.study import Study, run_study
 
-__all__ = ["plan", "EnvelopeStudy", "run_envelope", "point_verdict", "better_choice", "summarise", "SCHEMA",
-           "RULES", "NEITHER", "BEYOND"]
+__all__ = ["plan", "EnvelopeStudy", "run_envelope", "point_verdict", "better_choice", "summarise",
+           "SCHEMA", "RULES", "NEITHER", "BEYOND"]
 
 SCHEMA = 1
 NEITHER, BEYOND = "neither", "beyond the bench"

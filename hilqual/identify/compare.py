@@ -1,7 +1,8 @@
 """Training and held-out verdicts of the rig before and after identification, as the suite sees them.
 
 Both rigs run through the suite's own path (:func:`hilqual.suite.runner.plan_tasks`,
-:func:`~hilqual.suite.runner.run_tasks`, :func:`~hilqual.suite.verdicts.evaluate_experiments`):
+:func:`~hilqual.suite.execute.execute`: a study on :func:`hilqual.suite.study.run_study`,
+:func:`~hilqual.suite.verdicts.evaluate_experiments`):
 the rig file before, and the identified file after, each with the controller tables calibrated
 on it -- exactly what ``hilqual run-suite --rig <file>`` would report for these figures, at
 the held-out seeds (default 0, 1, 2; a criterion passes only at every seed).  Identified

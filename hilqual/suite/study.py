@@ -1,7 +1,8 @@
 """One way to run a study: plan → prepare → execute → record → evaluate.
 
-Every study -- run-suite and ``pytest --hilqual`` (:class:`hilqual.suite.execute.CatalogueStudy`),
-identify's comparison, a sweep (:class:`hilqual.sweep.runner.SweepStudy`), the envelope map
+Every study -- run-suite, ``pytest --hilqual`` and identify's comparison
+(:class:`hilqual.suite.execute.CatalogueStudy`), a sweep
+(:class:`hilqual.sweep.runner.SweepStudy`), the envelope map
 (:class:`hilqual.envelope.run.EnvelopeStudy`) -- is a :class:`Study` handed to
 :func:`run_study`, which:
 
@@ -120,7 +121,7 @@ def prepare_rigs(rigs: Mapping[tuple, str | None], *,
 
     failed: dict[tuple, str] = {}
     done = prepared if prepared is not None else set()
-    for key in sorted(k for k, preparing in rigs.items() if preparing is not None and k not in done):
+    for key in sorted(k for k, text in rigs.items() if text is not None and k not in done):
         label = rig_label(key)
         timed, hint = _estimate(label)
         if stage:
