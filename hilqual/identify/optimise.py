@@ -2,12 +2,12 @@
 
 Both optimisers ask for a generation of candidates at a time; :class:`BatchEvaluator` answers
 from the store what was evaluated before (same fingerprint, same vector: an interrupted or
-extended run) and sends the rest through an executor (:mod:`hilqual.executors`), writing
-each evaluation as it finishes.  The optimisers are deterministic for a seed: CMA-ES draws its
-normal numbers from its own ``numpy.random.Generator`` (never the global one), differential
-evolution takes the seed as its ``rng``; both are told the objective values in the order they
-asked, whatever order the workers finish in, so an inline run, a local pool and a Dask cluster
-follow the same path bit for bit.
+extended run) and runs the rest as a study (:func:`hilqual.suite.study.run_study`) on an
+executor (:mod:`hilqual.executors`), writing each evaluation as it finishes.  The optimisers are
+deterministic for a seed: CMA-ES draws its normal numbers from its own
+``numpy.random.Generator`` (never the global one), differential evolution takes the seed as its
+``rng``; both are told the objective values in the order they asked, whatever order the workers
+finish in, so an inline run, a local pool and a Dask cluster follow the same path bit for bit.
 
 The budget counts the evaluations the optimiser asks for (computed or found in the store),
 so a resumed run takes the very path of an uninterrupted one.  CMA-ES stops at the first
@@ -28,6 +28,7 @@ import numpy as np
 
 from hilqual.identify import store
 from hilqual.identify.evaluate import Candidate, Evaluation, evaluate_candidate, vector_key
+from hilqual.suite.study import Study, run_study
 
 __all__ = ["BatchEvaluator", "SearchResult", "cma_search", "de_search", "cma_popsize",
            "de_population"]
@@ -61,19 +62,7 @@ class BatchEvaluator:
         if found and self.progress:
             self.progress(self.computed, self.reused)
         todo = {k: Candidate(z) for k, z in zip(keys, rows) if k not in self.evaluations}
-        try:
-            for result in self.executor.imap_unordered(evaluate_candidate, self.context,
-                                                       list(todo.values())):
-                store.write_evaluation(self.connection, self.context.fingerprint, result)
-                self.evaluations[result.key] = result
-                self.computed += 1
-                if self.progress:
-                    self.progress(self.computed, self.reused)
-        except BaseException:
-            abort = getattr(self.executor, "abort", None)
-            if abort:
-                abort()
-            raise
+        run_study(_Batch(self, list(todo.values())), executor=self.executor)
         out = [self.evaluations[k] for k in keys]
         for evaluation in out:
             self.history.append({"n": len(self.history) + 1, "batch": label,
@@ -82,6 +71,31 @@ class BatchEvaluator:
 
     def objectives(self, vectors, label: str) -> list[float]:
         return [e.objective for e in self.evaluate(vectors, label)]
+
+
+class _Batch(Study):
+    """A batch's candidates not evaluated before, each written to the store as it finishes
+    (:func:`hilqual.suite.study.run_study`, on the search's executor)."""
+
+    def __init__(self, evaluator: BatchEvaluator, candidates: list[Candidate]):
+        self.evaluator, self.candidates = evaluator, candidates
+
+    def plan(self) -> list[Candidate]:
+        return self.candidates
+
+    def work(self):
+        return evaluate_candidate, self.evaluator.context
+
+    def rig_key(self, candidate) -> tuple[str, tuple]:
+        return ("", ())  # nothing to prepare: the identification prepared its rigs
+
+    def record(self, index: int, candidate, result: Evaluation) -> None:
+        evaluator = self.evaluator
+        store.write_evaluation(evaluator.connection, evaluator.context.fingerprint, result)
+        evaluator.evaluations[result.key] = result
+        evaluator.computed += 1
+        if evaluator.progress:
+            evaluator.progress(evaluator.computed, evaluator.reused)
 
 
 @dataclass

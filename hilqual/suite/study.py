@@ -181,7 +181,8 @@ def _execute(study: Study, runnable: list, jobs: int, scheduler: str | None, giv
 
     from hilqual.executors import make_executor
 
-    executor = given or make_executor(1 if len(runnable) <= 1 else jobs, scheduler)
+    executor = given if given is not None else make_executor(
+        1 if len(runnable) <= 1 else jobs, scheduler)
     if executor.workers > 1:
         runnable = sorted(runnable, key=lambda item: -study.cost(item[1]))
     left = dict(runnable)
