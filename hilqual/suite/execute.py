@@ -27,10 +27,10 @@ __all__ = ["CatalogueStudy", "execute", "prepare_rigs", "rig_key", "rig_label"]
 class CatalogueStudy(Study):
     """The suite's tasks (and ``also``: the linear analyses of ``--linear``, run beside them).
 
-    :meth:`evaluate` gives (the results of ``tasks`` in task order, those of ``also`` or None
-    where their rig failed, {rig key: why its preparation failed}); ``progress(task,
-    result)`` is called as each task finishes.  A subclass adds its own question in
-    :meth:`evaluate` (``tests/suite/test_new_study.py``).
+    :meth:`evaluate` gives (the results of ``tasks`` in task order, those of ``also`` in
+    theirs; an error result where a task's rig could not be prepared or a worker died);
+    ``progress(task, result)`` is called as each task finishes.  A subclass adds its own
+    question in :meth:`evaluate` (``tests/suite/test_new_study.py``).
     """
 
     def __init__(self, tasks: Sequence, *, preparing: str | None, also: Sequence = (),
@@ -38,7 +38,6 @@ class CatalogueStudy(Study):
         self.tasks, self.also = list(tasks), list(also)
         self.preparing_text, self.progress = preparing, progress
         self.results: list = [None] * (len(self.tasks) + len(self.also))
-        self.not_prepared: dict[tuple, str] = {}
         self.fingerprint = uuid.uuid4().hex  # a new run: nothing loaded by an earlier one reused
         self._known: dict[str, float] = {}
 
@@ -53,10 +52,7 @@ class CatalogueStudy(Study):
 
     def failed(self, task, why: str):
         if isinstance(task, LinearTask):
-            return None if why.startswith("preparing") else LinearResult(task.experiment_id,
-                                                                         {"error": why})
-        if why.startswith("preparing"):
-            self.not_prepared[rig_key(task)] = why
+            return LinearResult(task.experiment_id, {"error": why})
         return TaskResult(task.experiment_id, task.point, task.run_seed, error=why,
                           quiet=task.quiet, quiet_apart=task.quiet_apart)
 
@@ -68,7 +64,7 @@ class CatalogueStudy(Study):
 
     def record(self, index: int, task, result) -> None:
         self.results[index] = result
-        if self.progress and result is not None:
+        if self.progress:
             self.progress(task, result)
 
     def close(self) -> None:
@@ -80,7 +76,7 @@ class CatalogueStudy(Study):
 
     def evaluate(self):
         n = len(self.tasks)
-        return self.results[:n], self.results[n:], self.not_prepared
+        return self.results[:n], self.results[n:]
 
 
 def _duration_s(source: str) -> float:
@@ -98,11 +94,10 @@ def _duration_s(source: str) -> float:
 
 def execute(tasks: Sequence, *, preparing: str | None, jobs: int = 1,
             scheduler: str | None = None, progress=None, stage=None, prepared: set | None = None,
-            also: Sequence = ()) -> tuple[list[TaskResult], list, dict[tuple, str]]:
-    """Run ``tasks`` (and ``also``) as a :class:`CatalogueStudy`: its :meth:`~CatalogueStudy.
-    evaluate` (the results in task order, an error result where a rig's preparation failed;
-    the results of ``also`` or None where their rig failed; {rig key: why its preparation
-    failed})."""
+            also: Sequence = ()) -> tuple[list[TaskResult], list[LinearResult]]:
+    """Run ``tasks`` (and ``also``) as a :class:`CatalogueStudy`: (the results of ``tasks``,
+    those of ``also``, each in task order; an error result where a rig's preparation
+    failed)."""
     study = CatalogueStudy(tasks, preparing=preparing, also=also, progress=progress)
     return run_study(study, jobs=max(1, jobs), scheduler=scheduler, stage=stage,
                      prepared=prepared)

@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any, Callable, Mapping
 
 from hilqual.catalogue.loader import load_experiment
 from hilqual.catalogue.scenario import build_scenario
 from hilqual.errors import failure_text
 
 __all__ = ["LinearTask", "LinearResult", "NOT_TWIN_ERROR", "plan_linear_tasks",
-           "run_linear_task", "with_linear_stages", "linear_documents", "add_linear"]
+           "run_linear_task", "with_linear_stages", "add_linear"]
 
 #: the document of an experiment on a rig that is not the twin (``{kind}``: its adapter kind)
 NOT_TWIN_ERROR = "the linear analysis needs the twin's compiled step (rig kind {kind})"
@@ -112,17 +112,6 @@ def with_linear_stages(tick: Callable, stage: Callable[[str], None]) -> Callable
         stage(f"linear analysis of {task.experiment_id}: {state} ({result.wall_s:.1f} s)")
 
     return _tick
-
-
-def linear_documents(linear: list[LinearTask], results: Iterator,
-                     not_run: Mapping[str, str | None]) -> dict[str, dict]:
-    """{experiment id: document}: ``not_run[id]`` (why it did not run: its rig's calibration
-    failed) as the error, else the next of ``results`` (the linear results in task order)."""
-    documents = {}
-    for task in linear:
-        why = not_run.get(task.experiment_id)
-        documents[task.experiment_id] = {"error": why} if why else next(results).document
-    return documents
 
 
 def add_linear(document: dict, documents: Mapping[str, dict] | None) -> None:

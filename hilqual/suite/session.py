@@ -55,7 +55,7 @@ from hilqual.rig.params import split_overrides
 from hilqual.suite import checks, describe, linear as linear_tasks
 from hilqual.suite.checks import DEFAULT_SEEDS, parse_seeds
 from hilqual.suite.describe import fitted_by_experiment
-from hilqual.suite.execute import execute, rig_key
+from hilqual.suite.execute import execute
 from hilqual.suite.runner import plan_tasks
 from hilqual.suite.verdicts import Outcome, evaluate_experiments, find_regressions, gate_failures
 from hilqual.paths import APPROVED_DIR, DEFAULT_CATALOGUE
@@ -267,7 +267,8 @@ def _stage(progress, text: str) -> None:
 def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
     """Prepare each rig once, then run every task and linear task on the executor
     (:func:`hilqual.suite.execute.execute`): task results in task order (an error result
-    where the rig's preparation failed) and {experiment id: linear analysis}."""
+    where the rig's preparation failed) and {experiment id: linear analysis (its error where
+    the rig's preparation failed)}."""
     linear = linear_tasks.plan_linear_tasks(plan.tasks) if plan.options.linear else []
     done = [0]
 
@@ -279,13 +280,12 @@ def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
     def stage(text):
         _stage(progress, text)
 
-    results, linear_results, failed = execute(
+    results, linear_results = execute(
         plan.tasks, preparing=plan.adapter.preparing, jobs=plan.options.jobs,
         scheduler=plan.options.scheduler, progress=linear_tasks.with_linear_stages(_tick, stage),
         stage=stage, also=linear)
-    not_run = {t.experiment_id: failed.get(rig_key(t)) for t in linear}
-    return results, results_io.clean(linear_tasks.linear_documents(
-        linear, iter(r for r in linear_results if r is not None), not_run))
+    return results, results_io.clean({t.experiment_id: r.document
+                                      for t, r in zip(linear, linear_results)})
 
 
 def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: str):

@@ -35,7 +35,7 @@ class SeedSpread(CatalogueStudy):
                          preparing=adapter.preparing)
 
     def evaluate(self):
-        results, _, _ = super().evaluate()
+        results, _ = super().evaluate()
         outcomes = evaluate_experiments(self.experiments, results, self.figures, seeds=self.seeds)
         spread = {}
         for experiment in self.experiments:
