@@ -156,11 +156,11 @@ def run_study(study: Study, *, jobs: int = 1, scheduler: str | None = None, exec
     caller closes it), else one of ``jobs`` / ``scheduler`` made and closed here.
     ``prepared``: rig keys prepared before (:func:`prepare_rigs`).
     """
-    tasks = list(study.plan())
-    rigs = {study.rig_key(t) for t in tasks}
-    failed = prepare_rigs({key: study.preparing(key) for key in rigs}, stage=stage,
-                          prepared=prepared)
     try:
+        tasks = list(study.plan())
+        rigs = {study.rig_key(t) for t in tasks}
+        failed = prepare_rigs({key: study.preparing(key) for key in rigs}, stage=stage,
+                              prepared=prepared)
         runnable = []
         for index, task in enumerate(tasks):
             why = failed.get(study.rig_key(task))
