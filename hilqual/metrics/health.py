@@ -207,17 +207,61 @@ def decay_check(t, y, *, last_change_s: float, floor: float, name: str, record: 
         (the check cannot be made: ``problem`` is then a ``record`` problem); ``problem`` is
         None when the check holds.
     """
-    end = float(t[-1])
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    covered = end + dt - last_change_s  # the last sample stands for one sample period
+    return _decay_check(_DecayWindows(np.asarray(t, dtype=float), window_s), y,
+                        last_change_s=last_change_s, floor=floor, name=name, record=record,
+                        display=display)
+
+
+class _Detrend:
+    """One window's times less their mean and that vector's squared norm, for
+    :func:`hilqual.metrics.noise.detrended_peak_to_peak` of every signal on the window (the
+    same sums in the same order, made once)."""
+
+    def __init__(self, t: np.ndarray):
+        self.size = t.size
+        self.tc = t - t.mean()
+        self.tc_tc = np.dot(self.tc, self.tc)
+
+    def envelope(self, y: np.ndarray) -> float:
+        """:func:`envelope` of ``y`` on this window."""
+        if self.size < 3:
+            return 0.0
+        slope = float(np.dot(self.tc, y - y.mean()) / self.tc_tc)
+        residual = y - slope * self.tc
+        return 0.5 * float(residual.max() - residual.min())
+
+
+class _DecayWindows:
+    """The two windows of check 1 at the end of a record's times ``t`` (made once for every
+    signal of the record)."""
+
+    def __init__(self, t: np.ndarray, window_s: float):
+        self.t, self.window_s = t, window_s
+        self.end = float(t[-1])
+        self.dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+        self.last = t > self.end - window_s
+        self.before = (t > self.end - 2.0 * window_s) & ~self.last
+        self._detrend: tuple[_Detrend, _Detrend] | None = None
+
+    def envelopes(self, y: np.ndarray) -> tuple[float, float]:
+        """(envelope over the last window, envelope over the one before) of ``y``."""
+        if self._detrend is None:
+            self._detrend = (_Detrend(self.t[self.last]), _Detrend(self.t[self.before]))
+        last, before = self._detrend
+        return last.envelope(y[self.last]), before.envelope(y[self.before])
+
+
+def _decay_check(windows: _DecayWindows, y, *, last_change_s: float, floor: float, name: str,
+                 record: str, display: tuple[float, str] | None
+                 ) -> tuple[DecayCheck | None, HealthProblem | None]:
+    end, window_s = windows.end, windows.window_s
+    covered = end + windows.dt - last_change_s  # the last sample stands for one sample period
     if covered < 2.0 * window_s - 1e-6:
         return None, HealthProblem(
             "record", name, f"the record ends {covered:.3g} s after the last command change "
             f"({last_change_s:.3g} s): H1 needs {2 * window_s:g} s to see an oscillation decay",
             last_change_s, end)
-    last = t > end - window_s
-    before = (t > end - 2.0 * window_s) & ~last
-    env_last, env_before = envelope(t[last], y[last]), envelope(t[before], y[before])
+    env_last, env_before = windows.envelopes(np.asarray(y, dtype=float))
     passed = env_last < DECAY_RATIO * env_before or env_last <= floor
     check = DecayCheck(name, record, env_last, env_before, floor, passed)
     if passed:
@@ -292,8 +336,10 @@ def full_scale_problem(t, y, *, full_scale: float, name: str, tolerance: float =
 
     A run of ``n`` samples at full scale lasts ``n`` sample periods.
     """
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
     runs = _runs(full_scale_samples(y, full_scale=full_scale, tolerance=tolerance))
+    if not runs:
+        return None
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
     long = [(a, b) for a, b in runs if (b - a) * dt > max_run_s + 1e-12]
     if not long:
         return None
@@ -355,11 +401,12 @@ def record_health(t, *, oscillation: Mapping[str, tuple[np.ndarray, float]],
         if problem is not None:
             problems.append(problem)
     bad = {p.signal for p in problems}
+    windows = _DecayWindows(t, window_s)
     for name, (y, floor) in oscillation.items():
         if name not in bad:
-            check, problem = decay_check(t, np.asarray(y, float), last_change_s=changes[-1],
-                                         floor=floor, name=name, record=record,
-                                         window_s=window_s, display=display.get(name))
+            check, problem = _decay_check(windows, np.asarray(y, float),
+                                          last_change_s=changes[-1], floor=floor, name=name,
+                                          record=record, display=display.get(name))
             decay += [check] if check else []
             problems += [problem] if problem else []
     for name, (y, limit) in torque.items():

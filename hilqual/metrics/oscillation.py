@@ -148,14 +148,15 @@ def _alternating_extrema(x: np.ndarray, threshold: float) -> np.ndarray:
     minima, _ = scipy.signal.find_peaks(-x, height=threshold)
     cand = np.concatenate([[0] if abs(x[0]) > threshold else [], maxima, minima]).astype(int)
     cand = np.unique(cand)
-    keep: list[int] = []
-    for k in cand:
-        if keep and np.sign(x[k]) == np.sign(x[keep[-1]]):
-            if abs(x[k]) > abs(x[keep[-1]]):
-                keep[-1] = int(k)
-            continue
-        keep.append(int(k))
-    return np.asarray(keep, dtype=int)
+    if cand.size == 0:
+        return cand
+    # of each run of candidates of one sign, the first of the largest magnitude
+    value = x[cand]
+    sign, size = np.sign(value), np.abs(value)
+    run = np.cumsum(np.r_[True, sign[1:] != sign[:-1]]) - 1
+    largest = np.maximum.reduceat(size, np.flatnonzero(np.r_[True, np.diff(run) != 0]))
+    at = np.flatnonzero(size == largest[run])
+    return cand[at[np.r_[True, run[at][1:] != run[at][:-1]]]].astype(int)
 
 
 def _peak_estimate(t_ext: np.ndarray, x_ext: np.ndarray) -> tuple[float, float]:

@@ -70,17 +70,23 @@ def experiment_health(experiment: Experiment, trace, rig: RigView, *,
     :func:`hilqual.metrics.health.with_quiet`.
     """
     columns = set(trace.columns)
-    t = trace["time_s"].to_numpy()
+    arrays: dict = {}
+
+    def read(column: str):  # each column read from the frame once
+        if column not in arrays:
+            arrays[column] = trace[column].to_numpy()
+        return arrays[column]
+
     share = RECORD_SHARE_WITH_QUIET if quiet else RECORD_SHARE_ALONE
-    oscillation = {c: (trace[c].to_numpy(), share * _full_scale(c, rig))
+    oscillation = {c: (read(c), share * _full_scale(c, rig))
                    for c in OSCILLATION_COLUMNS if c in columns}
     torque = {}
     if rig.torque_limit is not None:
-        torque = {c: (trace[c].to_numpy(), rig.torque_limit) for c in TORQUE_COMMAND_COLUMNS
+        torque = {c: (read(c), rig.torque_limit) for c in TORQUE_COMMAND_COLUMNS
                   if c in columns}
-    full_scale = {c: (trace[c].to_numpy(), *rig.full_scale[c]) for c in rig.full_scale
-                  if c in columns}
-    return record_health(t, oscillation=oscillation, torque=torque, full_scale=full_scale,
+    full_scale = {c: (read(c), *rig.full_scale[c]) for c in rig.full_scale if c in columns}
+    return record_health(read("time_s"), oscillation=oscillation, torque=torque,
+                         full_scale=full_scale,
                          change_times=experiment.change_times(), display=_display())
 
 

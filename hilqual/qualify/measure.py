@@ -75,7 +75,7 @@ def _clipping(spec: MetricSpec, ctx: Context) -> str | None:
         if column not in ctx.rig.full_scale or column not in ctx.trace.columns:
             continue
         scale, tolerance = ctx.rig.full_scale[column]
-        at_limit = full_scale_samples(ctx.trace[column].to_numpy(), full_scale=scale,
+        at_limit = full_scale_samples(ctx.array(column), full_scale=scale,
                                       tolerance=tolerance)
         read = np.zeros(t.size, dtype=bool)
         for a, b in METRIC_KINDS[spec.kind].reads(spec, ctx):

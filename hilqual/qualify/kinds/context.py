@@ -29,6 +29,9 @@ STEP_LEAD_S = 0.5
 REACHED_SMOOTH_S = 0.05
 #: the memo key of the experiment's environment built on the rig (emulation metrics)
 ENVIRONMENT_MEMO = "environment"
+#: the memo key of the trace columns read as arrays: {id(trace): (trace, {column: array})}
+#: (the trace is kept with them, so its id cannot name another frame while the memo lives)
+_ARRAYS_MEMO = "arrays"
 
 
 def pint_unit(unit: str) -> str:
@@ -59,14 +62,23 @@ class Context:
 
     @property
     def t(self) -> np.ndarray:
-        return self.trace["time_s"].to_numpy()
+        return self.array("time_s")
 
     def column(self, name: str | None) -> np.ndarray:
         if name is None:
             raise Missing("the metric needs a trace column (input/output)")
         if name not in self.trace.columns:
             raise Missing(f"trace column {name!r} not provided by this rig")
-        return self.trace[name].to_numpy()
+        return self.array(name)
+
+    def array(self, name: str) -> np.ndarray:
+        """The trace column ``name`` as a (read-only) array, read from the frame once for
+        every metric of one :func:`~hilqual.qualify.measure.measure`."""
+        traces = self.memo.setdefault(_ARRAYS_MEMO, {})
+        arrays = traces.setdefault(id(self.trace), (self.trace, {}))[1]
+        if name not in arrays:
+            arrays[name] = self.trace[name].to_numpy()
+        return arrays[name]
 
     def mask(self, window) -> np.ndarray:
         t = self.t
