@@ -9,7 +9,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics.frequency import (SLOPE_BAND, FrequencyResponse, db_crossing,
@@ -80,6 +79,8 @@ def fit_second_order_delay(fr: FrequencyResponse, *, f_max_hz: float | None = No
         Highest frequency fitted [Hz]; default 3 times the −90° bandwidth (all
         valid bins when that is nan).
     """
+    from scipy.optimize import least_squares
+
     f90, _ = phase_crossing(fr, -90.0)
     f, h, ph = fr.valid_frequency_hz, fr.response[fr.valid], np.radians(fr.phase_deg)
     if f_max_hz is None and np.isfinite(f90):

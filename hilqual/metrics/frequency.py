@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.signal
 
 from hilqual.errors import TraceError
 from hilqual.metrics.defaults import COHERENCE_MIN
@@ -193,6 +192,8 @@ def _cite() -> None:
 
 def _h1(u: np.ndarray, y: np.ndarray, welch: dict):
     """Bins (DC dropped), H1 = P_uy / P_uu, coherence |P_uy|² / (P_uu P_yy), and P_uu."""
+    import scipy.signal  # here: importing it costs a process about a second
+
     f, p_uu = scipy.signal.welch(u, **welch)
     _, p_yy = scipy.signal.welch(y, **welch)
     _, p_uy = scipy.signal.csd(u, y, **welch)

@@ -31,8 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
-from scipy.optimize import least_squares
 
 from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, window_mask
@@ -142,10 +140,30 @@ def _decay_start(dev: np.ndarray, tolerance: float) -> int:
     return int(np.flatnonzero(dev >= dev.max() - tolerance)[-1])
 
 
+def local_maxima(x: np.ndarray, height: float) -> np.ndarray:
+    """Indices of the local maxima of ``x`` at least ``height``: those of
+    ``scipy.signal.find_peaks(x, height=height)``, found with array operations (importing
+    scipy.signal costs a process about a second).
+
+    A maximum is a sample, or a run of equal samples (a plateau, its middle sample rounded
+    down), with a lower neighbour on each side; the first and last samples are none.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    if x.size < 3:
+        return np.empty(0, dtype=np.intp)
+    starts = np.flatnonzero(np.r_[True, x[1:] != x[:-1]])   # runs of equal samples
+    ends = np.r_[starts[1:] - 1, x.size - 1]
+    value = x[starts]
+    inner = np.arange(1, starts.size - 1)
+    peak = inner[(value[inner - 1] < value[inner]) & (value[inner + 1] < value[inner])]
+    middle = ((starts[peak] + ends[peak]) // 2).astype(np.intp)
+    return middle[x[middle] >= height]
+
+
 def _alternating_extrema(x: np.ndarray, threshold: float) -> np.ndarray:
     """Indices of extrema beyond ``±threshold``, reduced to alternate in sign."""
-    maxima, _ = scipy.signal.find_peaks(x, height=threshold)
-    minima, _ = scipy.signal.find_peaks(-x, height=threshold)
+    maxima = local_maxima(x, threshold)
+    minima = local_maxima(-x, threshold)
     cand = np.concatenate([[0] if abs(x[0]) > threshold else [], maxima, minima]).astype(int)
     cand = np.unique(cand)
     if cand.size == 0:
@@ -175,6 +193,8 @@ def _fit(t, x, idx, fd, sigma):
     def residual(p):
         amp, rate, freq, phase, offset = p
         return amp * np.exp(-rate * tau) * np.cos(2 * np.pi * freq * tau + phase) + offset - xs
+
+    from scipy.optimize import least_squares
 
     start = (float(x[0]), sigma, fd, 0.0, 0.0)
     sol = least_squares(residual, start, x_scale=(abs(x[0]), max(sigma, fd * 0.01), fd, 1.0,

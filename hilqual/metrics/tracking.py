@@ -24,8 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.ndimage
-import scipy.signal
 
 from hilqual.errors import TraceError
 from hilqual.metrics._common import SIGNAL_UNIT, MetricResult, metric
@@ -161,6 +159,8 @@ def estimate_shift(t, ref, test, max_shift_s: float) -> tuple[float, bool]:
     """
     dt = float(t[1] - t[0])
     r, s = ref - ref.mean(), test - test.mean()  # better conditioned sums
+    import scipy.signal  # here: importing it costs a process about a second
+
     full = scipy.signal.correlate(s, r, mode="full", method="fft")
     lags = scipy.signal.correlation_lags(s.size, r.size, mode="full")
     k_max = min(int(np.floor(max_shift_s / dt + 1e-9)), s.size - 2)
@@ -250,6 +250,8 @@ def funnel_check(t_ref, y_ref, t_test, y_test, *, atol_t: float = 0.0, atol_y: f
     t_r, y_r = uniform(t_r, y_r)
     half = max(atol_y, rtol_y * float(np.ptp(y_r)))
     size = 2 * int(round(atol_t / sample_period(t_r))) + 1
+    import scipy.ndimage
+
     upper = scipy.ndimage.maximum_filter1d(y_r, size, mode="nearest") + half
     lower = scipy.ndimage.minimum_filter1d(y_r, size, mode="nearest") - half
     inside_span = (t_x >= t_r[0]) & (t_x <= t_r[-1])
