@@ -13,7 +13,6 @@ import math
 from typing import Literal
 
 import numpy as np
-import scipy.signal
 from pydantic import Field, field_validator, model_validator
 
 from hilqual.catalogue.signal_base import (
@@ -239,6 +238,8 @@ class Chirp(_Oscillation):
     def sample(self, t):
         t = time_grid(t)
         tau = np.clip(t - self.start, 0.0, self.stop - self.start)
+        import scipy.signal  # only a chirp needs it (a second to import)
+
         wave = scipy.signal.chirp(tau, self.f0, self.stop - self.start, self.f1,
                                   method=self._scipy_method(), phi=-90.0)
         return np.where(self._active(t), self.offset + self.amplitude * wave, self.offset)
