@@ -104,3 +104,33 @@ def test_a_spike_into_a_floor_is_not_read_as_a_slow_oscillation():
     assert m.n_extrema >= 3
     assert np.isnan(m.frequency_hz) and np.isnan(m.damping_ratio)
     assert "not one damped sinusoid" in m.reasons["frequency_hz"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.integers(-3, 3), max_size=40), st.sampled_from([-np.inf, -1.0, 0.0, 1.5]),
+       st.sampled_from([0.5, 1.0, 0.37]))
+def test_local_maxima_are_those_of_find_peaks(levels, height, scale):
+    """Plateaus (equal neighbours), edges and the height bound as scipy.signal.find_peaks
+    has them: the same indices, in the same dtype."""
+    from scipy.signal import find_peaks
+
+    from hilqual.metrics.oscillation import local_maxima
+
+    x = scale * np.asarray(levels, dtype=float)
+    want = find_peaks(x, height=height)[0]
+    got = local_maxima(x, height)
+    assert got.dtype == want.dtype
+    np.testing.assert_array_equal(got, want)
+
+
+def test_local_maxima_of_a_noisy_ring_match_find_peaks():
+    from scipy.signal import find_peaks
+
+    from hilqual.metrics.oscillation import local_maxima
+
+    t, y, _ = _boom_stop(4.0, 0.05, noise=0.05)
+    x = np.round(y - y.mean(), -3)  # plateaus where the rounding makes neighbours equal
+    for height in (0.0, 2e4, 1e5):
+        np.testing.assert_array_equal(local_maxima(x, height), find_peaks(x, height=height)[0])
+        np.testing.assert_array_equal(local_maxima(-x, height), find_peaks(-x, height=height)[0])
+    assert local_maxima(x, 2e4).size > 10
