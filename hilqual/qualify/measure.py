@@ -68,20 +68,34 @@ class Measurement:
 
 
 
+def _at_full_scale(ctx: Context, column: str) -> np.ndarray | None:
+    """Indices of the samples at which ``column`` reads its full scale (None: never), found
+    once for every metric of one :func:`measure` (the memo keeps the frame its id names:
+    :meth:`Context.array`)."""
+    key = ("at full scale", id(ctx.trace), column)
+    if key not in ctx.memo:
+        scale, tolerance = ctx.rig.full_scale[column]
+        at = np.flatnonzero(full_scale_samples(ctx.array(column), full_scale=scale,
+                                               tolerance=tolerance))
+        ctx.memo[key] = at if at.size else None
+    return ctx.memo[key]
+
+
 def _clipping(spec: MetricSpec, ctx: Context) -> str | None:
     """Why the metric reads a clipped sensor, or None."""
-    t = ctx.t
     for column in spec.columns():
         if column not in ctx.rig.full_scale or column not in ctx.trace.columns:
             continue
-        scale, tolerance = ctx.rig.full_scale[column]
-        at_limit = full_scale_samples(ctx.array(column), full_scale=scale,
-                                      tolerance=tolerance)
+        at = _at_full_scale(ctx, column)
+        if at is None:  # the sensor never reads its full scale: nothing the metric reads is
+            continue
+        t = ctx.t[at]
         read = np.zeros(t.size, dtype=bool)
         for a, b in METRIC_KINDS[spec.kind].reads(spec, ctx):
             read |= (t >= a) & (t <= b)
-        n = int((at_limit & read).sum())
+        n = int(read.sum())
         if n:
+            scale = ctx.rig.full_scale[column][0]
             return (f"clipped at {pa_to_psi(scale):.0f} psi full scale for {n} samples of "
                     f"{column}")
     return None

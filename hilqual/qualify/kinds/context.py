@@ -86,6 +86,17 @@ class Context:
             return np.ones(t.size, bool)
         return (t >= window[0]) & (t <= window[1])
 
+    def window_times(self, window) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`mask` of ``window``, the times it selects), made once for every metric of
+        one measure() that reads the window."""
+        key = ("window", id(self.trace), None if window is None else tuple(window))
+        if key not in self.memo:
+            sel = self.mask(window)
+            times = self.t[sel]
+            times.flags.writeable = False  # shared by the metrics that read the window
+            self.memo[key] = (sel, times)
+        return self.memo[key]
+
     @property
     def torque_limit(self) -> float:
         if self.rig.torque_limit is None:

@@ -120,8 +120,8 @@ def spectrum(spec: Spec, ctx: Context) -> float:
 
 def _tracking_one(spec: Spec, ctx: Context, desired: str, achieved: str) -> float:
     opts = spec.typed_options
-    sel = ctx.mask(spec.window)
-    t, d, a = ctx.t[sel], ctx.column(desired)[sel], ctx.column(achieved)[sel]
+    sel, t = ctx.window_times(spec.window)
+    d, a = ctx.column(desired)[sel], ctx.column(achieved)[sel]
     if opts.statistic == "recovery":
         return recovery_time(t, d, a, after=opts.after, tolerance=opts.tolerance)
     result = tracking_error(t, d, a)
