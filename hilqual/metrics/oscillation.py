@@ -190,9 +190,19 @@ def _fit(t, x, idx, fd, sigma):
     end = min(x.size, int(idx[-1]) + half_period + 1)
     tau, xs = t[:end] - t[0], x[:end]
 
+    decay, wave = np.empty_like(tau), np.empty_like(tau)
+
     def residual(p):
+        # amp * exp(-rate * tau) * cos(2 pi freq tau + phase) + offset - xs, the same
+        # operations in the same order, two of its temporaries made once for the fit
         amp, rate, freq, phase, offset = p
-        return amp * np.exp(-rate * tau) * np.cos(2 * np.pi * freq * tau + phase) + offset - xs
+        np.exp(np.multiply(-rate, tau, out=decay), out=decay)
+        np.multiply(amp, decay, out=decay)
+        np.cos(np.add(np.multiply(2 * np.pi * freq, tau, out=wave), phase, out=wave), out=wave)
+        out = decay * wave
+        out += offset
+        out -= xs
+        return out
 
     from scipy.optimize import least_squares
 
