@@ -31,8 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
-from scipy.optimize import least_squares
 
 from hilqual.metrics._common import MetricResult, metric
 from hilqual.metrics._validate import as_signal, as_time, window_mask
@@ -142,20 +140,41 @@ def _decay_start(dev: np.ndarray, tolerance: float) -> int:
     return int(np.flatnonzero(dev >= dev.max() - tolerance)[-1])
 
 
+def local_maxima(x: np.ndarray, height: float) -> np.ndarray:
+    """Indices of the local maxima of ``x`` at least ``height``: those of
+    ``scipy.signal.find_peaks(x, height=height)``, found with array operations (importing
+    scipy.signal costs a process about a second).
+
+    A maximum is a sample, or a run of equal samples (a plateau, its middle sample rounded
+    down), with a lower neighbour on each side; the first and last samples are none.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    if x.size < 3:
+        return np.empty(0, dtype=np.intp)
+    starts = np.flatnonzero(np.r_[True, x[1:] != x[:-1]])   # runs of equal samples
+    ends = np.r_[starts[1:] - 1, x.size - 1]
+    value = x[starts]
+    inner = np.arange(1, starts.size - 1)
+    peak = inner[(value[inner - 1] < value[inner]) & (value[inner + 1] < value[inner])]
+    middle = ((starts[peak] + ends[peak]) // 2).astype(np.intp)
+    return middle[x[middle] >= height]
+
+
 def _alternating_extrema(x: np.ndarray, threshold: float) -> np.ndarray:
     """Indices of extrema beyond ``±threshold``, reduced to alternate in sign."""
-    maxima, _ = scipy.signal.find_peaks(x, height=threshold)
-    minima, _ = scipy.signal.find_peaks(-x, height=threshold)
+    maxima = local_maxima(x, threshold)
+    minima = local_maxima(-x, threshold)
     cand = np.concatenate([[0] if abs(x[0]) > threshold else [], maxima, minima]).astype(int)
     cand = np.unique(cand)
-    keep: list[int] = []
-    for k in cand:
-        if keep and np.sign(x[k]) == np.sign(x[keep[-1]]):
-            if abs(x[k]) > abs(x[keep[-1]]):
-                keep[-1] = int(k)
-            continue
-        keep.append(int(k))
-    return np.asarray(keep, dtype=int)
+    if cand.size == 0:
+        return cand
+    # of each run of candidates of one sign, the first of the largest magnitude
+    value = x[cand]
+    sign, size = np.sign(value), np.abs(value)
+    run = np.cumsum(np.r_[True, sign[1:] != sign[:-1]]) - 1
+    largest = np.maximum.reduceat(size, np.flatnonzero(np.r_[True, np.diff(run) != 0]))
+    at = np.flatnonzero(size == largest[run])
+    return cand[at[np.r_[True, run[at][1:] != run[at][:-1]]]].astype(int)
 
 
 def _peak_estimate(t_ext: np.ndarray, x_ext: np.ndarray) -> tuple[float, float]:
@@ -171,9 +190,21 @@ def _fit(t, x, idx, fd, sigma):
     end = min(x.size, int(idx[-1]) + half_period + 1)
     tau, xs = t[:end] - t[0], x[:end]
 
+    decay, wave = np.empty_like(tau), np.empty_like(tau)
+
     def residual(p):
+        # amp * exp(-rate * tau) * cos(2 pi freq tau + phase) + offset - xs, the same
+        # operations in the same order, two of its temporaries made once for the fit
         amp, rate, freq, phase, offset = p
-        return amp * np.exp(-rate * tau) * np.cos(2 * np.pi * freq * tau + phase) + offset - xs
+        np.exp(np.multiply(-rate, tau, out=decay), out=decay)
+        np.multiply(amp, decay, out=decay)
+        np.cos(np.add(np.multiply(2 * np.pi * freq, tau, out=wave), phase, out=wave), out=wave)
+        out = decay * wave
+        out += offset
+        out -= xs
+        return out
+
+    from scipy.optimize import least_squares
 
     start = (float(x[0]), sigma, fd, 0.0, 0.0)
     sol = least_squares(residual, start, x_scale=(abs(x[0]), max(sigma, fd * 0.01), fd, 1.0,
