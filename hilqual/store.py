@@ -50,6 +50,7 @@ from hilqual._sqlite import (DEFAULT_WAIT_S, HistoryLocked, LockWait, _stderr,
                              database_problem, is_locked, open_database, open_out_store,
                              while_locked, write_meta)
 from hilqual.errors import InputError
+from hilqual.results import Results
 
 __all__ = ["open_database", "database_problem", "while_locked", "is_locked", "HistoryLocked",
            "DEFAULT_WAIT_S", "SCHEMA", "SCHEMA_VERSION", "connect", "record_run",
@@ -88,33 +89,33 @@ def connect(path: str | Path, *, timeout_s: float = DEFAULT_WAIT_S, notify=_stde
     return connection
 
 
-def _metric_rows(document: dict) -> Iterator[tuple]:
-    for exp in document["experiments"]:
-        for name, entry in exp["metrics"].items():
-            for seed, value in zip(document["seeds"], entry["per_seed"]):
+def _metric_rows(results: Results) -> Iterator[tuple]:
+    for exp in results.experiments:
+        for name, entry in exp.metrics.items():
+            for seed, value in zip(results.seeds, entry.per_seed):
                 values = value if isinstance(value, list) else [value]
                 for point, v in enumerate(values):
-                    yield (document["run_id"], exp["id"], point, seed, name, v, entry["unit"])
+                    yield (results.run_id, exp.id, point, seed, name, v, entry.unit)
 
 
-def _run_rows(document: dict, finished_at: str, exit_code: int):
-    rig, catalogue = document["rig"], document["catalogue"]
-    run = (document["run_id"], document["started_at"], finished_at,
-           document["hilqual_version"], rig["name"], rig["sha256"], rig["file_sha256"],
-           catalogue["sha256"], json.dumps(document["seeds"]),
-           int(bool(catalogue["partial"])),  # any --set, rig or experiment key: no baseline
-           json.dumps({**rig["overrides"], **catalogue.get("overrides", {})}, sort_keys=True),
-           document["gate"]["verdict"], exit_code)
-    verdicts = [(document["run_id"], exp["id"], c["figure"], c["metric"], c["kind"],
-                 c["verdict"], json.dumps(c["measured"]), c["reason"], c["provenance"],
-                 json.dumps([s["verdict"] for s in c["seeds"]]))
-                for exp in document["experiments"] for c in exp["criteria"]]
-    return run, list(_metric_rows(document)), verdicts
+def _run_rows(results: Results, finished_at: str, exit_code: int):
+    rig, catalogue = results.rig, results.catalogue
+    run = (results.run_id, results.started_at, finished_at,
+           results.hilqual_version, rig.name, rig.sha256, rig.file_sha256,
+           catalogue.sha256, json.dumps(results.seeds),
+           int(bool(catalogue.partial)),  # any --set, rig or experiment key: no baseline
+           json.dumps({**rig.overrides, **catalogue.overrides}, sort_keys=True),
+           results.gate.verdict, exit_code)
+    verdicts = [(results.run_id, exp.id, c.figure, c.metric, c.kind, c.verdict,
+                 json.dumps(c.measured), c.reason, c.provenance,
+                 json.dumps([s.verdict for s in c.seeds]))
+                for exp in results.experiments for c in exp.criteria]
+    return run, list(_metric_rows(results)), verdicts
 
 
-def record_run(path: str | Path, document: dict, *, finished_at: str, exit_code: int,
+def record_run(path: str | Path, results: Results, *, finished_at: str, exit_code: int,
                timeout_s: float = DEFAULT_WAIT_S, notify=_stderr) -> None:
-    """Append one run (a results.json document) to the history, in one transaction.
+    """Append one run (its typed results) to the history, in one transaction.
 
     The transaction takes the write lock first (``BEGIN IMMEDIATE``); a history locked by
     another process is waited for up to ``timeout_s`` with a message (:func:`while_locked`).
@@ -125,7 +126,7 @@ def record_run(path: str | Path, document: dict, *, finished_at: str, exit_code:
     ------
     HistoryLocked, InputError, sqlite3.Error, OSError
     """
-    run, metrics, verdicts = _run_rows(document, finished_at, exit_code)
+    run, metrics, verdicts = _run_rows(results, finished_at, exit_code)
     wait = LockWait(path, timeout_s, notify=notify)
     connection = connect(path, timeout_s=timeout_s, wait=wait)
     connection.isolation_level = None  # explicit BEGIN / COMMIT below
@@ -214,20 +215,13 @@ def baseline_from_history(path: str | Path, *, rig_file_sha256: str, catalogue_s
 
 
 def baseline_from_results(path: str | Path) -> tuple[dict, dict[tuple, float]]:
-    """The baseline in a results.json file (``--baseline PATH``), schema 2."""
-    from hilqual.fileio import read_json
+    """The baseline in a results.json file (``--baseline PATH``; schema 3, or 2)."""
+    from hilqual.results import load_results
 
-    document = read_json(path)
-    if document.get("schema") != 2:
-        raise ValueError(f"results.json of schema {document.get('schema')}, expected 2")
-    rows = []
-    for exp in document["experiments"]:
-        for name, entry in exp["metrics"].items():
-            for seed, value in zip(document["seeds"], entry["per_seed"]):
-                values = value if isinstance(value, list) else [value]
-                rows.extend((exp["id"], k, seed, name, v) for k, v in enumerate(values))
-    info = {"run_id": str(document.get("run_id", path)),
-            "started_at": document.get("started_at"), "source": "file"}
+    results = load_results(path)
+    rows = [(exp_id, point, seed, name, v) for (run_id, exp_id, point, seed, name, v, _unit)
+            in _metric_rows(results)]
+    info = {"run_id": results.run_id, "started_at": results.started_at, "source": "file"}
     return info, _as_baseline(rows)
 
 

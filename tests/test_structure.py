@@ -81,7 +81,7 @@ LAYERS = (
     ("report", "catalogue"),                                # the pages; the experiments as data
     ("analysis", "servovalve"),                             # the twin linearised; a second rig type
     ("qualify", "rig"),                                     # metric kinds, bands, verdicts; the motor rig
-    ("store", "traceio", "executors", "baselines", "environments", "rigfile"),
+    ("store", "traceio", "executors", "baselines", "environments", "rigfile", "results"),
     ("metrics", "_sqlite", "limits", "_toml", "tracefile", "units", "timings", "uncertain",
      "series"),
     ("_git", "errors", "citations", "paths", "fileio", "interrupts", "_spec", "csvformat",

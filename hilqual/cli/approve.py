@@ -29,11 +29,11 @@ def add_arguments(parser) -> None:
                         help="history in which to mark the run approved")
 
 
-def _check(document: dict, args, folder: Path) -> int:
+def _check(results, document: dict, args, folder: Path) -> int:
     from hilqual.baselines.document import regression_line, trace_regressions
     from hilqual.suite.approve import compare_with_approved
 
-    path, approved, problems = compare_with_approved(document, args.approved)
+    path, approved, problems = compare_with_approved(results, args.approved)
     _, left = trace_regressions(document, args.run_dir, folder)
     problems += [f"trace left its tube: {r['experiment']} {regression_line(r)}" for r in left]
     for problem in problems:
@@ -69,18 +69,20 @@ def _accepting(document: dict, run_dir: Path, folder: Path) -> list[str]:
 def run(args) -> int:
     from hilqual import store
     from hilqual.baselines.approved import approved_traces_dir, write_approved_traces
+    from hilqual.results import schema2
     from hilqual.suite.approve import approved_document, approved_path, read_run, write_approved
 
-    document = read_run(args.run_dir)
-    path = approved_path(document["rig"]["name"], args.approved)
-    folder = approved_traces_dir(document["rig"]["name"], args.approved)
+    results = read_run(args.run_dir)
+    document = schema2(results)  # the trace baselines walk the schema-2 shape
+    path = approved_path(results.rig.name, args.approved)
+    folder = approved_traces_dir(results.rig.name, args.approved)
     if args.check:
-        return _check(document, args, folder)
-    approved_document(document)  # a partial or --set run is refused before anything is written
+        return _check(results, document, args, folder)
+    approved_document(results)  # a partial or --set run is refused before anything is written
     for line in _accepting(document, args.run_dir, folder):
         print(line)
     traces = write_approved_traces(document, args.run_dir, folder)
-    written, changed = write_approved(document, path, traces)
+    written, changed = write_approved(results, path, traces)
     for line in changed:
         print(f"changed {line}")
     marked = store.mark_approved(args.history, document["run_id"]) if args.history else False

@@ -136,9 +136,9 @@ def _approved_state(result, verbosity: int):
     from hilqual.errors import InputError
     from hilqual.suite.approve import approved_path, compare_with_approved, read_run
 
-    document = result.document
-    if (verbosity < 0 or document["catalogue"].get("partial")
-            or not approved_path(document["rig"]["name"]).is_file()):
+    results = result.results
+    if (verbosity < 0 or results.catalogue.partial
+            or not approved_path(results.rig.name).is_file()):
         return None
     try:
         path, _, problems = compare_with_approved(read_run(result.run_dir))

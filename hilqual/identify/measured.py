@@ -26,6 +26,7 @@ from hilqual._toml import read_toml
 from hilqual.errors import CatalogueError, InputError
 from hilqual.fileio import read_json
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
+from hilqual.results import results_from_document, schema2
 
 __all__ = ["figures_from_results", "measured_values"]
 
@@ -50,7 +51,7 @@ def measured_values(document: dict, source: str) -> dict[tuple[str, str], list[t
     """(figure, metric) → [(sweep point {key, value} or None, mean value, seeds), ...] of a
     results.json document."""
     if document.get("schema") != 2 or not isinstance(document.get("experiments"), list):
-        raise InputError("not a results.json of schema 2 (hilqual run-suite)", file=source)
+        raise InputError("not a results.json of schema 3 or 2 (hilqual run-suite)", file=source)
     found: dict[tuple[str, str], list] = {}
     for experiment in document["experiments"]:
         sweep = experiment.get("sweep") or {}
@@ -110,7 +111,7 @@ def figures_from_results(results: str | Path, out: str | Path, *, tolerance: flo
 
     Parameters
     ----------
-    results : a results.json (schema 2) of a run on the recorded rig (or any rig).
+    results : a results.json (schema 3, or 2) of a run on the recorded rig (or any rig).
     out : the figures file to write (TOML); it must not exist yet.
     tolerance : relative half-width of each band (0.02 = ±2 %).
     absolute : half-width where a measured value is exactly 0 [metric unit].
@@ -131,6 +132,8 @@ def figures_from_results(results: str | Path, out: str | Path, *, tolerance: flo
         document = read_json(results)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot read the results: {exc}", file=str(results)) from None
+    if isinstance(document, dict) and document.get("schema") == 3:
+        document = schema2(results_from_document(document, results))
     measured = measured_values(document, str(results))
     base = Path(base) if base else FIGURES_FILE
     raw = read_toml(base, what="reference figures", error=CatalogueError)

@@ -1,8 +1,10 @@
 """Read a run folder (docs/RESULTS.md) for the reports: results.json, traces, history.
 
-Reports only read: nothing here simulates or evaluates.  ``results.json`` is schema 2 (the
-contract between the runner and the report) or schema 1 (older run folders: what schema 2
-added is then shown as "not recorded").  Every optional key may be missing.  Fields the
+Reports only read: nothing here simulates or evaluates.  ``results.json`` is schema 3 (the
+contract between the runner and the report, read through :func:`hilqual.results.
+load_results` and shown in the shape of schema 2, :func:`hilqual.results.schema2`), schema 2,
+or schema 1 (older run folders: what schema 2 added is then shown as "not recorded").  Every
+optional key of schemas 1 and 2 may be missing.  Fields the
 report reads beyond the written contract, when present: per experiment ``notes``; per metric
 ``input`` and ``output`` (the columns a step metric used); per run ``git_commit``,
 ``wall_s`` and ``reference_comparisons`` (:func:`hilqual.qualify.comparison.
@@ -24,6 +26,7 @@ from hilqual.errors import InputError, TraceError
 from hilqual.fileio import read_json
 from hilqual.qualify.text import finite
 from hilqual.report.tracecache import cached_columns
+from hilqual.results import results_from_document, schema2
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
@@ -31,7 +34,7 @@ __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_h
            "TIME_COLUMN"]
 
 #: results.json schemas the report reads
-RESULTS_SCHEMAS = (1, 2)
+RESULTS_SCHEMAS = (1, 2, 3)
 
 
 @dataclass
@@ -45,7 +48,7 @@ class RunData:
 
     @property
     def schema(self) -> int:
-        """The results.json schema (1 or 2)."""
+        """The results.json schema (1, 2 or 3)."""
         return int(self.results.get("schema", 1))
 
     @property
@@ -97,14 +100,18 @@ def load_run(run_dir: str | Path) -> RunData:
     Raises
     ------
     InputError
-        No folder, no results.json, invalid JSON, schema other than 1 or 2, no experiments
-        list, an experiment without a string id.
+        No folder, no results.json, invalid JSON, schema other than 1, 2 or 3, no experiments
+        list, an experiment without a string id, a schema-3 document the results model
+        rejects.
     """
     run_dir = Path(run_dir)
     path = run_dir / "results.json"
     results = read_document(run_dir, "results.json", folder_kind="run",
                             how="run hilqual run-suite first", schemas=RESULTS_SCHEMAS,
-                            schema_note=" (docs: results.json schema 2)")
+                            schema_note=" (docs: results.json schema 3)")
+    if results["schema"] == 3:
+        results = schema2(results_from_document(results, path))
+        results["schema"] = 3
     experiments = results.get("experiments")
     if not isinstance(experiments, list) or not all(isinstance(e, dict) for e in experiments):
         raise InputError("'experiments' must be a list of objects", file=str(path),

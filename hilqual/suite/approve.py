@@ -17,6 +17,7 @@ from pathlib import Path
 
 from hilqual.errors import InputError
 from hilqual.fileio import read_json, write_atomic
+from hilqual.results import Results, load_results
 from hilqual.qualify.criteria import check_regression
 from hilqual.qualify.figures import load_figures
 from hilqual.paths import APPROVED_DIR
@@ -41,88 +42,77 @@ def read_approved(path: Path) -> dict:
         raise InputError(f"cannot read the approved verdicts: {exc}", file=str(path)) from None
 
 
-def compare_with_approved(document: dict, directory: Path | None = None
+def compare_with_approved(results: Results, directory: Path | None = None
                           ) -> tuple[Path, dict, list[str]]:
     """(approved file, its document, every difference of the run from it: empty when the run
     matches) -- what ``hilqual approve RUN_DIR --check`` prints.  InputError when the rig
     has no approved file or it cannot be read."""
-    path = approved_path(document["rig"]["name"], directory)
+    path = approved_path(results.rig.name, directory)
     approved = read_approved(path)
-    figures = document["catalogue"].get("figures")
-    return path, approved, check_approved(document, approved, Path(figures) if figures else None)
+    figures = results.catalogue.figures
+    return path, approved, check_approved(results, approved, Path(figures) if figures else None)
 
 
-def read_run(run_dir: Path) -> dict:
-    """A run folder's results.json (schema 2), or an InputError naming the file."""
-    path = Path(run_dir) / "results.json"
-    try:
-        document = read_json(path)
-    except FileNotFoundError:
-        raise InputError("no results.json: not a run folder", file=str(path)) from None
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot read results.json: {exc}", file=str(path)) from None
-    if not isinstance(document, dict) or document.get("schema") != 2:
-        raise InputError("results.json of another schema (expected 2)", file=str(path),
-                         key="schema")
-    return document
+def read_run(run_dir: Path) -> Results:
+    """A run folder's results (results.json of schema 3, or 2), or an InputError naming the
+    file."""
+    return load_results(Path(run_dir) / "results.json")
 
 
-def verdict_keys(document: dict) -> dict[str, str]:
+def verdict_keys(results: Results) -> dict[str, str]:
     """'<experiment> :: <figure> <metric> #n' -> 'pass fail pass' (one verdict per seed)."""
     out = {}
-    for exp in document["experiments"]:
+    for exp in results.experiments:
         seen: dict[tuple, int] = {}
-        for c in exp["criteria"]:
-            n = seen.setdefault((c["figure"], c["metric"]), 0)
-            seen[(c["figure"], c["metric"])] += 1
-            out[f"{exp['id']} :: {c['figure']} {c['metric']} #{n}"] = \
-                " ".join(s["verdict"] for s in c["seeds"])
-        runs = exp["health"]["seeds"]
-        out[f"{exp['id']} :: H1 whole_record_health"] = " ".join(
-            r["verdict"] for r in sorted(runs, key=lambda r: (r["seed"], r["point"])))
+        for c in exp.criteria:
+            n = seen.setdefault((c.figure, c.metric), 0)
+            seen[(c.figure, c.metric)] += 1
+            out[f"{exp.id} :: {c.figure} {c.metric} #{n}"] = " ".join(s.verdict for s in c.seeds)
+        runs = sorted(exp.health.seeds, key=lambda r: (r.seed, r.point))
+        out[f"{exp.id} :: H1 whole_record_health"] = " ".join(r.verdict for r in runs)
     return out
 
 
-def metric_values(document: dict) -> dict[str, float | None]:
-    """``'<experiment> | <point> | <seed> | <metric>'`` -> the value of a results.json (None:
-    not computed)."""
+def metric_values(results: Results) -> dict[str, float | None]:
+    """``'<experiment> | <point> | <seed> | <metric>'`` -> the value of a run (None: not
+    computed)."""
     out = {}
-    for exp in document["experiments"]:
-        for name, entry in exp["metrics"].items():
-            for seed, value in zip(document["seeds"], entry["per_seed"]):
+    for exp in results.experiments:
+        for name, entry in exp.metrics.items():
+            for seed, value in zip(results.seeds, entry.per_seed):
                 for point, v in enumerate(value if isinstance(value, list) else [value]):
-                    out[f"{exp['id']} | {point} | {seed} | {name}"] = None if v is None else float(v)
+                    out[f"{exp.id} | {point} | {seed} | {name}"] = None if v is None else float(v)
     return out
 
 
-def _metric_keys(document: dict) -> dict[str, float | None]:
+def _metric_keys(results: Results) -> dict[str, float | None]:
     # 6 significant digits: far below every regression tolerance, and a change that small
     # does not show in an approval's diff
     return {key: None if v is None else float(f"{v:.6g}")
-            for key, v in metric_values(document).items()}
+            for key, v in metric_values(results).items()}
 
 
-def approved_document(document: dict, traces: dict | None = None) -> dict:
+def approved_document(results: Results, traces: dict | None = None) -> dict:
     """The approved-verdicts file of a full run; ``traces``: the approved traces written
     beside it (:func:`hilqual.baselines.approved.write_approved_traces`), by name."""
-    if document["catalogue"].get("partial"):
+    if results.catalogue.partial:
         raise InputError("a partial run (-k or ids) cannot be approved: approve a full run",
                          key="RUN_DIR")
-    if document["rig"].get("overrides"):
+    if results.rig.overrides:
         raise InputError("a run with --set rig overrides cannot be approved", key="RUN_DIR")
-    return {"schema": 1, "run_id": document["run_id"], "started_at": document["started_at"],
-            "hilqual_version": document["hilqual_version"],
-            "catalogue_sha256": document["catalogue"]["sha256"],
-            "rig": {"name": document["rig"]["name"], "file_sha256": document["rig"]["file_sha256"]},
-            "seeds": document["seeds"], "gate": document["gate"]["verdict"],
-            "verdicts": verdict_keys(document), "metrics": _metric_keys(document),
+    return {"schema": 1, "run_id": results.run_id, "started_at": results.started_at,
+            "hilqual_version": results.hilqual_version,
+            "catalogue_sha256": results.catalogue.sha256,
+            "rig": {"name": results.rig.name, "file_sha256": results.rig.file_sha256},
+            "seeds": list(results.seeds), "gate": results.gate.verdict,
+            "verdicts": verdict_keys(results), "metrics": _metric_keys(results),
             "traces": dict(traces or {})}
 
 
-def write_approved(document: dict, path: Path,
+def write_approved(results: Results, path: Path,
                    traces: dict | None = None) -> tuple[Path, list[str]]:
     """Write the approved file; return it and the verdicts that changed from the previous one."""
-    new = approved_document(document, traces)
+    new = approved_document(results, traces)
     changed = []
     if path.is_file():
         try:
@@ -144,28 +134,29 @@ def _rule(figures, figure: str, metric: str):
     return checks[0].regression if checks else None
 
 
-def check_approved(document: dict, approved: dict, figures_file: Path | None = None) -> list[str]:
+def check_approved(results: Results, approved: dict,
+                   figures_file: Path | None = None) -> list[str]:
     """Every difference of a run from the approved file (empty: the run matches)."""
     problems = []
     for what, run_value, ok_value in (
-            ("catalogue contents", document["catalogue"]["sha256"], approved["catalogue_sha256"]),
-            ("rig file", document["rig"]["file_sha256"], approved["rig"]["file_sha256"]),
-            ("seeds", document["seeds"], approved["seeds"])):
+            ("catalogue contents", results.catalogue.sha256, approved["catalogue_sha256"]),
+            ("rig file", results.rig.file_sha256, approved["rig"]["file_sha256"]),
+            ("seeds", list(results.seeds), approved["seeds"])):
         if run_value != ok_value:
             problems.append(f"the approved verdicts are for other {what} ({ok_value} here "
                             f"{run_value}): re-approve with `hilqual approve RUN_DIR`")
     if problems:
         return problems
-    run_verdicts, ok_verdicts = verdict_keys(document), approved["verdicts"]
+    run_verdicts, ok_verdicts = verdict_keys(results), approved["verdicts"]
     for key in sorted(set(run_verdicts) | set(ok_verdicts)):
         if run_verdicts.get(key) != ok_verdicts.get(key):
             problems.append(f"verdict changed: {key}: approved {ok_verdicts.get(key, '(none)')}, "
                             f"now {run_verdicts.get(key, '(none)')}")
     figures = load_figures(figures_file)
-    rules = {(exp["id"], c["metric"]): _rule(figures, c["figure"], c["metric"])
-             for exp in document["experiments"] for c in exp["criteria"]}
+    rules = {(exp.id, c.metric): _rule(figures, c.figure, c.metric)
+             for exp in results.experiments for c in exp.criteria}
     ok_metrics = approved["metrics"]
-    for key, value in _metric_keys(document).items():
+    for key, value in _metric_keys(results).items():
         exp_id, _, _, metric = [p.strip() for p in key.split("|")]
         rule = rules.get((exp_id, metric))
         if rule is None or key not in ok_metrics:

@@ -198,7 +198,7 @@ def read_baseline(path: str | Path):
     Raises
     ------
     InputError
-        Missing, not a regular file, unreadable, not JSON, or not a results.json of schema 2.
+        Missing, not a regular file, unreadable, not JSON, or not a results.json of schema 3 or 2.
     """
     from hilqual import store
     from hilqual.fileio import read_regular
@@ -214,8 +214,10 @@ def read_baseline(path: str | Path):
                          key="--baseline") from None
     try:
         return store.baseline_from_results(path)
+    except InputError as exc:
+        raise InputError(exc.problem, file=str(path), key=exc.key or "--baseline") from None
     except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
-        raise InputError(f"not a results.json of schema 2: {type(exc).__name__}: {exc}",
+        raise InputError(f"not a results.json of schema 3 or 2: {type(exc).__name__}: {exc}",
                          file=str(path), key="--baseline") from None
 
 

@@ -7,7 +7,8 @@ before and after it on the same seeds and comparing the two run folders::
 
 It prints each difference (``<experiment> | <point> | <seed> | <metric>: before -> after``,
 values as floats at full precision; a verdict as ``pass fail pass`` over the seeds) and exits
-0 when there is none, 1 when there is, 2 on a folder that is not a schema-2 run.  Unlike
+0 when there is none, 1 when there is, 2 on a folder that is not a run (results.json of
+schema 3, or 2: the two schemas compare alike).  Unlike
 ``hilqual approve --check`` (regression rules, 6 significant digits) nothing is tolerated:
 a last-bit change of one metric is a difference.  NaN and a metric not computed (null) equal
 themselves.
@@ -20,14 +21,15 @@ import sys
 from pathlib import Path
 
 from hilqual.errors import InputError
+from hilqual.results import Results
 from hilqual.suite.approve import metric_values, read_run, verdict_keys
 
 __all__ = ["differences", "main"]
 
 
-def _keyed(document: dict) -> tuple[dict, dict]:
-    """(metric values, verdicts) of a results.json by their keys."""
-    return metric_values(document), verdict_keys(document)
+def _keyed(results: Results) -> tuple[dict, dict]:
+    """(metric values, verdicts) of a run by their keys."""
+    return metric_values(results), verdict_keys(results)
 
 
 def _same(a, b) -> bool:
@@ -48,9 +50,9 @@ def _compare(seeds: tuple, before: tuple[dict, dict], after: tuple[dict, dict]) 
     return out
 
 
-def differences(before: dict, after: dict) -> list[str]:
+def differences(before: Results, after: Results) -> list[str]:
     """Every metric value and verdict of ``after`` that is not that of ``before``."""
-    return _compare((before["seeds"], after["seeds"]), _keyed(before), _keyed(after))
+    return _compare((before.seeds, after.seeds), _keyed(before), _keyed(after))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hilqual: error: {exc}", file=sys.stderr)
         return 2
     metrics, verdicts = keyed = _keyed(after)
-    found = _compare((before["seeds"], after["seeds"]), _keyed(before), keyed)
+    found = _compare((before.seeds, after.seeds), _keyed(before), keyed)
     for line in found:
         print(line)
     print(f"{len(found)} difference(s); {len(metrics)} metric values and {len(verdicts)} "

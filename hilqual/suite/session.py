@@ -47,6 +47,7 @@ from hilqual.catalogue.loader import load_catalogue
 from hilqual.errors import HilqualError, InputError
 from hilqual.interrupts import deferred_signals, terminate_as_interrupt
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
+from hilqual.results import History, Results, schema2, write_junit, write_results
 from hilqual.suite import results as results_io
 from hilqual import store
 from hilqual.adapters import make_adapter
@@ -97,7 +98,7 @@ class RunNotWritten(HilqualError):
 class SessionResult:
     exit_code: int
     run_dir: Path
-    document: dict
+    results: Results
     outcomes: list[Outcome]
     regressions: list[dict]
     failures: list
@@ -105,6 +106,12 @@ class SessionResult:
     #: the run folder resolved when the run was planned: the final writes reach it through
     #: no symbolic link (one swapped in meanwhile is refused: RunNotWritten)
     resolved_dir: Path | None = None
+
+    @property
+    def document(self) -> dict:
+        """The results in the shape of schema 2 (:func:`hilqual.results.schema2`), for the
+        readers that walk that dict (the summary printed after a run)."""
+        return schema2(self.results)
 
 
 def parse_set_pairs(pairs: Sequence[str]) -> dict[str, str]:
@@ -289,8 +296,9 @@ def _execute(plan: _Plan, progress) -> tuple[list, dict[str, dict]]:
 
 
 def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: str):
-    """Evaluate the runs: outcomes, regressions, the gate's count, the results.json document
-    (with each experiment's ``linear`` analysis)."""
+    """Evaluate the runs: outcomes, regressions, the gate's count and the typed results (with
+    the reference features, each experiment's ``linear`` analysis and its traces against the
+    approved ones: one that left its tube fails the gate)."""
     options = plan.options
     outcomes = evaluate_experiments(plan.experiments, task_results, plan.figures, seeds=plan.seeds,
                                     fitted=fitted_by_experiment(plan.experiments, plan.adapter),
@@ -298,54 +306,52 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
     regressions = find_regressions(outcomes, plan.baseline_values, plan.figures)
     counted = gate_failures(outcomes)
     exit_code = EXIT_FAIL if counted or regressions else EXIT_OK
-    document = results_io.build_results(
+    results = results_io.build_results(
         outcomes, run_id=plan.run_id, started_at=started_at, finished_at=_now(),
         seeds=plan.seeds, rig=describe.rig_info(plan.adapter, plan.rig_file_sha,
                                                 plan.rig_overrides),
         catalogue=plan.catalogue, version=__version__, run_dir=plan.run_dir,
-        regressions=regressions, counted=counted, baseline=plan.baseline,
-        strict=options.strict, exit_code=exit_code,
-        citations=describe.registered_citations(task_results))
-    describe.add_references(document, plan.run_dir)
-    linear_tasks.add_linear(document, linear)
-    # the traces against the approved ones: one that left its tube fails the gate
-    gate_traces(document, plan.run_dir, plan.experiments, options.trace_baseline)
-    return SessionResult(document["gate"]["exit_code"], plan.run_dir, document, outcomes,
-                         regressions, counted, plan.baseline, plan.resolved_dir)
+        regressions=regressions, baseline=plan.baseline, strict=options.strict,
+        exit_code=exit_code, citations=describe.registered_citations(task_results),
+        complete=(lambda draft: describe.add_references(draft, plan.run_dir),
+                  lambda draft: linear_tasks.add_linear(draft, linear),
+                  lambda draft: gate_traces(draft, plan.run_dir, plan.experiments,
+                                            options.trace_baseline)))
+    return SessionResult(results.gate.exit_code, plan.run_dir, results, outcomes, regressions,
+                         counted, plan.baseline, plan.resolved_dir)
 
 
 def _record(result: SessionResult, options: SessionOptions) -> None:
     """Step 1 of the final writes: the history row.  A run that cannot be recorded fails the
     gate (exit 1); ``gate.history`` says where it was (or was not) recorded and why."""
-    history = {"file": None if options.history is None else str(options.history),
-               "recorded": False, "error": None}
-    result.document["gate"]["history"] = history
+    gate = result.results.gate
+    gate.history = History(file=None if options.history is None else str(options.history))
     if not options.record or options.history is None:
         return
     try:
-        store.record_run(options.history, result.document, finished_at=_now(),
+        store.record_run(options.history, result.results, finished_at=_now(),
                          exit_code=result.exit_code, timeout_s=options.history_wait)
     except (InputError, sqlite3.Error, OSError) as exc:
-        history["error"] = f"the run was not recorded: {type(exc).__name__}: {exc}"
+        gate.history.error = f"the run was not recorded: {type(exc).__name__}: {exc}"
+        gate.fail()
         result.exit_code = EXIT_FAIL
-        result.document["gate"].update(verdict="fail", exit_code=EXIT_FAIL)
-        result.document["summary"]["gate"] = "fail"
-        print(f"hilqual: error: {history['error']} ({options.history})", file=sys.stderr,
+        print(f"hilqual: error: {gate.history.error} ({options.history})", file=sys.stderr,
               flush=True)
         return
-    history["recorded"] = True
+    gate.history.recorded = True
 
 
 def _write(result: SessionResult) -> None:
     """Steps 2 and 3: junit.xml, then results.json (its presence = a complete run folder)."""
     try:
         into, no_links = result.resolved_dir or result.run_dir, result.resolved_dir is not None
-        results_io.write_junit(result.document, into, no_links=no_links)
-        results_io.write_results(result.document, into, no_links=no_links)
+        write_junit(result.results, into, no_links=no_links)
+        write_results(result.results, into, no_links=no_links)
     except OSError as exc:
-        history = result.document["gate"]["history"]
-        where = (f"the history {history['file']} holds the run {result.document['run_id']}"
-                 if history["recorded"] else "the run is not in the history either")
+        history = result.results.gate.history
+        where = (f"the history {history.file} holds the run {result.results.run_id}"
+                 if history is not None and history.recorded
+                 else "the run is not in the history either")
         raise RunNotWritten(f"cannot write junit.xml and results.json into {result.run_dir}: "
                             f"{exc.strerror or exc}; {where}") from None
 

@@ -52,8 +52,8 @@ def test_subprocess_end_to_end(tmp_path):
     (lambda d: None, "no such run folder"),
     (lambda d: d.mkdir(), "no results.json"),
     (lambda d: (d.mkdir(), (d / "results.json").write_text("{not json")), "not valid JSON"),
-    (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": 3}')),
-     "schema must be 1 or 2"),
+    (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": 4}')),
+     "schema must be 1 or 2 or 3"),
     (lambda d: (d.mkdir(), (d / "results.json").write_text('{"schema": 2, "experiments": {}}')),
      "'experiments' must be a list"),
 ])
