@@ -12,6 +12,7 @@ from fmu_models import PRESSURE, SPEED, analytic_bandwidth_hz, analytic_settling
 from hilqual.catalogue.loader import load_experiment
 from hilqual.qualify.figures import load_figures
 from hilqual.rig import load_rig
+from hilqual.results import results_from_document
 from known_metrics import DT, KNOWN_IDS, known_metrics, known_verdicts
 
 #: the -k pattern of the run: S1, S3 and P4 (a glob), not Z1
@@ -50,7 +51,7 @@ def test_the_fmu_is_the_rig_and_k_selects(run):
     assert document["catalogue"]["experiments"] == list(KNOWN_IDS)  # not Z1
     assert document["catalogue"]["partial"] and document["catalogue"]["selection"] == PATTERN
     assert document["seeds"] == [0]
-    assert document["gate"]["verdict"] == "pass" and document["gate"]["counted"] == []
+    assert document["gate"]["verdict"] == "pass" and results_from_document(document).counted == []
 
 
 def test_bandwidths_are_the_analytic_ones(run):

@@ -20,6 +20,7 @@ from hilqual.cli import main
 from hilqual.qualify.figures import load_figures
 from hilqual.rig import load_rig
 from hilqual.traceio import read_trace
+from hilqual.results import results_from_document
 from known_metrics import DT, KNOWN_IDS, known_metrics, known_verdicts
 
 PATTERN = "[SP]?-*"  # S1, S3, P4; not Z1
@@ -142,7 +143,7 @@ def test_a_bad_recording_is_that_experiments_error(traces, catalogue, tmp_path, 
     assert str(folder / name) in bad["error"] and re.search(problem, bad["error"])
     assert {c["verdict"] for c in bad["criteria"]} == {"error"}
     assert bad["health"]["verdict"] == "error" and str(folder / name) in bad["health"]["reason"]
-    assert {c["experiment"] for c in document["gate"]["counted"]} == {damaged}
+    assert {c.experiment for c in results_from_document(document).counted} == {damaged}
     for experiment_id, entry in entries.items():  # the others ran as before
         assert _verdicts(entry) == _expected(catalogue, experiment_id), experiment_id
         assert entry["health"]["verdict"] == "pass"

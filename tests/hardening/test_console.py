@@ -79,7 +79,7 @@ def test_seed_is_added_to_the_experiments_own_seed(cli, tmp_path):
     code, _, _ = cli(*S3[:-2], "--seed", "4", "--no-report", "--out", "run", "-q")
     assert code == 0
     document = json.loads((tmp_path / "run" / "results.json").read_text())
-    assert document["seeds"] == [4] and document["experiments"][0]["trace_seed"] == 4
+    assert document["seeds"] == [4]  # the seed of every stored trace: seeds[0]
 
 
 def test_sweep_seed_is_added_to_the_specs_seed(tmp_path):

@@ -102,7 +102,7 @@ def _edit_results(change):
 
 
 def _trace_outside(document: dict) -> None:
-    document["experiments"][0]["trace"] = "../outside.csv"
+    document["experiments"][0]["traces"] = ["../outside.csv"]
 
 
 def _trace(folder: Path) -> Path:

@@ -8,6 +8,7 @@ from cli_runs import hilqual_cli, pytest_cli
 from hilqual.catalogue.loader import load_catalogue, resolve_criteria
 from hilqual.pytest_plugin import item_names, item_outcome
 from hilqual.qualify.figures import load_figures
+from hilqual.results import results_from_document
 
 COUNTED_H1 = ("fail", "error", "xpass")
 
@@ -52,7 +53,8 @@ def _expected_items(catalogue, document) -> dict[tuple[str, str], tuple[str, str
         names = item_names(resolve_criteria(specs.get(entry["id"]), figures))
         assert len(names) == len(entry["criteria"])
         for name, c in zip(names, entry["criteria"]):
-            out[(entry["id"], name)] = (item_outcome(c["outcome"], c["counted"]), c["outcome"])
+            counted = c["required"] and c["outcome"] in COUNTED_H1
+            out[(entry["id"], name)] = (item_outcome(c["outcome"], counted), c["outcome"])
         health = entry["health"]["outcome"]
         out[(entry["id"], "whole_record_health[H1]")] = (item_outcome(health, health in COUNTED_H1),
                                                          health)
@@ -93,11 +95,11 @@ def test_every_outcome_agrees_with_run_suite(plugin_catalogue, plugin_fmu, tmp_p
     assert failed == [("K3-narrow-speed-chirp", "bandwidth_90deg_hz"),
                       ("S3-unfit-speed-step", "whole_record_health[H1]")]
     assert cases[failed[1]][1]["outcome"] == "xpass"
-    assert len(failed) == len(document["gate"]["counted"])
+    assert len(failed) == len(results_from_document(document).counted)
     assert {state for state, _ in cases.values()} == {"passed", "failed", "xfailed"}
     assert done.returncode == code == 1
     junit = ET.parse(tmp_path / "junit.xml").getroot()
-    assert int(junit.find("testsuite").get("failures")) == len(document["gate"]["counted"])
+    assert int(junit.find("testsuite").get("failures")) == len(results_from_document(document).counted)
     assert "5 of 5 experiments run" in done.stdout
 
 

@@ -126,3 +126,23 @@ def test_junit_fails_exactly_the_counted(tmp_path, results):
               for c in root.iter("testcase") if c.find("failure") is not None}
     assert failed == {(r.experiment, f"{r.figure}:{r.metric}") for r in results.counted}
     assert int(root.get("failures")) == len(results.counted)
+
+
+def test_same_reads_schema_2_and_3_alike(tmp_path, schema2_document, results):
+    """``python -m hilqual.suite.same`` compares a schema-2 folder with its schema-3 copy:
+    no difference; one changed value in the schema-3 copy is one difference."""
+    from hilqual.suite.same import main
+
+    (tmp_path / "two").mkdir()
+    (tmp_path / "two" / "results.json").write_text(json.dumps(schema2_document))
+    write_results(results, tmp_path / "three")
+    assert main([str(tmp_path / "two"), str(tmp_path / "three")]) == 0
+    changed = copy.deepcopy(results)
+    metric = next(m for m in changed.experiments[0].metrics.values()
+                  if isinstance(m.per_seed[0], float))
+    metric.per_seed = [metric.per_seed[0] * 2, *metric.per_seed[1:]]
+    write_results(changed, tmp_path / "three")
+    assert main([str(tmp_path / "two"), str(tmp_path / "three")]) == 1
+    (tmp_path / "one").mkdir()
+    (tmp_path / "one" / "results.json").write_text(json.dumps({**schema2_document, "schema": 1}))
+    assert main([str(tmp_path / "one"), str(tmp_path / "three")]) == 2

@@ -67,7 +67,7 @@ def test_the_catalogue_runs_unchanged_with_rig(tmp_path, capsys):
     assert document["rig"]["name"] == "servo-valve-ramden"
     assert document["rig"]["overrides"] == {"servo_valve.damping": 0.6}
     (p4,) = [e for e in document["experiments"] if e["id"].startswith("P4")]
-    assert p4["metrics"]["bandwidth_90deg_hz"]["value"] > 10.0
+    assert p4["metrics"]["bandwidth_90deg_hz"]["per_seed"][0] > 10.0
     keys = {c["key"] for c in document["citations"]}
     assert {"Ramden1998", "Thayer1965"} <= keys
     assert (out / "traces" / "P4-pressure-chirp-flow.parquet").is_file()

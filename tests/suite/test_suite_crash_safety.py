@@ -87,8 +87,7 @@ def test_a_history_locked_at_the_end_is_waited_for_then_the_run_fails_unrecorded
     assert "the run was not recorded" in result.stderr and "after waiting 2 s" in result.stderr
     assert "history: NOT RECORDED" in result.stdout and "gate: FAIL (exit 1)" in result.stdout
     document = json.loads((tmp_path / "run" / "results.json").read_text())
-    assert document["gate"]["verdict"] == "fail" and document["gate"]["exit_code"] == 1
-    assert document["summary"]["gate"] == "fail"
+    assert document["gate"]["verdict"] == "fail" and "summary" not in document
     assert document["gate"]["history"]["recorded"] is False
     assert "locked" in document["gate"]["history"]["error"]
     junit = ET.parse(tmp_path / "run" / "junit.xml").getroot()

@@ -7,7 +7,7 @@ from suite_helpers import DATA
 
 def _metrics(path):
     document = json.loads(path.read_text())
-    return {e["id"]: (e["metrics"], [(c["figure"], c["metric"], c["measured"], c["verdict"])
+    return {e["id"]: (e["metrics"], [(c["figure"], c["metric"], c["seeds"], c["verdict"])
                                      for c in e["criteria"]])
             for e in document["experiments"]}
 

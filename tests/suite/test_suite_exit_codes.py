@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 
 from suite_helpers import DATA
 
+from hilqual.results import load_results
 from hilqual.tracefile import trace_file_columns
 
 
@@ -15,22 +16,24 @@ def test_exit_0_when_every_required_verdict_passes(run_cli, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     assert "gate: PASS" in result.stdout
     document = json.loads((out / "results.json").read_text())
-    assert set(document) >= {"schema", "hilqual_version", "run_id", "started_at", "seed", "seeds",
-                             "rig", "catalogue", "gate", "fidelity", "experiments", "summary"}
-    assert document["schema"] == 2 and set(document["rig"]) >= {"name", "sha256", "parameters"}
-    assert document["seeds"] == [0, 1, 2]  # the default: three seeds
-    assert document["gate"]["verdict"] == "pass" and document["gate"]["exit_code"] == 0
-    exp = document["experiments"][0]
-    assert set(exp) >= {"id", "title", "figures", "status", "error", "wall_s", "metrics",
-                        "criteria", "trace", "health", "expected_unfit"}
-    assert exp["metrics"]["bandwidth_90deg_hz"]["unit"] == "Hz"
-    assert len(exp["metrics"]["bandwidth_90deg_hz"]["per_seed"]) == 3
-    criterion = exp["criteria"][0]
-    assert set(criterion) >= {"figure", "metric", "kind", "expected", "measured", "verdict",
-                              "reason", "provenance", "seeds", "passed_seeds"}
-    assert [s["seed"] for s in criterion["seeds"]] == [0, 1, 2]
-    assert exp["health"]["verdict"] == "pass"
-    assert trace_file_columns(out / exp["trace"])[0] == "time_s"
+    assert set(document) >= {"schema", "hilqual_version", "run_id", "started_at", "seeds",
+                             "rig", "catalogue", "gate", "experiments"}
+    assert document["schema"] == 3 and set(document["rig"]) >= {"name", "sha256", "parameters"}
+    results = load_results(out)
+    assert results.seeds == [0, 1, 2]  # the default: three seeds
+    assert results.gate.verdict == "pass" and results.gate.exit_code == 0
+    exp = results.experiments[0]
+    assert set(document["experiments"][0]) >= {"id", "title", "figures", "status", "error",
+                                               "wall_s", "metrics", "criteria", "traces",
+                                               "health", "expected_unfit"}
+    assert exp.metrics["bandwidth_90deg_hz"].unit == "Hz"
+    assert len(exp.metrics["bandwidth_90deg_hz"].per_seed) == 3
+    criterion = exp.criteria[0]
+    assert set(document["experiments"][0]["criteria"][0]) >= {
+        "figure", "metric", "kind", "expected", "verdict", "reason", "provenance", "seeds"}
+    assert [s.seed for s in criterion.seeds] == [0, 1, 2] and criterion.passed_seeds == "3/3"
+    assert exp.health.verdict == "pass"
+    assert trace_file_columns(out / exp.trace)[0] == "time_s"
     suites = ET.parse(out / "junit.xml").getroot()
     n_criteria = sum(len(e["criteria"]) for e in document["experiments"])
     assert len(suites.findall(".//testcase")) == n_criteria + len(document["experiments"])  # + H1
@@ -48,11 +51,11 @@ def test_exit_1_when_a_required_verdict_fails(run_cli, tmp_path):
     assert "REQUIRED ERROR Q1-unreachable-pressure Q1:steady_state_error_pct" in result.stdout
     assert "REQUIRED FAIL Q1-unreachable-pressure H1:whole_record_health" in result.stdout
     junit = ET.parse(tmp_path / "run" / "junit.xml").getroot()
-    document = json.loads((tmp_path / "run" / "results.json").read_text())
-    checks = {p["check"] for p in document["experiments"][0]["health"]["problems"]}
+    results = load_results(tmp_path / "run")
+    checks = {p["check"] for p in results.experiments[0].health.problems}
     assert "saturation" in checks
     # junit agrees with the gate: as many failing cases as verdicts the gate counted
-    assert int(junit.get("failures")) == len(document["gate"]["counted"]) == 2
+    assert int(junit.get("failures")) == len(results.counted) == 2
 
 
 def test_run_command_and_list_and_history(run_cli, tmp_path):
@@ -79,6 +82,5 @@ def test_summary_lists_every_figure_of_the_bundled_catalogue(run_cli, tmp_path):
         {f"S{i}" for i in range(1, 5)} | {"F1"} | {f"C{i}" for i in range(1, 6)} | \
         {f"B{i}" for i in range(1, 7)}
     assert expected <= table_figures
-    document = json.loads((tmp_path / "all" / "results.json").read_text())
-    b6 = next(e for e in document["experiments"] if e["id"] == "B6-boom-stop-inertia")
-    assert len(b6["metrics"]["frequency_hz"]["value"]) == 4
+    b6 = load_results(tmp_path / "all").experiment("B6-boom-stop-inertia")
+    assert len(b6.metrics["frequency_hz"].value) == 4

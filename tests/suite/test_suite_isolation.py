@@ -7,6 +7,7 @@ import pytest
 
 from suite_helpers import DATA
 from hilqual.paths import RIGS_DIR
+from hilqual.results import load_results
 
 OK = DATA / "ok"
 
@@ -57,6 +58,6 @@ def test_failing_experiments_err_and_the_others_run(run_cli, tmp_path, catalogue
     for entry in (calibration, running):  # every verdict of it errs, with the reason
         assert {c["verdict"] for c in entry["criteria"]} == {"error"}
         assert entry["health"]["outcome"] == "error" and entry["error"] in entry["health"]["reason"]
-    counted = {(r["experiment"], r["figure"]) for r in document["gate"]["counted"]}
+    counted = {(r.experiment, r.figure) for r in load_results(tmp_path / "run").counted}
     assert counted == {("S3-near-zero-inertia", "H1"), ("S3-supply-flow-too-high", "H1")}
     assert "the simulation diverged" in result.stdout and "math domain error" in result.stdout

@@ -8,6 +8,8 @@ import pytest
 
 from suite_helpers import DATA
 
+from hilqual.results import load_results
+
 S3 = (DATA / "ok" / "S3-speed-step-short.toml").read_text()
 OWN = (S3.replace('id = "S3-speed-step-short"', 'id = "U1-lab-speed-step"')
          .replace('figures = ["S3", "S4"]\n', "")
@@ -47,9 +49,12 @@ def test_user_criteria_are_the_users_and_the_gate_requires_them(own_run):
         assert (c["kind"], c["provenance"], c["required"]) == ("user", "user", True)
     assert criteria["settles-within-60-ms"]["verdict"] == "pass"
     assert criteria["delay-under-1-ms"]["verdict"] == "fail"
-    assert criteria["delay-under-1-ms"]["counted"] is True
-    assert document["fidelity"]["user"] == {"pass": 1, "fail": 1, "error": 0, "total": 2}
-    counted = [(r["figure"], r["metric"]) for r in document["gate"]["counted"]]
+    results = load_results(run)
+    assert next(c for c in results.experiments[0].criteria
+                if c.figure == "delay-under-1-ms").counted is True
+    assert results.fidelity["user"].model_dump(by_alias=True) == {"pass": 1, "fail": 1,
+                                                                  "error": 0}
+    counted = [(r.figure, r.metric) for r in results.counted]
     assert counted == [("delay-under-1-ms", "delay_s")]
     junit = ET.parse(run / "junit.xml").getroot()
     failed = [c.get("name") for c in junit.iter("testcase") if c.find("failure") is not None]

@@ -11,6 +11,7 @@ import pytest
 
 from suite_helpers import DATA, hilqual
 
+from hilqual.results import load_results
 from hilqual.tracefile import read_trace_file, trace_file_metadata
 
 REPO = Path(__file__).resolve().parents[2]
@@ -37,12 +38,12 @@ def _run(tmp, name, *args):
 
 
 def test_traces_are_parquet_with_their_units_and_run(approved):
-    document = json.loads((approved / "run" / "results.json").read_text())
-    entry = next(e for e in document["experiments"] if e["id"] == "S3-speed-step-short")
-    assert entry["trace"] == "traces/S3-speed-step-short.parquet"
-    meta = trace_file_metadata(approved / "run" / entry["trace"])
+    results = load_results(approved / "run")
+    entry = results.experiment("S3-speed-step-short")
+    assert entry.trace == "traces/S3-speed-step-short.parquet"
+    meta = trace_file_metadata(approved / "run" / entry.trace)
     assert meta["units"]["pressure_a_pa"] == "Pa" and meta["units"]["time_s"] == "s"
-    assert meta["identity"]["run_id"] == document["run_id"]
+    assert meta["identity"]["run_id"] == results.run_id
     assert meta["identity"]["experiment"] == "S3-speed-step-short"
     assert meta["identity"]["seed"] == 0 and meta["identity"]["quiet"] is False
     assert entry["trace_baseline"]["signals"] == ["pressure_a_pa", "pressure_b_pa",
@@ -81,14 +82,14 @@ def test_a_model_change_that_moves_a_trace_fails_the_gate_naming_signal_and_time
     assert ("REGRESSED TRACE S3-speed-step-short S3-speed-step-short speed_meas_a_rad_s: "
             "leaves its tube at t = 1.0") in said
     assert "0 required verdicts counted, 0 regressions, 2 traces out of their tubes" in said
-    document = json.loads((approved / "moved" / "results.json").read_text())
-    left = document["gate"]["trace_regressions"]
+    results = load_results(approved / "moved")
+    left = results.trace_regressions
     assert {(r["experiment"], r["signal"]) for r in left} == {
         ("S3-speed-step-short", "speed_meas_a_rad_s"), ("K3-speed-chirp-short",
                                                         "speed_meas_a_rad_s")}
     step = next(r for r in left if r["experiment"] == "S3-speed-step-short")
     assert 1.0 < step["first_exit_s"] < 1.1 and step["n_outside"] > 0
-    assert document["gate"]["verdict"] == "fail" and document["gate"]["exit_code"] == 1
+    assert results.gate.verdict == "fail" and results.gate.exit_code == 1
     cases = ET.parse(approved / "moved" / "junit.xml").getroot().iter("testcase")
     failed = {c.get("name") for c in cases if c.find("failure") is not None}
     assert "S3-speed-step-short: speed_meas_a_rad_s [tube]" in failed
