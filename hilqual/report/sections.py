@@ -62,6 +62,19 @@ def _seconds(text) -> float | None:
         return None
 
 
+def _step_settings(metric: dict) -> tuple:
+    """(settling band, the one step time [s] or None, StepMetrics field) of a step metric: as
+    the metric used them (``settings``, schema 3), else read from its options as written."""
+    settings = metric.get("settings")
+    if isinstance(settings, dict):
+        steps = settings.get("t_step") or []
+        return (settings.get("band"), float(steps[0]) if len(steps) == 1 else None,
+                str(settings.get("field")))
+    options = metric.get("options") if isinstance(metric.get("options"), dict) else {}
+    return (options.get("band", SETTLING_BAND), _seconds(options.get("t_step")),
+            str(options.get("field", "settling_time_s")))
+
+
 def step_marks(exp: dict) -> plots.StepMarks:
     """The settling band and settling times the experiment's step metrics recorded."""
     metrics = exp.get("metrics") or {}
@@ -73,14 +86,11 @@ def step_marks(exp: dict) -> plots.StepMarks:
                                     "step metric options." if named else "")
     bands, settled, columns = [], [], set()
     for name, m in steps.items():
-        options = m.get("options") if isinstance(m.get("options"), dict) else {}
-        band = options.get("band", SETTLING_BAND)
+        band, t_step, field = _step_settings(m)
         if finite(band) and band not in bands:
             bands.append(float(band))
         if m.get("output"):
             columns.add(str(m["output"]))
-        t_step = _seconds(options.get("t_step"))
-        field = str(options.get("field", "settling_time_s"))
         if "settling" in name and "settling" in field and t_step is not None \
                 and finite(m.get("value")):
             settled.append((t_step, float(m["value"]), name))

@@ -131,6 +131,9 @@ class Metric(_Model):
     output: Optional[str] = None
     window: Optional[list[Number]] = None
     options: dict[str, Any] = {}
+    #: the options as the metric used them: SI values, defaults filled in (its kind's options
+    #: model, :mod:`hilqual.qualify.options`); null in a run upgraded from schema 2
+    settings: Optional[dict[str, Any]] = None
     per_seed: list[SeedValue] = []
     reason: Optional[str] = None
     note: Optional[str] = None
@@ -168,6 +171,8 @@ class Experiment(_Model):
     trace_baseline: Optional[dict[str, Any]] = None
     trace_comparisons: list[dict[str, Any]] = []
     linear_analysis: Optional[dict[str, Any]] = None
+    #: notes the report shows under the experiment (hilqual writes none)
+    notes: Optional[str] = None
 
     @property
     def trace(self) -> Optional[str]:
@@ -301,6 +306,8 @@ class Results(_Model):
     reference_features: list[dict[str, Any]] = []
     reference_comparisons: Optional[list[dict[str, Any]]] = None
     experiments: list[Experiment]
+    #: the run's wall time [s] (hilqual writes none: the report sums the experiments')
+    wall_s: Number = None
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True, populate_by_name=True)
 

@@ -62,7 +62,7 @@ def _criterion2(c) -> dict:
 def _experiment2(results: Results, e) -> dict:
     out = _dump(e)
     out.pop("traces")
-    for key in ("sweep", "trace_baseline", "linear_analysis"):
+    for key in ("sweep", "trace_baseline", "linear_analysis", "notes"):
         if out[key] is None:
             out.pop(key)
     if e.sweep is not None:
@@ -70,7 +70,7 @@ def _experiment2(results: Results, e) -> dict:
     out["trace"], out["trace_seed"] = e.trace, results.seed
     out["metrics"] = {name: {**_dump(m), "value": m.value} for name, m in e.metrics.items()}
     for m, model in zip(out["metrics"].values(), e.metrics.values()):
-        for key in ("reason", "note"):
+        for key in ("reason", "note", "settings"):
             if getattr(model, key) is None:
                 m.pop(key)
     out["criteria"] = [_criterion2(c) for c in e.criteria]
@@ -81,8 +81,9 @@ def schema2(results: Results) -> dict:
     """The schema-2 shape of ``results``: every derived fact written out again."""
     out = results.document()
     out["schema"], out["seed"] = 2, results.seed
-    if out["reference_comparisons"] is None:
-        out.pop("reference_comparisons")
+    for key in ("wall_s", "reference_comparisons"):
+        if out[key] is None:
+            out.pop(key)
     if out["rig"]["traces"] is None:
         out["rig"].pop("traces")
     gate = results.gate

@@ -58,7 +58,8 @@ def _metric_entry(spec, outcome: Outcome) -> dict:
     entry = {"value": per_seed[0] if per_seed else None, "unit": unit, "kind": spec.kind,
              "input": spec.input, "output": spec.output,
              "window": list(spec.window) if spec.window else None,
-             "options": dict(spec.options), "per_seed": per_seed}
+             "options": dict(spec.options),
+             "settings": spec.typed_options.model_dump(mode="json"), "per_seed": per_seed}
     if reasons:
         entry["reason"] = reasons[0]
     if notes:

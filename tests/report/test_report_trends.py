@@ -8,6 +8,7 @@ from demo_run import write_demo_run
 from hilqual.report import build_reports
 from hilqual.report.content import build_content
 from hilqual.report.run import read_history
+from hilqual.results import results_from_document
 from hilqual.store import record_run
 
 
@@ -25,7 +26,8 @@ def _history(run_dir, runs=3):
                     entry["value"] *= scale
                 entry["per_seed"] = [v * scale if isinstance(v, float) else v
                                      for v in entry.get("per_seed", [entry["value"]])]
-        record_run(path, doc, finished_at=doc["started_at"], exit_code=1)
+        record_run(path, results_from_document(doc), finished_at=doc["started_at"],
+                   exit_code=1)
     return path
 
 
