@@ -1,7 +1,8 @@
 """What a comparison of run folders says: the runs, figure by figure, metric by metric.
 
-Pure reading of what each run wrote (results.json schema 2, tolerant as the report is, via
-:func:`hilqual.report.run.load_run`): nothing is evaluated here.  A figure, criterion,
+Pure reading of what each run wrote: its typed results (results.json schema 3, or 2, read by
+:func:`hilqual.report.run.load_run` through :mod:`hilqual.results`); nothing is evaluated
+here.  A figure, criterion,
 metric or experiment one run has and another has not reads "not in this run" in that run's
 column, so every figure of every run is present for all of them.
 """
@@ -15,7 +16,9 @@ from hilqual.errors import HilqualError, InputError
 from hilqual.qualify.text import expected_text, format_value
 from hilqual.report.content import unit_reader
 from hilqual.report.run import RunData, load_run
-from hilqual.report.verdicts import DASH, OUTCOME_LABELS, fidelity_view, gate_view, seeds_text
+from hilqual.report.verdicts import DASH, OUTCOME_LABELS, fidelity_view, gate_view
+from hilqual.results import Criterion, Experiment, Results
+from hilqual.units import metric_unit
 
 __all__ = ["RunColumn", "Comparison", "compare_runs", "NOT_IN_RUN", "run_label"]
 
@@ -34,6 +37,24 @@ class RunColumn:
     meta: dict
     gate: dict
     fidelity: list
+
+    @property
+    def results(self) -> Results:
+        return self.run.typed
+
+    def experiment(self, exp_id: str) -> Experiment | None:
+        return self.run.typed.experiment(exp_id)
+
+    def unit(self, exp_id: str, metric: str) -> str:
+        """The unit the run gives a metric, else the one its name's suffix says."""
+        exp = self.experiment(exp_id)
+        entry = exp.metrics.get(metric) if exp is not None else None
+        if entry is not None and entry.unit:
+            return entry.unit
+        try:
+            return metric_unit(metric)
+        except ValueError:
+            return ""
 
     @property
     def short(self) -> str:
@@ -62,67 +83,60 @@ class Comparison:
 def run_label(run: RunData, taken: set[str]) -> str:
     """``rig name (adapter)`` and the ``--set`` what-ifs it ran with (``with KEY=VALUE``),
     with the run id when two runs share all of it."""
-    rig = run.results.get("rig") if isinstance(run.results.get("rig"), dict) else {}
-    label = f"{rig.get('name', '?')} ({rig.get('adapter', 'twin')})" + _what_if(run.results)
+    results = run.typed
+    label = f"{results.rig.name} ({results.rig.adapter or 'twin'})" + _what_if(results)
     if label in taken:
-        label = f"{label} {run.results.get('run_id', run.run_dir.name)}"
+        label = f"{label} {results.run_id}"
     taken.add(label)
     return label
 
 
-def _what_if(results: dict) -> str:
+def _what_if(results: Results) -> str:
     """`` with KEY=VALUE, ...`` of the run's ``--set`` overrides (rig and experiment keys)."""
-    sets = {}
-    for block in (results.get("rig"), results.get("catalogue")):
-        overrides = block.get("overrides") if isinstance(block, dict) else None
-        if isinstance(overrides, dict):
-            sets.update(overrides)
+    sets = {**results.rig.overrides, **results.catalogue.overrides}
     return (" with " + ", ".join(f"{k}={v}" for k, v in sorted(sets.items()))) if sets else ""
 
 
 def _column(run: RunData, label: str, color: str) -> RunColumn:
-    results = run.results
-    rig = results.get("rig") if isinstance(results.get("rig"), dict) else {}
-    seeds = results.get("seeds") or [results.get("seed", 0)]
-    catalogue = results.get("catalogue") if isinstance(results.get("catalogue"), dict) else {}
-    meta = {"run_id": results.get("run_id", run.run_dir.name), "dir": str(run.run_dir),
-            "rig": rig.get("name", DASH), "adapter": rig.get("adapter", "twin"),
-            "description": rig.get("description") or DASH, "rig_file": rig.get("file", DASH),
-            "seeds": ", ".join(str(s) for s in seeds), "started_at": results.get("started_at", DASH),
-            "version": results.get("hilqual_version", DASH),
-            "partial": "partial run" if catalogue.get("partial") else "full catalogue",
-            "experiments": len(run.experiments)}
-    return RunColumn(label, color, run, meta, gate_view(results, unit_reader(run)),
-                     fidelity_view(results))
+    results = run.typed
+    rig = results.rig
+    meta = {"run_id": results.run_id, "dir": str(run.run_dir),
+            "rig": rig.name, "adapter": rig.adapter or "twin",
+            "description": rig.description or DASH, "rig_file": rig.file or DASH,
+            "seeds": ", ".join(str(s) for s in results.seeds), "started_at": results.started_at,
+            "version": results.hilqual_version,
+            "partial": "partial run" if results.catalogue.partial else "full catalogue",
+            "experiments": len(results.experiments)}
+    return RunColumn(label, color, run, meta, gate_view(run.results, unit_reader(run)),
+                     fidelity_view(run.results))
 
 
-def _cell(exp: dict | None, criterion: dict | None, unit: str) -> dict:
+_MISSING_CELL = {"present": False, "measured": NOT_IN_RUN, "outcome": "missing",
+                 "label": NOT_IN_RUN, "seeds": "", "reason": ""}
+
+
+def _cell(criterion: Criterion | None, unit: str) -> dict:
     """One run's cell of a criterion row."""
-    if exp is None or criterion is None:
-        return {"present": False, "measured": NOT_IN_RUN, "outcome": "missing",
-                "label": NOT_IN_RUN, "seeds": "", "reason": ""}
-    outcome = criterion.get("outcome") or criterion.get("verdict") or "error"
-    return {"present": True, "measured": format_value(criterion.get("measured"), unit),
+    if criterion is None:
+        return dict(_MISSING_CELL)
+    outcome = criterion.outcome or criterion.verdict
+    return {"present": True, "measured": format_value(criterion.measured, unit),
             "outcome": outcome, "label": OUTCOME_LABELS.get(outcome, outcome),
-            "seeds": seeds_text(criterion), "reason": str(criterion.get("reason") or "")}
+            "seeds": f"{criterion.passed_seeds} seeds",
+            "reason": criterion.reason}
 
 
-def _health_cell(exp: dict | None) -> dict:
+def _health_cell(exp: Experiment | None) -> dict:
     if exp is None:
-        return {"present": False, "measured": NOT_IN_RUN, "outcome": "missing",
-                "label": NOT_IN_RUN, "seeds": "", "reason": ""}
-    health = exp.get("health") if isinstance(exp.get("health"), dict) else {}
-    outcome = health.get("outcome") or health.get("verdict") or (
-        "error" if exp.get("error") else "missing")
-    reason = health.get("reason") or exp.get("error") or ""
+        return dict(_MISSING_CELL)
+    outcome = exp.health.outcome or exp.health.verdict
+    reason = exp.health.reason or exp.error or ""
     return {"present": True, "measured": outcome, "outcome": outcome,
-            "label": OUTCOME_LABELS.get(outcome, outcome), "seeds": "", "reason": str(reason)}
+            "label": OUTCOME_LABELS.get(outcome, outcome), "seeds": "", "reason": reason}
 
 
 def _figure_order(runs: list[RunColumn], table) -> list[str]:
-    found = {c.get("figure") for col in runs for e in col.run.experiments
-             for c in e.get("criteria") or [] if isinstance(c, dict)}
-    found.discard(None)
+    found = {c.figure for col in runs for e in col.results.experiments for c in e.criteria}
     ordered = [f for f in (table or {}) if f in found]
     return ordered + sorted(found - set(ordered))
 
@@ -131,10 +145,10 @@ def _figure_rows(runs: list[RunColumn], table) -> list[dict]:
     """Figure by figure: each criterion (experiment, metric) with every run's cell."""
     keyed = []
     for col in runs:
-        for exp in col.run.experiments:
-            for c in exp.get("criteria") or []:
-                if isinstance(c, dict) and (exp["id"], c.get("figure"), c.get("metric")) not in keyed:
-                    keyed.append((exp["id"], c.get("figure"), c.get("metric")))
+        for exp in col.results.experiments:
+            for c in exp.criteria:
+                if (exp.id, c.figure, c.metric) not in keyed:
+                    keyed.append((exp.id, c.figure, c.metric))
     out = []
     order = _figure_order(runs, table)
     if "H1" not in order:
@@ -147,13 +161,13 @@ def _figure_rows(runs: list[RunColumn], table) -> list[dict]:
         for exp_id, fig, metric in (k for k in keyed if k[1] == figure):
             cells, expected = [], DASH
             for col in runs:
-                exp = next((e for e in col.run.experiments if e["id"] == exp_id), None)
-                crit = next((c for c in (exp or {}).get("criteria") or [] if isinstance(c, dict)
-                             and c.get("figure") == fig and c.get("metric") == metric), None)
-                unit = unit_reader(col.run)(exp_id, metric or "")
+                exp = col.experiment(exp_id)
+                crit = next((c for c in (exp.criteria if exp else [])
+                             if c.figure == fig and c.metric == metric), None)
+                unit = col.unit(exp_id, metric)
                 if crit is not None and expected == DASH:
-                    expected = expected_text(crit.get("expected"), unit)
-                cells.append(_cell(exp, crit, unit))
+                    expected = expected_text(crit.expected, unit)
+                cells.append(_cell(crit, unit))
             rows.append({"experiment": exp_id, "anchor": anchor(exp_id), "metric": metric or DASH,
                          "expected": expected, "cells": cells})
         out.append({"id": figure, **_figure_info(table, figure), "rows": rows})
@@ -164,11 +178,10 @@ def _health_figure(runs: list[RunColumn], table) -> dict:
     """H1 as a figure: one row per experiment, each run's whole-record health."""
     ids = []
     for col in runs:
-        ids += [e["id"] for e in col.run.experiments if e["id"] not in ids]
+        ids += [e.id for e in col.results.experiments if e.id not in ids]
     rows = [{"experiment": exp_id, "anchor": anchor(exp_id), "metric": "whole_record_health",
              "expected": "all hold",
-             "cells": [_health_cell(next((e for e in col.run.experiments if e["id"] == exp_id),
-                                         None)) for col in runs]} for exp_id in ids]
+             "cells": [_health_cell(col.experiment(exp_id)) for col in runs]} for exp_id in ids]
     return {"id": "H1", **_figure_info(table, "H1"), "rows": rows}
 
 
@@ -185,23 +198,19 @@ def _figure_info(table, figure_id: str) -> dict:
 def _metric_rows(runs: list[RunColumn], exp_id: str) -> list[dict]:
     names: list[str] = []
     for col in runs:
-        exp = next((e for e in col.run.experiments if e["id"] == exp_id), None)
-        for name in (exp or {}).get("metrics") or {}:
-            if name not in names:
-                names.append(name)
+        exp = col.experiment(exp_id)
+        names += [name for name in (exp.metrics if exp else {}) if name not in names]
     rows = []
     for name in names:
         cells = []
         for col in runs:
-            exp = next((e for e in col.run.experiments if e["id"] == exp_id), None)
-            entry = ((exp or {}).get("metrics") or {}).get(name)
-            if exp is None or entry is None:
+            exp = col.experiment(exp_id)
+            entry = exp.metrics.get(name) if exp is not None else None
+            if entry is None:
                 cells.append({"value": NOT_IN_RUN, "reason": ""})
                 continue
-            entry = entry if isinstance(entry, dict) else {"value": entry}
-            unit = unit_reader(col.run)(exp_id, name)
-            cells.append({"value": format_value(entry.get("value"), unit),
-                          "reason": str(entry.get("reason") or "")})
+            cells.append({"value": format_value(entry.value, col.unit(exp_id, name)),
+                          "reason": entry.reason or ""})
         rows.append({"name": name, "cells": cells})
     return rows
 
@@ -210,17 +219,16 @@ def _experiment_rows(runs: list[RunColumn]) -> list[dict]:
     ids: list[str] = []
     titles: dict[str, str] = {}
     for col in runs:
-        for exp in col.run.experiments:
-            if exp["id"] not in ids:
-                ids.append(exp["id"])
-                titles[exp["id"]] = str(exp.get("title") or "")
+        for exp in col.results.experiments:
+            if exp.id not in ids:
+                ids.append(exp.id)
+                titles[exp.id] = exp.title
     out = []
     for exp_id in ids:
-        entries = [next((e for e in col.run.experiments if e["id"] == exp_id), None)
-                   for col in runs]
+        entries = [col.experiment(exp_id) for col in runs]
         out.append({"id": exp_id, "anchor": anchor(exp_id),
                     "title": titles[exp_id], "health": [_health_cell(e) for e in entries],
-                    "errors": [str(e.get("error") or "") if e else "" for e in entries],
+                    "errors": [(e.error or "") if e else "" for e in entries],
                     "metrics": _metric_rows(runs, exp_id), "trace_problems": []})
     return out
 
@@ -237,7 +245,8 @@ def compare_runs(run_dirs) -> Comparison:
     ------
     InputError
         Fewer than two folders, a folder given twice, or a folder without a usable
-        results.json (the message names it).
+        results.json (schema 3, or 2 with every key the runner writes; the message names
+        it).
     """
     from hilqual.qualify.figures import load_figures
 
@@ -250,6 +259,10 @@ def compare_runs(run_dirs) -> Comparison:
     runs, taken = [], set()
     for n, directory in enumerate(dirs):
         run = load_run(directory)
+        if run.typed is None:
+            raise InputError("compare reads the results.json the runner writes (schema 3, or 2 "
+                             "with every key): run the suite again",
+                             file=str(run.run_dir / "results.json"), key="schema")
         runs.append(_column(run, run_label(run, taken), RUN_COLORS[n % len(RUN_COLORS)]))
     problems = []
     try:

@@ -40,9 +40,8 @@ WANTED_COLUMNS = ("valve_cmd_v", "pressure_a_pa", "pressure_b_pa", "ref_pressure
 
 def _displacement(run) -> float | None:
     """``gear_motor.displacement`` [m^3/rad] of a run's rig parameters, if it wrote them."""
-    rig = run.results.get("rig") if isinstance(run.results.get("rig"), dict) else {}
-    for entry in rig.get("parameters") or []:
-        if isinstance(entry, dict) and entry.get("key") == "gear_motor.displacement":
+    for entry in run.typed.rig.parameters:
+        if entry.get("key") == "gear_motor.displacement":
             return float(entry["value"])
     return None
 
@@ -175,8 +174,8 @@ def _bode_plot(exp_id: str, signal: str, responses) -> Plot:
 def _frames(exp_id: str, runs) -> tuple[list, list[str]]:
     frames, missing = [], []
     for column in runs:
-        exp = next((e for e in column.run.experiments if e["id"] == exp_id), None)
-        path = inside(column.run.run_dir, (exp or {}).get("trace"))
+        exp = column.experiment(exp_id)
+        path = inside(column.run.run_dir, exp.trace if exp else None)
         if path is None:
             missing.append(f"{column.label}: no trace")
             continue
@@ -192,13 +191,11 @@ def _responses(exp_id: str, runs) -> dict[str, list]:
     chirp metrics of one pair share their response)."""
     out: dict[str, list] = {}
     for column in runs:
-        exp = next((e for e in column.run.experiments if e["id"] == exp_id), None)
+        exp = column.experiment(exp_id)
         seen = set()
-        for entry in (exp or {}).get("frequency_responses") or []:
-            if not isinstance(entry, dict):
-                continue
-            pair = f"{entry.get('output', '?')} / {entry.get('input', '?')}"
-            path = inside(column.run.run_dir, entry.get("file"))
+        for entry in exp.frequency_responses if exp else []:
+            pair = f"{entry.output or '?'} / {entry.input or '?'}"
+            path = inside(column.run.run_dir, entry.file)
             if pair in seen or path is None or not path.is_file():
                 continue
             try:

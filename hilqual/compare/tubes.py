@@ -19,25 +19,24 @@ from hilqual.report.tubes import MAX_TUBE_PLOTS, tube_plot
 __all__ = ["experiment_tubes"]
 
 
-def _spec(exp: dict) -> BaselineSpec:
-    recorded = exp.get("trace_baseline")
-    if isinstance(recorded, dict) and recorded.get("signals") is not None:
+def _spec(exp) -> BaselineSpec:
+    recorded = exp.trace_baseline
+    if recorded is not None and recorded.get("signals") is not None:
         return BaselineSpec.from_dict(recorded)
     return default_spec()
 
 
 def _traces(column, exp_id: str) -> dict:
-    exp = next((e for e in column.run.experiments if e["id"] == exp_id), None)
+    exp = column.experiment(exp_id)
     if exp is None:
         return {}
-    names = exp.get("traces") or [exp.get("trace")]
-    return {Path(n).stem: column.run.run_dir / n for n in names if n}
+    return {Path(n).stem: column.run.run_dir / n for n in exp.traces if n}
 
 
 def experiment_tubes(exp_id: str, runs) -> dict:
     """``{"rows": [...], "plots": [...]}``: every later run's traces of ``exp_id`` against the
     first run's (rows: run label, trace, signal, status, reason)."""
-    first = next((e for e in runs[0].run.experiments if e["id"] == exp_id), None)
+    first = runs[0].experiment(exp_id)
     rows, plots = [], []
     if first is None:
         return {"rows": rows, "plots": plots}

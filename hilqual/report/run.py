@@ -26,7 +26,7 @@ from hilqual.errors import InputError, TraceError
 from hilqual.fileio import read_json
 from hilqual.qualify.text import finite
 from hilqual.report.tracecache import cached_columns
-from hilqual.results import results_from_document, schema2
+from hilqual.results import Results, results_from_document, schema2
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
@@ -45,6 +45,9 @@ class RunData:
     results: dict
     experiments: list[dict]
     git_commit: str = ""
+    #: the typed results (schema 3, or a schema-2 document with every key the runner
+    #: writes); None for a schema-1 or partial schema-2 document
+    typed: Results | None = None
 
     @property
     def schema(self) -> int:
@@ -109,9 +112,7 @@ def load_run(run_dir: str | Path) -> RunData:
     results = read_document(run_dir, "results.json", folder_kind="run",
                             how="run hilqual run-suite first", schemas=RESULTS_SCHEMAS,
                             schema_note=" (docs: results.json schema 3)")
-    if results["schema"] == 3:
-        results = schema2(results_from_document(results, path))
-        results["schema"] = 3
+    results, typed = _typed(results, path)
     experiments = results.get("experiments")
     if not isinstance(experiments, list) or not all(isinstance(e, dict) for e in experiments):
         raise InputError("'experiments' must be a list of objects", file=str(path),
@@ -131,7 +132,22 @@ def load_run(run_dir: str | Path) -> RunData:
         here = git_commit()
         commit = (f"{here} (of the checkout rendering this report; results.json records none)"
                   if here else "")
-    return RunData(run_dir, results, experiments, commit)
+    return RunData(run_dir, results, experiments, commit, typed)
+
+
+def _typed(document: dict, path: Path) -> tuple[dict, Results | None]:
+    """(the document the report walks, the typed results or None) of a results.json: a
+    schema-3 document is read through the model (an InputError naming the key when it does
+    not hold) and walked in the shape of schema 2."""
+    if document["schema"] == 3:
+        typed = results_from_document(document, path)
+        return {**schema2(typed), "schema": 3}, typed
+    if document["schema"] == 2:
+        try:
+            return document, results_from_document(document, path)
+        except InputError:
+            return document, None
+    return document, None
 
 
 def _named_files(exp: dict):

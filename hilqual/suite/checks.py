@@ -8,7 +8,7 @@
   writes into (``traces/``) must not be symbolic links placed there before.
 - the history (``--history``): an existing file must be a history of this schema, a missing
   one creatable (:func:`hilqual.store.database_problem`, read-only).
-- the baseline (``--baseline``): a readable results.json of schema 2.
+- the baseline (``--baseline``): a readable results.json of schema 3 or 2.
 - the seeds (``--seeds``, ``--seed``): distinct, non-negative, at most
   :data:`hilqual.limits.MAX_SEED`, and at most :data:`hilqual.limits.MAX_SEEDS` of them.
 """
@@ -215,7 +215,8 @@ def read_baseline(path: str | Path):
     try:
         return store.baseline_from_results(path)
     except InputError as exc:
-        raise InputError(exc.problem, file=str(path), key=exc.key or "--baseline") from None
+        at = f" (key '{exc.key}')" if exc.key else ""
+        raise InputError(exc.problem + at, file=str(path), key="--baseline") from None
     except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
         raise InputError(f"not a results.json of schema 3 or 2: {type(exc).__name__}: {exc}",
                          file=str(path), key="--baseline") from None

@@ -107,12 +107,15 @@ def test_input_errors(runs, tmp_path, capsys):
 def test_a_what_if_run_is_labelled_with_its_set_values(tmp_path):
     from hilqual.compare.content import run_label
     from hilqual.report.run import RunData
+    from hilqual.results import results_from_document
 
     def run(rig_overrides, experiment_overrides, run_id):
-        results = {"run_id": run_id, "rig": {"name": "gatech-2005", "adapter": "twin",
+        results = {"schema": 3, "hilqual_version": "0", "started_at": "t", "seeds": [0],
+                   "gate": {"verdict": "pass"}, "experiments": [],
+                   "run_id": run_id, "rig": {"name": "gatech-2005", "adapter": "twin",
                                             "overrides": rig_overrides},
                    "catalogue": {"overrides": experiment_overrides}}
-        return RunData(tmp_path / run_id, results, [])
+        return RunData(tmp_path / run_id, results, [], typed=results_from_document(results))
 
     taken: set[str] = set()
     plain = run_label(run({}, {}, "a"), taken)

@@ -164,7 +164,7 @@ CASES = {
     "baseline_not_json": lambda tmp: (_suite(tmp, "--baseline", _write_bytes(
         tmp / "b.json", b"\xff\xfe not json")), ["b.json", "--baseline"]),
     "baseline_a_json_list": lambda tmp: (_suite(tmp, "--baseline", _write_bytes(
-        tmp / "b.json", b"[1, 2]")), ["b.json", "--baseline", "schema 2"]),
+        tmp / "b.json", b"[1, 2]")), ["b.json", "--baseline", "JSON object"]),
     "baseline_schema_1": lambda tmp: (_suite(tmp, "--baseline", _write_bytes(
         tmp / "b.json", json.dumps({"schema": 1}).encode())), ["b.json", "--baseline"]),
     # ------------------------------------------------------------------ traces (analyze)

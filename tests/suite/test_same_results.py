@@ -7,6 +7,7 @@ import sys
 
 from suite_helpers import DATA
 
+from hilqual.results import results_from_document
 from hilqual.suite.same import differences, metric_values
 
 
@@ -45,9 +46,12 @@ def test_two_runs_at_one_seed_are_the_same_and_a_last_bit_change_is_named(run_cl
 
 def test_nan_and_not_computed_equal_themselves_and_other_seeds_are_no_comparison():
     def run(values, seeds=(0,)):
-        return {"seeds": list(seeds), "experiments": [{
-            "id": "X", "criteria": [], "health": {"seeds": []},
-            "metrics": {"m_s": {"per_seed": values}}}]}
+        return results_from_document({
+            "schema": 3, "hilqual_version": "0", "run_id": "r", "started_at": "t",
+            "seeds": list(seeds), "rig": {"name": "rig"}, "catalogue": {},
+            "gate": {"verdict": "pass"}, "experiments": [{
+                "id": "X", "status": "pass", "health": {"verdict": "pass", "outcome": "pass"},
+                "metrics": {"m_s": {"kind": "mean", "per_seed": values}}}]})
 
     assert metric_values(run([[1.0, None]])) == {"X | 0 | 0 | m_s": 1.0, "X | 1 | 0 | m_s": None}
     assert differences(run([float("nan")]), run([float("nan")])) == []
