@@ -125,3 +125,15 @@ def test_a_what_if_run_is_labelled_with_its_set_values(tmp_path):
     assert what_if == ("gatech-2005 (twin) with amplifier.torque_limit=9.75 N*m, "
                        "environment.mass=1000 lb")
     assert run_label(run({}, {}, "c"), taken) == "gatech-2005 (twin) c"  # the same: its run id
+
+
+def test_a_run_the_results_model_does_not_read_is_refused_naming_it(tmp_path):
+    """compare reads the typed results: a partial schema-2 document (one the report still
+    renders) is refused, naming its file."""
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(
+            json.dumps({"schema": 2, "experiments": [{"id": "X"}]}))
+    with pytest.raises(InputError, match="compare reads") as raised:
+        compare_runs([tmp_path / "a", tmp_path / "b"])
+    assert raised.value.file == str(tmp_path / "a" / "results.json")
