@@ -2,7 +2,7 @@
 
 ``build_reports(run_dir)`` is what the suite runner calls after a run (and
 ``hilqual report RUN_DIR`` re-renders without simulating).  It reads only what the run wrote
--- results.json (schema 2; schema 1 folders render with what they have), the traces, the
+-- results.json (schema 3 or 2; schema 1 folders render with what they have), the traces, the
 frequency-response files -- plus the thesis figures' quotes and ``history.sqlite`` for trends,
 and writes one HTML page and its PDF (the same page laid out by WeasyPrint).
 

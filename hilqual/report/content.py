@@ -1,6 +1,6 @@
 """What a report says, gathered once from a run folder, for the HTML page (and its PDF).
 
-:func:`build_content` reads results.json (schema 2, or 1 for older folders), the traces, the
+:func:`build_content` reads results.json (schema 3 or 2, or 1 for older folders), the traces, the
 frequency-response files the run wrote, the reference figures' quotes
 (``reference_data/thesis/figures.toml``), the history and the approved traces the run's
 trace comparisons name (:mod:`.tubes`), and returns a

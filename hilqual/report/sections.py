@@ -1,7 +1,7 @@
 """One experiment of results.json as a section of the report, and the sweep groups.
 
-Everything shown is read from the experiment entry (schema 2; missing keys read "—" or "not
-recorded"), its trace and its frequency-response files; nothing is evaluated here.
+Everything shown is read from the experiment entry (in the shape of schema 2; missing keys
+read "—" or "not recorded"), its trace and its frequency-response files; nothing is evaluated here.
 """
 
 from __future__ import annotations

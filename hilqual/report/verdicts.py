@@ -1,7 +1,8 @@
 """What the report says about verdicts: the gate, the fidelity score, criterion rows, margins.
 
-Pure functions of results.json's plain values (schema 2, tolerant of schema 1 and of missing
-optional keys, which read "—"): nothing is evaluated here, the runner decided every verdict.
+Pure functions of results.json's plain values in the shape of schema 2 (a schema-3 run is
+walked in it, :func:`hilqual.results.schema2`; tolerant of schema 1 and of missing optional
+keys, which read "—"): nothing is evaluated here, the runner decided every verdict.
 
 The margin of a criterion (results.json ``margin``, :mod:`hilqual.qualify.criteria`) is a
 band-relative number, positive inside; :func:`margin_phrase` writes it as words:
