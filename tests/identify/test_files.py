@@ -110,6 +110,6 @@ def test_measured_figures_command_and_its_errors(tmp_path, capsys):
         figures_from_results(results, tmp_path / "g.toml", tolerance=0.0)
     bad = tmp_path / "bad.json"
     bad.write_text('{"schema": 1}', encoding="utf-8")
-    with pytest.raises(InputError, match="schema 2"):
+    with pytest.raises(InputError, match="schema 3 or 2"):
         figures_from_results(bad, tmp_path / "h.toml")
     assert not (tmp_path / "g.toml").exists() and not (tmp_path / "h.toml").exists()
