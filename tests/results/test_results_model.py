@@ -146,3 +146,14 @@ def test_same_reads_schema_2_and_3_alike(tmp_path, schema2_document, results):
     (tmp_path / "one").mkdir()
     (tmp_path / "one" / "results.json").write_text(json.dumps({**schema2_document, "schema": 1}))
     assert main([str(tmp_path / "one"), str(tmp_path / "three")]) == 2
+
+
+def test_identify_reads_measured_figures_from_schema_2_and_3_alike(tmp_path, schema2_document,
+                                                                    results):
+    from hilqual.identify.measured import figures_from_results
+
+    (tmp_path / "two.json").write_text(json.dumps(schema2_document))
+    write_results(results, tmp_path / "three")
+    two = figures_from_results(tmp_path / "two.json", tmp_path / "two.toml")
+    three = figures_from_results(tmp_path / "three" / "results.json", tmp_path / "three.toml")
+    assert two.read_text().replace("two.json", "results.json") == three.read_text()
