@@ -164,8 +164,8 @@ class Experiment(_Model):
     health: Health
     metrics: dict[str, Metric] = {}
     criteria: list[Criterion] = []
-    #: the first seed's trace files: one, or one per sweep point
-    traces: list[str] = []
+    #: the first seed's trace files: one, or one per sweep point (null: that point wrote none)
+    traces: list[Optional[str]] = []
     frequency_responses: list[FrequencyResponse] = []
     sweep: Optional[dict[str, list[Any]]] = None
     trace_baseline: Optional[dict[str, Any]] = None

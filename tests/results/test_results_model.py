@@ -157,3 +157,17 @@ def test_identify_reads_measured_figures_from_schema_2_and_3_alike(tmp_path, sch
     two = figures_from_results(tmp_path / "two.json", tmp_path / "two.toml")
     three = figures_from_results(tmp_path / "three" / "results.json", tmp_path / "three.toml")
     assert two.read_text().replace("two.json", "results.json") == three.read_text()
+
+
+def test_a_sweep_point_without_a_trace_keeps_its_place(schema2_document):
+    """A sweep point whose task wrote no trace is null in ``traces``: the others keep their
+    point's index."""
+    document = copy.deepcopy(schema2_document)
+    sweep = next(e for e in document["experiments"] if e.get("sweep"))
+    sweep["traces"][0] = sweep["trace"] = None
+    results = results_from_document(document)
+    entry = results.experiment(sweep["id"])
+    assert entry.traces[0] is None and entry.traces[1] == sweep["traces"][1]
+    assert entry.trace is None
+    assert schema2(results) == {**document, "catalogue": {**document["catalogue"],
+                                                          "overrides": {}}}

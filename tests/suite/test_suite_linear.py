@@ -95,7 +95,7 @@ def test_report_shows_the_section(runs, tmp_path):
 
 def test_without_linear_no_key_and_the_same_verdicts(runs):
     (code_linear, linear), (code_plain, plain) = runs["linear"], runs["plain"]
-    assert "linear_analysis" not in _entry(plain)
+    assert _entry(plain)["linear_analysis"] is None  # schema 3: null when not asked for
     assert code_linear == code_plain
     # == on purpose: bit for bit (as test_suite_determinism); the analysis simulates on its
     # own, never on the run's seeds or records

@@ -46,7 +46,7 @@ def test_traces_are_parquet_with_their_units_and_run(approved):
     assert meta["identity"]["run_id"] == results.run_id
     assert meta["identity"]["experiment"] == "S3-speed-step-short"
     assert meta["identity"]["seed"] == 0 and meta["identity"]["quiet"] is False
-    assert entry["trace_baseline"]["signals"] == ["pressure_a_pa", "pressure_b_pa",
+    assert entry.trace_baseline["signals"] == ["pressure_a_pa", "pressure_b_pa",
                                                   "speed_meas_a_rad_s", "speed_meas_b_rad_s"]
 
 
