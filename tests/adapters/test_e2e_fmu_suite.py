@@ -41,7 +41,7 @@ def run(request, catalogue, tmp_path_factory):
 
 
 def _value(experiments, experiment_id, metric):
-    return experiments[experiment_id]["metrics"][metric]["value"]
+    return experiments[experiment_id]["metrics"][metric]["per_seed"][0]
 
 
 def test_the_fmu_is_the_rig_and_k_selects(run):
