@@ -125,9 +125,10 @@ def linear_documents(linear: list[LinearTask], results: Iterator,
     return documents
 
 
-def add_linear(document: dict, documents: Mapping[str, dict] | None) -> None:
-    """Each experiment entry of a results.json ``document`` with a linear analysis gets it as
-    ``linear_analysis`` (``documents`` already JSON-safe: hilqual.suite.results.clean)."""
-    for entry in document["experiments"]:
-        if documents and entry["id"] in documents:
-            entry["linear_analysis"] = documents[entry["id"]]
+def add_linear(results, documents: Mapping[str, dict] | None) -> None:
+    """Each experiment of the typed ``results`` (:class:`hilqual.results.Results`) with a
+    linear analysis gets it as ``linear_analysis`` (``documents`` already JSON-safe:
+    hilqual.suite.results.clean)."""
+    for entry in results.experiments:
+        if documents and entry.id in documents:
+            entry.linear_analysis = documents[entry.id]

@@ -314,9 +314,9 @@ def _document(plan: _Plan, task_results, linear: dict[str, dict], started_at: st
         regressions=regressions, baseline=plan.baseline, strict=options.strict,
         exit_code=exit_code, citations=describe.registered_citations(task_results),
         complete=(lambda draft: describe.add_references(draft, plan.run_dir),
-                  lambda draft: linear_tasks.add_linear(draft, linear),
                   lambda draft: gate_traces(draft, plan.run_dir, plan.experiments,
                                             options.trace_baseline)))
+    linear_tasks.add_linear(results, linear)
     return SessionResult(results.gate.exit_code, plan.run_dir, results, outcomes, regressions,
                          counted, plan.baseline, plan.resolved_dir)
 
