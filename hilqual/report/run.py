@@ -1,8 +1,10 @@
 """Read a run folder (docs/RESULTS.md) for the reports: results.json, traces, history.
 
-Reports only read: nothing here simulates or evaluates.  ``results.json`` is schema 2 (the
-contract between the runner and the report) or schema 1 (older run folders: what schema 2
-added is then shown as "not recorded").  Every optional key may be missing.  Fields the
+Reports only read: nothing here simulates or evaluates.  ``results.json`` is schema 3 (the
+contract between the runner and the report, read through :func:`hilqual.results.
+load_results` and shown in the shape of schema 2, :func:`hilqual.results.schema2`), schema 2,
+or schema 1 (older run folders: what schema 2 added is then shown as "not recorded").  Every
+optional key of schemas 1 and 2 may be missing.  Fields the
 report reads beyond the written contract, when present: per experiment ``notes``; per metric
 ``input`` and ``output`` (the columns a step metric used); per run ``git_commit``,
 ``wall_s`` and ``reference_comparisons`` (:func:`hilqual.qualify.comparison.
@@ -24,6 +26,7 @@ from hilqual.errors import InputError, TraceError
 from hilqual.fileio import read_json
 from hilqual.qualify.text import finite
 from hilqual.report.tracecache import cached_columns
+from hilqual.results import Results, results_from_document, schema2
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
@@ -31,7 +34,7 @@ __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_h
            "TIME_COLUMN"]
 
 #: results.json schemas the report reads
-RESULTS_SCHEMAS = (1, 2)
+RESULTS_SCHEMAS = (1, 2, 3)
 
 
 @dataclass
@@ -42,10 +45,13 @@ class RunData:
     results: dict
     experiments: list[dict]
     git_commit: str = ""
+    #: the typed results (schema 3, or a schema-2 document with every key the runner
+    #: writes); None for a schema-1 or partial schema-2 document
+    typed: Results | None = None
 
     @property
     def schema(self) -> int:
-        """The results.json schema (1 or 2)."""
+        """The results.json schema (1, 2 or 3)."""
         return int(self.results.get("schema", 1))
 
     @property
@@ -97,14 +103,16 @@ def load_run(run_dir: str | Path) -> RunData:
     Raises
     ------
     InputError
-        No folder, no results.json, invalid JSON, schema other than 1 or 2, no experiments
-        list, an experiment without a string id.
+        No folder, no results.json, invalid JSON, schema other than 1, 2 or 3, no experiments
+        list, an experiment without a string id, a schema-3 document the results model
+        rejects.
     """
     run_dir = Path(run_dir)
     path = run_dir / "results.json"
     results = read_document(run_dir, "results.json", folder_kind="run",
                             how="run hilqual run-suite first", schemas=RESULTS_SCHEMAS,
-                            schema_note=" (docs: results.json schema 2)")
+                            schema_note=" (docs: results.json schema 3)")
+    results, typed = _typed(results, path)
     experiments = results.get("experiments")
     if not isinstance(experiments, list) or not all(isinstance(e, dict) for e in experiments):
         raise InputError("'experiments' must be a list of objects", file=str(path),
@@ -124,7 +132,22 @@ def load_run(run_dir: str | Path) -> RunData:
         here = git_commit()
         commit = (f"{here} (of the checkout rendering this report; results.json records none)"
                   if here else "")
-    return RunData(run_dir, results, experiments, commit)
+    return RunData(run_dir, results, experiments, commit, typed)
+
+
+def _typed(document: dict, path: Path) -> tuple[dict, Results | None]:
+    """(the document the report walks, the typed results or None) of a results.json: a
+    schema-3 document is read through the model (an InputError naming the key when it does
+    not hold) and walked in the shape of schema 2."""
+    if document["schema"] == 3:
+        typed = results_from_document(document, path)
+        return {**schema2(typed), "schema": 3}, typed
+    if document["schema"] == 2:
+        try:
+            return document, results_from_document(document, path)
+        except InputError:
+            return document, None
+    return document, None
 
 
 def _named_files(exp: dict):

@@ -8,7 +8,7 @@
   writes into (``traces/``) must not be symbolic links placed there before.
 - the history (``--history``): an existing file must be a history of this schema, a missing
   one creatable (:func:`hilqual.store.database_problem`, read-only).
-- the baseline (``--baseline``): a readable results.json of schema 2.
+- the baseline (``--baseline``): a readable results.json of schema 3 or 2.
 - the seeds (``--seeds``, ``--seed``): distinct, non-negative, at most
   :data:`hilqual.limits.MAX_SEED`, and at most :data:`hilqual.limits.MAX_SEEDS` of them.
 """
@@ -199,7 +199,7 @@ def read_baseline(path: str | Path):
     Raises
     ------
     InputError
-        Missing, not a regular file, unreadable, not JSON, or not a results.json of schema 2.
+        Missing, not a regular file, unreadable, not JSON, or not a results.json of schema 3 or 2.
     """
     from hilqual import store
     from hilqual.fileio import read_regular
@@ -215,8 +215,11 @@ def read_baseline(path: str | Path):
                          key="--baseline") from None
     try:
         return store.baseline_from_results(path)
+    except InputError as exc:
+        at = f" (key '{exc.key}')" if exc.key else ""
+        raise InputError(exc.problem + at, file=str(path), key="--baseline") from None
     except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as exc:
-        raise InputError(f"not a results.json of schema 2: {type(exc).__name__}: {exc}",
+        raise InputError(f"not a results.json of schema 3 or 2: {type(exc).__name__}: {exc}",
                          file=str(path), key="--baseline") from None
 
 
