@@ -11,6 +11,12 @@ worker per core); ``-n 0`` runs them in this process, one after the other.
 In CI (``CI`` set, as .ci/run runs) hypothesis is derandomized: the same examples every run,
 so a submission's CI result does not depend on luck; locally it explores new examples.
 
+A run that finds the engine not yet compiled for this checkout (numba caches it by the source
+file's path: a fresh clone compiles) or the thesis rig not yet calibrated starts one
+background process that compiles and calibrates while the tests are collected, holding a lock;
+every process that runs tests waits for it before its first test (no two workers compile the
+same engine, and every command line a test starts finds the cache warm).
+
 The session's header names the optional system packages that are missing (the tests needing
 them skip, saying so; .ci/install-system-deps installs them).
 
@@ -22,9 +28,14 @@ The command lines' text is read at 100 columns (``COLUMNS``), the width of a pip
 
 import ctypes
 import fcntl
+import hashlib
 import os
 import shutil
 import signal
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
 import pytest
 from hypothesis import settings
@@ -66,6 +77,68 @@ def pytest_report_header(config):
     return (f"optional system packages not installed: {', '.join(missing)} (the tests that "
             "need them skip; report.pdf's fonts are subset by fontTools without "
             "libharfbuzz-subset0; .ci/install-system-deps installs them)")
+
+
+#: the background process's lock file (inherited by pytest-xdist's workers)
+_WARMUP_LOCK = "HILQUAL_TESTS_WARMUP_LOCK"
+#: compiles both rig types' engines (the motor rig's with its environments) and calibrates
+#: the thesis rig into the cache folder
+_WARMUP = ("from hilqual.adapters import make_adapter\n"
+           "make_adapter(None).prepare()\n"
+           "make_adapter('servo-valve-ramden').prepare()\n")
+
+
+def _engine_cached() -> bool:
+    """Both engines compiled for this checkout and the thesis rig calibrated, on disk."""
+    import hilqual.rig.engine
+    import hilqual.servovalve.engine
+    from hilqual._jit_cache import cache_root, source_hash
+
+    folder = cache_root() / f"numba-{source_hash()}"
+    for module in (hilqual.rig.engine, hilqual.servovalve.engine):
+        source = Path(module.__file__).resolve()
+        sub = f"{source.parent.name}_{hashlib.sha1(str(source.parent).encode()).hexdigest()}"
+        if not any((folder / sub).glob(f"{source.stem}.*.nbi")):
+            return False
+    key = f"{load_rig().sha256[:16]}-{source_hash()}"
+    return (cache_root() / "calibration" / f"tables-{key}.npz").is_file()
+
+
+def pytest_sessionstart(session):
+    """Start the background compilation (module doc) in the process that starts the workers."""
+    if (os.environ.get("PYTEST_XDIST_WORKER") or _WARMUP_LOCK in os.environ
+            or session.config.option.collectonly or _engine_cached()):
+        return
+    import hilqual
+
+    handle, path = tempfile.mkstemp(prefix="hilqual-tests-warmup-", suffix=".lock")
+    fcntl.flock(handle, fcntl.LOCK_EX)   # held by the child (inherited) until it ends
+    _warmup.append(subprocess.Popen(   # from the checkout whose hilqual the tests import
+        [sys.executable, "-c", _WARMUP], pass_fds=(handle,), stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        cwd=Path(hilqual.__file__).resolve().parents[1]))
+    os.close(handle)
+    os.environ[_WARMUP_LOCK] = path
+
+
+_warmup: list = []  # the background process this process started
+
+
+def pytest_unconfigure(config):
+    for process in _warmup:
+        process.wait()
+        os.unlink(os.environ.pop(_WARMUP_LOCK))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtestloop(session):
+    """Before the first test of a process that runs tests: wait for the background
+    compilation (its errors are the tests' to show)."""
+    path = os.environ.get(_WARMUP_LOCK)
+    if path is None or session.config.pluginmanager.hasplugin("dsession"):
+        return
+    with open(path) as lock:
+        fcntl.flock(lock, fcntl.LOCK_SH)
 
 
 @pytest.fixture(scope="session")
