@@ -108,12 +108,17 @@ def test_every_module_imports_on_its_own():
     """Each hilqual module imported alone (an import that only works after another hilqual
     module happens to be loaded is an import-order bug).  A child process is forked per module
     from a parent that has loaded only the third-party libraries, so each child starts with no
-    hilqual module loaded; one child per core at a time."""
+    hilqual module loaded; one child per core at a time.  The parent loads every third-party
+    library a hilqual module imports at its top (each child would import them again)."""
     modules = sorted(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts)
                      .removesuffix(".__init__") for p in PACKAGE.rglob("*.py")
                      if p.name != "__main__.py")
     script = ("import os, sys, importlib\n"
               "import numpy, scipy.signal, scipy.io, pandas, numba, pint, pydantic, matplotlib\n"
+              "import scipy.optimize, scipy.ndimage, scipy.linalg, scipy.interpolate, scipy.stats\n"
+              "import matplotlib.figure, matplotlib.ticker, matplotlib.backends.backend_agg\n"
+              "import tomlkit, jinja2, markupsafe, pytest\n"
+              "from pydantic import BaseModel, ConfigDict, Field\n"
               "bad, running = [], {}\n"
               "def reap():\n"
               "    pid, status = os.wait()\n"
