@@ -17,6 +17,10 @@ background process that compiles and calibrates while the tests are collected, h
 every process that runs tests waits for it before its first test (no two workers compile the
 same engine, and every command line a test starts finds the cache warm).
 
+The test files known to take longest run first, the longest first (pytest-xdist's worksteal
+hands each worker a contiguous share and a worker that is done takes the other's last tests:
+a long test started last would keep one worker busy while the other has nothing left).
+
 The session's header names the optional system packages that are missing (the tests needing
 them skip, saying so; .ci/install-system-deps installs them).
 
@@ -139,6 +143,35 @@ def pytest_runtestloop(session):
         return
     with open(path) as lock:
         fcntl.flock(lock, fcntl.LOCK_SH)
+
+
+#: test files by how long they take, the longest first (measured; a file not listed runs
+#: after these, in collection order)
+SLOW_FIRST = (
+    "tests/identify/test_synthetic_recovery.py",
+    "tests/plugin/test_plugin_e2e.py",
+    "tests/rig/test_rig_numerics.py",
+    "tests/identify/test_runs.py",
+    "tests/compare/test_compare.py",
+    "tests/envelope/test_envelope.py",
+    "tests/test_structure.py",
+    "tests/suite/test_suite_linear.py",
+    "tests/suite/test_suite_regression.py",
+    "tests/suite/test_suite_determinism.py",
+    "tests/report/test_report_cli.py",
+    "tests/report/test_report_linear.py",
+    "tests/report/test_report_pdfparts.py",
+    "tests/adapters/test_e2e_fmu_suite.py",
+    "tests/analysis/test_damping_floor.py",
+    "tests/rig/test_rig_invariants.py",
+)
+
+
+def pytest_collection_modifyitems(items):
+    """The files of :data:`SLOW_FIRST` first, in its order (module doc); each file's tests
+    keep their order."""
+    rank = {path: n for n, path in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))
 
 
 @pytest.fixture(scope="session")
