@@ -10,7 +10,7 @@ run (``run --rig traces:DIR`` → ``identify --figures-from``), identify from th
   alike.  With them on, a metric read off a noisy or quantised record moves in steps as a
   parameter moves (Z2's overshoot by 1.6 points for a 0.5 % change of bulk modulus, P4's
   roll-off by 0.4 dB/decade): the objective is rough at the scale of 0.5 % bands, and whether
-  CMA-ES finds the truth in 240 evaluations is luck.  This test is the identification's known
+  CMA-ES finds the truth in its budget is luck.  This test is the identification's known
   answer on a smooth twin; the thesis-figure run (experiments/identify/) keeps the noise.
 - Figures: the two pressure chirps, P4 (with flow: bandwidth, roll-off) and Z1 (zero flow:
   bandwidth, second-order fit), measured on the recordings, ±0.5 % bands; Z2 (zero-flow steps)
@@ -22,6 +22,9 @@ run (``run --rig traces:DIR`` → ``identify --figures-from``), identify from th
   determined here: standard error 0.29 of its range); the heat capacity not at all (a 16 s
   record warms the oil by ~0.5 K): it must be reported *not determined*, whatever value it
   ends at.  A parameter reported determined must be within 5 % of its truth.
+- Budget 160 evaluations: on the quiet rig the search has its best point by evaluation 100
+  (at 80 the bulk modulus is still 6.7 % off), and 240 end at the same point, the same
+  parameters determined.
 """
 
 from __future__ import annotations
@@ -103,7 +106,7 @@ def test_synthetic_recovery(tmp_path):
         held_out = ["Z2"]
         seeds = [0]
         held_out_seeds = [0]
-        budget = 240
+        budget = 160
         [parameters]
         {chr(10).join(f'"{key}" = {{}}' for key in TRUTH)}
     '''), encoding="utf-8")
