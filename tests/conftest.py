@@ -11,9 +11,9 @@ worker per core); ``-n 0`` runs them in this process, one after the other.
 In CI (``CI`` set, as .ci/run runs) hypothesis is derandomized: the same examples every run,
 so a submission's CI result does not depend on luck; locally it explores new examples.
 
-A run that finds the engine not yet compiled for this checkout (numba caches it by the source
-file's path: a fresh clone compiles) or the thesis rig not yet calibrated starts one
-background process that compiles and calibrates while the tests are collected, holding a lock;
+A run that finds the engines not yet compiled for this checkout (numba caches them by the source
+file's path: a fresh clone compiles) or the thesis rig not yet calibrated starts two
+background processes that compile and calibrate while the tests are collected, holding a lock;
 every process that runs tests waits for it before its first test (no two workers compile the
 same engine, and every command line a test starts finds the cache warm).
 
@@ -83,13 +83,12 @@ def pytest_report_header(config):
             "libharfbuzz-subset0; .ci/install-system-deps installs them)")
 
 
-#: the background process's lock file (inherited by pytest-xdist's workers)
+#: names the background processes' lock file (inherited by pytest-xdist's workers)
 _WARMUP_LOCK = "HILQUAL_TESTS_WARMUP_LOCK"
-#: compiles both rig types' engines (the motor rig's with its environments) and calibrates
-#: the thesis rig into the cache folder
-_WARMUP = ("from hilqual.adapters import make_adapter\n"
-           "make_adapter(None).prepare()\n"
-           "make_adapter('servo-valve-ramden').prepare()\n")
+#: what the background processes run, one each (in parallel): the motor rig's engine (with
+#: its environments) compiled and the thesis rig calibrated; the servo-valve rig's engine
+_WARMUPS = ("from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
+            "from hilqual.adapters import make_adapter; make_adapter('servo-valve-ramden').prepare()")
 
 
 def _engine_cached() -> bool:
@@ -116,21 +115,23 @@ def pytest_sessionstart(session):
     import hilqual
 
     handle, path = tempfile.mkstemp(prefix="hilqual-tests-warmup-", suffix=".lock")
-    fcntl.flock(handle, fcntl.LOCK_EX)   # held by the child (inherited) until it ends
-    _warmup.append(subprocess.Popen(   # from the checkout whose hilqual the tests import
-        [sys.executable, "-c", _WARMUP], pass_fds=(handle,), stdin=subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        cwd=Path(hilqual.__file__).resolve().parents[1]))
+    fcntl.flock(handle, fcntl.LOCK_EX)   # held by the children (inherited) until both end
+    for script in _WARMUPS:   # from the checkout whose hilqual the tests import
+        _warmup.append(subprocess.Popen(
+            [sys.executable, "-c", script], pass_fds=(handle,), stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            cwd=Path(hilqual.__file__).resolve().parents[1]))
     os.close(handle)
     os.environ[_WARMUP_LOCK] = path
 
 
-_warmup: list = []  # the background process this process started
+_warmup: list = []  # the background processes this process started
 
 
 def pytest_unconfigure(config):
     for process in _warmup:
         process.wait()
+    if _warmup:
         os.unlink(os.environ.pop(_WARMUP_LOCK))
 
 
