@@ -11,6 +11,16 @@ worker per core); ``-n 0`` runs them in this process, one after the other.
 In CI (``CI`` set, as .ci/run runs) hypothesis is derandomized: the same examples every run,
 so a submission's CI result does not depend on luck; locally it explores new examples.
 
+A run that finds the engines not yet compiled for this checkout (numba caches them by the source
+file's path: a fresh clone compiles) or the thesis rig not yet calibrated starts two
+background processes that compile and calibrate while the tests are collected, holding a lock;
+every process that runs tests waits for it before its first test (no two workers compile the
+same engine, and every command line a test starts finds the cache warm).
+
+The test files known to take longest run first, the longest first (pytest-xdist's worksteal
+hands each worker a contiguous share and a worker that is done takes the other's last tests:
+a long test started last would keep one worker busy while the other has nothing left).
+
 The session's header names the optional system packages that are missing (the tests needing
 them skip, saying so; .ci/install-system-deps installs them).
 
@@ -22,9 +32,14 @@ The command lines' text is read at 100 columns (``COLUMNS``), the width of a pip
 
 import ctypes
 import fcntl
+import hashlib
 import os
 import shutil
 import signal
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
 import pytest
 from hypothesis import settings
@@ -66,6 +81,98 @@ def pytest_report_header(config):
     return (f"optional system packages not installed: {', '.join(missing)} (the tests that "
             "need them skip; report.pdf's fonts are subset by fontTools without "
             "libharfbuzz-subset0; .ci/install-system-deps installs them)")
+
+
+#: names the background processes' lock file (inherited by pytest-xdist's workers)
+_WARMUP_LOCK = "HILQUAL_TESTS_WARMUP_LOCK"
+#: what the background processes run, one each (in parallel): the motor rig's engine (with
+#: its environments) compiled and the thesis rig calibrated; the servo-valve rig's engine
+_WARMUPS = ("from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
+            "from hilqual.adapters import make_adapter; make_adapter('servo-valve-ramden').prepare()")
+
+
+def _engine_cached() -> bool:
+    """Both engines compiled for this checkout and the thesis rig calibrated, on disk."""
+    import hilqual.rig.engine
+    import hilqual.servovalve.engine
+    from hilqual._jit_cache import cache_root, source_hash
+
+    folder = cache_root() / f"numba-{source_hash()}"
+    for module in (hilqual.rig.engine, hilqual.servovalve.engine):
+        source = Path(module.__file__).resolve()
+        sub = f"{source.parent.name}_{hashlib.sha1(str(source.parent).encode()).hexdigest()}"
+        if not any((folder / sub).glob(f"{source.stem}.*.nbi")):
+            return False
+    key = f"{load_rig().sha256[:16]}-{source_hash()}"
+    return (cache_root() / "calibration" / f"tables-{key}.npz").is_file()
+
+
+def pytest_sessionstart(session):
+    """Start the background compilation (module doc) in the process that starts the workers."""
+    if (os.environ.get("PYTEST_XDIST_WORKER") or _WARMUP_LOCK in os.environ
+            or session.config.option.collectonly or _engine_cached()):
+        return
+    import hilqual
+
+    handle, path = tempfile.mkstemp(prefix="hilqual-tests-warmup-", suffix=".lock")
+    fcntl.flock(handle, fcntl.LOCK_EX)   # held by the children (inherited) until both end
+    for script in _WARMUPS:   # from the checkout whose hilqual the tests import
+        _warmup.append(subprocess.Popen(
+            [sys.executable, "-c", script], pass_fds=(handle,), stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            cwd=Path(hilqual.__file__).resolve().parents[1]))
+    os.close(handle)
+    os.environ[_WARMUP_LOCK] = path
+
+
+_warmup: list = []  # the background processes this process started
+
+
+def pytest_unconfigure(config):
+    for process in _warmup:
+        process.wait()
+    if _warmup:
+        os.unlink(os.environ.pop(_WARMUP_LOCK))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtestloop(session):
+    """Before the first test of a process that runs tests: wait for the background
+    compilation (its errors are the tests' to show)."""
+    path = os.environ.get(_WARMUP_LOCK)
+    if path is None or session.config.pluginmanager.hasplugin("dsession"):
+        return
+    with open(path) as lock:
+        fcntl.flock(lock, fcntl.LOCK_SH)
+
+
+#: test files by how long they take, the longest first (measured; a file not listed runs
+#: after these, in collection order)
+SLOW_FIRST = (
+    "tests/identify/test_synthetic_recovery.py",
+    "tests/plugin/test_plugin_e2e.py",
+    "tests/rig/test_rig_numerics.py",
+    "tests/identify/test_runs.py",
+    "tests/compare/test_compare.py",
+    "tests/envelope/test_envelope.py",
+    "tests/test_structure.py",
+    "tests/suite/test_suite_linear.py",
+    "tests/suite/test_suite_regression.py",
+    "tests/suite/test_suite_determinism.py",
+    "tests/report/test_report_cli.py",
+    "tests/report/test_report_linear.py",
+    "tests/report/test_report_pdfparts.py",
+    "tests/adapters/test_e2e_fmu_suite.py",
+    "tests/analysis/test_damping_floor.py",
+    "tests/rig/test_rig_invariants.py",
+)
+
+
+def pytest_collection_modifyitems(items):
+    """The files of :data:`SLOW_FIRST` first, in its order (module doc); each file's tests
+    keep their order."""
+    rank = {path: n for n, path in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))
 
 
 @pytest.fixture(scope="session")
