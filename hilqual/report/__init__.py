@@ -53,17 +53,40 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     hilqual.report.pdf.PdfUnavailable
         ``pdf`` asked for and WeasyPrint or Pango missing (report.html is written first).
     """
-    from hilqual.report.content import build_content
-    from hilqual.report.figures import FigureJobs
-    from hilqual.report.plotcache import PlotCache
-
     stage = stage or (lambda text: None)
     run_dir = Path(run_dir)
+    early = _early_halves() if pdf and parallel else []
+    try:
+        return _build(run_dir, html, pdf, parallel, cache, stage, early)
+    finally:
+        for half in reversed(early):
+            half.close()
+
+
+def _build(run_dir: Path, html: bool, pdf: bool, parallel: bool, cache: bool, stage,
+           early: list) -> list[Path]:
+    from hilqual.report.content import build_content
+
     stage(f"reading {run_dir} (results.json, traces, history)")
     content = build_content(run_dir)
     plots = content.all_plots()
-    written = []
     page = _print_page(content, plots) if pdf else ""
+    if early:
+        done = _from_cache(content, page, plots, run_dir, html, cache, stage, early)
+        if done is not None:
+            return done
+        for half in reversed(early):   # before another process is forked
+            half.close()
+    return _render(content, page, plots, run_dir, html, pdf, parallel, cache, stage)
+
+
+def _render(content, page: str, plots, run_dir: Path, html: bool, pdf: bool, parallel: bool,
+            cache: bool, stage) -> list[Path]:
+    """Both files, the plots drawn (or read back) while the PDF is laid out."""
+    from hilqual.report.figures import FigureJobs
+    from hilqual.report.plotcache import PlotCache
+
+    written = []
     halves = _halves(page, plots, cache, run_dir) if pdf and parallel else None
     try:
         with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel,
@@ -86,6 +109,45 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     return written
 
 
+def _from_cache(content, page: str, plots, run_dir: Path, html: bool, cache: bool, stage,
+                early: list) -> list[Path] | None:
+    """Both files when the plot cache has every plot's pixels: the page's two halves laid
+    out by the ``early`` processes while report.html is written here.  None (nothing
+    written, nothing started) when a plot's pixels are not in the cache."""
+    from hilqual.fileio import atomic_file
+    from hilqual.report import pdfparts
+    from hilqual.report.figures import FigureJobs
+    from hilqual.report.pdf import PLOT_SCHEME, render_pdf, weasyprint_module
+    from hilqual.report.plotcache import PlotCache
+
+    cut = pdfparts.cut_page(page)
+    specs = [_cached_specs([p for p in plots if f'src="{PLOT_SCHEME}{p.key}"' in half], cache)
+             for half in cut or ()]
+    if not specs or any(given is None for given in specs):
+        return None
+    path, written = run_dir / "report.pdf", []
+    stage(f"{len(plots)} plot{'' if len(plots) == 1 else 's'}: all from the plot cache")
+    stage(f"laying out {path} (WeasyPrint, in two halves at once)")
+
+    def meanwhile() -> None:
+        if html:
+            stage(f"writing {run_dir / 'report.html'}")
+            with FigureJobs(plots, pixels=False, parallel=False, cache=PlotCache()) as jobs:
+                written.append(_write_html(content, jobs, run_dir / "report.html"))
+        weasyprint_module()   # PdfUnavailable after report.html, as in one process
+
+    try:
+        joined = pdfparts.render_in_children(early, list(cut), str(run_dir), specs, meanwhile)
+    except pdfparts.PartsFailed as exc:
+        stage(f"laying out {path} whole: {exc}")
+        images = {url: image for given in specs for url, image in _given_images(given).items()}
+        return written + [render_pdf(pdfparts.whole_page(page), path, images)]
+    stage(f"writing {path}")
+    with atomic_file(path, "wb") as handle:
+        handle.write(joined)
+    return written + [path]
+
+
 def _print_page(content, plots) -> str:
     from hilqual.report.html import page_html
     from hilqual.report.pdf import PLOT_SCHEME, print_html
@@ -102,16 +164,56 @@ def _images(plots, pixels) -> dict:
                                                partial(pixels, p.key)) for p in plots}
 
 
-def _halves(page: str, plots, cache: bool, run_dir: Path):
-    """(first half's page, the second half's plot keys, its SecondHalf process) of the page
-    cut in two, or None where it is laid out whole (one core, no fork, nowhere to cut)."""
+def _two_processes() -> bool:
     import os
 
     from hilqual.report import pdfparts
+
+    return pdfparts.forkable() and (os.cpu_count() or 1) > 1
+
+
+def _early_halves() -> list:
+    """The two processes that lay the PDF's halves out when every plot is in the plot cache,
+    started before the run is read (they import WeasyPrint meanwhile); none on one core or
+    without ``fork``."""
+    from hilqual.report import pdfparts
+    from hilqual.report.pdf import weasyprint_module
+
+    if not _two_processes():
+        return []
+    return [pdfparts.SecondHalf.early(weasyprint_module, _given_images) for _ in range(2)]
+
+
+def _given_images(specs) -> dict:
+    """The PlotImages of ``specs`` (url -> key, width [in], height [in], (width [px],
+    height [px], zlib rows)): their pixels are given."""
+    from hilqual.report.pdf import Pixels, PlotImage
+
+    return {url: PlotImage(key, width, height, partial(Pixels, *pixels))
+            for url, (key, width, height, pixels) in specs.items()}
+
+
+def _cached_specs(plots, cache: bool):
+    """The :func:`_given_images` specs of ``plots`` when the plot cache has all their pixels,
+    else None."""
+    from hilqual.report.figures import PLOT_WIDTH_IN, cached_pixels
+    from hilqual.report.pdf import PLOT_SCHEME
+    from hilqual.report.plotcache import PlotCache
+
+    found = cached_pixels(plots, PlotCache()) if cache else [None]
+    if any(pixels is None for pixels in found):
+        return None
+    return {f"{PLOT_SCHEME}{p.key}": (p.key, PLOT_WIDTH_IN, p.height_in, tuple(pixels))
+            for p, pixels in zip(plots, found)}
+
+
+def _halves(page: str, plots, cache: bool, run_dir: Path):
+    """(first half's page, the second half's plot keys, its SecondHalf process) of the page
+    cut in two, or None where it is laid out whole (one core, no fork, nowhere to cut)."""
+    from hilqual.report import pdfparts
     from hilqual.report.pdf import PLOT_SCHEME, PdfUnavailable, weasyprint_module
 
-    cut = pdfparts.cut_page(page) if pdfparts.forkable() and (os.cpu_count() or 1) > 1 \
-        else None
+    cut = pdfparts.cut_page(page) if _two_processes() else None
     try:
         weasyprint = weasyprint_module() if cut else None
     except PdfUnavailable:   # raised where the PDF is written, after report.html

@@ -20,16 +20,16 @@ import re
 import struct
 import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
-from typing import NamedTuple
 
 import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from hilqual.report.pdf import Pixels
 from hilqual.report.plots import RC_PARAMS, Plot
 
 __all__ = ["PLOT_WIDTH_IN", "PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png",
-           "figure_svg", "slim_svg", "FigureJobs"]
+           "figure_svg", "slim_svg", "FigureJobs", "cached_pixels"]
 
 #: width of a plot on screen [in] (at 96 px/in about 830 px)
 PLOT_WIDTH_IN = 8.6
@@ -39,15 +39,6 @@ PLOT_WIDTH_IN = 8.6
 PDF_DPI = 150
 #: zlib level of the plots' pixels (1: a tenth bigger than 6, in half the time)
 ZLIB_LEVEL = 1
-
-
-class Pixels(NamedTuple):
-    """A plot drawn for the PDF: ``width`` x ``height`` [px], ``rows`` the zlib-compressed
-    RGB bytes, top row first."""
-
-    width: int
-    height: int
-    rows: bytes
 
 
 def build_figure(plot: Plot) -> Figure:
@@ -190,6 +181,11 @@ def _cached(plots, cache, pixels: list[bool], svg: bool):
     return (prints, [_cached_pixels(cache, k) if want else None
                      for k, want in zip(prints, pixels)],
             [cache.get(k, "svg") if svg else None for k in prints])
+
+
+def cached_pixels(plots: list[Plot], cache) -> list[Pixels | None]:
+    """The :class:`Pixels` of ``plots`` in the plot ``cache``, None where not there."""
+    return _cached(plots, cache, [True] * len(plots), False)[1]
 
 
 class FigureJobs:

@@ -26,15 +26,24 @@ import logging
 import sys
 import warnings
 from pathlib import Path
-from typing import Callable
+from typing import Callable, NamedTuple
 
 from hilqual.errors import HilqualError
 
 __all__ = ["render_pdf", "render_parts", "print_html", "weasyprint_module", "PdfUnavailable",
-           "PlotImage", "PLOT_SCHEME", "font_subset_note"]
+           "PlotImage", "Pixels", "PLOT_SCHEME", "font_subset_note"]
 
 #: the URL scheme of a plot's ``<img>`` in the page the PDF is laid out from
 PLOT_SCHEME = "hilqual-plot:"
+
+
+class Pixels(NamedTuple):
+    """A plot drawn for the PDF (:mod:`hilqual.report.figures`): ``width`` x ``height``
+    [px], ``rows`` the zlib-compressed RGB bytes, top row first."""
+
+    width: int
+    height: int
+    rows: bytes
 
 
 class PdfUnavailable(HilqualError, RuntimeError):
@@ -127,7 +136,7 @@ class PlotImage:
     def __init__(self, key: str, width_in: float, height_in: float, pixels: Callable):
         self.id = hashlib.md5(key.encode("utf-8"), usedforsecurity=False).hexdigest()
         self.width_in, self.height_in = width_in, height_in
-        self._pixels = pixels   # () -> hilqual.report.figures.Pixels, may wait
+        self._pixels = pixels   # () -> Pixels, may wait
 
     def get_intrinsic_size(self, resolution, font_size):
         """``(width, height, ratio)`` in CSS px (96 per inch) at ``resolution`` [dppx]."""

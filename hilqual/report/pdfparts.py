@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 __all__ = ["cut_page", "whole_page", "PartLayout", "numbered_footers", "layout_part", "join_parts",
-           "PartsFailed", "forkable", "SecondHalf", "paused_gc"]
+           "PartsFailed", "forkable", "SecondHalf", "paused_gc", "render_in_children"]
 
 #: the CSS px -> PDF pt scale WeasyPrint writes pages with (zoom 1)
 _SCALE = 0.75
@@ -258,16 +258,26 @@ def _receive(conn, process, kind: str):
     return value
 
 
-def _second_half(weasyprint, html: str, base_url: str, images: Callable[[], dict],
+def _second_half(weasyprint, html: str | None, base_url: str | None, images: Callable,
                  conn) -> None:
-    """The forked process: lay the second half out and send it (or why not) back."""
+    """The forked process: lay the second half out and send it (or why not) back.
+
+    Started with its page (``html``): ``images()`` gives the plots' images.  Started early
+    (``html`` None): ``weasyprint()`` loads WeasyPrint, then the page comes through ``conn``
+    as ``(html, base_url, specs)`` and ``images(specs)`` gives the images."""
     try:
+        if html is None:
+            weasyprint = weasyprint()
+            html, base_url, specs = _receive(conn, None, "page")
+            given = images(specs)
+        else:
+            given = images()
+
         def exchange(pages: int) -> tuple[int, int]:
             conn.send(("pages", pages))
-            before = _receive(conn, None, "pages")
-            return before, before + pages
+            return tuple(_receive(conn, None, "pages"))
 
-        conn.send(("done", layout_part(weasyprint, html, base_url, images(), exchange)))
+        conn.send(("done", layout_part(weasyprint, html, base_url, given, exchange)))
     except BaseException as exc:  # noqa: BLE001 - whatever it is, the parent lays out alone
         try:
             conn.send(("failed", f"second half: {type(exc).__name__}: {exc}"))
@@ -280,10 +290,13 @@ def _second_half(weasyprint, html: str, base_url: str, images: Callable[[], dict
 class SecondHalf:
     """The second half of the page laid out by a forked process, started at once.
 
-    ``images()`` is called in that process for the plots' :class:`~.pdf.PlotImage`s (it
-    draws or reads back their pixels there).  Fork before any thread is started here."""
+    With its page (``html``): ``images()`` is called in that process for the plots'
+    :class:`~.pdf.PlotImage`s (it draws or reads back their pixels there).  Without
+    (``SecondHalf.early(load, images)``): the process loads WeasyPrint (``load()``) while
+    this one reads the run, and waits for :meth:`start`.  Fork before any thread is started
+    here."""
 
-    def __init__(self, weasyprint, html: str, base_url: str, images: Callable[[], dict]):
+    def __init__(self, weasyprint, html: str | None, base_url: str | None, images: Callable):
         context = multiprocessing.get_context("fork")
         self._conn, there = context.Pipe()
         self._process = context.Process(target=_second_half, daemon=True,
@@ -291,22 +304,64 @@ class SecondHalf:
         self._process.start()
         there.close()
 
-    def exchange(self, pages: int) -> tuple[int, int]:
-        """For the first half: send its page count, return (0, pages in all)."""
+    @classmethod
+    def early(cls, load: Callable, images: Callable) -> SecondHalf:
+        """A process started before the page exists: ``load()`` returns the weasyprint
+        module there, ``images(specs)`` the plots' images of the specs :meth:`start` sends."""
+        return cls(load, None, None, images)
+
+    def start(self, html: str, base_url: str, specs) -> None:
+        """Send an early process its half of the page and what its images are made of."""
         try:
-            self._conn.send(("pages", pages))
+            self._conn.send(("page", (html, base_url, specs)))
         except (OSError, ValueError):
             pass   # the process is gone: its last message, if any, says why
-        return 0, pages + _receive(self._conn, self._process, "pages")
+
+    def exchange(self, pages: int) -> tuple[int, int]:
+        """For the first half: its page count sent, return (0, pages in all)."""
+        total = pages + self.pages()
+        self.number(pages, total)
+        return 0, total
+
+    def pages(self) -> int:
+        """The second half's page count (waits for its pages to be made)."""
+        return _receive(self._conn, self._process, "pages")
+
+    def number(self, before: int, total: int) -> None:
+        """Tell the process the pages before its own and the pages in all."""
+        try:
+            self._conn.send(("pages", (before, total)))
+        except (OSError, ValueError):
+            pass   # the process is gone: its last message, if any, says why
 
     def result(self) -> PartLayout:
         """The second half laid out and written (waits for it)."""
         return _receive(self._conn, self._process, "done")
 
     def close(self) -> None:
-        """Stop the process if it still runs."""
+        """Stop the process if it still runs (one waiting for a message is told to stop)."""
+        if self._process.is_alive():
+            try:
+                self._conn.send(("stop", None))
+            except (OSError, ValueError):
+                pass
         self._conn.close()
         self._process.join(timeout=5)
         if self._process.is_alive():
             self._process.kill()
             self._process.join()
+
+
+def render_in_children(halves: list[SecondHalf], pages: list[str], base_url: str,
+                       specs: list, meanwhile: Callable[[], None]) -> bytes:
+    """The joined PDF of ``pages`` laid out by the early processes ``halves`` (one each, in
+    order, their images given by ``specs``), ``meanwhile()`` called while they lay out.
+
+    Raises PartsFailed when a process fails (nothing is written)."""
+    for half, page, given in zip(halves, pages, specs):
+        half.start(page, base_url, given)
+    meanwhile()
+    counts = [half.pages() for half in halves]
+    for n, half in enumerate(halves):
+        half.number(sum(counts[:n]), sum(counts))
+    return join_parts([half.result() for half in halves])
