@@ -87,11 +87,12 @@ def _render(content, page: str, plots, run_dir: Path, html: bool, pdf: bool, par
     from hilqual.report.plotcache import PlotCache
 
     written = []
-    halves = _halves(page, plots, cache, run_dir) if pdf and parallel else None
+    halves = _halves(page, plots, cache, run_dir, html) if pdf and parallel else None
     try:
         with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel,
                         cache=PlotCache() if cache else None,
-                        pixels_elsewhere=halves[1] if halves else ()) as jobs:
+                        pixels_elsewhere=halves[1] if halves else (),
+                        svg_elsewhere=halves[1] if halves and html else ()) as jobs:
             stage(f"{len(plots)} plot{'' if len(plots) == 1 else 's'}: "
                   f"{jobs.to_draw} to draw here, the rest from the plot cache"
                   + (" or drawn with the PDF's second half" if halves else ""))
@@ -102,7 +103,8 @@ def _render(content, page: str, plots, run_dir: Path, html: bool, pdf: bool, par
             finally:  # report.html also when the PDF cannot be made
                 if html:
                     stage(f"writing {run_dir / 'report.html'}")
-                    written.insert(0, _write_html(content, jobs, run_dir / "report.html"))
+                    written.insert(0, _write_html(content, jobs, run_dir / "report.html",
+                                                  halves[2].svgs() if halves else {}))
     finally:
         if halves:
             halves[2].close()
@@ -207,9 +209,10 @@ def _cached_specs(plots, cache: bool):
             for p, pixels in zip(plots, found)}
 
 
-def _halves(page: str, plots, cache: bool, run_dir: Path):
+def _halves(page: str, plots, cache: bool, run_dir: Path, svg: bool = True):
     """(first half's page, the second half's plot keys, its SecondHalf process) of the page
-    cut in two, or None where it is laid out whole (one core, no fork, nowhere to cut)."""
+    cut in two, or None where it is laid out whole (one core, no fork, nowhere to cut).  The
+    second half's process draws its plots' SVGs too when ``svg``."""
     from hilqual.report import pdfparts
     from hilqual.report.pdf import PLOT_SCHEME, PdfUnavailable, weasyprint_module
 
@@ -223,15 +226,28 @@ def _halves(page: str, plots, cache: bool, run_dir: Path):
     keys = {p.key for p in plots if f'src="{PLOT_SCHEME}{p.key}"' in cut[1]}
     mine = [p for p in plots if p.key in keys]
 
-    def images() -> dict:   # in the second half's process
+    second = pdfparts.SecondHalf(weasyprint, cut[1], str(run_dir),
+                                 _DrawnThere(mine, cache, svg))
+    return cut[0], keys, second
+
+
+class _DrawnThere:
+    """In the second half's process: its plots' pixels (and SVGs, with ``svg``) drawn or read
+    back from the plot cache, each figure built once for both."""
+
+    def __init__(self, plots, cache: bool, svg: bool):
+        self._plots, self._cache, self._svg, self._jobs = plots, cache, svg, None
+
+    def __call__(self) -> dict:
         from hilqual.report.figures import FigureJobs
         from hilqual.report.plotcache import PlotCache
 
-        jobs = FigureJobs(mine, svg=False, parallel=False, cache=PlotCache() if cache else None)
-        return _images(mine, jobs.pixels)
+        self._jobs = FigureJobs(self._plots, svg=self._svg, parallel=False,
+                                cache=PlotCache() if self._cache else None)
+        return _images(self._plots, self._jobs.pixels)
 
-    second = pdfparts.SecondHalf(weasyprint, cut[1], str(run_dir), images)
-    return cut[0], keys, second
+    def svgs(self) -> dict:
+        return self._jobs.svgs() if self._svg and self._jobs is not None else {}
 
 
 def _write_pdf(page: str, plots, jobs, path: Path, stage, halves) -> Path:
@@ -255,8 +271,9 @@ def _write_pdf(page: str, plots, jobs, path: Path, stage, halves) -> Path:
     return render_pdf(whole_page(page), path, images, laid_out=laid_out)
 
 
-def _write_html(content, jobs, path: Path) -> Path:
+def _write_html(content, jobs, path: Path, given: dict | None = None) -> Path:
+    """report.html, the SVGs ``given`` (by plot key) taken as they are."""
     from hilqual.report.html import render_page, write_text
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    return write_text(path, render_page(content, jobs.svgs()))
+    return write_text(path, render_page(content, jobs.svgs(given)))

@@ -169,9 +169,9 @@ def _done(value) -> Future:
     return future
 
 
-def _cached(plots, cache, pixels: list[bool], svg: bool):
+def _cached(plots, cache, pixels: list[bool], svg: list[bool]):
     """(fingerprints, cached pixels, cached SVGs) of ``plots``; None where not cached or not
-    wanted (``pixels``: per plot)."""
+    wanted (``pixels``, ``svg``: per plot)."""
     from hilqual.report.plotcache import drawing_version, fingerprint
 
     if cache is None:
@@ -180,12 +180,12 @@ def _cached(plots, cache, pixels: list[bool], svg: bool):
     prints = [fingerprint(p, version) for p in plots]
     return (prints, [_cached_pixels(cache, k) if want else None
                      for k, want in zip(prints, pixels)],
-            [cache.get(k, "svg") if svg else None for k in prints])
+            [cache.get(k, "svg") if want else None for k, want in zip(prints, svg)])
 
 
 def cached_pixels(plots: list[Plot], cache) -> list[Pixels | None]:
     """The :class:`Pixels` of ``plots`` in the plot ``cache``, None where not there."""
-    return _cached(plots, cache, [True] * len(plots), False)[1]
+    return _cached(plots, cache, [True] * len(plots), [False] * len(plots))[1]
 
 
 class FigureJobs:
@@ -195,24 +195,30 @@ class FigureJobs:
     ``take_pixels()``, draw here what the worker has not started.  With ``pixels=False`` or
     ``svg=False`` that output is not drawn.  The pixels of the plots ``pixels_elsewhere``
     (keys: another process draws them, the second half of the PDF's) are neither read nor
-    drawn unless ``pixels(key)`` asks for them.  With a ``cache``
+    drawn unless ``pixels(key)`` asks for them; the SVGs of ``svg_elsewhere`` (keys: drawn
+    there with the pixels) are taken from what ``svgs(given)`` is given, else read from the
+    cache or drawn here.  With a ``cache``
     (:class:`hilqual.report.plotcache.PlotCache`) a plot drawn before with the same data is
     read from it, and what is drawn is written into it.
     """
 
     def __init__(self, plots: list[Plot], *, pixels: bool = True, svg: bool = True,
-                 parallel: bool = True, cache=None, pixels_elsewhere=()):
+                 parallel: bool = True, cache=None, pixels_elsewhere=(), svg_elsewhere=()):
         self._plots, self._keys, self._cache = list(plots), [p.key for p in plots], cache
         self._pool = None
-        elsewhere = set(pixels_elsewhere)
+        elsewhere, svg_there = set(pixels_elsewhere), set(svg_elsewhere)
         self._later = {i for i, key in enumerate(self._keys) if key in elsewhere} if pixels \
             else set()
+        self._svg_later = {i for i, key in enumerate(self._keys) if key in svg_there} if svg \
+            else set()
         wanted = [pixels and i not in self._later for i in range(len(plots))]
-        self._prints, hit_pixels, hit_svg = _cached(self._plots, cache, wanted, svg)
+        self._prints, hit_pixels, hit_svg = _cached(
+            self._plots, cache, wanted, [svg and i not in self._svg_later
+                                         for i in range(len(plots))])
         self._pixels = [_done(h) if h is not None else None for h in hit_pixels] if pixels else []
         self._svg = [_done(h) if h is not None else None for h in hit_svg] if svg else []
         todo = [i for i in range(len(plots)) if (wanted[i] and self._pixels[i] is None)
-                or (svg and self._svg[i] is None)]
+                or (svg and i not in self._svg_later and self._svg[i] is None)]
         #: how many plots are drawn here or by this worker (not all read from the cache)
         self.to_draw = len(todo)
         forkable = "fork" in multiprocessing.get_all_start_methods()
@@ -221,7 +227,7 @@ class FigureJobs:
             return
         for index in todo:
             self._draw_here(index, pixels=wanted[index] and self._pixels[index] is None,
-                            svg=svg and self._svg[index] is None)
+                            svg=svg and index not in self._svg_later and self._svg[index] is None)
 
     def _start_worker(self) -> None:
         _PLOTS[:], _PRINTS[:], _CACHE[0] = self._plots, self._prints, self._cache
@@ -229,7 +235,8 @@ class FigureJobs:
         self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
         for outputs, task in ((self._pixels, _pixels_task), (self._svg, _svg_task)):
             for index, future in enumerate(outputs):
-                if future is None and not (task is _pixels_task and index in self._later):
+                if future is None and index not in (self._later if task is _pixels_task
+                                                    else self._svg_later):
                     outputs[index] = self._pool.submit(task, index)
 
     def _draw_here(self, index: int, *, pixels: bool, svg: bool) -> None:
@@ -260,12 +267,24 @@ class FigureJobs:
             if self._pixels[index] is not None and self._pixels[index].cancel():
                 self._draw_here(index, pixels=True, svg=False)
 
-    def svgs(self) -> dict[str, bytes]:
-        """Every plot's SVG by key; those the worker has not started are drawn here."""
+    def svgs(self, given: dict[str, bytes] | None = None) -> dict[str, bytes]:
+        """Every plot's SVG by key; those the worker has not started are drawn here, those of
+        ``svg_elsewhere`` taken from ``given`` (by key) or read from the cache or drawn here."""
+        given = given or {}
         for index in reversed(range(len(self._svg))):
-            if self._svg[index].cancel():
+            if self._svg[index] is None:
+                self._svg[index] = self._elsewhere_svg(index, given.get(self._keys[index]))
+            elif self._svg[index].cancel():
                 self._draw_here(index, pixels=False, svg=True)
         return {key: future.result() for key, future in zip(self._keys, self._svg)}
+
+    def _elsewhere_svg(self, index: int, svg: bytes | None) -> Future:
+        if svg is None and self._cache is not None:
+            svg = self._cache.get(self._prints[index], "svg")
+        if svg is None:
+            self._draw_here(index, pixels=False, svg=True)
+            return self._svg[index]
+        return _done(svg)
 
     def close(self) -> None:
         """Stop the worker (pending drawings are cancelled); prune the cache if it grew."""

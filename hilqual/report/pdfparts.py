@@ -115,6 +115,7 @@ class PartLayout:
     bookmarks: list[list] = field(default_factory=list)    # per page: WeasyPrint's tuples
     anchors: list[dict] = field(default_factory=list)      # per page: name -> (x1, y1, x2, y2) px
     placeholders: frozenset = frozenset()
+    svgs: dict = field(default_factory=dict)               # plot key -> SVG drawn there
 
     @property
     def pages(self) -> int:
@@ -262,7 +263,8 @@ def _second_half(weasyprint, html: str | None, base_url: str | None, images: Cal
                  conn) -> None:
     """The forked process: lay the second half out and send it (or why not) back.
 
-    Started with its page (``html``): ``images()`` gives the plots' images.  Started early
+    Started with its page (``html``): ``images()`` gives the plots' images (and, when it has
+    an ``svgs()`` method, the plots' SVGs drawn meanwhile are sent with the half).  Started early
     (``html`` None): ``weasyprint()`` loads WeasyPrint, then the page comes through ``conn``
     as ``(html, base_url, specs)`` and ``images(specs)`` gives the images."""
     try:
@@ -277,7 +279,9 @@ def _second_half(weasyprint, html: str | None, base_url: str | None, images: Cal
             conn.send(("pages", pages))
             return tuple(_receive(conn, None, "pages"))
 
-        conn.send(("done", layout_part(weasyprint, html, base_url, given, exchange)))
+        part = layout_part(weasyprint, html, base_url, given, exchange)
+        part.svgs = images.svgs() if hasattr(images, "svgs") else {}
+        conn.send(("done", part))
     except BaseException as exc:  # noqa: BLE001 - whatever it is, the parent lays out alone
         try:
             conn.send(("failed", f"second half: {type(exc).__name__}: {exc}"))
@@ -336,7 +340,13 @@ class SecondHalf:
 
     def result(self) -> PartLayout:
         """The second half laid out and written (waits for it)."""
-        return _receive(self._conn, self._process, "done")
+        self.part = _receive(self._conn, self._process, "done")
+        return self.part
+
+    def svgs(self) -> dict:
+        """The SVGs the process drew with its plots' pixels (empty before :meth:`result`)."""
+        part = getattr(self, "part", None)
+        return part.svgs if part is not None else {}
 
     def close(self) -> None:
         """Stop the process if it still runs (one waiting for a message is told to stop)."""
