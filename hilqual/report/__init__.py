@@ -103,8 +103,9 @@ def _render(content, page: str, plots, run_dir: Path, html: bool, pdf: bool, par
             finally:  # report.html also when the PDF cannot be made
                 if html:
                     stage(f"writing {run_dir / 'report.html'}")
-                    written.insert(0, _write_html(content, jobs, run_dir / "report.html",
-                                                  halves[2].svgs() if halves else {}))
+                    given = halves[2].svgs() if halves else {}
+                    written.insert(0, _write_html(content, jobs.svgs(given),
+                                                  run_dir / "report.html"))
     finally:
         if halves:
             halves[2].close()
@@ -118,15 +119,17 @@ def _from_cache(content, page: str, plots, run_dir: Path, html: bool, cache: boo
     written, nothing started) when a plot's pixels are not in the cache."""
     from hilqual.fileio import atomic_file
     from hilqual.report import pdfparts
-    from hilqual.report.figures import FigureJobs
+    from hilqual.report.figures import FigureJobs, cached_outputs
     from hilqual.report.pdf import PLOT_SCHEME, render_pdf, weasyprint_module
     from hilqual.report.plotcache import PlotCache
 
     cut = pdfparts.cut_page(page)
-    specs = [_cached_specs([p for p in plots if f'src="{PLOT_SCHEME}{p.key}"' in half], cache)
-             for half in cut or ()]
-    if not specs or any(given is None for given in specs):
+    pixels, svgs = cached_outputs(plots, PlotCache()) if cache and cut else ([None], [])
+    if any(found is None for found in pixels):
         return None
+    given = {p.key: found for p, found in zip(plots, pixels)}
+    specs = [_specs([p for p in plots if f'src="{PLOT_SCHEME}{p.key}"' in half], given)
+             for half in cut]
     path, written = run_dir / "report.pdf", []
     stage(f"{len(plots)} plot{'' if len(plots) == 1 else 's'}: all from the plot cache")
     stage(f"laying out {path} (WeasyPrint, in two halves at once)")
@@ -134,8 +137,12 @@ def _from_cache(content, page: str, plots, run_dir: Path, html: bool, cache: boo
     def meanwhile() -> None:
         if html:
             stage(f"writing {run_dir / 'report.html'}")
-            with FigureJobs(plots, pixels=False, parallel=False, cache=PlotCache()) as jobs:
-                written.append(_write_html(content, jobs, run_dir / "report.html"))
+            found = {p.key: svg for p, svg in zip(plots, svgs) if svg is not None}
+            if len(found) < len(plots):
+                with FigureJobs(plots, pixels=False, parallel=False, cache=PlotCache(),
+                                svg_elsewhere=found) as jobs:
+                    found = jobs.svgs(found)
+            written.append(_write_html(content, found, run_dir / "report.html"))
         weasyprint_module()   # PdfUnavailable after report.html, as in one process
 
     try:
@@ -195,18 +202,13 @@ def _given_images(specs) -> dict:
             for url, (key, width, height, pixels) in specs.items()}
 
 
-def _cached_specs(plots, cache: bool):
-    """The :func:`_given_images` specs of ``plots`` when the plot cache has all their pixels,
-    else None."""
-    from hilqual.report.figures import PLOT_WIDTH_IN, cached_pixels
+def _specs(plots, pixels: dict) -> dict:
+    """The :func:`_given_images` specs of ``plots``, their ``pixels`` by key."""
+    from hilqual.report.figures import PLOT_WIDTH_IN
     from hilqual.report.pdf import PLOT_SCHEME
-    from hilqual.report.plotcache import PlotCache
 
-    found = cached_pixels(plots, PlotCache()) if cache else [None]
-    if any(pixels is None for pixels in found):
-        return None
-    return {f"{PLOT_SCHEME}{p.key}": (p.key, PLOT_WIDTH_IN, p.height_in, tuple(pixels))
-            for p, pixels in zip(plots, found)}
+    return {f"{PLOT_SCHEME}{p.key}": (p.key, PLOT_WIDTH_IN, p.height_in, tuple(pixels[p.key]))
+            for p in plots}
 
 
 def _halves(page: str, plots, cache: bool, run_dir: Path, svg: bool = True):
@@ -271,9 +273,9 @@ def _write_pdf(page: str, plots, jobs, path: Path, stage, halves) -> Path:
     return render_pdf(whole_page(page), path, images, laid_out=laid_out)
 
 
-def _write_html(content, jobs, path: Path, given: dict | None = None) -> Path:
-    """report.html, the SVGs ``given`` (by plot key) taken as they are."""
+def _write_html(content, svgs: dict, path: Path) -> Path:
+    """report.html with the plots' ``svgs`` (by key)."""
     from hilqual.report.html import render_page, write_text
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    return write_text(path, render_page(content, jobs.svgs(given)))
+    return write_text(path, render_page(content, svgs))

@@ -29,7 +29,7 @@ from hilqual.report.pdf import Pixels
 from hilqual.report.plots import RC_PARAMS, Plot
 
 __all__ = ["PLOT_WIDTH_IN", "PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png",
-           "figure_svg", "slim_svg", "FigureJobs", "cached_pixels"]
+           "figure_svg", "slim_svg", "FigureJobs", "cached_outputs"]
 
 #: width of a plot on screen [in] (at 96 px/in about 830 px)
 PLOT_WIDTH_IN = 8.6
@@ -183,9 +183,10 @@ def _cached(plots, cache, pixels: list[bool], svg: list[bool]):
             [cache.get(k, "svg") if want else None for k, want in zip(prints, svg)])
 
 
-def cached_pixels(plots: list[Plot], cache) -> list[Pixels | None]:
-    """The :class:`Pixels` of ``plots`` in the plot ``cache``, None where not there."""
-    return _cached(plots, cache, [True] * len(plots), [False] * len(plots))[1]
+def cached_outputs(plots: list[Plot], cache) -> tuple[list[Pixels | None], list[bytes | None]]:
+    """The :class:`Pixels` and SVGs of ``plots`` in the plot ``cache``, None where not
+    there."""
+    return _cached(plots, cache, [True] * len(plots), [True] * len(plots))[1:]
 
 
 class FigureJobs:
