@@ -111,3 +111,25 @@ def test_a_second_half_that_fails_leaves_the_pdf_to_one_layout(rendered_run, tmp
     build_reports(folder, html=False, stage=said.append)
     assert any("whole: second half: a test broke it" in s for s in said), said
     assert len(PdfReader(folder / "report.pdf").pages) > 3
+
+
+def _svgs(html_path):
+    return re.findall(r'src="(data:image/svg\+xml;base64,[^"]+)"', html_path.read_text())
+
+
+def test_the_halves_processes_give_the_svgs_and_pages_one_process_gives(rendered_run, tmp_path):
+    """Drawn in the second half's process (no cache) or read back by the processes started
+    before the run is read (every plot cached): report.html's plots are those one process
+    draws, and the PDF has the same pages."""
+    folder = tmp_path / "run"
+    shutil.copytree(rendered_run, folder)
+    build_reports(folder, cache=False, parallel=False)
+    alone, pages = _svgs(folder / "report.html"), len(PdfReader(folder / "report.pdf").pages)
+    build_reports(folder, cache=False)
+    assert alone and _svgs(folder / "report.html") == alone
+    build_reports(folder)   # fills the plot cache
+    said = []
+    build_reports(folder, stage=said.append)
+    assert any("all from the plot cache" in s for s in said), said
+    assert _svgs(folder / "report.html") == alone
+    assert len(PdfReader(folder / "report.pdf").pages) == pages
