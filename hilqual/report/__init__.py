@@ -38,7 +38,8 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     parallel : bool, default True
         Draw the plots in a forked process while the PDF is laid out, and lay the PDF out in
         two halves at once (:mod:`hilqual.report.pdfparts`), where ``fork`` exists and there
-        is more than one core.
+        is more than one core: when every plot is in the plot cache, by two processes started
+        before the run is read (report.html is written here meanwhile).
     cache : bool, default True
         Read the plots drawn before with the same data from the plot cache
         (:mod:`hilqual.report.plotcache`) and keep those drawn now in it.

@@ -6,7 +6,9 @@ pages: about four fifths of ``hilqual report``'s time once its plots are cached)
 halves of the page are two documents, laid out side by side on two cores: the page is cut
 before the experiment section or heading that splits its elements most evenly
 (:func:`cut_page`), the second half is laid out by a forked process while this one lays out
-the first, and :func:`join_parts` makes one PDF of the two (pypdf).  What a single layout
+the first (or, every plot cached, both halves by two processes forked before the run was read,
+which import WeasyPrint meanwhile: :func:`render_in_children`), and :func:`join_parts` makes
+one PDF of the two (pypdf).  What a single layout
 gives that two would not is made whole:
 
 - page numbers: each half, when its pages are made and before their footers are, sends its
