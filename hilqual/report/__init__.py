@@ -93,7 +93,7 @@ def _render(content, page: str, plots, run_dir: Path, html: bool, pdf: bool, par
         with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel,
                         cache=PlotCache() if cache else None,
                         pixels_elsewhere=halves[1] if halves else (),
-                        svg_elsewhere=halves[1] if halves and html else ()) as jobs:
+                        svg_elsewhere=halves[3] if halves else ()) as jobs:
             stage(f"{len(plots)} plot{'' if len(plots) == 1 else 's'}: "
                   f"{jobs.to_draw} to draw here, the rest from the plot cache"
                   + (" or drawn with the PDF's second half" if halves else ""))
@@ -213,9 +213,10 @@ def _specs(plots, pixels: dict) -> dict:
 
 
 def _halves(page: str, plots, cache: bool, run_dir: Path, svg: bool = True):
-    """(first half's page, the second half's plot keys, its SecondHalf process) of the page
-    cut in two, or None where it is laid out whole (one core, no fork, nowhere to cut).  The
-    second half's process draws its plots' SVGs too when ``svg``."""
+    """(first half's page, the second half's plot keys, its SecondHalf process, the keys of
+    the SVGs it draws) of the page cut in two, or None where it is laid out whole (one core,
+    no fork, nowhere to cut).  With ``svg`` the second half's process draws some of its
+    plots' SVGs too, each from the figure of its pixels."""
     from hilqual.report import pdfparts
     from hilqual.report.pdf import PLOT_SCHEME, PdfUnavailable, weasyprint_module
 
@@ -228,29 +229,33 @@ def _halves(page: str, plots, cache: bool, run_dir: Path, svg: bool = True):
         return None
     keys = {p.key for p in plots if f'src="{PLOT_SCHEME}{p.key}"' in cut[1]}
     mine = [p for p in plots if p.key in keys]
-
+    # the SVGs drawn there: as many as the first half has plots (the figure worker here
+    # draws the first half's plots, then the second half's other SVGs, each from a figure
+    # built again: the two sides' drawing about even)
+    there = {p.key for p in mine[:len(plots) - len(mine)]} if svg else set()
     second = pdfparts.SecondHalf(weasyprint, cut[1], str(run_dir),
-                                 _DrawnThere(mine, cache, svg))
-    return cut[0], keys, second
+                                 _DrawnThere(mine, cache, there))
+    return cut[0], keys, second, there
 
 
 class _DrawnThere:
-    """In the second half's process: its plots' pixels (and SVGs, with ``svg``) drawn or read
-    back from the plot cache, each figure built once for both."""
+    """In the second half's process: its plots' pixels drawn or read back from the plot
+    cache, and the SVGs of the plots ``svg`` (keys), each from the figure of its pixels."""
 
-    def __init__(self, plots, cache: bool, svg: bool):
+    def __init__(self, plots, cache: bool, svg: set):
         self._plots, self._cache, self._svg, self._jobs = plots, cache, svg, None
 
     def __call__(self) -> dict:
         from hilqual.report.figures import FigureJobs
         from hilqual.report.plotcache import PlotCache
 
-        self._jobs = FigureJobs(self._plots, svg=self._svg, parallel=False,
-                                cache=PlotCache() if self._cache else None)
+        self._jobs = FigureJobs(self._plots, parallel=False,
+                                cache=PlotCache() if self._cache else None,
+                                svg_elsewhere={p.key for p in self._plots} - self._svg)
         return _images(self._plots, self._jobs.pixels)
 
     def svgs(self) -> dict:
-        return self._jobs.svgs() if self._svg and self._jobs is not None else {}
+        return self._jobs.drawn_svgs() if self._jobs is not None else {}
 
 
 def _write_pdf(page: str, plots, jobs, path: Path, stage, halves) -> Path:

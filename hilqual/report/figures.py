@@ -279,6 +279,11 @@ class FigureJobs:
                 self._draw_here(index, pixels=False, svg=True)
         return {key: future.result() for key, future in zip(self._keys, self._svg)}
 
+    def drawn_svgs(self) -> dict[str, bytes]:
+        """The SVGs drawn here or read from the cache so far (none of ``svg_elsewhere``)."""
+        return {key: future.result() for key, future in zip(self._keys, self._svg)
+                if future is not None and future.done() and not future.cancelled()}
+
     def _elsewhere_svg(self, index: int, svg: bytes | None) -> Future:
         if svg is None and self._cache is not None:
             svg = self._cache.get(self._prints[index], "svg")
