@@ -175,7 +175,8 @@ def test_frequency_and_decay_time_of_one_signal_share_one_fit(context):
     shared = {name: measure_one(MetricSpec(**spec), experiment, trace, twin_view(rig), done, memo)
               for name, spec in specs.items()}
     alone = {name: _measure(context, trace, **spec) for name, spec in specs.items()}
-    assert len(memo) == 1
+    fits = [key for key in memo if key != "arrays"]  # beside the trace columns read once
+    assert len(fits) == 1
     assert shared == alone
     np.testing.assert_allclose(shared["frequency_hz"].value, f, rtol=0.01)
     np.testing.assert_allclose(shared["decay_time_s"].value, 1 / (zeta * wn), rtol=0.05)
