@@ -160,6 +160,12 @@ class LocalPoolExecutor:
             process.terminate()
         for process in processes:  # ended before the caller cleans up what they were writing
             process.join(timeout=5.0)
+        # A worker ended while it sent a result leaves part of a message in the results pipe,
+        # which the pool's manager thread would wait on for ever (and the interpreter's exit
+        # on that thread): with no writer left, it reads the end of the pipe instead.
+        queue = getattr(self.pool, "_result_queue", None)
+        if queue is not None and not any(p.is_alive() for p in processes):
+            queue._writer.close()
 
 
 def _probe(address: str, timeout_s: float = 3.0) -> None:

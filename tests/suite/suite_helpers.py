@@ -8,6 +8,7 @@ import sys
 import tempfile
 import time
 import traceback
+import weakref
 from pathlib import Path
 
 #: the small test catalogues and figure files of the suite tests
@@ -36,6 +37,10 @@ def hilqual(*args, cwd, timeout=300, env=None):
 
 def _child(argv, cwd, env, out, err) -> int:
     """In the forked child: the command line's exit code, run as a fresh process runs it."""
+    # What the test process made is its own: a finalizer of an object inherited from it (an
+    # unzipped FMU's folder, a temporary folder) must not run here when the object is dropped
+    for finalizer in list(weakref.finalize._registry):  # noqa: SLF001 - no public listing
+        finalizer.detach()
     os.chdir(cwd)
     os.environ.clear()
     os.environ.update(env)
