@@ -11,10 +11,10 @@ problem into a :class:`~hilqual.errors.CatalogueError` naming its dotted key.
 
 from __future__ import annotations
 
-import difflib
 from typing import Iterator
 
 from hilqual.catalogue.experiment import Experiment
+from hilqual.errors import did_you_mean
 from hilqual.catalogue.metric_specs import MetricSpec
 
 __all__ = ["consistency_problems", "trace_columns"]
@@ -84,8 +84,8 @@ def trace_columns(experiment: Experiment) -> tuple[str, ...]:
 
 
 def _column_problem(column: str, known: tuple[str, ...]) -> str:
-    guess = difflib.get_close_matches(column, known, n=1)
-    hint = f"did you mean {guess[0]!r}? " if guess else ""
+    hint = did_you_mean(column, known)
+    hint += " " if hint else ""
     return f"no trace column {column!r}; {hint}columns: docs/CONTRACTS.md"
 
 
@@ -96,8 +96,8 @@ def _reference_problems(n: int, spec: MetricSpec, earlier: list[str]) -> Iterato
     named += [("of", name) for name in (opts.of or ())]
     for key, name in named:
         if name is not None and name not in earlier:
-            guess = difflib.get_close_matches(name, earlier, n=1)
-            hint = f"; did you mean {guess[0]!r}?" if guess else ""
+            hint = did_you_mean(name, earlier)
+            hint = f"; {hint}" if hint else ""
             yield (f"metrics[{n}].options.{key}",
                    f"{name!r} is not a metric defined before {spec.name!r}{hint}")
 
@@ -123,8 +123,8 @@ def _metric_problems(experiment: Experiment) -> Iterator[tuple[str, str]]:
             opts = spec.typed_options
             for key in (*opts.keys, opts.minus_parameter):
                 if key is not None and key not in rig_keys:
-                    guess = difflib.get_close_matches(key, rig_keys, n=1)
-                    hint = f"; did you mean {guess[0]!r}?" if guess else ""
+                    hint = did_you_mean(key, rig_keys)
+                    hint = f"; {hint}" if hint else ""
                     yield f"metrics[{n}].options", f"no rig parameter {key!r}{hint}"
     own = [c.name for c in experiment.criteria if c.is_user]
     for n, criterion in enumerate(experiment.criteria):

@@ -49,7 +49,7 @@ from hilqual.catalogue.signal_base import (
     render_inline_table,
 )
 from hilqual.catalogue.signal_kinds import KINDS, Chirp, Hold, Ramp, Sequence, Sine, Staircase, Step
-from hilqual.errors import CatalogueError
+from hilqual.errors import CatalogueError, did_you_mean
 
 __all__ = [
     "CONTROLLER_RATE_HZ",
@@ -163,10 +163,8 @@ def catalogue_error_from_validation(exc: ValidationError, *, file, experiment: s
         message = f"unknown key {last!r}"
         known = list(known_keys(error["loc"][:-1])) if known_keys else []
         if known:
-            import difflib
-
-            near = difflib.get_close_matches(last, known, n=1)
-            message += (f" (did you mean {near[0]!r}?)" if near else "") + \
+            hint = did_you_mean(last, known)
+            message += (f" ({hint})" if hint else "") + \
                 f"; the keys here are {', '.join(known)}"
     elif error["type"] == "missing":
         message = f"missing required key {last!r}"

@@ -10,7 +10,6 @@ which file and why), 2 usage or input error, 130 interrupted.
 from __future__ import annotations
 
 import argparse
-import difflib
 import importlib
 import sys
 
@@ -72,8 +71,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def _unknown_command(word: str) -> int:
-    guess = difflib.get_close_matches(word, COMMANDS, n=1)
-    hint = f" (did you mean {guess[0]!r}?)" if guess else ""
+    from hilqual.errors import did_you_mean
+
+    hint = did_you_mean(word, COMMANDS)
+    hint = f" ({hint})" if hint else ""
     print(f"hilqual: error: unknown command {word!r}{hint}; commands: {', '.join(COMMANDS)}",
           file=sys.stderr)
     return EXIT_USAGE

@@ -44,7 +44,7 @@ from typing import Any, Callable, Sequence
 
 from hilqual import __version__
 from hilqual.catalogue.loader import load_catalogue
-from hilqual.errors import HilqualError, InputError
+from hilqual.errors import HilqualError, InputError, did_you_mean
 from hilqual.interrupts import deferred_signals, terminate_as_interrupt
 from hilqual.qualify.figures import FIGURES_FILE, load_figures
 from hilqual.results import History, Results, schema2, write_junit, write_results
@@ -152,20 +152,16 @@ def _select(catalogue, options: SessionOptions):
     if options.ids:
         missing = [i for i in options.ids if i not in catalogue.ids()]
         if missing:
-            import difflib
-
-            hints = [f"{m!r} (did you mean {g[0]!r}?)" if (g := difflib.get_close_matches(
-                m, catalogue.ids(), n=1)) else repr(m) for m in missing]
+            hints = [f"{m!r} ({h})" if (h := did_you_mean(m, catalogue.ids())) else repr(m)
+                     for m in missing]
             raise InputError(f"unknown experiment id(s) {', '.join(hints)}; known: "
                              f"{', '.join(catalogue.ids())}", file=str(catalogue.directory),
                              key="ID")
         return tuple(catalogue.get(i) for i in options.ids)
     chosen = catalogue.select(options.pattern)
     if not chosen:
-        import difflib
-
-        near = difflib.get_close_matches(options.pattern, catalogue.ids(), n=3, cutoff=0.4)
-        hint = f" (did you mean {' or '.join(map(repr, near))}?)" if near else ""
+        hint = did_you_mean(options.pattern, catalogue.ids(), n=3, cutoff=0.4)
+        hint = f" ({hint})" if hint else ""
         raise InputError(f"-k {options.pattern!r} selects no experiment{hint}; ids: "
                          f"{', '.join(catalogue.ids())}", file=str(catalogue.directory),
                          key="-k")

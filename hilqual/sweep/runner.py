@@ -11,7 +11,6 @@ study path (:func:`hilqual.suite.study.run_study`).
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import time
@@ -20,7 +19,7 @@ from pathlib import Path
 from typing import Callable
 
 from hilqual import __version__
-from hilqual.errors import InputError, SimulationError
+from hilqual.errors import InputError, SimulationError, did_you_mean
 from hilqual import store, timings
 from hilqual.sweep.sampling import draw_sample
 from hilqual.sweep.spec import Grid, SweepSpec
@@ -81,8 +80,8 @@ def _check_keys(spec: SweepSpec, raw_experiment: dict) -> None:
             section, _, name = key[4:].partition(".")
             if section not in RIG_SCHEMA or name not in RIG_SCHEMA[section]:
                 keys = [f"rig.{s}.{k}" for s, names in RIG_SCHEMA.items() for k in names]
-                near = difflib.get_close_matches(key, keys, n=1, cutoff=0.5)
-                hint = f"did you mean {near[0]!r}? " if near else ""
+                hint = did_you_mean(key, keys, cutoff=0.5)
+                hint += " " if hint else ""
                 listed = (f"the keys of [{section}]: {', '.join(RIG_SCHEMA[section])}"
                           if section in RIG_SCHEMA else f"sections: {', '.join(RIG_SCHEMA)}")
                 raise InputError(f"unknown parameter: not a rig value; {hint}{listed} "
@@ -94,9 +93,8 @@ def _check_keys(spec: SweepSpec, raw_experiment: dict) -> None:
         value = raw_experiment
         for part in key.split("."):
             if not isinstance(value, dict) or part not in value:
-                near = difflib.get_close_matches(part, list(value) if isinstance(value, dict)
-                                                 else [], n=1)
-                hint = f" (did you mean {near[0]!r}?)" if near else ""
+                hint = did_you_mean(part, value if isinstance(value, dict) else [])
+                hint = f" ({hint})" if hint else ""
                 raise InputError(f"unknown parameter: names no value of the experiment file"
                                  f"{hint} (rig values start with 'rig.')", file=spec.source,
                                  key=where)

@@ -19,12 +19,12 @@ measured raises :class:`~.context.Missing` with the reason (its criterion become
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 from pydantic import ValidationError
 
+from hilqual.errors import did_you_mean
 from hilqual.qualify import options as o
 from hilqual.qualify.kinds import levels, rig, signals
 from hilqual.qualify.kinds.context import (Context, Missing, Spec, Value, peak_reads,
@@ -83,8 +83,8 @@ def option_problem(kind: str, error: dict) -> tuple[str, str]:
     message = error["msg"].removeprefix("Value error, ")
     if error["type"] == "extra_forbidden":
         known = sorted(METRIC_KINDS[kind].options.model_fields)
-        guess = difflib.get_close_matches(key, known, n=1)
-        hint = f"did you mean {guess[0]!r}? " if guess else ""
+        hint = did_you_mean(key, known)
+        hint += " " if hint else ""
         message = f"unknown option {key!r} of a {kind} metric; {hint}options: {', '.join(known)}"
     elif not key:
         message = f"metric kind {kind!r} {message}"
@@ -101,8 +101,8 @@ def parse_options(kind: str, options: Mapping[str, Any]):
         first bad option (an unknown key with a "did you mean").
     """
     if kind not in METRIC_KINDS:
-        guess = difflib.get_close_matches(str(kind), METRIC_KINDS, n=1)
-        hint = f"did you mean {guess[0]!r}? " if guess else ""
+        hint = did_you_mean(kind, METRIC_KINDS)
+        hint += " " if hint else ""
         raise ValueError(f"unknown metric kind {kind!r}; {hint}kinds: {', '.join(METRIC_KINDS)}")
     try:
         return METRIC_KINDS[kind].options.model_validate(dict(options))
