@@ -155,6 +155,7 @@ class LocalPoolExecutor:
     def abort(self) -> None:
         """Stop now (interrupt): cancel queued work and end the workers."""
         processes = list((getattr(self.pool, "_processes", None) or {}).values())
+        queue = getattr(self.pool, "_result_queue", None)  # the shutdown lets go of it
         self.pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
@@ -163,7 +164,6 @@ class LocalPoolExecutor:
         # A worker ended while it sent a result leaves part of a message in the results pipe,
         # which the pool's manager thread would wait on for ever (and the interpreter's exit
         # on that thread): with no writer left, it reads the end of the pipe instead.
-        queue = getattr(self.pool, "_result_queue", None)
         if queue is not None and not any(p.is_alive() for p in processes):
             queue._writer.close()
 
