@@ -28,7 +28,13 @@ def _half_a_result(_context, _item):
 def test_abort_ends_the_manager_thread_reading_a_partial_result():
     executor = LocalPoolExecutor(1)
     results = executor.imap_unordered(_half_a_result, None, [0])
-    threading.Thread(target=lambda: next(results, None), daemon=True).start()
+    def wait_for_it():
+        try:
+            next(results, None)
+        except BaseException:  # noqa: BLE001 - the aborted pool's answer: not this test's
+            pass
+
+    threading.Thread(target=wait_for_it, daemon=True).start()
     time.sleep(1.0)  # the worker has written its half message
     manager = executor.pool._executor_manager_thread
     assert manager is not None and manager.is_alive()
