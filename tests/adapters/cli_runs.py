@@ -1,5 +1,5 @@
-"""The end-to-end tests' helpers: the ``hilqual`` command line and pytest in a fresh
-process (as a user runs them), and small catalogues copied from the bundled one."""
+"""The end-to-end tests' helpers: the ``hilqual`` command line and pytest each in a process
+of its own (as a user runs them), and small catalogues copied from the bundled one."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+
+from cliserver import hilqual
 
 __all__ = ["hilqual_cli", "pytest_cli", "copy_catalogue", "sha256", "listing", "save_recording"]
 
@@ -22,8 +24,8 @@ def _run(argv, cwd, env=None) -> subprocess.CompletedProcess:
 
 
 def hilqual_cli(*args, cwd) -> subprocess.CompletedProcess:
-    """``hilqual ARGS`` (``python -m hilqual.cli``) in ``cwd``."""
-    return _run(["-m", "hilqual.cli", *args], cwd)
+    """``hilqual ARGS`` in ``cwd``, in a process of its own (:mod:`cliserver`)."""
+    return hilqual(*args, cwd=cwd, timeout=TIMEOUT_S)
 
 
 def pytest_cli(*args, cwd) -> subprocess.CompletedProcess:
