@@ -1,4 +1,5 @@
-"""The ``hilqual`` command line for the end-to-end tests, each call in a process of its own.
+"""The ``hilqual`` command line (and pytest) for the end-to-end tests, each call in a process
+of its own.
 
 A fresh interpreter per call (``python -m hilqual.cli``) spends most of a short command's
 time importing numpy, scipy, pandas, pint, numba, matplotlib and WeasyPrint and loading the
@@ -30,13 +31,13 @@ import tempfile
 import threading
 import time
 
-__all__ = ["hilqual", "FRESH"]
+__all__ = ["hilqual", "pytest", "FRESH"]
 
 #: set to run every command line in a fresh interpreter
 FRESH = "HILQUAL_TESTS_FRESH_INTERPRETER"
 
 #: what the server imports before its first fork (what most commands import when they run)
-PRELOAD = ("hilqual.cli", "hilqual.cli.run_suite", "hilqual.suite.session", "hilqual.report",
+PRELOAD = ("pytest", "hilqual.cli", "hilqual.cli.run_suite", "hilqual.suite.session", "hilqual.report",
            "hilqual.report.content", "hilqual.report.html", "hilqual.adapters",
            "hilqual.sweep", "scipy.signal", "matplotlib.figure", "matplotlib.backends.backend_agg")
 #: the engines the server loads (compiled already: tests/conftest.py warms them)
@@ -48,13 +49,22 @@ _IMPORT_TIME = ("HILQUAL_CACHE_DIR", "NUMBA_", "PYTHON", "MPL", "OMP_", "HOME")
 
 def hilqual(*args, cwd, timeout=300, env=None) -> subprocess.CompletedProcess:
     """``hilqual ARGS`` in ``cwd`` with ``CI=1`` and ``env`` added; its exit code and text."""
+    return _call("hilqual.cli", args, cwd, timeout, env)
+
+
+def pytest(*args, cwd, timeout=300, env=None) -> subprocess.CompletedProcess:
+    """``python -m pytest ARGS`` in ``cwd`` with ``CI=1`` and ``env`` added."""
+    return _call("pytest", args, cwd, timeout, env)
+
+
+def _call(module, args, cwd, timeout, env) -> subprocess.CompletedProcess:
     argv = [str(a) for a in args]
     full_env = {**os.environ, "CI": "1", **(env or {})}
     if os.environ.get(FRESH) or _changes_import_time(full_env):
-        return subprocess.run([sys.executable, "-m", "hilqual.cli", *argv], cwd=cwd,
+        return subprocess.run([sys.executable, "-m", module, *argv], cwd=cwd,
                               capture_output=True, text=True, timeout=timeout, env=full_env)
     with _lock:
-        return _Server.get().call(argv, str(cwd), full_env, timeout)
+        return _Server.get().call(module, argv, str(cwd), full_env, timeout)
 
 
 _lock = threading.Lock()
@@ -85,10 +95,11 @@ class _Server:
             stderr=self.errors, bufsize=0, env={**os.environ, "CI": "1"})
         self.received = b""   # what the server answered and is not read yet
 
-    def call(self, argv, cwd, env, timeout) -> subprocess.CompletedProcess:
+    def call(self, module, argv, cwd, env, timeout) -> subprocess.CompletedProcess:
         with (tempfile.NamedTemporaryFile(prefix="hilqual-out-") as out,
               tempfile.NamedTemporaryFile(prefix="hilqual-err-") as err):
-            request = {"argv": argv, "cwd": cwd, "env": env, "out": out.name, "err": err.name}
+            request = {"module": module, "argv": argv, "cwd": cwd, "env": env,
+                       "out": out.name, "err": err.name}
             self.process.stdin.write(json.dumps(request).encode() + b"\n")
             pid = self._answer(None)["pid"]
             try:
@@ -96,11 +107,11 @@ class _Server:
             except subprocess.TimeoutExpired:
                 os.kill(pid, signal.SIGKILL)
                 self._answer(None)
-                raise subprocess.TimeoutExpired(["hilqual", *argv], timeout) from None
+                raise subprocess.TimeoutExpired([module, *argv], timeout) from None
             out.seek(0)
             err.seek(0)
             return subprocess.CompletedProcess(
-                ["hilqual", *argv], code, out.read().decode("utf-8", "replace"),
+                [sys.executable, "-m", module, *argv], code, out.read().decode("utf-8", "replace"),
                 err.read().decode("utf-8", "replace"))
 
     def _answer(self, deadline):
@@ -155,7 +166,7 @@ def _serve():
 
 
 def _child(request) -> int:
-    """In the forked child: the command's exit code, run as ``python -m hilqual.cli`` runs it."""
+    """In the forked child: the command's exit code, run as ``python -m MODULE`` runs it."""
     import atexit as exits
     import io
     import traceback
@@ -184,13 +195,18 @@ def _child(request) -> int:
                                       line_buffering=True)
         sys.stderr = io.TextIOWrapper(os.fdopen(2, "wb", closefd=False), encoding="utf-8",
                                       errors="backslashreplace", line_buffering=True)
-        sys.argv = ["hilqual", *request["argv"]]
+        sys.argv = [request["module"], *request["argv"]]
         signal.signal(signal.SIGINT, signal.default_int_handler)
         for number in (signal.SIGTERM, signal.SIGHUP, signal.SIGPIPE):
             signal.signal(number, signal.SIG_DFL)
-        from hilqual.cli import main
+        if request["module"] == "pytest":
+            import pytest as module
 
-        code = main(request["argv"])
+            code = int(module.main(request["argv"]))
+        else:
+            from hilqual.cli import main
+
+            code = main(request["argv"])
     except SystemExit as exc:  # argparse's usage errors and --help
         if exc.code is None or isinstance(exc.code, int):
             code = exc.code or 0

@@ -4,23 +4,15 @@ of its own (as a user runs them), and small catalogues copied from the bundled o
 from __future__ import annotations
 
 import hashlib
-import os
 import subprocess
-import sys
 from pathlib import Path
 
-from cliserver import hilqual
+from cliserver import hilqual, pytest
 
 __all__ = ["hilqual_cli", "pytest_cli", "copy_catalogue", "sha256", "listing", "save_recording"]
 
 #: one run of a small catalogue takes seconds; this only stops a hung process
 TIMEOUT_S = 600
-
-
-def _run(argv, cwd, env=None) -> subprocess.CompletedProcess:
-    full_env = {**os.environ, "CI": "1", **(env or {})}
-    return subprocess.run([sys.executable, *map(str, argv)], cwd=cwd, capture_output=True,
-                          text=True, timeout=TIMEOUT_S, env=full_env)
 
 
 def hilqual_cli(*args, cwd) -> subprocess.CompletedProcess:
@@ -29,8 +21,9 @@ def hilqual_cli(*args, cwd) -> subprocess.CompletedProcess:
 
 
 def pytest_cli(*args, cwd) -> subprocess.CompletedProcess:
-    """``pytest ARGS`` in ``cwd`` (no cache folder written; the plugin by its entry point)."""
-    return _run(["-m", "pytest", "-p", "no:cacheprovider", *args], cwd)
+    """``pytest ARGS`` in ``cwd`` (no cache folder written; the plugin by its entry point), in a
+    process of its own (:mod:`cliserver`)."""
+    return pytest("-p", "no:cacheprovider", *args, cwd=cwd, timeout=TIMEOUT_S)
 
 
 def copy_catalogue(source: Path, folder: Path, ids, edits: dict | None = None) -> Path:
