@@ -10,7 +10,8 @@ Prints ``name: value`` lines:
   same cores: 1000 x the wall time of one sample's two C3 runs through the twin's
   ``simulate`` -- the record and H1's quiet re-run (:func:`hilqual.rig.twin.quiet_rig`, the
   nominal tables), each with the scenario made ready, the sensor noise, the compiled steps
-  and the trace; median of 5 after a warm-up, in this process -- / 2 workers.
+  and the trace; median of 5 after a warm-up, in this process, its malloc set as the sweep
+  sets its workers' (:func:`hilqual.sweep.memory.keep_freed_memory`) -- / 2 workers.
   ``monte_carlo_1000_vs_engine_ratio`` is the sweep's wall time over it (goal: <= 1.5): what a
   sweep adds -- start-up, the metrics and health of every sample, SQLite, summary, plots.
   ``monte_carlo_1000_cpu_s`` is the CPU time of the sweep process and its workers and
@@ -101,8 +102,10 @@ def _engine_sample_s() -> tuple[float, float]:
     from hilqual.catalogue.scenario import build_scenario
     from hilqual.rig import calibrated_tables, load_rig, simulate
     from hilqual.rig.twin import quiet_rig
+    from hilqual.sweep.memory import keep_freed_memory
     from hilqual.sweep.runner import resolve_experiment
 
+    keep_freed_memory()  # as in the sweep's workers: the engine's time under the same malloc
     experiment = load_experiment(resolve_experiment("C3-pressure-to-flow-30000lb", None))
     rig = load_rig(experiment.rig_path)
     quiet = quiet_rig(rig)
