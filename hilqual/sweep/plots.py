@@ -23,7 +23,7 @@ from hilqual import store
 from hilqual.fileio import atomic_file
 from hilqual.sweep.analysis import columns
 
-__all__ = ["plot_summary", "PLOT_NAMES"]
+__all__ = ["plot_summary", "import_matplotlib", "PLOT_NAMES"]
 
 PLOT_NAMES = ("metrics", "pass_probability", "sensitivity")
 
@@ -52,6 +52,11 @@ def _pyplot():
     import matplotlib.figure  # noqa: F401
 
     return _Figures
+
+
+def import_matplotlib() -> None:
+    """Import the parts of matplotlib the plots use (ahead of :func:`plot_summary`)."""
+    _pyplot()
 
 
 def _save(fig, folder: Path, name: str) -> list[Path]:

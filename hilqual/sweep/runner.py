@@ -219,10 +219,12 @@ class SweepStudy(Study):
     interruption the rows received are committed before it propagates).  Every sample runs
     on the nominal rig, prepared once; :meth:`evaluate` gives (computed, errors)."""
 
-    def __init__(self, prepared: PreparedSweep, connection, done: set[int], progress):
+    def __init__(self, prepared: PreparedSweep, connection, done: set[int], progress,
+                 on_first: Callable[[], None] | None = None):
         self.prepared, self.done, self.progress = prepared, done, progress
         self.writer = store.SampleWriter(connection)
         self.computed = self.errors = 0
+        self.on_first = on_first
 
     def plan(self) -> list:
         spec = self.prepared.spec
@@ -245,6 +247,9 @@ class SweepStudy(Study):
         raise SimulationError(f"sample {sample.index} of the sweep: {why}")
 
     def record(self, index: int, sample, result: SampleResult) -> None:
+        if self.on_first is not None:  # the first result: every pool worker is running
+            self.on_first, on_first = None, self.on_first
+            on_first()
         self.writer.add(result)
         self.computed += 1
         self.errors += result.error is not None
@@ -256,6 +261,41 @@ class SweepStudy(Study):
 
     def evaluate(self) -> tuple[int, int]:
         return self.computed, self.errors
+
+
+class _ImportAhead:
+    """Import what the sweep needs after its samples (the summary's scipy.stats, matplotlib for
+    the plots, the page) on a thread of this process while the pool's workers compute: the
+    import then shares the cores with them instead of running alone after the samples.
+
+    Started on the first result (:meth:`SweepStudy.record`: every worker of the pool has been
+    forked by then, so no fork happens during an import) and joined before anything forks
+    again; an import that fails here fails again, with its error, where it is used."""
+
+    def __init__(self, plots: bool):
+        self.plots, self.thread = plots, None
+
+    def _run(self) -> None:
+        try:
+            import hilqual.report.sweep  # noqa: F401
+            import hilqual.sweep.analysis  # noqa: F401
+            if self.plots:
+                from hilqual.sweep.plots import import_matplotlib
+
+                import_matplotlib()
+        except Exception:  # noqa: BLE001 - raised again where the module is used
+            pass
+
+    def start(self) -> None:
+        import threading
+
+        self.thread = threading.Thread(target=self._run, name="hilqual-sweep-imports",
+                                       daemon=True)
+        self.thread.start()
+
+    def join(self) -> None:
+        if self.thread is not None:
+            self.thread.join()
 
 
 def _check_out(out: Path) -> None:
@@ -282,7 +322,6 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     ``progress(done, total)`` is called after each finished sample; ``progress.stage(text)``,
     when it has one, before the steps between (calibration, plots).
     """
-    from hilqual.sweep.analysis import summarise, write_summary
     from hilqual.executors import make_executor
 
     start = time.perf_counter()
@@ -307,8 +346,14 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
             "criteria": json.dumps([c.__dict__ | {"band": c.band.expected()}
                                     for c in prepared.context.criteria])})
         done = store.done_indices(connection)
-        computed, errors = run_study(SweepStudy(prepared, connection, done, progress),
-                                     executor=executor, stage=stage)
+        ahead = _ImportAhead(plots) if executor.name == "local" else None
+        computed, errors = run_study(
+            SweepStudy(prepared, connection, done, progress, ahead and ahead.start),
+            executor=executor, stage=stage)
+        if ahead is not None:
+            ahead.join()
+        from hilqual.sweep.analysis import summarise, write_summary
+
         summary = summarise(connection, spec, prepared)
         connection.close()
     finally:
