@@ -14,6 +14,10 @@ Prints ``name: value`` lines:
   sets its workers' (:func:`hilqual.sweep.memory.keep_freed_memory`) -- / 2 workers.
   ``monte_carlo_1000_vs_engine_ratio`` is the sweep's wall time over it (goal: <= 1.5): what a
   sweep adds -- start-up, the metrics and health of every sample, SQLite, summary, plots.
+  ``engine_only_1000_2_processes_s`` is the same engine work timed on both cores at once (two
+  forked processes of 40 samples each, first start to last end, scaled to 1000 samples): the
+  one-process figure halved assumes the two cores run the engine each as fast as one alone
+  does; ``monte_carlo_1000_vs_engine_2_processes_ratio`` is the sweep's wall time over it.
   ``monte_carlo_1000_cpu_s`` is the CPU time of the sweep process and its workers and
   ``engine_only_1000_cpu_s`` 1000 x the CPU time of one sample's two runs; their ratio
   (``monte_carlo_1000_vs_engine_cpu_ratio``) moves less with the other work of a shared
@@ -44,6 +48,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "experiments" / "sweeps" / "mc-c3-rig-uncertainty.toml"
+#: samples each of the two engine-only processes runs at once
+ENGINE_PER_PROCESS = 40
 
 #: runs one sweep through the command line and prints its peak RSS [kB] as JSON
 _CHILD = """
@@ -93,11 +99,9 @@ def _dask_throughput(workers: int, samples: int, tmp: Path) -> float:
     return samples / wall
 
 
-def _engine_sample_s() -> tuple[float, float]:
-    """(wall, CPU) [s] of one sample's two C3 runs through the twin's simulate -- the record
-    and its quiet re-run -- (medians of 5, after a warm-up)."""
-    import statistics
-
+def _engine_pair():
+    """A function running one sample's two C3 runs through the twin's simulate -- the record
+    and its quiet re-run -- at a noise seed (everything else made ready here)."""
     from hilqual.catalogue.loader import load_experiment
     from hilqual.catalogue.scenario import build_scenario
     from hilqual.rig import calibrated_tables, load_rig, simulate
@@ -116,6 +120,13 @@ def _engine_sample_s() -> tuple[float, float]:
         simulate(rig, scenario, seed=seed, tables=tables)
         simulate(quiet, quiet_scenario, seed=seed, tables=tables)
 
+    return sample
+
+
+def _engine_sample_s(sample) -> tuple[float, float]:
+    """(wall, CPU) [s] of one ``sample`` (medians of 5, after a warm-up)."""
+    import statistics
+
     sample(0)
     walls, cpus = [], []
     for seed in range(1, 6):
@@ -124,6 +135,32 @@ def _engine_sample_s() -> tuple[float, float]:
         walls.append(time.perf_counter() - start)
         cpus.append(time.process_time() - cpu)
     return statistics.median(walls), statistics.median(cpus)
+
+
+def _engine_concurrent_s(sample, per_process: int, processes: int = 2) -> float:
+    """Wall time [s] of ``processes`` forked processes running ``per_process`` samples each
+    at once (after a warm-up sample each): from the first one's start to the last one's end."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("fork")
+    barrier, queue = context.Barrier(processes), context.Queue()
+
+    def run(offset: int) -> None:
+        sample(offset)
+        barrier.wait()
+        start = time.perf_counter()  # CLOCK_MONOTONIC: comparable between processes
+        for seed in range(offset + 1, offset + 1 + per_process):
+            sample(seed)
+        queue.put((start, time.perf_counter()))
+
+    children = [context.Process(target=run, args=(k * (per_process + 1),))
+                for k in range(processes)]
+    for child in children:
+        child.start()
+    spans = [queue.get() for _ in children]
+    for child in children:
+        child.join()
+    return max(end for _, end in spans) - min(start for start, _ in spans)
 
 
 def main() -> None:
@@ -144,10 +181,14 @@ def main() -> None:
         _, rss_small = _sweep(tmp / "small", small)
         wall, rss_large = _sweep(tmp / "large", large)
         print(f"monte_carlo_{large}_wall_s: {wall:.2f}")
-        sample_wall, sample_cpu = _engine_sample_s()
+        pair = _engine_pair()
+        sample_wall, sample_cpu = _engine_sample_s(pair)
         engine = large * sample_wall / 2
         print(f"engine_only_{large}_s: {engine:.2f}")
         print(f"monte_carlo_{large}_vs_engine_ratio: {wall / engine:.2f}")
+        both = large / (2 * ENGINE_PER_PROCESS) * _engine_concurrent_s(pair, ENGINE_PER_PROCESS)
+        print(f"engine_only_{large}_2_processes_s: {both:.2f}")
+        print(f"monte_carlo_{large}_vs_engine_2_processes_ratio: {wall / both:.2f}")
         print(f"monte_carlo_{large}_cpu_s: {rss_large['cpu_s']:.2f}")
         print(f"engine_only_{large}_cpu_s: {large * sample_cpu:.2f}")
         print(f"monte_carlo_{large}_vs_engine_cpu_ratio: "
