@@ -95,11 +95,11 @@ def _shared(context: SweepContext) -> tuple:
     TOML): loaded once per sweep and process (:func:`hilqual.executors.per_run`)."""
     def load() -> tuple:
         from hilqual.catalogue.index import read_toml
-        from hilqual.sweep.memory import keep_freed_memory
         from hilqual.catalogue.loader import experiment_from_data
         from hilqual.catalogue.scenario import EnvironmentMemo
         from hilqual.qualify.figures import load_figures
         from hilqual.rig import load_rig
+        from hilqual.sweep.memory import keep_freed_memory
 
         keep_freed_memory()  # every sample allocates the same large arrays again
         figures = load_figures(context.figures_path)
