@@ -99,7 +99,9 @@ def _shared(context: SweepContext) -> tuple:
         from hilqual.catalogue.scenario import EnvironmentMemo
         from hilqual.qualify.figures import load_figures
         from hilqual.rig import load_rig
+        from hilqual.sweep.memory import keep_freed_memory
 
+        keep_freed_memory()  # every sample allocates the same large arrays again
         figures = load_figures(context.figures_path)
         data = read_toml(Path(context.experiment_source))
         return (figures, load_rig(context.rig_path),
