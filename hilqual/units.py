@@ -22,24 +22,27 @@ text) is a force per normalized speed and is written ``"600 lbf/normalized"``; i
 force per motor shaft speed [N·s/rad], which :func:`motor_friction_to_cylinder` turns into the
 cylinder's linear viscous coefficient [N·s/m] for a given piston area and motor displacement.
 
-The registry is private to hilqual: pint's application registry is not touched.
+The registry is private to hilqual (pint's application registry is not touched) and built
+when a text is first parsed that :mod:`hilqual._units_pint` does not remember: the answers are
+pint's, kept on disk, so a run whose texts were seen before does not import pint.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-import pickle
 import re
 
 import numpy as np
-import pint
 
-from hilqual._jit_cache import cache_root
+from hilqual._units_pint import magnitude_as, registry
+from hilqual._units_pint import remembered as _remembered
 from hilqual.errors import InputError
 
 __all__ = [
     "ureg",
+    "registry",
+    "magnitude_as",
     "NORMALIZED_SPEED_RAD_S",
     "parse_quantity",
     "quantity_problem",
@@ -69,24 +72,11 @@ __all__ = [
 ]
 
 
+def __getattr__(name: str):
+    if name == "ureg":  # ``units.ureg``: the registry, built when first asked for
+        return registry()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-def _registry() -> pint.UnitRegistry:
-    """A new registry, its parsed definitions read from hilqual's cache when there (a fifth
-    of the time of parsing pint's definition files).  The folder is per pint version; a cache
-    that cannot be read or written (a half-written file of a concurrent first run, a
-    read-only home) is left aside and the definitions are parsed."""
-    folder = cache_root() / f"pint-{pint.__version__}"
-    try:
-        return pint.UnitRegistry(cache_folder=folder)
-    except (OSError, EOFError, ValueError, AttributeError, ImportError, pickle.PickleError):
-        return pint.UnitRegistry(cache_folder=None)
-
-
-#: The package's unit registry (not pint's application registry).
-ureg = _registry()
-ureg.define("normalized = 3000 * revolution / minute = _ = normalized_speed = unit_speed")
-ureg.define("gpm = gallon / minute = GPM")
-ureg.define("@alias revolution = rev")
 
 #: Normalized speed 1.0 in rad/s (3000 rpm, thesis Fig. 25 caption).
 NORMALIZED_SPEED_RAD_S = 3000.0 * 2.0 * math.pi / 60.0
@@ -143,7 +133,9 @@ _EXAMPLE_TEXTS = (
 )
 
 
-def _build_examples() -> dict:
+@functools.cache
+def _examples() -> dict:
+    ureg = registry()
     examples = {
         ureg.Quantity(_QUANTITY_RE.fullmatch(t).group(2)).dimensionality: f'"{t}"'
         for t in _EXAMPLE_TEXTS
@@ -153,9 +145,6 @@ def _build_examples() -> dict:
     return examples
 
 
-_EXAMPLES = _build_examples()
-
-
 def _unit(text: str):
     """``text`` as a pint unit (pint's own parser: no ``eval``; ``kg·m²`` is understood).
     Raises ValueError for unbalanced parentheses or a power beyond ±12, and whatever pint
@@ -163,7 +152,7 @@ def _unit(text: str):
     expression it cannot evaluate: callers turn any of them into "unknown unit"."""
     if text.count("(") != text.count(")"):
         raise ValueError("unbalanced parentheses")
-    unit = ureg.Unit(text)
+    unit = registry().Unit(text)
     if any(not math.isfinite(power) or abs(power) > 12 for power in
            unit.dimensionality.values()):
         raise ValueError("a unit raised to a power beyond ±12")
@@ -179,12 +168,12 @@ def _why(exc: BaseException) -> str:
 def _dimensionality(dimension_or_unit: str):
     """Dimensionality of a ``"[pressure]"``-style dimension or of a unit such as ``"Pa"``."""
     if "[" in dimension_or_unit:
-        return ureg.get_dimensionality(dimension_or_unit)
-    return ureg.Unit(dimension_or_unit).dimensionality
+        return registry().get_dimensionality(dimension_or_unit)
+    return registry().Unit(dimension_or_unit).dimensionality
 
 
 def _example(dimensionality) -> str:
-    return _EXAMPLES.get(dimensionality, "a number followed by a unit")
+    return _examples().get(dimensionality, "a number followed by a unit")
 
 
 def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None, str | None]:
@@ -200,11 +189,18 @@ def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None
     return _parse(text, dimension_or_unit)
 
 
+
+
+def _key(kind: type, text, target: str) -> str:
+    return f"{kind.__module__}.{kind.__qualname__}|{text!r}|{target}"
+
+
 @functools.lru_cache(maxsize=4096)
 def _quantity_problem(kind: type, text, dimension_or_unit: str):
     """:func:`_parse` by (the text's type, the text, the target): ``1`` and ``1.0`` and
     ``True`` are equal keys to a dict, not the same input."""
-    return _parse(text, dimension_or_unit)
+    return _remembered("quantity", _key(kind, text, dimension_or_unit),
+                       lambda: _parse(text, dimension_or_unit))
 
 
 def _parse(text: object, dimension_or_unit: str) -> tuple[float | None, str | None]:
@@ -221,7 +217,7 @@ def _parse(text: object, dimension_or_unit: str) -> tuple[float | None, str | No
     if not unit_text and expected:
         return None, f"missing unit in {text!r}; write e.g. {example}"
     try:
-        quantity = ureg.Quantity(magnitude, _unit(unit_text or "dimensionless"))
+        quantity = registry().Quantity(magnitude, _unit(unit_text or "dimensionless"))
     except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
         return None, f"unknown unit in {text!r} ({_why(exc)}); write e.g. {example}"
     if quantity.dimensionality != expected:
@@ -288,23 +284,35 @@ def parse_any_quantity(text: object) -> tuple[float, str]:
     match = _QUANTITY_RE.fullmatch(text) if isinstance(text, str) else None
     if match is None:
         raise ValueError(f"cannot parse {text!r} as a quantity, e.g. \"250 kg*m^2\"")
-    try:
-        dimensionality = _unit(match.group(2) or "dimensionless").dimensionality
-    except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
-        raise ValueError(f"unknown unit in {text!r} ({_why(exc)})") from None
-    dimensionality = _canonical(dimensionality)
-    value, problem = quantity_problem(text, dimensionality)
+    value, dimensionality, problem = _any_quantity(type(text), text)
     if problem:
         raise ValueError(problem)
     return value, dimensionality
+
+
+@functools.lru_cache(maxsize=4096)
+def _any_quantity(kind: type, text: str) -> tuple:
+    """``(value, dimensionality, None)`` or ``(None, None, problem)`` of a quantity text."""
+    return _remembered("any", _key(kind, text, ""), lambda: _any_quantity_answer(text))
+
+
+def _any_quantity_answer(text: str) -> tuple:
+    try:
+        dimensionality = _unit(_QUANTITY_RE.fullmatch(text).group(2)
+                               or "dimensionless").dimensionality
+    except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
+        return None, None, f"unknown unit in {text!r} ({_why(exc)})"
+    dimensionality = _canonical(dimensionality)
+    value, problem = quantity_problem(text, dimensionality)
+    return (None, None, problem) if problem else (value, dimensionality, None)
 
 
 def convert(value, from_unit: str, to_unit: str):
     """Convert a float or array between two units (offset units such as degF allowed)."""
     factor = _scale(from_unit, to_unit)
     values = np.asarray(value, dtype=float)
-    result = values * factor if factor is not None else ureg.Quantity(values, from_unit).m_as(
-        to_unit)
+    result = values * factor if factor is not None else registry().Quantity(
+        values, from_unit).m_as(to_unit)
     return float(result) if np.ndim(result) == 0 else result
 
 
@@ -317,9 +325,16 @@ def _scale(from_unit: str, to_unit: str) -> float | None:
     a plain product (an offset unit such as degC, a logarithmic one).  pint converts between
     multiplicative units as ``value * factor``, so the product here is its result to the bit;
     a conversion that is anything else fails the probe and goes through pint."""
-    converted = ureg.Quantity(_PROBE, from_unit).m_as(to_unit)
+    return _remembered("scale", f"{from_unit}|{to_unit}",
+                       lambda: (_probed_scale(from_unit, to_unit),))[0]
+
+
+def _probed_scale(from_unit: str, to_unit: str) -> float | None:
+    converted = registry().Quantity(_PROBE, from_unit).m_as(to_unit)
     factor = float(converted[1])
     return factor if np.array_equal(converted, _PROBE * factor) else None
+
+
 
 
 def psi_to_pa(value):

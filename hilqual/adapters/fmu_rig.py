@@ -40,7 +40,7 @@ from hilqual._toml import read_toml
 from hilqual.adapters.base import column_unit
 from hilqual.errors import InputError, RigFileError
 from hilqual.rig import TRACE_COLUMNS, load_rig
-from hilqual.units import ureg
+from hilqual.units import registry
 
 __all__ = ["FmuError", "FmuRig", "FmuVariable", "Conversion", "REQUIRED_INPUTS",
            "OPTIONAL_INPUTS", "OPTIONAL_PARAMETERS", "load_fmu_rig", "fmu_rig_from_fmu",
@@ -77,6 +77,7 @@ class Conversion:
     @classmethod
     def between(cls, from_unit: str, to_unit: str) -> "Conversion":
         """The conversion of values in ``from_unit`` to ``to_unit`` (same dimension)."""
+        ureg = registry()
         zero = ureg.Quantity(0.0, from_unit).m_as(to_unit)
         one = ureg.Quantity(1.0, from_unit).m_as(to_unit)
         return cls(float(one - zero), float(zero))
