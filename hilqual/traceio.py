@@ -36,7 +36,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import scipy.io
 
 from hilqual.columns import TIME_COLUMN
 from hilqual.errors import TraceError, did_you_mean
@@ -142,6 +141,8 @@ def _read_csv(path: Path) -> pd.DataFrame:
 def _read_mat(path: Path, time: str) -> pd.DataFrame:
     if path.stat().st_size == 0:
         raise TraceError("is empty (0 bytes): not a MATLAB file", file=str(path))
+    import scipy.io  # here: only a .mat file needs it (a tenth of a second to import)
+
     try:
         data = scipy.io.loadmat(path, simplify_cells=True)
     except NotImplementedError:

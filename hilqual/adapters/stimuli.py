@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
 from hilqual import __version__
 from hilqual.adapters.base import CommandProfile, column_unit, command_profile, file_sha256
@@ -125,6 +124,8 @@ def _write_mat(table, path: Path) -> None:
     content["stimulus"] = {"time": table["time_s"].to_numpy(dtype=float).reshape(-1, 1),
                            "signals": {"values": values, "dimensions": float(len(labels))}}
     content["stimulus_labels"] = np.array(labels, dtype=object).reshape(1, -1)
+    import scipy.io  # here: only this file format needs it
+
     scipy.io.savemat(path, content, do_compression=True, oned_as="column")
 
 
