@@ -14,6 +14,7 @@ import re
 import tomllib
 from pathlib import Path
 
+from hilqual._toml import loads
 from hilqual.errors import CatalogueError
 from hilqual.fileio import read_regular
 
@@ -50,7 +51,7 @@ def read_toml(path: Path) -> dict:
         raise fail(f"not UTF-8 text: byte 0x{raw[exc.start]:02x} at line {line} (save the "
                    "file as UTF-8)", path, None, f"line {line}") from None
     try:
-        return tomllib.loads(text)
+        return loads(text)
     except tomllib.TOMLDecodeError as exc:
         match = re.search(r'^[ \t]*id[ \t]*=[ \t]*"([^"\n]*)"', text, re.MULTILINE)
         line = re.search(r"line (\d+)", str(exc))

@@ -12,13 +12,14 @@ every key.  :func:`load_figures` validates it (unknown keys are errors) and retu
 from __future__ import annotations
 
 import re
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator, Literal, Mapping
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from hilqual._toml import read_toml
+from hilqual._toml import loads, read_toml_text
 from hilqual.errors import CatalogueError
 from hilqual.qualify.criteria import (
     DIRECTIONS,
@@ -307,7 +308,24 @@ def load_figures(path: str | Path | None = None) -> FigureTable:
         reference; the message names the file, the row id and the key.
     """
     path = Path(FIGURES_FILE if path is None else path)
-    data = read_toml(path, what="reference figures", error=CatalogueError)
+    text = read_toml_text(path, what="reference figures", error=CatalogueError)
+    table = _LOADED.get((str(path), text))
+    if table is None:
+        table = _figure_table(path, text)
+        _LOADED.clear()  # the one table of a process, kept while its file stays the same
+        _LOADED[(str(path), text)] = table
+    return table
+
+
+#: the last table loaded, by (its path, its file's text)
+_LOADED: dict[tuple[str, str], FigureTable] = {}
+
+
+def _figure_table(path: Path, text: str) -> FigureTable:
+    try:
+        data = loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CatalogueError(f"TOML syntax error: {exc}", file=str(path)) from None
     unknown = set(data) - {"schema", "row"}
     if unknown:
         raise _error(f"unknown key {sorted(unknown)[0]!r}", path, None, sorted(unknown)[0])
