@@ -1,0 +1,92 @@
+"""The unit parser's answers remembered on disk: pint's own numbers, to the bit, and a process
+whose texts were all seen before does not import pint."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from hilqual import _units_pint, units
+
+TEXTS = [("300 psi", "[pressure]"), ("2.1 gpm", "[length] ** 3 / [time]"),
+         ("0.1 normalized", "rad/s"), ("30 degC", "degC"), ("30000 lb", "[mass]"),
+         ("600 lbf/normalized", "[force] * [time]"), ("3 foo", "[length]"),
+         ("300 psi", "[length]"), ("7", "dimensionless"), ("-0.0 s", "[time]")]
+
+CHILD = textwrap.dedent("""
+    import json, sys
+    from hilqual import units
+    texts = json.loads(sys.argv[1])
+    answers = [units.quantity_problem(text, target) for text, target in texts]
+    answers.append(units.parse_any_quantity("250 kg*m^2"))
+    answers.append(units.convert(2.0, "psi", "Pa"))
+    answers.append(units.magnitude_as("600 lbf/normalized", "N/normalized"))
+    print(json.dumps({"answers": [repr(a) for a in answers], "pint": "pint" in sys.modules}))
+""")
+
+
+def _child(cache, texts) -> dict:
+    env = dict(os.environ, HILQUAL_CACHE_DIR=str(cache))
+    done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(texts)], env=env,
+                          capture_output=True, text=True, check=True)
+    return json.loads(done.stdout)
+
+
+def test_a_second_process_answers_the_same_without_pint(tmp_path):
+    first = _child(tmp_path, TEXTS)
+    second = _child(tmp_path, TEXTS)
+    assert first["pint"] and not second["pint"]
+    assert second["answers"] == first["answers"]
+    memo = list(tmp_path.glob("units-*.json"))
+    assert len(memo) == 1 and json.loads(memo[0].read_text())["quantity"]
+
+
+def test_a_new_text_builds_the_registry_and_is_remembered(tmp_path):
+    _child(tmp_path, TEXTS[:2])
+    assert _child(tmp_path, TEXTS[:3])["pint"]
+    assert not _child(tmp_path, TEXTS[:3])["pint"]
+
+
+def test_an_unreadable_memo_is_ignored_and_replaced(tmp_path):
+    first = _child(tmp_path, TEXTS)
+    for memo in tmp_path.glob("units-*.json"):
+        memo.write_text("{not json")
+    again = _child(tmp_path, TEXTS)
+    assert again["pint"] and again["answers"] == first["answers"]
+    assert not _child(tmp_path, TEXTS)["pint"]
+
+
+@pytest.mark.parametrize("text,target", TEXTS)
+def test_remembered_answers_are_pints(text, target):
+    assert units.quantity_problem(text, target) == units._parse(text, target)
+
+
+def test_magnitude_as_is_pints_expression_parse():
+    ureg = units.registry()
+    for text, unit in (("600 lbf/normalized", "N/normalized"),
+                       ("30000 lbf*s/normalized", "N*s/normalized")):
+        assert units.magnitude_as(text, unit) == ureg.Quantity(text).m_as(unit)
+
+
+def test_the_memo_keeps_at_most_its_limit(tmp_path, monkeypatch):
+    monkeypatch.setattr(_units_pint, "LIMIT", 3)
+    monkeypatch.setattr(_units_pint, "_state", {"path": tmp_path / "m.json", "tables": None,
+                                                "dirty": False, "hooked": True})
+    for k in range(5):
+        _units_pint.remember("quantity", f"k{k}", [float(k), None])
+    _units_pint.save()
+    kept = json.loads((tmp_path / "m.json").read_text())["quantity"]
+    assert kept == {"k2": [2.0, None], "k3": [3.0, None], "k4": [4.0, None]}
+
+
+def test_a_folder_that_cannot_be_written_is_left_alone(tmp_path, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    monkeypatch.setattr(_units_pint, "_state", {"path": blocker / "m.json", "tables": None,
+                                                "dirty": False, "hooked": True})
+    _units_pint.remember("quantity", "k", [1.0, None])
+    _units_pint.save()
+    assert blocker.read_text() == ""
