@@ -22,9 +22,13 @@ import functools
 import hashlib
 import importlib.util
 import json
+import os
 import pickle
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from hilqual._jit_cache import cache_root
 from hilqual.fileio import write_atomic
@@ -38,7 +42,14 @@ __all__ = ["registry", "remembered", "magnitude_as", "lookup", "missing", "remem
 #: most answers kept in the file (a sweep parses a new text for every sampled value)
 LIMIT = 20000
 _MISSING = object()
-_state: dict = {"path": None, "tables": None, "dirty": False, "hooked": False}
+_state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False}
+
+
+def _forked() -> None:  # a forked worker keeps its own answers and saves them when it ends
+    _state.update(dirty=False, hooked=False)
+
+
+os.register_at_fork(after_in_child=_forked)
 
 
 def _pint_stamp() -> str:
@@ -47,7 +58,7 @@ def _pint_stamp() -> str:
     if spec is None or spec.origin is None:
         return "no pint"
     folder = Path(spec.origin).parent
-    parts = [str(folder)]
+    parts = [str(folder), sys.version, np.__version__]
     for name in ("__init__.py", "default_en.txt", "constants_en.txt"):
         try:
             stat = (folder / name).stat()
@@ -58,18 +69,19 @@ def _pint_stamp() -> str:
 
 
 def memo_path() -> Path:
-    """The memo file of this hilqual and this pint."""
-    if _state["path"] is None:
+    """The memo file of this hilqual and this pint (and Python and numpy) in the cache folder."""
+    if _state["digest"] is None:
         digest = hashlib.sha256(_pint_stamp().encode())
         here = Path(__file__).resolve().parent
         for name in ("units.py", "_units_pint.py"):
             digest.update((here / name).read_bytes())
-        _state["path"] = cache_root() / f"units-{digest.hexdigest()[:16]}.json"
-    return _state["path"]
+        _state["digest"] = digest.hexdigest()[:16]
+    return cache_root() / f"units-{_state['digest']}.json"
 
 
 def _tables() -> dict:
-    if _state["tables"] is None:
+    if _state["tables"] is None or _state["path"] != memo_path():
+        _state["path"] = memo_path()
         try:
             tables = json.loads(memo_path().read_text(encoding="utf-8"))
             if not isinstance(tables, dict) or not all(isinstance(t, dict)

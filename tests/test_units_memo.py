@@ -73,20 +73,40 @@ def test_magnitude_as_is_pints_expression_parse():
 
 def test_the_memo_keeps_at_most_its_limit(tmp_path, monkeypatch):
     monkeypatch.setattr(_units_pint, "LIMIT", 3)
-    monkeypatch.setattr(_units_pint, "_state", {"path": tmp_path / "m.json", "tables": None,
+    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(_units_pint, "_state", {"digest": "d", "path": None, "tables": None,
                                                 "dirty": False, "hooked": True})
     for k in range(5):
         _units_pint.remember("quantity", f"k{k}", [float(k), None])
     _units_pint.save()
-    kept = json.loads((tmp_path / "m.json").read_text())["quantity"]
+    kept = json.loads((tmp_path / "units-d.json").read_text())["quantity"]
     assert kept == {"k2": [2.0, None], "k3": [3.0, None], "k4": [4.0, None]}
 
 
 def test_a_folder_that_cannot_be_written_is_left_alone(tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    monkeypatch.setattr(_units_pint, "_state", {"path": blocker / "m.json", "tables": None,
+    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(blocker))
+    monkeypatch.setattr(_units_pint, "_state", {"digest": "d", "path": None, "tables": None,
                                                 "dirty": False, "hooked": True})
     _units_pint.remember("quantity", "k", [1.0, None])
     _units_pint.save()
     assert blocker.read_text() == ""
+
+
+def _parse_in_worker(text):
+    units.quantity_problem(text, "[pressure]")
+
+
+def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypatch):
+    import multiprocessing
+
+    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
+    worker = multiprocessing.get_context("fork").Process(target=_parse_in_worker,
+                                                          args=("123.25 psi",))
+    worker.start()
+    worker.join()
+    assert worker.exitcode == 0
+    saved = json.loads(_units_pint.memo_path().read_text())["quantity"]
+    key = "builtins.str|'123.25 psi'|[pressure]"
+    assert saved[key] == list(units._parse("123.25 psi", "[pressure]"))
