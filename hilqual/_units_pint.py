@@ -8,17 +8,26 @@ SI or the problem with it, a conversion factor -- is a float or a string that pi
 it is kept in a JSON file (floats are written as their shortest repr, read back to the bit)
 under the cache folder, so a process whose texts were all seen before never imports pint.
 
-The file's name is a hash of hilqual's unit code (``units.py`` and this module) and of the
-installed pint (its folder, and the size and time of its definition files): an edit or an
-upgrade starts a new file.  A file that cannot be read is ignored; one that cannot be written
-(a read-only home) is not written.  New answers are written when the process ends (also a
-pool's worker process), at most :data:`LIMIT` of them, the newest kept.
+pint's answer to a text can depend, in its last bit, on what the registry was asked before
+(it caches the factor of a compound unit under a key that ``lbf*in*s^2`` and ``in*lbf*s^2``
+share, computed in the order of whichever came first).  An answer is therefore remembered
+under the whole sequence of questions that led to it (a hash chain), not under its text
+alone: a process gets a remembered answer only where a process without the memo would have
+asked pint the very same questions before, so its numbers are those pint gives that process,
+to the bit.  At the first question the memo cannot answer, the registry is built as
+:mod:`hilqual.units` builds it (:func:`set_warm_up`) and asked again the questions answered so
+far, in their order, before it answers; from then on pint answers (and the memo learns).
+
+The file's name is a hash of hilqual's unit code (``units.py`` and this module), of Python,
+numpy and the installed pint (its folder, and the size and time of its definition files): an
+edit or an upgrade starts a new file.  A file that cannot be read is ignored; one that cannot
+be written (a read-only home) is not written.  New answers are written when the process ends
+(also a pool's worker process), at most :data:`LIMIT` of them, the newest kept.
 """
 
 from __future__ import annotations
 
 import atexit
-import functools
 import hashlib
 import importlib.util
 import json
@@ -26,7 +35,7 @@ import os
 import pickle
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -36,13 +45,15 @@ from hilqual.fileio import write_atomic
 if TYPE_CHECKING:
     import pint
 
-__all__ = ["registry", "remembered", "magnitude_as", "lookup", "missing", "remember", "save",
-           "memo_path", "LIMIT"]
+__all__ = ["registry", "answer", "LEAVES", "set_warm_up", "magnitude_as", "save", "memo_path",
+           "LIMIT"]
 
 #: most answers kept in the file (a sweep parses a new text for every sampled value)
 LIMIT = 20000
-_MISSING = object()
-_state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False}
+_state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False,
+                "chain": "", "asked": [], "registry": None, "warm_up": None}
+#: question kind -> the function that asks pint (its arguments: those given to :func:`answer`)
+LEAVES: dict[str, Callable[..., tuple]] = {}
 
 
 def _forked() -> None:  # a forked worker keeps its own answers and saves them when it ends
@@ -93,14 +104,8 @@ def _tables() -> dict:
     return _state["tables"]
 
 
-def lookup(table: str, key: str):
-    """The remembered answer, or :data:`_MISSING` (compare with ``is``)."""
-    return _tables().get(table, {}).get(key, _MISSING)
-
-
-def remember(table: str, key: str, value) -> None:
-    """Keep ``value`` (JSON: floats, strings, None, lists of them) for the end of the process."""
-    _tables().setdefault(table, {})[key] = value
+def _remember(chain: str, value: tuple) -> None:
+    _tables().setdefault("chain", {})[chain] = list(value)
     _state["dirty"] = True
     if not _state["hooked"]:
         _state["hooked"] = True
@@ -108,6 +113,23 @@ def remember(table: str, key: str, value) -> None:
         from multiprocessing import util  # a pool's worker ends without atexit
 
         util.Finalize(None, save, exitpriority=0)
+
+
+def answer(kind: str, key: str, args: tuple) -> tuple:
+    """``LEAVES[kind](*args)``, pint's answer (a tuple of JSON values) to a question written
+    ``key`` -- or the answer remembered for the same questions in the same order."""
+    chain = hashlib.sha1(f"{_state['chain']}\x00{kind}\x00{key}".encode()).hexdigest()[:20]
+    if _state["registry"] is None:
+        found = _tables().get("chain", {}).get(chain)
+        if found is not None:
+            _state["chain"] = chain
+            _state["asked"].append((kind, args))
+            return tuple(found)
+        registry()
+    value = LEAVES[kind](*args)
+    _state["chain"] = chain
+    _remember(chain, value)
+    return value
 
 
 def save() -> None:
@@ -118,6 +140,7 @@ def save() -> None:
     _state["dirty"] = False
     mine = _state["tables"] or {}
     _state["tables"] = None
+    _state["path"] = None
     merged = _tables()
     for table, answers in mine.items():
         merged.setdefault(table, {}).update(answers)
@@ -130,20 +153,6 @@ def save() -> None:
         write_atomic(memo_path(), json.dumps(merged, separators=(",", ":")))
     except OSError:
         pass
-
-
-def missing(value) -> bool:
-    """Whether ``value`` is :func:`lookup`'s answer for an unknown key."""
-    return value is _MISSING
-
-
-def remembered(table: str, key: str, answer_of):
-    """``answer_of()`` (a tuple of JSON values), or its answer remembered on disk."""
-    answer = lookup(table, key)
-    if missing(answer):
-        answer = answer_of()
-        remember(table, key, list(answer))
-    return tuple(answer)
 
 
 def _new_registry() -> pint.UnitRegistry:
@@ -160,19 +169,37 @@ def _new_registry() -> pint.UnitRegistry:
         return pint.UnitRegistry(cache_folder=None)
 
 
-@functools.cache
+def set_warm_up(warm_up: Callable[[], object]) -> None:
+    """What :func:`registry` asks a new registry first (:mod:`hilqual.units`' examples)."""
+    _state["warm_up"] = warm_up
+
+
 def registry() -> pint.UnitRegistry:
-    """The package's unit registry (not pint's application registry), built on first use."""
-    ureg = _new_registry()
-    ureg.define("normalized = 3000 * revolution / minute = _ = normalized_speed = unit_speed")
-    ureg.define("gpm = gallon / minute = GPM")
-    ureg.define("@alias revolution = rev")
-    return ureg
+    """The package's unit registry (not pint's application registry), built on first use;
+    the questions the memo answered before are asked it again, in their order."""
+    if _state["registry"] is None:
+        ureg = _new_registry()
+        ureg.define("normalized = 3000 * revolution / minute = _ = normalized_speed = unit_speed")
+        ureg.define("gpm = gallon / minute = GPM")
+        ureg.define("@alias revolution = rev")
+        _state["registry"] = ureg
+        if _state["warm_up"] is not None:
+            _state["warm_up"]()
+        asked, _state["asked"] = _state["asked"], []
+        for kind, args in asked:
+            LEAVES[kind](*args)
+    return _state["registry"]
 
 
-@functools.lru_cache(maxsize=1024)
 def magnitude_as(text: str, unit: str) -> float:
     """``ureg.Quantity(text).m_as(unit)``: a quantity text already checked to have the
-    dimension of ``unit`` (pint's expression parser), remembered on disk."""
-    return remembered("magnitude", f"{text!r}|{unit}",
-                      lambda: (float(registry().Quantity(text).m_as(unit)),))[0]
+    dimension of ``unit`` (pint's expression parser)."""
+    return answer("magnitude", f"{text!r}|{unit}", (text, unit))[0]
+
+
+def _magnitude(text: str, unit: str) -> tuple:
+    value = registry().Quantity(text).m_as(unit)
+    return (value if isinstance(value, (int, float)) else float(value),)
+
+
+LEAVES["magnitude"] = _magnitude

@@ -35,8 +35,9 @@ import re
 
 import numpy as np
 
+from hilqual import _units_pint
+from hilqual._units_pint import answer as _answer
 from hilqual._units_pint import magnitude_as, registry
-from hilqual._units_pint import remembered as _remembered
 from hilqual.errors import InputError
 
 __all__ = [
@@ -176,6 +177,9 @@ def _example(dimensionality) -> str:
     return _examples().get(dimensionality, "a number followed by a unit")
 
 
+_units_pint.set_warm_up(_examples)  # the first questions a new registry is asked
+
+
 def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None, str | None]:
     """Parse ``text`` and return ``(value, None)`` or ``(None, problem)``; never raises.
 
@@ -199,8 +203,7 @@ def _key(kind: type, text, target: str) -> str:
 def _quantity_problem(kind: type, text, dimension_or_unit: str):
     """:func:`_parse` by (the text's type, the text, the target): ``1`` and ``1.0`` and
     ``True`` are equal keys to a dict, not the same input."""
-    return _remembered("quantity", _key(kind, text, dimension_or_unit),
-                       lambda: _parse(text, dimension_or_unit))
+    return _answer("quantity", _key(kind, text, dimension_or_unit), (text, dimension_or_unit))
 
 
 def _parse(text: object, dimension_or_unit: str) -> tuple[float | None, str | None]:
@@ -284,27 +287,22 @@ def parse_any_quantity(text: object) -> tuple[float, str]:
     match = _QUANTITY_RE.fullmatch(text) if isinstance(text, str) else None
     if match is None:
         raise ValueError(f"cannot parse {text!r} as a quantity, e.g. \"250 kg*m^2\"")
-    value, dimensionality, problem = _any_quantity(type(text), text)
+    unit_text = match.group(2) or "dimensionless"
+    dimensionality, why = _answer("dims", _key(type(unit_text), unit_text, ""), (unit_text,))
+    if why is not None:
+        raise ValueError(f"unknown unit in {text!r} ({why})")
+    value, problem = quantity_problem(text, dimensionality)
     if problem:
         raise ValueError(problem)
     return value, dimensionality
 
 
-@functools.lru_cache(maxsize=4096)
-def _any_quantity(kind: type, text: str) -> tuple:
-    """``(value, dimensionality, None)`` or ``(None, None, problem)`` of a quantity text."""
-    return _remembered("any", _key(kind, text, ""), lambda: _any_quantity_answer(text))
-
-
-def _any_quantity_answer(text: str) -> tuple:
+def _dims(unit_text: str) -> tuple:
+    """``(canonical dimensionality, None)`` of a unit text, or ``(None, why it is unknown)``."""
     try:
-        dimensionality = _unit(_QUANTITY_RE.fullmatch(text).group(2)
-                               or "dimensionless").dimensionality
+        return _canonical(_unit(unit_text).dimensionality), None
     except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
-        return None, None, f"unknown unit in {text!r} ({_why(exc)})"
-    dimensionality = _canonical(dimensionality)
-    value, problem = quantity_problem(text, dimensionality)
-    return (None, None, problem) if problem else (value, dimensionality, None)
+        return None, _why(exc)
 
 
 def convert(value, from_unit: str, to_unit: str):
@@ -325,14 +323,17 @@ def _scale(from_unit: str, to_unit: str) -> float | None:
     a plain product (an offset unit such as degC, a logarithmic one).  pint converts between
     multiplicative units as ``value * factor``, so the product here is its result to the bit;
     a conversion that is anything else fails the probe and goes through pint."""
-    return _remembered("scale", f"{from_unit}|{to_unit}",
-                       lambda: (_probed_scale(from_unit, to_unit),))[0]
+    return _answer("scale", f"{from_unit}|{to_unit}", (from_unit, to_unit))[0]
 
 
-def _probed_scale(from_unit: str, to_unit: str) -> float | None:
+def _probed_scale(from_unit: str, to_unit: str) -> tuple:
     converted = registry().Quantity(_PROBE, from_unit).m_as(to_unit)
     factor = float(converted[1])
-    return factor if np.array_equal(converted, _PROBE * factor) else None
+    return (factor if np.array_equal(converted, _PROBE * factor) else None,)
+
+
+_units_pint.LEAVES.update(quantity=lambda text, target: _parse(text, target), dims=_dims,
+                          scale=_probed_scale)
 
 
 

@@ -41,7 +41,7 @@ def test_a_second_process_answers_the_same_without_pint(tmp_path):
     assert first["pint"] and not second["pint"]
     assert second["answers"] == first["answers"]
     memo = list(tmp_path.glob("units-*.json"))
-    assert len(memo) == 1 and json.loads(memo[0].read_text())["quantity"]
+    assert len(memo) == 1 and json.loads(memo[0].read_text())["chain"]
 
 
 def test_a_new_text_builds_the_registry_and_is_remembered(tmp_path):
@@ -71,25 +71,46 @@ def test_magnitude_as_is_pints_expression_parse():
         assert units.magnitude_as(text, unit) == ureg.Quantity(text).m_as(unit)
 
 
+ORDER = [("0.0181 in*lbf*s^2", "[length] ** 2 * [mass]"), ("0.0181 lbf*in*s^2", "kg*m^2")]
+
+
+def test_answers_are_those_of_the_same_questions_asked_in_the_same_order(tmp_path):
+    """pint may answer a text differently after another (a compound unit's factor is cached
+    under a key that both orders of its factors share): a remembered answer is the one a
+    process without the memo gets, whatever the memo holds."""
+    fresh = {n: _child(tmp_path / f"fresh{n}", ORDER[-n:])["answers"] for n in (1, 2)}
+    shared = tmp_path / "shared"
+    assert _child(shared, ORDER[-1:])["answers"] == fresh[1]
+    assert _child(shared, ORDER[:1])["pint"]
+    second = _child(shared, ORDER)  # the first text remembered, the second asked after it
+    assert second["pint"] and second["answers"] == fresh[2]
+    again = _child(shared, ORDER)
+    assert not again["pint"] and again["answers"] == fresh[2]
+    assert _child(shared, ORDER[-1:])["answers"] == fresh[1]
+
+
+def _memo_state(monkeypatch, cache):
+    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(cache))
+    for key, value in {"digest": "d", "path": None, "tables": None, "dirty": False,
+                       "hooked": True}.items():
+        monkeypatch.setitem(_units_pint._state, key, value)
+
+
 def test_the_memo_keeps_at_most_its_limit(tmp_path, monkeypatch):
     monkeypatch.setattr(_units_pint, "LIMIT", 3)
-    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(_units_pint, "_state", {"digest": "d", "path": None, "tables": None,
-                                                "dirty": False, "hooked": True})
+    _memo_state(monkeypatch, tmp_path)
     for k in range(5):
-        _units_pint.remember("quantity", f"k{k}", [float(k), None])
+        _units_pint._remember(f"k{k}", (float(k), None))
     _units_pint.save()
-    kept = json.loads((tmp_path / "units-d.json").read_text())["quantity"]
+    kept = json.loads((tmp_path / "units-d.json").read_text())["chain"]
     assert kept == {"k2": [2.0, None], "k3": [3.0, None], "k4": [4.0, None]}
 
 
 def test_a_folder_that_cannot_be_written_is_left_alone(tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(blocker))
-    monkeypatch.setattr(_units_pint, "_state", {"digest": "d", "path": None, "tables": None,
-                                                "dirty": False, "hooked": True})
-    _units_pint.remember("quantity", "k", [1.0, None])
+    _memo_state(monkeypatch, blocker)
+    _units_pint._remember("k", (1.0, None))
     _units_pint.save()
     assert blocker.read_text() == ""
 
@@ -107,6 +128,5 @@ def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypat
     worker.start()
     worker.join()
     assert worker.exitcode == 0
-    saved = json.loads(_units_pint.memo_path().read_text())["quantity"]
-    key = "builtins.str|'123.25 psi'|[pressure]"
-    assert saved[key] == list(units._parse("123.25 psi", "[pressure]"))
+    saved = json.loads(_units_pint.memo_path().read_text())["chain"]
+    assert list(units._parse("123.25 psi", "[pressure]")) in saved.values()
