@@ -48,8 +48,8 @@ if TYPE_CHECKING:
 __all__ = ["registry", "answer", "LEAVES", "set_warm_up", "magnitude_as", "save", "memo_path",
            "LIMIT"]
 
-#: most answers kept in the file (a sweep parses a new text for every sampled value)
-LIMIT = 20000
+#: most answers kept in the file (a sweep asks new questions for every sampled value)
+LIMIT = 10000
 _state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False,
                 "chain": "", "asked": [], "registry": None, "warm_up": None}
 #: question kind -> the function that asks pint (its arguments: those given to :func:`answer`)
