@@ -40,8 +40,11 @@ FRESH = "HILQUAL_TESTS_FRESH_INTERPRETER"
 PRELOAD = ("pytest", "hilqual.cli", "hilqual.cli.run_suite", "hilqual.suite.session", "hilqual.report",
            "hilqual.report.content", "hilqual.report.html", "hilqual.adapters",
            "hilqual.sweep", "scipy.signal", "matplotlib.figure", "matplotlib.backends.backend_agg")
-#: the engines the server loads (compiled already: tests/conftest.py warms them)
-ENGINES = ("from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
+#: what the server prepares: pint's unit registry (built on first use; a command whose unit
+#: texts the cache folder's memo does not know builds it) and the engines (compiled already:
+#: tests/conftest.py warms them)
+PREPARE = ("from hilqual.units import registry; registry()",
+           "from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
            "from hilqual.adapters import make_adapter; make_adapter('servo-valve-ramden').prepare()")
 #: environment variables read at import: a call that changes one needs a fresh interpreter
 _IMPORT_TIME = ("HILQUAL_CACHE_DIR", "NUMBA_", "PYTHON", "MPL", "OMP_", "HOME")
@@ -149,8 +152,8 @@ def _serve():
 
     for module in PRELOAD:
         importlib.import_module(module)
-    for script in ENGINES:
-        exec(compile(script, "<engine>", "exec"), {})  # noqa: S102 - the constant above
+    for script in PREPARE:
+        exec(compile(script, "<prepare>", "exec"), {})  # noqa: S102 - the constant above
     if threading.active_count() != 1:   # a fork copies only the forking thread
         raise RuntimeError(f"threads after the imports: {threading.enumerate()}")
     for line in requests:
