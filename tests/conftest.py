@@ -107,34 +107,8 @@ def _engine_cached() -> bool:
     return (cache_root() / "calibration" / f"tables-{key}.npz").is_file()
 
 
-#: the session's own bytecode folder (``$PYTHONPYCACHEPREFIX``), made by this process
-_BYTECODE: list = []
-
-
-def _bytecode_once() -> None:
-    """Where Python writes no bytecode (``PYTHONDONTWRITEBYTECODE``, ``-B``), every process
-    the tests start would compile each hilqual module it imports from its source again (about
-    a second of CPU for a command line): the package is compiled once into a temporary folder
-    that every process of the session reads its bytecode from (``PYTHONPYCACHEPREFIX``); the
-    checkout gets no ``__pycache__``."""
-    if not sys.dont_write_bytecode or os.environ.get("PYTHONPYCACHEPREFIX"):
-        return
-    import compileall
-
-    import hilqual
-
-    folder = tempfile.mkdtemp(prefix="hilqual-tests-bytecode-")
-    sys.pycache_prefix = folder
-    compileall.compile_dir(Path(hilqual.__file__).parent, quiet=1, workers=os.cpu_count() or 1)
-    os.environ["PYTHONPYCACHEPREFIX"] = folder
-    _BYTECODE.append(folder)
-
-
 def pytest_sessionstart(session):
-    """Start the background compilation (module doc) in the process that starts the workers,
-    and compile the package's bytecode for the session where Python writes none."""
-    if not os.environ.get("PYTEST_XDIST_WORKER") and not session.config.option.collectonly:
-        _bytecode_once()
+    """Start the background compilation (module doc) in the process that starts the workers."""
     if (os.environ.get("PYTEST_XDIST_WORKER") or _WARMUP_LOCK in os.environ
             or session.config.option.collectonly or _engine_cached()):
         return
@@ -159,8 +133,6 @@ def pytest_unconfigure(config):
         process.wait()
     if _warmup:
         os.unlink(os.environ.pop(_WARMUP_LOCK))
-    for folder in _BYTECODE:
-        shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.hookimpl(tryfirst=True)
