@@ -30,7 +30,7 @@ from hilqual.results import Results, results_from_document, schema2
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
-           "git_commit", "read_frequency_response", "inside", "finite", "RESULTS_SCHEMAS",
+           "git_commit", "read_frequency_response", "FRF_ARRAYS", "inside", "finite", "RESULTS_SCHEMAS",
            "TIME_COLUMN"]
 
 #: results.json schemas the report reads
@@ -217,7 +217,8 @@ def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
     return frame
 
 
-_FRF_ARRAYS = ("frequency_hz", "magnitude_db", "phase_deg", "coherence", "coherent")
+#: the arrays of a frequency-response file
+FRF_ARRAYS = ("frequency_hz", "magnitude_db", "phase_deg", "coherence", "coherent")
 
 
 def read_frequency_response(path: Path) -> dict:
@@ -241,13 +242,13 @@ def read_frequency_response(path: Path) -> dict:
     if not isinstance(document, dict):
         raise TraceError("not a JSON object", file=str(path))
     out = dict(document)
-    for key in _FRF_ARRAYS:
+    for key in FRF_ARRAYS:
         values = document.get(key)
         if not isinstance(values, list):
             raise TraceError(f"no '{key}' list", file=str(path), key=key)
         dtype = bool if key == "coherent" else float
         out[key] = np.array([np.nan if v is None else v for v in values], dtype=dtype)
-    if len({out[key].size for key in _FRF_ARRAYS}) != 1:
+    if len({out[key].size for key in FRF_ARRAYS}) != 1:
         raise TraceError("the arrays have different lengths", file=str(path))
     for key in ("bandwidth_90deg_hz", "bandwidth_3db_hz"):
         value = document.get(key)

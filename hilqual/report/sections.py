@@ -6,6 +6,7 @@ read "—" or "not recorded"), its trace and its frequency-response files; nothi
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from hilqual.errors import HilqualError, InputError
@@ -15,7 +16,8 @@ from hilqual.qualify.features import first_number
 from hilqual.qualify.text import format_value
 from hilqual.report import plots, series
 from hilqual.report.linear import linear_section
-from hilqual.report.run import RunData, finite, inside, read_frequency_response, read_trace_columns
+from hilqual.report.run import (FRF_ARRAYS, RunData, finite, inside, read_frequency_response,
+                                read_trace_columns)
 from hilqual.report.verdicts import DASH, OUTCOME_LABELS, criterion_row, text_or_dash
 from hilqual.units import parse_quantity
 
@@ -177,7 +179,7 @@ def _frequency_plots(run: RunData, exp: dict) -> list[plots.Plot]:
                                        "(results.json has no frequency_responses): the "
                                        "report does not compute one.")]
         return []
-    out = []
+    out, drawn, metrics = [], {}, {}   # drawn: what a Bode plot shows -> its index in out
     for n, entry in enumerate(e for e in entries if isinstance(e, dict)):
         path = inside(run.run_dir, entry.get("file"))
         key = f"{exp['id']}-bode-{n}"
@@ -191,9 +193,31 @@ def _frequency_plots(run: RunData, exp: dict) -> list[plots.Plot]:
             out.append(plots.message_plot(key, "Frequency response",
                                           f"No frequency response: {exc}"))
             continue
-        out.append(plots.bode_plot(frf, exp["id"], str(entry.get("input") or "input"),
-                                   str(entry.get("output") or "output")))
-    return out
+        columns = (str(entry.get("input") or "input"), str(entry.get("output") or "output"))
+        shown = (columns, _response_bytes(frf))
+        if shown not in drawn:   # the files of several metrics may hold one response
+            drawn[shown] = len(out)
+            plot = plots.bode_plot(frf, exp["id"], *columns)
+            if any(p.key == plot.key for p in out):
+                plot = dataclasses.replace(plot, key=f"{plot.key}-{n}")
+            out.append(plot)
+        metrics.setdefault(drawn[shown], []).append(str(entry.get("metric") or "?"))
+    return [_for_metrics(plot, metrics.get(n, [])) for n, plot in enumerate(out)]
+
+
+def _response_bytes(frf: dict) -> tuple:
+    """What a Bode plot of ``frf`` draws (its arrays and bandwidths), comparable."""
+    return (tuple(frf[key].tobytes() for key in FRF_ARRAYS),
+            repr((frf["bandwidth_90deg_hz"], frf["bandwidth_3db_hz"])))
+
+
+def _for_metrics(plot: plots.Plot, metrics: list[str]) -> plots.Plot:
+    """A Bode plot drawn once for the files of several metrics with the same response says
+    which metrics they are."""
+    if len(metrics) < 2:
+        return plot
+    return dataclasses.replace(plot, caption=f"{plot.caption} The same response was recorded "
+                               f"for each of the metrics {', '.join(metrics)}.")
 
 
 def _metric_rows(exp: dict, unit_of) -> list[dict]:

@@ -93,3 +93,34 @@ def test_citations_are_the_run_record(run_dir):
     content = build_content(run_dir)
     assert [r["key"] for r in content.citations["rows"]] == [
         "Driscoll2005", "Manring2002", "Welch1967", "Kontz2005", "LBNLFunnel"]
+
+
+def _second_file(doc, d, *, same: bool, output: str = "speed_meas_a_rad_s"):
+    """S1 gets a second metric's frequency-response file: the same response or another."""
+    frf = json.loads((d / "traces" / "S1-speed-chirp.frf.json").read_text())
+    if not same:
+        frf["magnitude_db"] = [v - 1.0 for v in frf["magnitude_db"]]
+    frf["metric"] = "magnitude_slope_db_per_decade"
+    (d / "traces" / "S1-speed-chirp.slope.frf.json").write_text(json.dumps(frf))
+    exp = next(e for e in doc["experiments"] if e["id"] == "S1-speed-chirp")
+    exp["frequency_responses"].append({**exp["frequency_responses"][0],
+                                       "metric": "magnitude_slope_db_per_decade",
+                                       "file": "traces/S1-speed-chirp.slope.frf.json",
+                                       "output": output})
+
+
+def test_one_response_of_several_metrics_drawn_once(run_dir, tmp_path):
+    """Two metrics' files holding the same response are one Bode plot naming both."""
+    content = _edit(run_dir, tmp_path, lambda doc, d: _second_file(doc, d, same=True))
+    bode = [p for p in _s1(content)["plots"] if p.title == "Frequency response"]
+    assert len(bode) == 1
+    assert "magnitude_slope_db_per_decade" in bode[0].caption
+    assert "bandwidth_90deg_hz" in bode[0].caption
+
+
+def test_two_responses_of_one_signal_drawn_apart(run_dir, tmp_path):
+    """Two different responses of the same output are two plots with their own keys."""
+    content = _edit(run_dir, tmp_path, lambda doc, d: _second_file(doc, d, same=False))
+    bode = [p for p in _s1(content)["plots"] if p.title == "Frequency response"]
+    assert len(bode) == 2 and len({p.key for p in bode}) == 2
+    assert not any("The same response" in p.caption for p in bode)
