@@ -20,13 +20,15 @@ import re
 import struct
 import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
+from typing import TYPE_CHECKING
 
 import matplotlib
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from hilqual.report.pdf import Pixels
 from hilqual.report.plots import RC_PARAMS, Plot
+
+if TYPE_CHECKING:   # matplotlib's figure and Agg are imported where a plot is drawn
+    from matplotlib.figure import Figure
 
 __all__ = ["PLOT_WIDTH_IN", "PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png",
            "figure_svg", "slim_svg", "FigureJobs", "cached_outputs"]
@@ -43,6 +45,8 @@ ZLIB_LEVEL = 1
 
 def build_figure(plot: Plot) -> Figure:
     """A new figure [``PLOT_WIDTH_IN`` x ``plot.height_in`` in] with ``plot`` drawn on it."""
+    from matplotlib.figure import Figure
+
     with matplotlib.rc_context(RC_PARAMS):
         fig = Figure(figsize=(PLOT_WIDTH_IN, plot.height_in))
         plot.draw(fig)
@@ -58,6 +62,7 @@ def figure_pixels(fig: Figure, dpi: float = PDF_DPI) -> Pixels:
     quarter of a plot's drawing time choosing row filters).
     """
     import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     with matplotlib.rc_context(RC_PARAMS):
         canvas = FigureCanvasAgg(fig)

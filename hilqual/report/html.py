@@ -10,12 +10,14 @@ print style sheet, is what :mod:`hilqual.report.pdf` lays out as report.pdf.
 from __future__ import annotations
 
 import base64
+import io
 import re
 from pathlib import Path
 
 import jinja2
 import markupsafe
 
+from hilqual._jit_cache import cache_root
 from hilqual.fileio import write_atomic
 from hilqual.report.figures import PLOT_WIDTH_IN, FigureJobs, build_figure, figure_svg, slim_svg
 from hilqual.report.plots import Plot
@@ -48,6 +50,33 @@ def _anchor(exp_id) -> str:
     return anchor(str(exp_id))
 
 
+class _CompiledTemplates(jinja2.BytecodeCache):
+    """The templates compiled to Python code, kept in ``<cache>/report-templates`` (jinja2
+    checks each against its template's source and compiles again when it changed; the report
+    page's took a fifth of a second to compile).  A folder that cannot be read or written
+    only means compiling every time."""
+
+    @staticmethod
+    def _path(bucket) -> Path:
+        return cache_root() / "report-templates" / f"{bucket.key}.code"
+
+    def load_bytecode(self, bucket) -> None:
+        try:
+            with open(self._path(bucket), "rb") as handle:
+                bucket.load_bytecode(handle)
+        except (OSError, ValueError, EOFError, TypeError):   # missing, unreadable, torn
+            bucket.reset()
+
+    def dump_bytecode(self, bucket) -> None:
+        buffer = io.BytesIO()
+        bucket.write_bytecode(buffer)
+        try:
+            self._path(bucket).parent.mkdir(parents=True, exist_ok=True)
+            write_atomic(self._path(bucket), buffer.getvalue())
+        except OSError:
+            pass
+
+
 #: the one jinja2 environment of every HTML page hilqual writes (run, compare, sweep,
 #: envelope, identify): the templates of ``hilqual/report/templates``, autoescaped, strict
 ENVIRONMENT = jinja2.Environment(
@@ -55,6 +84,7 @@ ENVIRONMENT = jinja2.Environment(
     autoescape=jinja2.select_autoescape(enabled_extensions=("html", "j2", "xml"),
                                         default_for_string=True, default=True),
     undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
+    bytecode_cache=_CompiledTemplates(),
 )
 ENVIRONMENT.filters["breakable"] = breakable
 ENVIRONMENT.filters["anchor"] = _anchor
