@@ -121,7 +121,7 @@ def _from_cache(content, page: str, plots, run_dir: Path, html: bool, cache: boo
     from hilqual.fileio import atomic_file
     from hilqual.report import pdfparts
     from hilqual.report.figures import FigureJobs, cached_outputs
-    from hilqual.report.pdf import PLOT_SCHEME, render_pdf, weasyprint_module
+    from hilqual.report.pdf import PLOT_SCHEME, render_pdf
     from hilqual.report.plotcache import PlotCache
 
     cut = pdfparts.cut_page(page)
@@ -144,7 +144,6 @@ def _from_cache(content, page: str, plots, run_dir: Path, html: bool, cache: boo
                                 svg_elsewhere=found) as jobs:
                     found = jobs.svgs(found)
             written.append(_write_html(content, found, run_dir / "report.html"))
-        weasyprint_module()   # PdfUnavailable after report.html, as in one process
 
     try:
         joined = pdfparts.render_in_children(early, list(cut), str(run_dir), specs, meanwhile)

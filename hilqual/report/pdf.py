@@ -57,12 +57,14 @@ _NO_HARFBUZZ_SUBSET = "HarfBuzz-Subset will be required"
 def font_subset_note() -> str | None:
     """A note naming libharfbuzz-subset0 when WeasyPrint found no HarfBuzz-Subset, else None.
 
-    Only meaningful once WeasyPrint was imported (by :func:`render_pdf`); None before.
+    Only meaningful once WeasyPrint was imported (by :func:`render_pdf`) or a PDF's parts
+    were laid out by other processes (:mod:`hilqual.report.pdfparts`); None before.
     """
-    import sys
+    from hilqual.report.pdfparts import FOUND
 
     ffi = sys.modules.get("weasyprint.text.ffi")
-    if ffi is None or getattr(ffi, "harfbuzz_subset", True) is not None:
+    missing = ffi is not None and getattr(ffi, "harfbuzz_subset", True) is None
+    if not (missing or FOUND["subset_missing"]):
         return None
     return ("libharfbuzz-subset0 is not installed: WeasyPrint subsets report.pdf's fonts with "
             "fontTools (.ci/install-system-deps installs the library)")

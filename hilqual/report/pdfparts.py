@@ -33,6 +33,7 @@ import gc
 import io
 import multiprocessing
 import re
+import sys
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable
@@ -118,6 +119,7 @@ class PartLayout:
     anchors: list[dict] = field(default_factory=list)      # per page: name -> (x1, y1, x2, y2) px
     placeholders: frozenset = frozenset()
     svgs: dict = field(default_factory=dict)               # plot key -> SVG drawn there
+    subset_missing: bool = False   # the WeasyPrint that laid it out found no HarfBuzz-Subset
 
     @property
     def pages(self) -> int:
@@ -179,7 +181,19 @@ def layout_part(weasyprint, html: str, base_url: str, images: dict, exchange,
         pdf = document.write_pdf()
     return PartLayout(pdf, [p.height for p in document.pages],
                       [list(p.bookmarks) for p in document.pages],
-                      [dict(p.anchors) for p in document.pages], placeholders)
+                      [dict(p.anchors) for p in document.pages], placeholders,
+                      subset_missing=_subset_missing())
+
+
+#: what the processes that laid parts out found: ``subset_missing`` once one of their
+#: WeasyPrints found no HarfBuzz-Subset (:func:`hilqual.report.pdf.font_subset_note` reads it
+#: where WeasyPrint was not imported)
+FOUND = {"subset_missing": False}
+
+
+def _subset_missing() -> bool:
+    ffi = sys.modules.get("weasyprint.text.ffi")
+    return ffi is not None and getattr(ffi, "harfbuzz_subset", True) is None
 
 
 class _Pages:
@@ -218,6 +232,7 @@ def join_parts(parts: list[PartLayout]) -> bytes:
     from pypdf.generic import (ArrayObject, DictionaryObject, FloatObject, NameObject,
                                NumberObject, TextStringObject)
 
+    FOUND["subset_missing"] |= any(part.subset_missing for part in parts)
     writer = PdfWriter()
     for part in parts:
         writer.append(PdfReader(io.BytesIO(part.pdf)), import_outline=False)
