@@ -228,27 +228,49 @@ def _destinations(parts: list[PartLayout]) -> list[tuple[str, int, float, float]
 def join_parts(parts: list[PartLayout]) -> bytes:
     """One PDF of the parts in order: their pages, one outline, one set of named
     destinations (the placeholders left out), the document information of the first."""
-    from pypdf import PdfReader, PdfWriter
-    from pypdf.generic import (ArrayObject, DictionaryObject, FloatObject, NameObject,
-                               NumberObject, TextStringObject)
-
-    FOUND["subset_missing"] |= any(part.subset_missing for part in parts)
-    writer = PdfWriter()
+    joined = _Joined()
     for part in parts:
-        writer.append(PdfReader(io.BytesIO(part.pdf)), import_outline=False)
-    writer.add_metadata(PdfReader(io.BytesIO(parts[0].pdf)).metadata or {})
-    names = ArrayObject()
-    for name, index, x, y in _destinations(parts):
-        names += [TextStringObject(name), ArrayObject([
-            writer.pages[index].indirect_reference, NameObject("/XYZ"), FloatObject(x),
-            FloatObject(y), NumberObject(0)])]
-    root = writer._root_object
-    root[NameObject("/Names")] = DictionaryObject({NameObject("/Dests"): writer._add_object(
-        DictionaryObject({NameObject("/Names"): names}))})
-    _add_outline(writer, _outline(parts), None)
-    out = io.BytesIO()
-    writer.write(out)
-    return out.getvalue()
+        joined.add(part)
+    return joined.pdf()
+
+
+class _Joined:
+    """:func:`join_parts` a part at a time: each part's pages are read in when it comes (the
+    first half's while the second is still laid out), then :meth:`pdf` writes the whole."""
+
+    def __init__(self):
+        from pypdf import PdfWriter
+
+        self._writer, self._parts, self._metadata = PdfWriter(), [], None
+
+    def add(self, part: PartLayout) -> None:
+        from pypdf import PdfReader
+
+        reader = PdfReader(io.BytesIO(part.pdf))
+        if not self._parts:
+            self._metadata = reader.metadata
+        self._writer.append(reader, import_outline=False)
+        self._parts.append(part)
+
+    def pdf(self) -> bytes:
+        from pypdf.generic import (ArrayObject, DictionaryObject, FloatObject, NameObject,
+                                   NumberObject, TextStringObject)
+
+        writer, parts = self._writer, self._parts
+        FOUND["subset_missing"] |= any(part.subset_missing for part in parts)
+        writer.add_metadata(self._metadata or {})
+        names = ArrayObject()
+        for name, index, x, y in _destinations(parts):
+            names += [TextStringObject(name), ArrayObject([
+                writer.pages[index].indirect_reference, NameObject("/XYZ"), FloatObject(x),
+                FloatObject(y), NumberObject(0)])]
+        root = writer._root_object
+        root[NameObject("/Names")] = DictionaryObject({NameObject("/Dests"): writer._add_object(
+            DictionaryObject({NameObject("/Names"): names}))})
+        _add_outline(writer, _outline(parts), None)
+        out = io.BytesIO()
+        writer.write(out)
+        return out.getvalue()
 
 
 def _add_outline(writer, tree, parent) -> None:
@@ -391,4 +413,7 @@ def render_in_children(halves: list[SecondHalf], pages: list[str], base_url: str
     counts = [half.pages() for half in halves]
     for n, half in enumerate(halves):
         half.number(sum(counts[:n]), sum(counts))
-    return join_parts([half.result() for half in halves])
+    joined = _Joined()
+    for half in halves:
+        joined.add(half.result())
+    return joined.pdf()
