@@ -22,12 +22,10 @@ import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import TYPE_CHECKING
 
-import matplotlib
-
 from hilqual.report.pdf import Pixels
 from hilqual.report.plots import RC_PARAMS, Plot
 
-if TYPE_CHECKING:   # matplotlib's figure and Agg are imported where a plot is drawn
+if TYPE_CHECKING:   # matplotlib is imported where a plot is drawn
     from matplotlib.figure import Figure
 
 __all__ = ["PLOT_WIDTH_IN", "PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png",
@@ -45,6 +43,7 @@ ZLIB_LEVEL = 1
 
 def build_figure(plot: Plot) -> Figure:
     """A new figure [``PLOT_WIDTH_IN`` x ``plot.height_in`` in] with ``plot`` drawn on it."""
+    import matplotlib
     from matplotlib.figure import Figure
 
     with matplotlib.rc_context(RC_PARAMS):
@@ -61,6 +60,7 @@ def figure_pixels(fig: Figure, dpi: float = PDF_DPI) -> Pixels:
     ``/FlateDecode`` reads, and the fastest thing to make (Pillow's PNG encoder took a
     quarter of a plot's drawing time choosing row filters).
     """
+    import matplotlib
     import numpy as np
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
@@ -88,6 +88,8 @@ def pixels_png(pixels: Pixels) -> bytes:
 
 def figure_svg(fig: Figure) -> bytes:
     """``fig`` as the report's slimmed SVG (:func:`slim_svg`)."""
+    import matplotlib
+
     with matplotlib.rc_context(RC_PARAMS):
         buf = io.BytesIO()
         fig.savefig(buf, format="svg", metadata={"Date": None})

@@ -53,11 +53,24 @@ def drawing_version(settings) -> bytes:
     """What every plot's drawing depends on beyond its data: the package source, the library
     versions and ``settings`` (the rcParams, resolution and compression, as a repr-able
     value)."""
-    import matplotlib
-
     digest = hashlib.blake2b(_source_digest(), digest_size=_DIGEST)
-    digest.update(f"{matplotlib.__version__}|{np.__version__}|{settings!r}".encode())
+    digest.update(f"{_matplotlib_version()}|{np.__version__}|{settings!r}".encode())
     return digest.digest()
+
+
+@functools.lru_cache(maxsize=None)
+def _matplotlib_version() -> str:
+    """What the installed matplotlib's ``_version.py`` says (its ``__version__``), read
+    without importing matplotlib: a re-render with every plot cached draws nothing."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("matplotlib")
+    try:
+        return Path(spec.origin).with_name("_version.py").read_text(encoding="utf-8")
+    except (AttributeError, TypeError, OSError, UnicodeDecodeError):
+        import matplotlib
+
+        return matplotlib.__version__
 
 
 class _Unknown(TypeError):

@@ -15,12 +15,11 @@ sweep points, reference traces and runs are in :mod:`hilqual.report.series`.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable
 
-import matplotlib
-import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
@@ -29,7 +28,7 @@ from hilqual.units import convert
 
 __all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", "envelope",
            "margins", "legend_outside", "controlled_signals", "time_trace", "bode_plot",
-           "message_plot", "RC_PARAMS", "COLORS", "PLAIN", "TRACE_COLUMNS_USED", "LEGEND_IN"]
+           "message_plot", "RC_PARAMS", "COLORS", "PLAIN", "plain_formatter", "TRACE_COLUMNS_USED", "LEGEND_IN"]
 
 MAX_POINTS = 400                  # points per plotted line (min/max envelope of 200 buckets)
 MAX_STEPS_MARKED = 6              # steps whose settling band is drawn
@@ -53,7 +52,21 @@ RC_PARAMS = {
 }
 COLORS = {"reference": "#444444", "a": "#1f5fa8", "b": "#c0392b", "cmd": "#7d3c98",
           "band": "#2e8b57", "ref_trace": "#111111", "emu": "#e67e22"}
-PLAIN = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+
+
+@functools.lru_cache(maxsize=None)
+def plain_formatter():
+    """The tick formatter writing a value as ``%g`` does (made at its first use: reading a
+    run folder and fingerprinting its plots imports no matplotlib)."""
+    import matplotlib.ticker
+
+    return matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+
+
+def __getattr__(name: str):
+    if name == "PLAIN":   # the module's constant of old, made when first asked for
+        return plain_formatter()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 _KINDS = {"ref_pressure": "pressure reference", "ref_speed": "speed reference",
           "pressure_true": "pressure (true)", "pressure_hose": "pressure (hose)",
@@ -385,7 +398,9 @@ def bode_plot(frf: dict, exp_id: str, input_column: str, output_column: str) -> 
         axes[1].set_ylabel("phase [deg]")
         axes[2].set_ylabel("coherence [1]")
         axes[2].set_xlabel("frequency [Hz]")
-        axes[2].xaxis.set_major_formatter(PLAIN)
+        import matplotlib.ticker
+
+        axes[2].xaxis.set_major_formatter(plain_formatter())
         axes[2].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         for ax in axes[:2]:
             legend_outside(ax)

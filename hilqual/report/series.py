@@ -9,13 +9,11 @@ from __future__ import annotations
 
 import math
 
-import matplotlib
-import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
-from hilqual.report.plots import (COLORS, PLAIN, Plot, axis_label, display_signal, envelope,
-                                  legend_outside, margins, signal_label)
+from hilqual.report.plots import (COLORS, Plot, axis_label, display_signal, envelope,
+                                  legend_outside, margins, plain_formatter, signal_label)
 
 __all__ = ["sweep_plot", "sweep_trace_plot", "reference_plot", "trend_plots"]
 
@@ -55,7 +53,9 @@ def sweep_plot(base_id: str, key: str, points: list[tuple[float, str, float]], m
         positive = [x for x in xs if x and x > 0]
         if positive and max(positive) / min(positive) >= 5:
             ax.set_xscale("log")
-            ax.xaxis.set_major_formatter(PLAIN)
+            import matplotlib.ticker
+
+            ax.xaxis.set_major_formatter(plain_formatter())
             ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.set_xticks(sorted(set(positive)))
         ax.set_xlabel(key)
@@ -75,6 +75,8 @@ def sweep_trace_plot(base_id: str, key: str, traces: list[tuple[str, pd.DataFram
 
     def draw(fig):
         ax = fig.subplots(gridspec_kw=margins(fig))
+        import matplotlib
+
         cmap = matplotlib.colormaps["viridis"]
         for n, (label, frame) in enumerate(traces):
             t = frame["time_s"].to_numpy(float)
@@ -132,6 +134,8 @@ def _trend_axes(ax, history, exp_id, metric, unit, rank, n_runs, current_run) ->
             ax.plot(x[current], y[current], "o", ms=5, color=COLORS["b"])
     if len(points) > 1:
         ax.legend(fontsize=5.5, frameon=False)
+    import matplotlib.ticker
+
     ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_xlim(-0.5, n_runs - 0.5)
     ax.set_title(f"{exp_id}\n{metric} [{unit}]", fontsize=7)
