@@ -196,20 +196,32 @@ def _subset_missing() -> bool:
     return ffi is not None and getattr(ffi, "harfbuzz_subset", True) is None
 
 
-class _Pages:
-    """What WeasyPrint's bookmark tree reads of a page: its bookmarks and height."""
-
-    def __init__(self, height, bookmarks):
-        self.height, self.bookmarks = height, bookmarks
-
-
 def _outline(parts: list[PartLayout]) -> list:
-    """WeasyPrint's own bookmark tree over the pages of every part, in PDF coordinates."""
-    from weasyprint.document import Document
-
-    pages = [_Pages(h, b) for part in parts for h, b in zip(part.heights, part.bookmarks)]
-    holder = type("Pages", (), {"pages": pages})()
-    return Document.make_bookmark_tree(holder, _SCALE, transform_pages=True)
+    """WeasyPrint's own bookmark tree (``Document.make_bookmark_tree`` with
+    ``transform_pages``, its ``anchors.make_page_bookmark_tree`` rule, the same arithmetic)
+    over the pages of every part, in PDF coordinates, made here without importing WeasyPrint:
+    ``(label, (page, x, y), children, state)`` subtrees."""
+    root: list = []
+    skipped, last_by_depth, previous = [], [root], 0
+    pages = [(h, b) for part in parts for h, b in zip(part.heights, part.bookmarks)]
+    for number, (height, bookmarks) in enumerate(pages):
+        for level, label, (x, y), state in bookmarks:
+            if level > previous:   # e.g. an <h2> after an <h4>... skips levels
+                skipped.append(level - previous - 1)
+            else:
+                temp = level
+                while temp < previous:
+                    temp += 1 + skipped.pop()
+                if temp > previous:
+                    skipped.append(temp - previous - 1)
+            previous = level
+            depth = level - sum(skipped)
+            children: list = []
+            point = (sum([x * _SCALE, y * 0, 0]), sum([x * 0, y * -_SCALE, height * _SCALE]))
+            last_by_depth[depth - 1].append((label, (number, *point), children, state))
+            del last_by_depth[depth:]
+            last_by_depth.append(children)
+    return root
 
 
 def _destinations(parts: list[PartLayout]) -> list[tuple[str, int, float, float]]:
@@ -406,14 +418,25 @@ def render_in_children(halves: list[SecondHalf], pages: list[str], base_url: str
     """The joined PDF of ``pages`` laid out by the early processes ``halves`` (one each, in
     order, their images given by ``specs``), ``meanwhile()`` called while they lay out.
 
+    Each half is sent by a thread of its own (a send waits until its process, still
+    importing WeasyPrint, reads it) while ``meanwhile()`` runs here.
+
     Raises PartsFailed when a process fails (nothing is written)."""
-    for half, page, given in zip(halves, pages, specs):
-        half.start(page, base_url, given)
-    meanwhile()
+    import threading
+
+    senders = [threading.Thread(target=half.start, args=(page, base_url, given), daemon=True)
+               for half, page, given in zip(halves, pages, specs)]
+    for sender in senders:
+        sender.start()
+    try:
+        meanwhile()
+        joined = _Joined()   # pypdf imported while the halves are laid out
+    finally:
+        for sender in senders:
+            sender.join()
     counts = [half.pages() for half in halves]
     for n, half in enumerate(halves):
         half.number(sum(counts[:n]), sum(counts))
-    joined = _Joined()
     for half in halves:
         joined.add(half.result())
     return joined.pdf()
