@@ -133,3 +133,41 @@ def test_the_halves_processes_give_the_svgs_and_pages_one_process_gives(rendered
     assert any("all from the plot cache" in s for s in said), said
     assert _svgs(folder / "report.html") == alone
     assert len(PdfReader(folder / "report.pdf").pages) == pages
+
+
+def test_the_outline_is_weasyprints_own_tree():
+    """The joined PDF's bookmark tree, made without importing WeasyPrint, is the tree its
+    Document.make_bookmark_tree makes of the same pages (levels skipped, a closed entry)."""
+    from weasyprint.document import Document
+
+    marks = [[(1, "T", (0.0, 10.0), "open"), (3, "deep", (5.5, 20.25), "open")],
+             [(2, "B", (1.0, 30.0), "closed"), (4, "C", (0.0, 40.0), "open"),
+              (2, "D", (0.0, 50.5), "open"), (1, "E", (2.0, 60.0), "open")]]
+    heights = [842.0, 800.25]
+    parts = [pdfparts.PartLayout(b"", heights=[h], bookmarks=[m]) for h, m in zip(heights, marks)]
+    pages = [type("Page", (), {"height": h, "bookmarks": m})() for h, m in zip(heights, marks)]
+    document = type("Document", (), {"pages": pages})()
+    assert pdfparts._outline(parts) == Document.make_bookmark_tree(document, 0.75,
+                                                                   transform_pages=True)
+
+
+def test_a_missing_harfbuzz_subset_where_the_halves_were_laid_out_is_said(monkeypatch):
+    """The font note comes from the processes that laid the parts out when this one never
+    imported WeasyPrint's text module with HarfBuzz-Subset missing."""
+    import io
+
+    from pypdf import PdfWriter
+
+    from hilqual.report import pdf
+
+    def blank() -> bytes:
+        writer, out = PdfWriter(), io.BytesIO()
+        writer.add_blank_page(595, 842)
+        writer.write(out)
+        return out.getvalue()
+
+    monkeypatch.setitem(pdfparts.FOUND, "subset_missing", False)
+    parts = [pdfparts.PartLayout(blank(), heights=[1122.0], bookmarks=[[]], anchors=[{}],
+                                 subset_missing=missing) for missing in (False, True)]
+    assert len(PdfReader(io.BytesIO(pdfparts.join_parts(parts))).pages) == 2
+    assert "libharfbuzz-subset0" in pdf.font_subset_note()
