@@ -4,7 +4,7 @@ WeasyPrint at the same time, the halves joined into one PDF.
 WeasyPrint lays a document out one page after the other in one thread (a full run's 51
 pages: about four fifths of ``hilqual report``'s time once its plots are cached).  Two
 halves of the page are two documents, laid out side by side on two cores: the page is cut
-before the experiment section or heading that splits its elements most evenly
+before the experiment section or heading that splits its elements and text most evenly
 (:func:`cut_page`), the second half is laid out by a forked process while this one lays out
 the first (or, every plot cached, both halves by two processes forked before the run was read,
 which import WeasyPrint meanwhile: :func:`render_in_children`), and :func:`join_parts` makes
@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import gc
 import io
+import itertools
 import multiprocessing
 import re
 import sys
@@ -44,6 +45,8 @@ __all__ = ["cut_page", "whole_page", "PartLayout", "numbered_footers", "layout_p
 #: the CSS px -> PDF pt scale WeasyPrint writes pages with (zoom 1)
 _SCALE = 0.75
 _TAG = re.compile(r"<[a-z]")
+_MARKUP = re.compile(r"<[^>]*>")
+_TEXT_PER_TAG = 40
 _CUT = re.compile(r'<section class="exp"|<h2 id="')
 _ID = re.compile(r'\bid="([^"]*)"')
 _HREF = re.compile(r'\bhref="#([^"]*)"')
@@ -60,8 +63,7 @@ def forkable() -> bool:
 
 def _cut_at(page: str):
     """(``<main ...>`` match, ``</main>`` index, ``<body>`` index, cut index) or None."""
-    main = re.search(r"<main\b[^>]*>", page)
-    end = page.rfind("</main>")
+    main, end = re.search(r"<main\b[^>]*>", page), page.rfind("</main>")
     body = page.find("<body>")
     if main is None or end < main.end() or body < 0:
         return None
@@ -69,10 +71,17 @@ def _cut_at(page: str):
     cuts = [m.start() for m in _CUT.finditer(inner)]
     if not cuts:
         return None
-    total = len(_TAG.findall(inner))
-    cut = main.end() + min(cuts, key=lambda at: abs(2 * len(_TAG.findall(inner, 0, at))
-                                                   - total))
-    return main, end, body, cut
+    bounds = [0, *cuts, len(inner)]
+    before = list(itertools.accumulate(_weight(inner[a:b]) for a, b in zip(bounds, bounds[1:])))
+    n = min(range(len(cuts)), key=lambda i: abs(2 * before[i] - before[-1]))
+    return main, end, body, main.end() + cuts[n]
+
+
+def _weight(html: str) -> float:
+    """What laying ``html`` out costs, roughly: its elements and, at one per
+    :data:`_TEXT_PER_TAG` characters, its text (a page of table cells or of text costs more
+    than a page of images)."""
+    return len(_TAG.findall(html)) + len(_MARKUP.sub("", html)) / _TEXT_PER_TAG
 
 
 def whole_page(page: str) -> str:
@@ -89,7 +98,7 @@ def cut_page(page: str) -> tuple[str, str] | None:
     """The report page as two HTML documents, or None when it has no place to cut.
 
     The cut is before the ``<section class="exp">`` or ``<h2 id=...>`` inside ``<main>``
-    that leaves about as many elements on each side (WeasyPrint's time goes with them).
+    that leaves about as much on each side (:func:`_weight`: WeasyPrint's time goes with it).
     Both halves carry the page's head (its style sheets) and a ``<main>`` with the same
     attributes; each gets placeholders for the anchors of the other that it links to.
     """
@@ -185,9 +194,8 @@ def layout_part(weasyprint, html: str, base_url: str, images: dict, exchange,
                       subset_missing=_subset_missing())
 
 
-#: what the processes that laid parts out found: ``subset_missing`` once one of their
-#: WeasyPrints found no HarfBuzz-Subset (:func:`hilqual.report.pdf.font_subset_note` reads it
-#: where WeasyPrint was not imported)
+#: ``subset_missing``: a process that laid a part out found no HarfBuzz-Subset (read by
+#: :func:`hilqual.report.pdf.font_subset_note` where WeasyPrint was not imported)
 FOUND = {"subset_missing": False}
 
 
