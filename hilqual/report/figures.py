@@ -20,13 +20,13 @@ import re
 import struct
 import zlib
 from concurrent.futures import Future, ProcessPoolExecutor
-
-import matplotlib
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from typing import TYPE_CHECKING
 
 from hilqual.report.pdf import Pixels
 from hilqual.report.plots import RC_PARAMS, Plot
+
+if TYPE_CHECKING:   # matplotlib is imported where a plot is drawn
+    from matplotlib.figure import Figure
 
 __all__ = ["PLOT_WIDTH_IN", "PDF_DPI", "Pixels", "build_figure", "figure_pixels", "pixels_png",
            "figure_svg", "slim_svg", "FigureJobs", "cached_outputs"]
@@ -43,6 +43,9 @@ ZLIB_LEVEL = 1
 
 def build_figure(plot: Plot) -> Figure:
     """A new figure [``PLOT_WIDTH_IN`` x ``plot.height_in`` in] with ``plot`` drawn on it."""
+    import matplotlib
+    from matplotlib.figure import Figure
+
     with matplotlib.rc_context(RC_PARAMS):
         fig = Figure(figsize=(PLOT_WIDTH_IN, plot.height_in))
         plot.draw(fig)
@@ -57,7 +60,9 @@ def figure_pixels(fig: Figure, dpi: float = PDF_DPI) -> Pixels:
     ``/FlateDecode`` reads, and the fastest thing to make (Pillow's PNG encoder took a
     quarter of a plot's drawing time choosing row filters).
     """
+    import matplotlib
     import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     with matplotlib.rc_context(RC_PARAMS):
         canvas = FigureCanvasAgg(fig)
@@ -83,6 +88,8 @@ def pixels_png(pixels: Pixels) -> bytes:
 
 def figure_svg(fig: Figure) -> bytes:
     """``fig`` as the report's slimmed SVG (:func:`slim_svg`)."""
+    import matplotlib
+
     with matplotlib.rc_context(RC_PARAMS):
         buf = io.BytesIO()
         fig.savefig(buf, format="svg", metadata={"Date": None})

@@ -4,7 +4,7 @@ WeasyPrint at the same time, the halves joined into one PDF.
 WeasyPrint lays a document out one page after the other in one thread (a full run's 51
 pages: about four fifths of ``hilqual report``'s time once its plots are cached).  Two
 halves of the page are two documents, laid out side by side on two cores: the page is cut
-before the experiment section or heading that splits its elements most evenly
+before the experiment section or heading that splits its elements and text most evenly
 (:func:`cut_page`), the second half is laid out by a forked process while this one lays out
 the first (or, every plot cached, both halves by two processes forked before the run was read,
 which import WeasyPrint meanwhile: :func:`render_in_children`), and :func:`join_parts` makes
@@ -31,8 +31,10 @@ from __future__ import annotations
 
 import gc
 import io
+import itertools
 import multiprocessing
 import re
+import sys
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable
@@ -43,6 +45,8 @@ __all__ = ["cut_page", "whole_page", "PartLayout", "numbered_footers", "layout_p
 #: the CSS px -> PDF pt scale WeasyPrint writes pages with (zoom 1)
 _SCALE = 0.75
 _TAG = re.compile(r"<[a-z]")
+_MARKUP = re.compile(r"<[^>]*>")
+_TEXT_PER_TAG = 40
 _CUT = re.compile(r'<section class="exp"|<h2 id="')
 _ID = re.compile(r'\bid="([^"]*)"')
 _HREF = re.compile(r'\bhref="#([^"]*)"')
@@ -59,8 +63,7 @@ def forkable() -> bool:
 
 def _cut_at(page: str):
     """(``<main ...>`` match, ``</main>`` index, ``<body>`` index, cut index) or None."""
-    main = re.search(r"<main\b[^>]*>", page)
-    end = page.rfind("</main>")
+    main, end = re.search(r"<main\b[^>]*>", page), page.rfind("</main>")
     body = page.find("<body>")
     if main is None or end < main.end() or body < 0:
         return None
@@ -68,10 +71,17 @@ def _cut_at(page: str):
     cuts = [m.start() for m in _CUT.finditer(inner)]
     if not cuts:
         return None
-    total = len(_TAG.findall(inner))
-    cut = main.end() + min(cuts, key=lambda at: abs(2 * len(_TAG.findall(inner, 0, at))
-                                                   - total))
-    return main, end, body, cut
+    bounds = [0, *cuts, len(inner)]
+    before = list(itertools.accumulate(_weight(inner[a:b]) for a, b in zip(bounds, bounds[1:])))
+    n = min(range(len(cuts)), key=lambda i: abs(2 * before[i] - before[-1]))
+    return main, end, body, main.end() + cuts[n]
+
+
+def _weight(html: str) -> float:
+    """What laying ``html`` out costs, roughly: its elements and, at one per
+    :data:`_TEXT_PER_TAG` characters, its text (a page of table cells or of text costs more
+    than a page of images)."""
+    return len(_TAG.findall(html)) + len(_MARKUP.sub("", html)) / _TEXT_PER_TAG
 
 
 def whole_page(page: str) -> str:
@@ -88,7 +98,7 @@ def cut_page(page: str) -> tuple[str, str] | None:
     """The report page as two HTML documents, or None when it has no place to cut.
 
     The cut is before the ``<section class="exp">`` or ``<h2 id=...>`` inside ``<main>``
-    that leaves about as many elements on each side (WeasyPrint's time goes with them).
+    that leaves about as much on each side (:func:`_weight`: WeasyPrint's time goes with it).
     Both halves carry the page's head (its style sheets) and a ``<main>`` with the same
     attributes; each gets placeholders for the anchors of the other that it links to.
     """
@@ -118,6 +128,7 @@ class PartLayout:
     anchors: list[dict] = field(default_factory=list)      # per page: name -> (x1, y1, x2, y2) px
     placeholders: frozenset = frozenset()
     svgs: dict = field(default_factory=dict)               # plot key -> SVG drawn there
+    subset_missing: bool = False   # the WeasyPrint that laid it out found no HarfBuzz-Subset
 
     @property
     def pages(self) -> int:
@@ -179,23 +190,46 @@ def layout_part(weasyprint, html: str, base_url: str, images: dict, exchange,
         pdf = document.write_pdf()
     return PartLayout(pdf, [p.height for p in document.pages],
                       [list(p.bookmarks) for p in document.pages],
-                      [dict(p.anchors) for p in document.pages], placeholders)
+                      [dict(p.anchors) for p in document.pages], placeholders,
+                      subset_missing=_subset_missing())
 
 
-class _Pages:
-    """What WeasyPrint's bookmark tree reads of a page: its bookmarks and height."""
+#: ``subset_missing``: a process that laid a part out found no HarfBuzz-Subset (read by
+#: :func:`hilqual.report.pdf.font_subset_note` where WeasyPrint was not imported)
+FOUND = {"subset_missing": False}
 
-    def __init__(self, height, bookmarks):
-        self.height, self.bookmarks = height, bookmarks
+
+def _subset_missing() -> bool:
+    ffi = sys.modules.get("weasyprint.text.ffi")
+    return ffi is not None and getattr(ffi, "harfbuzz_subset", True) is None
 
 
 def _outline(parts: list[PartLayout]) -> list:
-    """WeasyPrint's own bookmark tree over the pages of every part, in PDF coordinates."""
-    from weasyprint.document import Document
-
-    pages = [_Pages(h, b) for part in parts for h, b in zip(part.heights, part.bookmarks)]
-    holder = type("Pages", (), {"pages": pages})()
-    return Document.make_bookmark_tree(holder, _SCALE, transform_pages=True)
+    """WeasyPrint's own bookmark tree (``Document.make_bookmark_tree`` with
+    ``transform_pages``, its ``anchors.make_page_bookmark_tree`` rule, the same arithmetic)
+    over the pages of every part, in PDF coordinates, made here without importing WeasyPrint:
+    ``(label, (page, x, y), children, state)`` subtrees."""
+    root: list = []
+    skipped, last_by_depth, previous = [], [root], 0
+    pages = [(h, b) for part in parts for h, b in zip(part.heights, part.bookmarks)]
+    for number, (height, bookmarks) in enumerate(pages):
+        for level, label, (x, y), state in bookmarks:
+            if level > previous:   # e.g. an <h2> after an <h4>... skips levels
+                skipped.append(level - previous - 1)
+            else:
+                temp = level
+                while temp < previous:
+                    temp += 1 + skipped.pop()
+                if temp > previous:
+                    skipped.append(temp - previous - 1)
+            previous = level
+            depth = level - sum(skipped)
+            children: list = []
+            point = (sum([x * _SCALE, y * 0, 0]), sum([x * 0, y * -_SCALE, height * _SCALE]))
+            last_by_depth[depth - 1].append((label, (number, *point), children, state))
+            del last_by_depth[depth:]
+            last_by_depth.append(children)
+    return root
 
 
 def _destinations(parts: list[PartLayout]) -> list[tuple[str, int, float, float]]:
@@ -214,26 +248,49 @@ def _destinations(parts: list[PartLayout]) -> list[tuple[str, int, float, float]
 def join_parts(parts: list[PartLayout]) -> bytes:
     """One PDF of the parts in order: their pages, one outline, one set of named
     destinations (the placeholders left out), the document information of the first."""
-    from pypdf import PdfReader, PdfWriter
-    from pypdf.generic import (ArrayObject, DictionaryObject, FloatObject, NameObject,
-                               NumberObject, TextStringObject)
-
-    writer = PdfWriter()
+    joined = _Joined()
     for part in parts:
-        writer.append(PdfReader(io.BytesIO(part.pdf)), import_outline=False)
-    writer.add_metadata(PdfReader(io.BytesIO(parts[0].pdf)).metadata or {})
-    names = ArrayObject()
-    for name, index, x, y in _destinations(parts):
-        names += [TextStringObject(name), ArrayObject([
-            writer.pages[index].indirect_reference, NameObject("/XYZ"), FloatObject(x),
-            FloatObject(y), NumberObject(0)])]
-    root = writer._root_object
-    root[NameObject("/Names")] = DictionaryObject({NameObject("/Dests"): writer._add_object(
-        DictionaryObject({NameObject("/Names"): names}))})
-    _add_outline(writer, _outline(parts), None)
-    out = io.BytesIO()
-    writer.write(out)
-    return out.getvalue()
+        joined.add(part)
+    return joined.pdf()
+
+
+class _Joined:
+    """:func:`join_parts` a part at a time: each part's pages are read in when it comes (the
+    first half's while the second is still laid out), then :meth:`pdf` writes the whole."""
+
+    def __init__(self):
+        from pypdf import PdfWriter
+
+        self._writer, self._parts, self._metadata = PdfWriter(), [], None
+
+    def add(self, part: PartLayout) -> None:
+        from pypdf import PdfReader
+
+        reader = PdfReader(io.BytesIO(part.pdf))
+        if not self._parts:
+            self._metadata = reader.metadata
+        self._writer.append(reader, import_outline=False)
+        self._parts.append(part)
+
+    def pdf(self) -> bytes:
+        from pypdf.generic import (ArrayObject, DictionaryObject, FloatObject, NameObject,
+                                   NumberObject, TextStringObject)
+
+        writer, parts = self._writer, self._parts
+        FOUND["subset_missing"] |= any(part.subset_missing for part in parts)
+        writer.add_metadata(self._metadata or {})
+        names = ArrayObject()
+        for name, index, x, y in _destinations(parts):
+            names += [TextStringObject(name), ArrayObject([
+                writer.pages[index].indirect_reference, NameObject("/XYZ"), FloatObject(x),
+                FloatObject(y), NumberObject(0)])]
+        root = writer._root_object
+        root[NameObject("/Names")] = DictionaryObject({NameObject("/Dests"): writer._add_object(
+            DictionaryObject({NameObject("/Names"): names}))})
+        _add_outline(writer, _outline(parts), None)
+        out = io.BytesIO()
+        writer.write(out)
+        return out.getvalue()
 
 
 def _add_outline(writer, tree, parent) -> None:
@@ -369,11 +426,25 @@ def render_in_children(halves: list[SecondHalf], pages: list[str], base_url: str
     """The joined PDF of ``pages`` laid out by the early processes ``halves`` (one each, in
     order, their images given by ``specs``), ``meanwhile()`` called while they lay out.
 
+    Each half is sent by a thread of its own (a send waits until its process, still
+    importing WeasyPrint, reads it) while ``meanwhile()`` runs here.
+
     Raises PartsFailed when a process fails (nothing is written)."""
-    for half, page, given in zip(halves, pages, specs):
-        half.start(page, base_url, given)
-    meanwhile()
+    import threading
+
+    senders = [threading.Thread(target=half.start, args=(page, base_url, given), daemon=True)
+               for half, page, given in zip(halves, pages, specs)]
+    for sender in senders:
+        sender.start()
+    try:
+        meanwhile()
+        joined = _Joined()   # pypdf imported while the halves are laid out
+    finally:
+        for sender in senders:
+            sender.join()
     counts = [half.pages() for half in halves]
     for n, half in enumerate(halves):
         half.number(sum(counts[:n]), sum(counts))
-    return join_parts([half.result() for half in halves])
+    for half in halves:
+        joined.add(half.result())
+    return joined.pdf()
