@@ -40,7 +40,7 @@ from hilqual._units_pint import answer as _answer
 from hilqual._units_pint import magnitude_as, registry
 from hilqual.errors import InputError
 
-__all__ = [
+__all__ = [  # noqa: F822 - ureg is made by __getattr__ at its first use
     "ureg",
     "registry",
     "magnitude_as",

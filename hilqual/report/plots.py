@@ -28,7 +28,9 @@ from hilqual.units import convert
 
 __all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", "envelope",
            "margins", "legend_outside", "controlled_signals", "time_trace", "bode_plot",
-           "message_plot", "RC_PARAMS", "COLORS", "PLAIN", "plain_formatter", "TRACE_COLUMNS_USED", "LEGEND_IN"]
+           "message_plot", "RC_PARAMS", "COLORS", "plain_formatter", "TRACE_COLUMNS_USED",
+           "LEGEND_IN",
+           "PLAIN"]  # noqa: F822 - made by __getattr__ at its first use
 
 MAX_POINTS = 400                  # points per plotted line (min/max envelope of 200 buckets)
 MAX_STEPS_MARKED = 6              # steps whose settling band is drawn
