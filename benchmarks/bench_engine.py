@@ -19,6 +19,7 @@ import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -50,7 +51,7 @@ def real_time_factor(rig) -> float:
 
 
 def speedup_vs_solve_ivp(rig) -> float:
-    sys.path.insert(0, "tests/rig")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "rig"))
     from test_rig_numerics import speed_step_scenario  # the same 2 s run as the test
     from scipy.integrate import solve_ivp
 
