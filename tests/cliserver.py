@@ -200,8 +200,10 @@ def _child(request) -> int:
                                       errors="backslashreplace", line_buffering=True)
         sys.argv = [request["module"], *request["argv"]]
         signal.signal(signal.SIGINT, signal.default_int_handler)
-        for number in (signal.SIGTERM, signal.SIGHUP, signal.SIGPIPE):
+        for number in (signal.SIGTERM, signal.SIGHUP):
             signal.signal(number, signal.SIG_DFL)
+        for number in (signal.SIGPIPE, signal.SIGXFSZ):   # as Python's start-up sets them
+            signal.signal(number, signal.SIG_IGN)
         if request["module"] == "pytest":
             import pytest as module
 

@@ -52,3 +52,20 @@ def test_a_timeout_kills_the_call_and_the_server_serves_on(tmp_path):
         cliserver.hilqual("run-suite", "--no-report", "--out", tmp_path / "run", cwd=tmp_path,
                           timeout=0.5)
     assert cliserver.hilqual("--version", cwd=tmp_path).returncode == 0
+
+
+def test_a_write_to_a_closed_pipe_is_an_error_not_a_signal(tmp_path):
+    """Python's start-up ignores SIGPIPE: a write to a pipe whose reader is gone raises
+    BrokenPipeError (the report's PDF processes rely on it), it does not kill the process."""
+    (tmp_path / "test_pipe.py").write_text(
+        "import os\n"
+        "def test_it():\n"
+        "    r, w = os.pipe()\n"
+        "    os.close(r)\n"
+        "    try:\n"
+        "        os.write(w, b'x')\n"
+        "    except BrokenPipeError:\n"
+        "        return\n"
+        "    raise AssertionError('no BrokenPipeError')\n", encoding="utf-8")
+    done = cliserver.pytest("-p", "no:cacheprovider", "test_pipe.py", cwd=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
