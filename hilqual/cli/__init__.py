@@ -15,7 +15,7 @@ import sys
 
 from hilqual import __version__
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "console", "build_parser", "COMMANDS"]
 
 #: sub-command name -> one-line help; the command is the module of its name ("-" read as "_")
 _HELP = {
@@ -107,6 +107,19 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
+def console() -> int:
+    """The ``hilqual`` console script and ``python -m hilqual.cli``: :func:`main`, then every
+    object the process made is frozen out of the cyclic garbage collector (``gc.freeze``), so
+    the interpreter's exit does not walk them all once more (about half a second after a run
+    that loaded numba, scipy and pandas).  The exit handlers still run; in-process callers of
+    :func:`main` (tests, the pytest plugin) keep their collector as it was."""
+    import gc
+
+    code = main()
+    gc.freeze()
+    return code
+
+
 def _closed_pipe() -> int:
     """`hilqual history | head`: the reader has gone; exit quietly."""
     import os
@@ -116,4 +129,4 @@ def _closed_pipe() -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(console())

@@ -2,6 +2,6 @@
 
 import sys
 
-from hilqual.cli import main
+from hilqual.cli import console
 
-sys.exit(main())
+sys.exit(console())
