@@ -2,8 +2,8 @@
 of its own.
 
 A fresh interpreter per call (``python -m hilqual.cli``) spends most of a short command's
-time importing numpy, scipy, pandas, pint, numba, matplotlib and WeasyPrint and loading the
-compiled engine.  Each test process therefore starts one *server*: a fresh interpreter (never
+time importing numpy, scipy, pandas, pint, numba and matplotlib and loading the compiled
+engine.  Each test process therefore starts one *server*: a fresh interpreter (never
 anything a test made in it, no FMU loaded, no thread) that imports those once, loads the
 engines, and then forks one child per call.  The child gets the call's working folder,
 environment, standard streams (files), ``sys.argv`` and signal dispositions, runs
@@ -40,12 +40,14 @@ FRESH = "HILQUAL_TESTS_FRESH_INTERPRETER"
 PRELOAD = ("pytest", "hilqual.cli", "hilqual.cli.run_suite", "hilqual.suite.session", "hilqual.report",
            "hilqual.report.content", "hilqual.report.html", "hilqual.adapters",
            "hilqual.sweep", "scipy.signal", "matplotlib.figure", "matplotlib.backends.backend_agg")
-#: what the server prepares: pint's unit registry (built on first use; a command whose unit
-#: texts the cache folder's memo does not know builds it) and the engines (compiled already:
-#: tests/conftest.py warms them)
-PREPARE = ("from hilqual.units import registry; registry()",
-           "from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
+#: the motor rig's engine (with its environments) compiled and the thesis rig calibrated; the
+#: servo-valve rig's engine (each a script: tests/conftest.py runs them in the background on a
+#: fresh checkout)
+ENGINES = ("from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
            "from hilqual.adapters import make_adapter; make_adapter('servo-valve-ramden').prepare()")
+#: what the server prepares: pint's unit registry (built on first use; a command whose unit
+#: texts the cache folder's memo does not know builds it) and the engines
+PREPARE = ("from hilqual.units import registry; registry()", *ENGINES)
 #: environment variables read at import: a call that changes one needs a fresh interpreter
 _IMPORT_TIME = ("HILQUAL_CACHE_DIR", "NUMBA_", "PYTHON", "MPL", "OMP_", "HOME")
 

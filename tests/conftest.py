@@ -44,6 +44,7 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
+from cliserver import ENGINES
 from hilqual.rig import load_rig
 
 if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
@@ -85,10 +86,8 @@ def pytest_report_header(config):
 
 #: names the background processes' lock file (inherited by pytest-xdist's workers)
 _WARMUP_LOCK = "HILQUAL_TESTS_WARMUP_LOCK"
-#: what the background processes run, one each (in parallel): the motor rig's engine (with
-#: its environments) compiled and the thesis rig calibrated; the servo-valve rig's engine
-_WARMUPS = ("from hilqual.adapters import make_adapter; make_adapter(None).prepare()",
-            "from hilqual.adapters import make_adapter; make_adapter('servo-valve-ramden').prepare()")
+#: what the background processes run, one each (in parallel)
+_WARMUPS = ENGINES
 
 
 def _engine_cached() -> bool:
