@@ -109,8 +109,10 @@ def options_from(args, **extra):
                           trace_format=getattr(args, "trace_format", "parquet"), **extra)
 
 
-def _build_reports(run_dir: Path, progress, experiments: int) -> list[Path]:
-    """report.html and report.pdf; a failure is a note, never another exit code."""
+def _build_reports(run_dir: Path, progress, experiments: int,
+                   processes: list | None = None) -> list[Path]:
+    """report.html and report.pdf (``processes``: the PDF's, started before the run, see
+    :func:`hilqual.report.pdf_processes`); a failure is a note, never another exit code."""
     import time
 
     from hilqual import timings
@@ -120,7 +122,8 @@ def _build_reports(run_dir: Path, progress, experiments: int) -> list[Path]:
                    f"{timings.estimate(f'report:{experiments}', 'not rendered here before')})")
     start = time.perf_counter()
     try:
-        paths = build_reports(run_dir, stage=lambda text: progress.stage(f"report: {text}"))
+        paths = build_reports(run_dir, stage=lambda text: progress.stage(f"report: {text}"),
+                              processes=processes)
     except Exception as exc:  # noqa: BLE001 - a report failure never changes the exit code
         print(f"note: report rendering failed: {type(exc).__name__}: {exc}")
         return []
@@ -147,8 +150,10 @@ def _approved_state(result, verbosity: int):
     return path, problems
 
 
-def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
-    """Run the session, print the summary, render the reports; the gate's exit code."""
+def report_and_summarise(options, no_report: bool, verbosity: int = 0,
+                         processes: list | None = None) -> int:
+    """Run the session, print the summary, render the reports; the gate's exit code
+    (``processes``: the PDF's layout processes, started before the run)."""
     from hilqual.qualify.figures import load_figures
     from hilqual.suite.display import Progress, print_summary
     from hilqual.suite.screen import wrap
@@ -165,7 +170,8 @@ def report_and_summarise(options, no_report: bool, verbosity: int = 0) -> int:
     written = [result.run_dir / "results.json", result.run_dir / "junit.xml"]
     if not no_report:
         with Progress(plain, verbosity=verbosity) as progress:
-            written += _build_reports(result.run_dir, progress, len(result.outcomes))
+            written += _build_reports(result.run_dir, progress, len(result.outcomes),
+                                      processes)
     print(wrap("written: " + ", ".join(map(str, written))))
     return result.exit_code
 

@@ -21,12 +21,13 @@ from functools import partial
 from pathlib import Path
 from typing import Callable
 
-__all__ = ["build_reports"]
+__all__ = ["build_reports", "pdf_processes"]
 
 
 def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
                   parallel: bool = True, cache: bool = True,
-                  stage: Callable[[str], None] | None = None) -> list[Path]:
+                  stage: Callable[[str], None] | None = None,
+                  processes: list | None = None) -> list[Path]:
     """Write ``report.html`` and ``report.pdf`` into ``run_dir``; return their paths.
 
     Parameters
@@ -45,6 +46,10 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
         (:mod:`hilqual.report.plotcache`) and keep those drawn now in it.
     stage : callable, optional
         ``stage(text)`` is called before each step (reading, plots, layout, writing).
+    processes : list, optional
+        The PDF's two layout processes, started earlier by :func:`pdf_processes` (they have
+        imported WeasyPrint meanwhile; the caller stops them); by default they are started
+        here, before the run is read.
 
     Raises
     ------
@@ -56,7 +61,10 @@ def build_reports(run_dir, *, html: bool = True, pdf: bool = True,
     """
     stage = stage or (lambda text: None)
     run_dir = Path(run_dir)
-    early = _early_halves() if pdf and parallel else []
+    if processes is not None:
+        return _build(run_dir, html, pdf, parallel, cache, stage,
+                      processes if pdf and parallel else [])
+    early = pdf_processes() if pdf and parallel else []
     try:
         return _build(run_dir, html, pdf, parallel, cache, stage, early)
     finally:
@@ -181,10 +189,11 @@ def _two_processes() -> bool:
     return pdfparts.forkable() and (os.cpu_count() or 1) > 1
 
 
-def _early_halves() -> list:
+def pdf_processes() -> list:
     """The two processes that lay the PDF's halves out when every plot is in the plot cache,
-    started before the run is read (they import WeasyPrint meanwhile); none on one core or
-    without ``fork``."""
+    started before the run is read, or before it is made (they import WeasyPrint meanwhile;
+    each is stopped with its ``close()``); none on one core or without ``fork``.  Start them
+    before any thread."""
     from hilqual.report import pdfparts
     from hilqual.report.pdf import weasyprint_module
 

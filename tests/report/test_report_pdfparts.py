@@ -171,3 +171,28 @@ def test_a_missing_harfbuzz_subset_where_the_halves_were_laid_out_is_said(monkey
                                  subset_missing=missing) for missing in (False, True)]
     assert len(PdfReader(io.BytesIO(pdfparts.join_parts(parts))).pages) == 2
     assert "libharfbuzz-subset0" in pdf.font_subset_note()
+
+
+def test_processes_started_before_the_run_lay_the_halves_out_and_stay_the_callers(
+        rendered_run, tmp_path):
+    """``build_reports(processes=pdf_processes())``: the processes started before the run
+    was made lay the PDF out (the same pages as those started by build_reports itself) and
+    are left to the caller, who stops them."""
+    from hilqual.report import pdf_processes
+
+    folder = tmp_path / "run"
+    shutil.copytree(rendered_run, folder)
+    build_reports(folder, html=False)   # every plot in the plot cache
+    pages = len(PdfReader(folder / "report.pdf").pages)
+    (folder / "report.pdf").unlink()
+    processes = pdf_processes()
+    try:
+        assert len(processes) == 2
+        said = []
+        build_reports(folder, html=False, stage=said.append, processes=processes)
+        assert any("in two halves at once" in s for s in said), said
+        assert len(PdfReader(folder / "report.pdf").pages) == pages
+    finally:
+        for process in processes:
+            process.close()
+    assert not any(p._process.is_alive() for p in processes)
