@@ -58,6 +58,10 @@ def load_quiet_frame(run: RunData, exp: dict):
 
 
 def _seconds(text) -> float | None:
+    """``text`` (a quantity such as ``"2 s"``) in seconds, or None: not written, not a
+    quantity of time (nothing is parsed for a value that is not text or a number)."""
+    if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+        return None
     try:
         return parse_quantity(text, "s")
     except (InputError, TypeError, ValueError):

@@ -112,6 +112,24 @@ def test_step_marks_read_from_the_metrics():
     assert schema_1.band is None and "not drawn" in schema_1.note
 
 
+def test_step_marks_parse_no_unit_for_a_metric_without_a_step_time(monkeypatch):
+    """A step metric without ``t_step`` (a ratio of two settling times) is not parsed: the
+    report reads its step times without building the unit registry."""
+    from hilqual import _units_pint, units
+
+    def no_registry():
+        raise AssertionError("the unit registry was asked")
+
+    monkeypatch.setattr(_units_pint, "registry", no_registry)
+    monkeypatch.setattr(units, "registry", no_registry)
+    ratio = {"value": 1.4, "kind": "step",
+             "options": {"of": ["settling_time_down_s", "settling_time_up_s"], "op": "ratio"}}
+    marks = step_marks({"metrics": {"settling_time_down_to_up_ratio": ratio,
+                                    "odd_step_s": {"value": 1.0, "kind": "step",
+                                                   "options": {"t_step": ["1 s", "2 s"]}}}})
+    assert marks.band == 0.02 and marks.settled == []
+
+
 def test_bode_draws_the_file_as_written():
     f = np.geomspace(0.5, 40.0, 30)
     frf = {"frequency_hz": f, "magnitude_db": -f / 4, "phase_deg": -9.0 * f,
