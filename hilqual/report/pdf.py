@@ -124,7 +124,23 @@ def _weasyprint():
             "libharfbuzz0b libharfbuzz-subset0 fonts-dejavu-core)") from None
     for name in ("weasyprint", "fontTools"):
         logging.getLogger(name).setLevel(logging.ERROR)
+    _remember_language_fallback()
     return weasyprint
+
+
+def _remember_language_fallback() -> None:
+    """Make ``pyphen.language_fallback`` remember its answers.
+
+    WeasyPrint asks it for the page's language at every line it breaks (a full report: some
+    thirteen thousand times, a tenth of a second), and each call lowercases the names of all
+    of pyphen's dictionaries again; the dictionaries are fixed once pyphen is imported, so a
+    remembered answer is the answer."""
+    import functools
+
+    import pyphen
+
+    if not hasattr(pyphen.language_fallback, "cache_info"):
+        pyphen.language_fallback = functools.lru_cache(maxsize=64)(pyphen.language_fallback)
 
 
 class PlotImage:

@@ -261,3 +261,20 @@ def test_a_long_expected_band_breaks_at_its_name_parts_not_in_a_number():
     assert "<wbr>" not in str(breakable("≈ 0.05 s (0.0375 … 0.0625)"))
     assert str(breakable("decreasing along environment.inertia")).endswith(
         "environment.<wbr>inertia")
+
+
+def test_the_page_language_is_looked_up_once_per_process():
+    """WeasyPrint asks pyphen for the page's language at every line it breaks: once
+    WeasyPrint is loaded, the answers are remembered, and they are pyphen's own."""
+    import pyphen
+
+    from hilqual.report import pdf
+
+    pdf._remember_language_fallback()
+    pdf._remember_language_fallback()   # wrapped once, not twice
+    lookup = pyphen.language_fallback
+    original = lookup.__wrapped__
+    assert not hasattr(original, "__wrapped__")
+    for language in ("en", "en-US", "de_CH", "xx-unknown"):
+        assert lookup(language) == original(language)
+    assert lookup("en") == lookup("en") and lookup.cache_info().hits >= 1
