@@ -21,7 +21,8 @@ from hilqual.errors import HilqualError
 from hilqual.qualify.features import band_text
 from hilqual.qualify.text import format_value
 from hilqual.report import series
-from hilqual.report.run import TIME_COLUMN, finite, read_trace_columns
+from hilqual.report.lazytrace import Trace
+from hilqual.report.run import finite
 from hilqual.report.verdicts import DASH, text_or_dash
 from hilqual.units import pa_to_psi
 
@@ -78,27 +79,25 @@ def _column_row(c: dict) -> dict:
             "funnel": funnel, "error": str(c.get("error") or "")}
 
 
-def _plot_lines(record: dict, columns: list[dict], frame) -> list[dict]:
-    """The arrays of the reference plot: the reference CSV and the shifted trace."""
+def _plot_lines(record: dict, columns: list[dict], trace) -> list[dict]:
+    """What the reference plot draws: per column, the reference CSV and the run's trace
+    (lazily read :class:`~hilqual.report.lazytrace.Trace`s) and the recorded shift."""
     wanted = [c["reference_column"] for c in columns if not c.get("error")]
-    if frame is None or not wanted or not record.get("path"):
+    if trace is None or not wanted or not record.get("path"):
         return []
     try:
-        ref = read_trace_columns(Path(record["path"]), wanted)
+        ref = Trace(Path(record["path"]), wanted)
     except HilqualError:
         return []
     lines = []
     for c in columns:
         ref_col, emu_col, shift = (c.get("reference_column"), c.get("emulation_column"),
                                    c.get("shift_s"))
-        if c.get("error") or ref_col not in ref.columns or emu_col not in frame.columns \
-                or not finite(shift):
+        if c.get("error") or ref_col not in ref.shape.columns \
+                or emu_col not in trace.shape.columns or not finite(shift):
             continue
         lines.append({"reference_column": ref_col, "emulation_column": emu_col,
-                      "t_ref": ref[TIME_COLUMN].to_numpy(float),
-                      "y_ref": ref[ref_col].to_numpy(float),
-                      "t_emu": frame[TIME_COLUMN].to_numpy(float) - shift,
-                      "y_emu": frame[emu_col].to_numpy(float), "shift_s": float(shift),
+                      "reference": ref, "emulation": trace, "shift_s": float(shift),
                       "nrmse": float(c["nrmse"]) if finite(c.get("nrmse")) else np.nan,
                       "correlation": float(c["correlation"]) if finite(c.get("correlation"))
                       else np.nan})
@@ -116,7 +115,8 @@ def _comparison(record: dict, cmp: dict, frames: dict) -> dict:
 
 
 def reference_part(results: dict, frames: dict) -> dict:
-    """References, refused references and comparisons of ``reference_comparisons``."""
+    """References, refused references and comparisons of ``reference_comparisons``
+    (``frames``: experiment id -> its :class:`~hilqual.report.lazytrace.Trace` or None)."""
     records = results.get("reference_comparisons")
     out = {"references": [], "problems": [], "comparisons": [], "message": ""}
     if not isinstance(records, list):

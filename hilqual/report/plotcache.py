@@ -3,7 +3,8 @@
 A plot's *fingerprint* is a hash of everything its drawing depends on: the values its
 ``draw`` closure holds (traces, frequency responses, marks, history rows: numpy arrays and
 pandas frames by their bytes, plain values by their repr, nested functions by their code and
-closures), its key and height, and the drawing version -- the source of the hilqual package,
+closures, an object with a ``__fingerprint__()`` method -- a trace read only when drawn,
+:mod:`hilqual.report.lazytrace` -- by what that returns), its key and height, and the drawing version -- the source of the hilqual package,
 the matplotlib and numpy versions, the report's rcParams, resolution and compression.  A
 closure holding anything else (an object this module does not know) has no fingerprint and is
 always drawn.  The same fingerprint draws the same bytes (matplotlib's Agg and SVG writers are
@@ -32,7 +33,7 @@ import pandas as pd
 
 from hilqual._jit_cache import cache_root
 
-__all__ = ["PlotCache", "fingerprint", "drawing_version", "MAX_BYTES"]
+__all__ = ["PlotCache", "fingerprint", "drawing_version", "source_digest", "MAX_BYTES"]
 
 #: the cache folder is pruned to three quarters of this [bytes] when it grows past it
 MAX_BYTES = 512 * 1024 * 1024
@@ -41,7 +42,8 @@ _PACKAGE = Path(__file__).resolve().parents[1]
 
 
 @functools.lru_cache(maxsize=None)
-def _source_digest() -> bytes:
+def source_digest() -> bytes:
+    """A digest of the hilqual package's source (every ``.py`` file, by path and bytes)."""
     digest = hashlib.blake2b(digest_size=_DIGEST)
     for path in sorted(_PACKAGE.rglob("*.py")):
         digest.update(str(path.relative_to(_PACKAGE)).encode())
@@ -53,7 +55,7 @@ def drawing_version(settings) -> bytes:
     """What every plot's drawing depends on beyond its data: the package source, the library
     versions and ``settings`` (the rcParams, resolution and compression, as a repr-able
     value)."""
-    digest = hashlib.blake2b(_source_digest(), digest_size=_DIGEST)
+    digest = hashlib.blake2b(source_digest(), digest_size=_DIGEST)
     digest.update(f"{_matplotlib_version()}|{np.__version__}|{settings!r}".encode())
     return digest.digest()
 
@@ -140,6 +142,8 @@ def _feed(digest, value, seen: set) -> None:
         _feed_function(digest, value, seen)
     elif isinstance(value, functools.partial):
         _feed(digest, (value.func, value.args, value.keywords), seen)
+    elif callable(getattr(type(value), "__fingerprint__", None)):
+        digest.update(f"F{type(value).__qualname__}:{value.__fingerprint__()};".encode())
     else:
         raise _Unknown(type(value).__qualname__)
 

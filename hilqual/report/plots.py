@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import pandas as pd
 
 from hilqual.columns import ColumnSuffix, column_suffix
+from hilqual.report.lazytrace import TraceShape, frame_of, shape_of
 from hilqual.units import convert
 
 __all__ = ["Plot", "StepMarks", "display_signal", "axis_label", "signal_label", "envelope",
@@ -189,15 +189,12 @@ def legend_outside(ax, **kwargs) -> None:
                   borderaxespad=0.0, frameon=False, **kwargs)
 
 
-def _has_data(frame: pd.DataFrame, column: str) -> bool:
-    return column in frame.columns and bool(np.isfinite(frame[column].to_numpy(float)).any())
+def _has_data(shape: TraceShape, column: str) -> bool:
+    return column in shape.with_data
 
 
-def _varies(frame, column: str) -> bool:
-    if not _has_data(frame, column):
-        return False
-    values = frame[column].to_numpy(float)
-    return bool(np.nanmax(values) > np.nanmin(values))
+def _varies(shape: TraceShape, column: str) -> bool:
+    return column in shape.varying
 
 
 #: port -> (reference column, achieved column) by control mode
@@ -209,10 +206,12 @@ TRACE_COLUMNS_USED = sorted({c for pairs in _PORT_SIGNALS.values() for p in pair
                                "pressure_a_pa", "pressure_b_pa", "env_*"})
 
 
-def controlled_signals(frame: pd.DataFrame) -> list[tuple[str, str, str]]:
-    """``(port, reference column, achieved column)`` of every port that has a reference."""
+def controlled_signals(frame) -> list[tuple[str, str, str]]:
+    """``(port, reference column, achieved column)`` of every port that has a reference
+    (``frame``: a trace frame, a :class:`~hilqual.report.lazytrace.Trace` or its shape)."""
+    shape = frame if isinstance(frame, TraceShape) else shape_of(frame)
     return [(port, ref, ach) for port, pairs in _PORT_SIGNALS.items() for ref, ach in pairs
-            if _has_data(frame, ref) and ach in frame.columns]
+            if _has_data(shape, ref) and ach in shape.columns]
 
 
 def step_times(t: np.ndarray, ref: np.ndarray) -> list[int]:
@@ -227,24 +226,24 @@ def step_times(t: np.ndarray, ref: np.ndarray) -> list[int]:
     return [int(j) + 1 for j in jumps] if 0 < jumps.size <= 40 else []
 
 
-def _panels(frame, signals) -> list[tuple[str, list]]:
+def _panels(shape: TraceShape, signals) -> list[tuple[str, list]]:
     """Signals grouped by axis, and the port pressures when no port controls them."""
     groups: dict[str, list] = {}
     for port, ref_col, ach_col in signals:
         groups.setdefault(axis_label(ach_col), []).append((port, ref_col, ach_col))
     if axis_label("x_pa") not in groups:
         pressures = [(p, "", f"pressure_{p}_pa") for p in ("a", "b")
-                     if _has_data(frame, f"pressure_{p}_pa")]
+                     if _has_data(shape, f"pressure_{p}_pa")]
         if pressures:
             groups[axis_label("x_pa")] = pressures
     return list(groups.items())
 
 
-def _command_panels(frame) -> list[tuple[str, list[str]]]:
+def _command_panels(shape: TraceShape) -> list[tuple[str, list[str]]]:
     panels = []
-    if _varies(frame, "valve_cmd_v"):
+    if _varies(shape, "valve_cmd_v"):
         panels.append((axis_label("valve_cmd_v"), ["valve_cmd_v"]))
-    torques = [c for c in ("torque_cmd_a_nm", "torque_cmd_b_nm") if _varies(frame, c)]
+    torques = [c for c in ("torque_cmd_a_nm", "torque_cmd_b_nm") if _varies(shape, c)]
     if torques:
         panels.append((axis_label("torque_cmd_a_nm"), torques))
     return panels
@@ -302,24 +301,28 @@ def _draw_signals(ax, t, frame, group, marks: StepMarks, quiet=None) -> None:
                    label=f"{name} = {1000 * settle:.0f} ms" if len(marks.settled) < 4 else None)
 
 
-def time_trace(frame: pd.DataFrame, exp_id: str, marks: StepMarks | None = None,
-               health_spans=(), quiet: pd.DataFrame | None = None) -> Plot:
+def time_trace(trace, exp_id: str, marks: StepMarks | None = None,
+               health_spans=(), quiet=None) -> Plot:
     """Reference and achieved signals, then the commands, one panel per quantity.
 
-    ``health_spans``: ``(t_start [s], t_end [s], label)`` of the health problems, shaded.
-    ``quiet``: the quiet re-run's trace (H1), its achieved signals drawn thin over the record's.
+    ``trace``: a trace frame or a :class:`~hilqual.report.lazytrace.Trace` (read only when
+    the plot is drawn).  ``health_spans``: ``(t_start [s], t_end [s], label)`` of the health
+    problems, shaded.  ``quiet``: the quiet re-run's trace (H1, a frame or a Trace), its
+    achieved signals drawn thin over the record's.
     """
     marks = marks or StepMarks()
-    signals = controlled_signals(frame)
-    panels, commands = _panels(frame, signals), _command_panels(frame)
+    shape = shape_of(trace)
+    signals = controlled_signals(shape)
+    panels, commands = _panels(shape, signals), _command_panels(shape)
     n = max(len(panels) + len(commands), 1)
-    t = frame["time_s"].to_numpy(float)
 
     def draw(fig):
+        frame, quiet_frame = frame_of(trace), frame_of(quiet)
+        t = frame["time_s"].to_numpy(float)
         axes = fig.subplots(n, 1, sharex=True, squeeze=False,
                             gridspec_kw=margins(fig, rows=n))[:, 0]
         for ax, (label, group) in zip(axes, panels):
-            _draw_signals(ax, t, frame, group, marks, quiet)
+            _draw_signals(ax, t, frame, group, marks, quiet_frame)
             ax.set_ylabel(label)
         for ax, (label, columns) in zip(axes[len(panels):], commands):
             for col in columns:

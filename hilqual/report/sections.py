@@ -15,9 +15,9 @@ from hilqual.metrics.defaults import SETTLING_BAND
 from hilqual.qualify.features import first_number
 from hilqual.qualify.text import format_value
 from hilqual.report import plots, series
+from hilqual.report.lazytrace import Trace
 from hilqual.report.linear import linear_section
-from hilqual.report.run import (FRF_ARRAYS, RunData, finite, inside, read_frequency_response,
-                                read_trace_columns)
+from hilqual.report.run import FRF_ARRAYS, RunData, finite, inside, read_frequency_response
 from hilqual.report.verdicts import DASH, OUTCOME_LABELS, criterion_row, text_or_dash
 from hilqual.units import parse_quantity
 
@@ -33,18 +33,19 @@ def anchor(exp_id: str) -> str:
 
 
 def load_frame(run: RunData, exp: dict):
-    """``(trace frame or None, error text)`` of an experiment's first trace."""
+    """``(Trace or None, error text)`` of an experiment's first trace (a
+    :class:`~hilqual.report.lazytrace.Trace`: its columns read when a plot is drawn)."""
     path = run.trace_path(exp)
     if path is None:
         return None, ""
     try:
-        return read_trace_columns(path, plots.TRACE_COLUMNS_USED), ""
+        return Trace(path, plots.TRACE_COLUMNS_USED), ""
     except HilqualError as exc:
         return None, str(exc)
 
 
 def load_quiet_frame(run: RunData, exp: dict):
-    """The quiet re-run's trace of an experiment's first sweep point (H1's limit-cycle
+    """The quiet re-run's Trace of an experiment's first sweep point (H1's limit-cycle
     check read it), or None when the run has none or it cannot be read."""
     health = exp.get("health") if isinstance(exp.get("health"), dict) else {}
     traces = health.get("quiet_traces") or []
@@ -52,7 +53,7 @@ def load_quiet_frame(run: RunData, exp: dict):
     if path is None:
         return None
     try:
-        return read_trace_columns(path, plots.TRACE_COLUMNS_USED)
+        return Trace(path, plots.TRACE_COLUMNS_USED)
     except HilqualError:
         return None
 
@@ -252,7 +253,7 @@ def _plots(run: RunData, exp: dict, frame, health: dict) -> tuple[list, str]:
     try:
         out = [plots.time_trace(frame, exp["id"], step_marks(exp), health["spans"],
                                 quiet=load_quiet_frame(run, exp))] \
-            if frame is not None and not frame.empty else []
+            if frame is not None and frame.shape.rows else []
     except Exception as exc:  # noqa: BLE001 - one bad trace must not stop the report
         return [], f"plots not drawn: {type(exc).__name__}: {exc}"
     return out + _frequency_plots(run, exp), ""
@@ -348,10 +349,10 @@ def _sweep_trace_plots(run: RunData, exp: dict, key: str, labels: list[str]) -> 
     for label, rel in zip(labels, rels):
         path = inside(run.run_dir, rel)
         try:
-            traced.append((label, read_trace_columns(Path(path), plots.TRACE_COLUMNS_USED)))
+            traced.append((label, Trace(Path(path), plots.TRACE_COLUMNS_USED)))
         except (HilqualError, TypeError):
             continue
     for column in ("pressure_b_pa", "pressure_a_pa"):
-        if len(traced) > 1 and all(column in frame.columns for _, frame in traced):
+        if len(traced) > 1 and all(column in trace.shape.columns for _, trace in traced):
             return [series.sweep_trace_plot(exp["id"], key, traced, column)]
     return []

@@ -12,6 +12,8 @@ import math
 import numpy as np
 import pandas as pd
 
+from hilqual.columns import TIME_COLUMN
+from hilqual.report.lazytrace import frame_of
 from hilqual.report.plots import (COLORS, Plot, axis_label, display_signal, envelope,
                                   legend_outside, margins, plain_formatter, signal_label)
 
@@ -69,16 +71,18 @@ def sweep_plot(base_id: str, key: str, points: list[tuple[float, str, float]], m
     return Plot(f"{base_id}-sweep-{metric}", f"Sweep: {metric}", caption, draw, 2.8)
 
 
-def sweep_trace_plot(base_id: str, key: str, traces: list[tuple[str, pd.DataFrame]],
+def sweep_trace_plot(base_id: str, key: str, traces: list[tuple[str, object]],
                      column: str) -> Plot:
-    """One column of every sweep point's trace on one axes (Fig. 62: pressure after a stop)."""
+    """One column of every sweep point's trace (a frame or a lazily read
+    :class:`~hilqual.report.lazytrace.Trace`) on one axes (Fig. 62: pressure after a stop)."""
 
     def draw(fig):
         ax = fig.subplots(gridspec_kw=margins(fig))
         import matplotlib
 
         cmap = matplotlib.colormaps["viridis"]
-        for n, (label, frame) in enumerate(traces):
+        for n, (label, trace) in enumerate(traces):
+            frame = frame_of(trace)
             t = frame["time_s"].to_numpy(float)
             ax.plot(*envelope(t, display_signal(column, frame[column].to_numpy(float))),
                     color=cmap(n / max(len(traces) - 1, 1)), lw=0.8, label=f"{key} = {label}")
@@ -94,8 +98,10 @@ def sweep_trace_plot(base_id: str, key: str, traces: list[tuple[str, pd.DataFram
 def reference_plot(name: str, exp_id: str, lines: list[dict]) -> Plot:
     """Reference columns against the emulation shifted by the recorded alignment.
 
-    ``lines``: ``{"reference_column", "emulation_column", "t_ref", "y_ref", "t_emu",
-    "y_emu", "shift_s", "nrmse", "correlation"}`` (SI arrays; ``t_emu`` already shifted).
+    ``lines``: ``{"reference_column", "emulation_column", "reference", "emulation",
+    "shift_s", "nrmse", "correlation"}``: the reference CSV and the run's trace (frames or
+    lazily read :class:`~hilqual.report.lazytrace.Trace`s, SI columns), the emulation drawn
+    shifted by ``shift_s`` [s].
     """
 
     def draw(fig):
@@ -103,10 +109,15 @@ def reference_plot(name: str, exp_id: str, lines: list[dict]) -> Plot:
         axes = fig.subplots(rows, 1, sharex=True, squeeze=False,
                             gridspec_kw=margins(fig, rows=rows))[:, 0]
         for ax, c in zip(axes, lines):
-            ax.plot(*envelope(c["t_ref"], display_signal(c["reference_column"], c["y_ref"])),
+            ref, emu = frame_of(c["reference"]), frame_of(c["emulation"])
+            t_ref, t_emu = (ref[TIME_COLUMN].to_numpy(float),
+                            emu[TIME_COLUMN].to_numpy(float) - c["shift_s"])
+            y_ref = ref[c["reference_column"]].to_numpy(float)
+            y_emu = emu[c["emulation_column"]].to_numpy(float)
+            ax.plot(*envelope(t_ref, display_signal(c["reference_column"], y_ref)),
                     color=COLORS["ref_trace"], lw=1.0,
                     label=f"reference {c['reference_column']}")
-            ax.plot(*envelope(c["t_emu"], display_signal(c["emulation_column"], c["y_emu"])),
+            ax.plot(*envelope(t_emu, display_signal(c["emulation_column"], y_emu)),
                     color=COLORS["emu"], label=f"emulation {c['emulation_column']}\n"
                                                f"(shifted {c['shift_s']:+.3f} s)")
             ax.set_ylabel(axis_label(c["reference_column"]))

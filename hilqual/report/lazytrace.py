@@ -1,0 +1,137 @@
+"""A trace of the report read only when a plot is drawn from it.
+
+A re-render whose plots all come from the plot cache (:mod:`hilqual.report.plotcache`)
+draws nothing, so it needs of a trace only what the page says of it: which columns it has,
+which of them hold finite values and which vary (the panels of its time-trace plot, hence the
+plot's height), and what stands for its data in the plot's fingerprint.  A :class:`Trace`
+is known by the SHA-256 of its file's bytes (a full run's 74 MB hash in about 0.05 s; reading
+and hashing their columns took ten times that): the fingerprint of a plot holding a Trace
+feeds that digest with the column names asked for, and the :class:`TraceShape` of those
+columns is kept in the plot cache's folder by the same digest, the package source and the
+versions of the libraries that read the file.  The columns themselves
+(:func:`hilqual.report.run.read_trace_columns`) are read at the first use of
+:attr:`Trace.frame`; a file whose shape is not remembered is read at once, so a trace that
+cannot be read is reported as before.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hilqual.report.plotcache import PlotCache, source_digest
+from hilqual.report.run import read_trace_columns
+
+__all__ = ["Trace", "TraceShape", "shape_of", "frame_of"]
+
+_KIND = "shape"
+
+
+@dataclass(frozen=True)
+class TraceShape:
+    """What a time-trace plot's layout needs of a trace: its columns in order, the number of
+    rows, the columns with a finite value and those whose finite values are not all equal."""
+
+    columns: tuple[str, ...]
+    rows: int
+    with_data: frozenset
+    varying: frozenset
+
+    @classmethod
+    def of(cls, frame: pd.DataFrame) -> TraceShape:
+        with_data, varying = set(), set()
+        for column in frame.columns:
+            try:
+                values = frame[column].to_numpy(float)
+            except (TypeError, ValueError):
+                continue
+            if np.isfinite(values).any():
+                with_data.add(str(column))
+                if np.nanmax(values) > np.nanmin(values):
+                    varying.add(str(column))
+        return cls(tuple(map(str, frame.columns)), len(frame), frozenset(with_data),
+                   frozenset(varying))
+
+    def to_json(self) -> bytes:
+        return json.dumps({"columns": list(self.columns), "rows": self.rows,
+                           "with_data": sorted(self.with_data),
+                           "varying": sorted(self.varying)}).encode()
+
+    @classmethod
+    def from_json(cls, payload: bytes) -> TraceShape | None:
+        try:
+            data = json.loads(payload)
+            return cls(tuple(map(str, data["columns"])), int(data["rows"]),
+                       frozenset(map(str, data["with_data"])),
+                       frozenset(map(str, data["varying"])))
+        except (ValueError, KeyError, TypeError):
+            return None
+
+
+@functools.lru_cache(maxsize=None)
+def _readers() -> str:
+    """The versions of the libraries a trace is read with (pyarrow without importing it)."""
+    from importlib import metadata
+
+    try:
+        pyarrow = metadata.version("pyarrow")
+    except metadata.PackageNotFoundError:
+        pyarrow = "none"
+    return f"pandas {pd.__version__}|numpy {np.__version__}|pyarrow {pyarrow}"
+
+
+class Trace:
+    """The columns ``wanted`` of the trace file ``path``, read at the first use of
+    :attr:`frame`.  Raises what :func:`~hilqual.report.run.read_trace_columns` raises
+    (a :class:`~hilqual.errors.TraceError`) when the file cannot be read."""
+
+    def __init__(self, path: Path, wanted, cache: PlotCache | None = None):
+        self.path, self.wanted = Path(path), tuple(sorted(map(str, wanted)))
+        self._frame: pd.DataFrame | None = None
+        try:
+            data = self.path.read_bytes()
+        except OSError:
+            data = None
+        if data is None:
+            self.frame   # noqa: B018 - raises the reader's own error for this file
+            data = self.path.read_bytes()
+        self.digest = hashlib.sha256(data).hexdigest()
+        self.shape = self._shape(cache if cache is not None else PlotCache())
+
+    @property
+    def frame(self) -> pd.DataFrame:
+        """The columns read from the file (once)."""
+        if self._frame is None:
+            self._frame = read_trace_columns(self.path, self.wanted)
+        return self._frame
+
+    def __fingerprint__(self) -> str:
+        """What stands for the trace's data in a plot's fingerprint."""
+        return f"{self.digest}|{self.wanted!r}|{_readers()}"
+
+    def _shape(self, cache: PlotCache) -> TraceShape:
+        digest = hashlib.blake2b(source_digest(), digest_size=20)
+        digest.update(self.__fingerprint__().encode())
+        key = digest.hexdigest()
+        payload = cache.get(key, _KIND)
+        shape = TraceShape.from_json(payload) if payload is not None else None
+        if shape is None:
+            shape = TraceShape.of(self.frame)
+            cache.put(key, _KIND, shape.to_json())
+        return shape
+
+
+def shape_of(data) -> TraceShape:
+    """The :class:`TraceShape` of a Trace or a frame."""
+    return data.shape if isinstance(data, Trace) else TraceShape.of(data)
+
+
+def frame_of(data) -> pd.DataFrame | None:
+    """The frame of a Trace (read now, if not yet), a frame, or None."""
+    return data.frame if isinstance(data, Trace) else data
