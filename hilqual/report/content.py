@@ -151,7 +151,7 @@ def _trends(run: RunData, unit_of) -> dict:
                 wanted[(exp["id"], c["metric"])] = unit_of(exp["id"], c["metric"])
     trends = {"message": history.message, "path": str(history.path or ""), "plots": [],
               "runs": 0}
-    if history.frame.empty:
+    if history.frame is None or history.frame.empty:
         return trends
     trends["runs"] = int(history.frame["run"].nunique())
     chosen = _trend_series(history.frame, wanted)

@@ -21,12 +21,15 @@ import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from hilqual.report.plotcache import PlotCache, source_digest
 from hilqual.report.run import read_trace_columns
+
+if TYPE_CHECKING:   # pandas is imported where a trace is read
+    import pandas as pd
 
 __all__ = ["Trace", "TraceShape", "shape_of", "frame_of"]
 
@@ -76,14 +79,17 @@ class TraceShape:
 
 @functools.lru_cache(maxsize=None)
 def _readers() -> str:
-    """The versions of the libraries a trace is read with (pyarrow without importing it)."""
+    """The versions of the libraries a trace is read with (pandas and pyarrow as installed,
+    without importing them)."""
     from importlib import metadata
 
-    try:
-        pyarrow = metadata.version("pyarrow")
-    except metadata.PackageNotFoundError:
-        pyarrow = "none"
-    return f"pandas {pd.__version__}|numpy {np.__version__}|pyarrow {pyarrow}"
+    found = []
+    for name in ("pandas", "pyarrow"):
+        try:
+            found.append(f"{name} {metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            found.append(f"{name} none")
+    return "|".join([*found, f"numpy {np.__version__}"])
 
 
 class Trace:

@@ -28,8 +28,9 @@ import tempfile
 import types
 from pathlib import Path
 
+import sys
+
 import numpy as np
-import pandas as pd
 
 from hilqual._jit_cache import cache_root
 
@@ -81,12 +82,14 @@ class _Unknown(TypeError):
 
 def _feed_array(digest, values: np.ndarray) -> None:
     if values.dtype == object:
+        import pandas as pd
+
         values = pd.util.hash_array(values)   # strings, None: by value, never by address
     digest.update(f"a{values.dtype.str}{values.shape}".encode())
     digest.update(np.ascontiguousarray(values).tobytes())
 
 
-def _feed_frame(digest, frame: pd.DataFrame) -> None:
+def _feed_frame(digest, frame) -> None:
     digest.update(f"f{list(map(str, frame.columns))!r}".encode())
     _feed_array(digest, frame.index.to_numpy())
     for column in frame.columns:
@@ -106,6 +109,17 @@ def _feed_function(digest, function, seen) -> None:
 _PLAIN = (type(None), bool, int, float, complex, str, bytes, np.generic)
 
 
+def _as_frame(value):
+    """``value`` as a pandas DataFrame when it is a frame or a series, else None (when pandas
+    was never imported, nothing is either)."""
+    pd = sys.modules.get("pandas")
+    if pd is None:
+        return None
+    if isinstance(value, pd.DataFrame):
+        return value
+    return value.to_frame() if isinstance(value, pd.Series) else None
+
+
 def _feed(digest, value, seen: set) -> None:
     """Feed ``value`` into ``digest``, or raise _Unknown."""
     if isinstance(value, _PLAIN):
@@ -120,10 +134,8 @@ def _feed(digest, value, seen: set) -> None:
     seen.add(id(value))
     if isinstance(value, np.ndarray):
         _feed_array(digest, value)
-    elif isinstance(value, pd.DataFrame):
-        _feed_frame(digest, value)
-    elif isinstance(value, pd.Series):
-        _feed_frame(digest, value.to_frame())
+    elif (frame := _as_frame(value)) is not None:
+        _feed_frame(digest, frame)
     elif isinstance(value, (list, tuple)):
         digest.update(f"l{len(value)}".encode())
         for item in value:

@@ -14,19 +14,21 @@ reference_comparisons`).
 from __future__ import annotations
 
 import sqlite3
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from hilqual._git import git_commit
 from hilqual.columns import TIME_COLUMN
 from hilqual.errors import InputError, TraceError
 from hilqual.fileio import read_json
 from hilqual.qualify.text import finite
-from hilqual.report.tracecache import cached_columns
 from hilqual.results import Results, results_from_document, schema2
+
+if TYPE_CHECKING:   # pandas is imported where a trace or the history is read
+    import pandas as pd
 
 
 __all__ = ["RunData", "load_run", "read_document", "read_trace_columns", "read_history", "History",
@@ -201,6 +203,7 @@ def read_trace_columns(path: Path, wanted) -> pd.DataFrame:
     TraceError
         Missing file, unreadable file, no time column; the message names the file.
     """
+    from hilqual.report.tracecache import cached_columns
     from hilqual.tracefile import read_trace_file, trace_file_columns
 
     if not path.is_file():
@@ -258,10 +261,11 @@ def read_frequency_response(path: Path) -> dict:
 
 @dataclass
 class History:
-    """Metric values of the runs in ``history.sqlite`` (or why there are none)."""
+    """Metric values of the runs in ``history.sqlite`` (or why there are none: ``frame``
+    None)."""
 
-    frame: pd.DataFrame = field(default_factory=pd.DataFrame)  # run, started_at, experiment,
-    message: str = ""                                           # metric, value
+    frame: pd.DataFrame | None = None   # run, started_at, experiment, point, metric, value
+    message: str = ""
     path: Path | None = None
 
 
@@ -305,6 +309,8 @@ def _columns(con, table: str) -> list[str]:
 
 
 def _history_frame(con) -> pd.DataFrame | None:
+    import pandas as pd
+
     tables = [r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")]
     cols = {t: _columns(con, t) for t in tables}
     metric_table = next((t for t in tables if {"metric", "value"} <= set(cols[t])

@@ -9,13 +9,17 @@ from __future__ import annotations
 
 import math
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from hilqual.columns import TIME_COLUMN
 from hilqual.report.lazytrace import frame_of
 from hilqual.report.plots import (COLORS, Plot, axis_label, display_signal, envelope,
                                   legend_outside, margins, plain_formatter, signal_label)
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["sweep_plot", "sweep_trace_plot", "reference_plot", "trend_plots"]
 
