@@ -8,10 +8,10 @@ Prints ``name: value`` lines::
                                                    # catalogue's size (no simulation)
 
 ``report_wall_s`` is the wall time of ``hilqual report RUN_DIR`` as a user runs it on a run
-the suite has rendered (a new process: imports, reading results.json, every trace and
-frequency-response file, the plots read back from the plot cache, the PDF's two halves laid
-out by WeasyPrint in two processes started before the run is read, report.html written
-meanwhile), best of ``--repeat`` runs; ``report_cold_wall_s`` the same with ``--no-cache``
+the suite has rendered (a new process: imports, reading results.json and the
+frequency-response files, hashing the traces -- read only where a plot is drawn -- the plots
+read back from the plot cache, the PDF's two halves laid out by WeasyPrint in two processes
+started before the run is read, report.html written meanwhile), best of ``--repeat`` runs; ``report_cold_wall_s`` the same with ``--no-cache``
 (every plot drawn: the first half's by a worker process while this one lays the first half
 out, the second half's pixels and SVGs by the process that lays the second half out).  The
 suite run itself is not timed.  ``report_cpu_s`` / ``report_cold_cpu_s`` are the CPU time of that

@@ -85,9 +85,12 @@ def _render(content, page: str, plots, run_dir: Path, html: bool, pdf: bool, par
             cache: bool, stage) -> list[Path]:
     """Both files, the plots drawn (or read back) while the PDF is laid out."""
     from hilqual.report.figures import FigureJobs
+    from hilqual.report.lazytrace import read_traces
     from hilqual.report.plotcache import PlotCache
 
     written = []
+    if parallel:   # read once here, before the processes that draw are forked
+        read_traces(plots)
     halves = _halves(page, plots, cache, run_dir, html) if pdf and parallel else None
     try:
         with FigureJobs(plots, pixels=pdf, svg=html, parallel=parallel,

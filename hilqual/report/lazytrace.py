@@ -25,13 +25,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hilqual.errors import HilqualError
 from hilqual.report.plotcache import PlotCache, source_digest
 from hilqual.report.run import read_trace_columns
 
 if TYPE_CHECKING:   # pandas is imported where a trace is read
     import pandas as pd
 
-__all__ = ["Trace", "TraceShape", "shape_of", "frame_of"]
+__all__ = ["Trace", "TraceShape", "shape_of", "frame_of", "read_traces"]
 
 _KIND = "shape"
 
@@ -131,6 +132,35 @@ class Trace:
             shape = TraceShape.of(self.frame)
             cache.put(key, _KIND, shape.to_json())
         return shape
+
+
+def read_traces(plots) -> None:
+    """Read now every Trace the ``plots``' drawings hold (in their closures, also inside
+    lists, tuples, dicts and nested functions): before processes are forked to draw them, so
+    each trace is read once, here, not in every process that draws from it."""
+    seen: set[int] = set()
+
+    def visit(value) -> None:
+        if id(value) in seen:
+            return
+        seen.add(id(value))
+        if isinstance(value, Trace):
+            value.frame   # noqa: B018 - read and kept
+        elif isinstance(value, (list, tuple)):
+            for item in value:
+                visit(item)
+        elif isinstance(value, dict):
+            for item in value.values():
+                visit(item)
+        elif callable(value) and hasattr(value, "__closure__"):
+            for cell in value.__closure__ or ():
+                visit(cell.cell_contents)
+
+    for plot in plots:
+        try:
+            visit(plot.draw)
+        except HilqualError:   # drawn (and said) where the plot is drawn
+            continue
 
 
 def shape_of(data) -> TraceShape:

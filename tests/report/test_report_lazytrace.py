@@ -102,3 +102,32 @@ def test_a_second_reading_of_a_run_reads_no_trace_and_keeps_every_plot(tmp_path,
         _no_reading(patch)
         assert described(build_content(run)) == first
     assert any(key.endswith("-trace") for key, _, _ in first)
+
+
+def test_the_traces_a_drawing_holds_are_read_before_drawers_are_forked(tmp_path):
+    """read_traces reads each Trace a plot's drawing holds (in lists and nested functions
+    too), once; a plot whose trace has become unreadable is left to its drawing."""
+    from hilqual.report.lazytrace import read_traces
+    from hilqual.report.plots import Plot
+
+    cache = PlotCache(tmp_path / "cache")
+    paths = [_trace(tmp_path / "one.csv"), _trace(tmp_path / "two.csv", step=400.0),
+             _trace(tmp_path / "gone.csv", step=200.0)]
+    for path in paths:   # their shapes remembered: the Traces below read nothing yet
+        Trace(path, WANTED, cache=cache)
+    one, two, gone = (Trace(path, WANTED, cache=cache) for path in paths)
+    paths[2].unlink()
+    held = [("a", one), ("b", two)]
+
+    def inner():
+        return held
+
+    plots = [Plot("sweep", "t", "c", lambda fig: inner(), 2.0),
+             plots_module_time_trace(one), Plot("gone", "t", "c", lambda fig: gone, 2.0)]
+    assert one._frame is None and two._frame is None and gone._frame is None
+    read_traces(plots)
+    assert one._frame is not None and two._frame is not None and gone._frame is None
+
+
+def plots_module_time_trace(trace):
+    return plots.time_trace(trace, "P3-demo")
