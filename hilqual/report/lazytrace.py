@@ -10,8 +10,9 @@ feeds that digest with the column names asked for, and the :class:`TraceShape` o
 columns is kept in the plot cache's folder by the same digest, the package source and the
 versions of the libraries that read the file.  The columns themselves
 (:func:`hilqual.report.run.read_trace_columns`) are read at the first use of
-:attr:`Trace.frame`; a file whose shape is not remembered is read at once, so a trace that
-cannot be read is reported as before.
+:attr:`Trace.frame`, and only while the file still has the bytes of its digest; a file
+whose shape is not remembered is read at once, so a trace that cannot be read is reported as
+before.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hilqual.errors import HilqualError
+from hilqual.errors import HilqualError, TraceError
 from hilqual.report.plotcache import PlotCache, source_digest
 from hilqual.report.run import read_trace_columns
 
@@ -101,6 +102,7 @@ class Trace:
     def __init__(self, path: Path, wanted, cache: PlotCache | None = None):
         self.path, self.wanted = Path(path), tuple(sorted(map(str, wanted)))
         self._frame: pd.DataFrame | None = None
+        self.digest: str | None = None
         try:
             data = self.path.read_bytes()
         except OSError:
@@ -109,13 +111,20 @@ class Trace:
             self.frame   # noqa: B018 - raises the reader's own error for this file
             data = self.path.read_bytes()
         self.digest = hashlib.sha256(data).hexdigest()
+        del data
         self.shape = self._shape(cache if cache is not None else PlotCache())
 
     @property
     def frame(self) -> pd.DataFrame:
-        """The columns read from the file (once)."""
+        """The columns read from the file (once); a TraceError when the file's bytes are no
+        longer those its digest was taken of (a plot is never drawn, nor kept in the plot
+        cache, from other data than its fingerprint names)."""
         if self._frame is None:
-            self._frame = read_trace_columns(self.path, self.wanted)
+            frame = read_trace_columns(self.path, self.wanted)
+            if self.digest is not None and _sha256(self.path) != self.digest:
+                raise TraceError("the trace file changed while the report was being made",
+                                 file=str(self.path))
+            self._frame = frame
         return self._frame
 
     def __fingerprint__(self) -> str:
@@ -132,6 +141,13 @@ class Trace:
             shape = TraceShape.of(self.frame)
             cache.put(key, _KIND, shape.to_json())
         return shape
+
+
+def _sha256(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def read_traces(plots) -> None:

@@ -131,3 +131,15 @@ def test_the_traces_a_drawing_holds_are_read_before_drawers_are_forked(tmp_path)
 
 def plots_module_time_trace(trace):
     return plots.time_trace(trace, "P3-demo")
+
+
+def test_a_trace_rewritten_after_its_digest_is_not_drawn_from(tmp_path):
+    """The columns are read only if the file still has the bytes of its digest: a plot is
+    never drawn (and kept in the plot cache) from other data than its fingerprint names."""
+    cache = PlotCache(tmp_path / "cache")
+    path = _trace(tmp_path / "P3.csv")
+    Trace(path, WANTED, cache=cache)
+    trace = Trace(path, WANTED, cache=cache)          # remembered: nothing read yet
+    _trace(path, step=450.0)
+    with pytest.raises(TraceError, match="changed while the report was being made"):
+        trace.frame  # noqa: B018
