@@ -4,13 +4,15 @@ A re-render whose plots all come from the plot cache (:mod:`hilqual.report.plotc
 draws nothing, so it needs of a trace only what the page says of it: which columns it has,
 which of them hold finite values and which vary (the panels of its time-trace plot, hence the
 plot's height), and what stands for its data in the plot's fingerprint.  A :class:`Trace`
-is known by the SHA-256 of its file's bytes (a full run's 74 MB hash in about 0.05 s; reading
-and hashing their columns took ten times that): the fingerprint of a plot holding a Trace
+is known by the SHA-256 of what its file holds (:func:`content_digest`: a Parquet file's column
+chunks and its units, not the run's identity it carries, so the same data written by the next
+run is the same trace; a full run's 74 MB hash in about 0.05 s, where reading and hashing
+their columns took ten times that): the fingerprint of a plot holding a Trace
 feeds that digest with the column names asked for, and the :class:`TraceShape` of those
 columns is kept in the plot cache's folder by the same digest, the package source and the
 versions of the libraries that read the file.  The columns themselves
 (:func:`hilqual.report.run.read_trace_columns`) are read at the first use of
-:attr:`Trace.frame`, and only while the file still has the bytes of its digest; a file
+:attr:`Trace.frame`, and only while the file still holds what its digest was taken of; a file
 whose shape is not remembered is read at once, so a trace that cannot be read is reported as
 before.
 """
@@ -20,6 +22,8 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import re
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -33,9 +37,47 @@ from hilqual.report.run import read_trace_columns
 if TYPE_CHECKING:   # pandas is imported where a trace is read
     import pandas as pd
 
-__all__ = ["Trace", "TraceShape", "shape_of", "frame_of", "read_traces"]
+__all__ = ["Trace", "TraceShape", "shape_of", "frame_of", "read_traces", "content_digest"]
 
 _KIND = "shape"
+_PARQUET_MAGIC = b"PAR1"
+#: the start of the hilqual document in a Parquet footer (written with sorted keys)
+_DOCUMENT = re.compile(rb'\{"identity": ')
+
+
+def content_digest(path: Path, data: bytes) -> str:
+    """SHA-256 [hex] of the trace file ``path`` whose bytes are ``data``, as far as a plot
+    of it can tell: for a Parquet file hilqual wrote, its column chunks (everything between
+    the leading magic and the footer: the values, their page headers and statistics) and
+    its hilqual document without ``identity`` (the run id and rig path the writer stamps on
+    each trace; the units name the columns); for any other file, its bytes."""
+    found = _parquet_parts(data) if path.suffix.lower() == ".parquet" else None
+    if found is None:
+        return hashlib.sha256(data).hexdigest()
+    chunks, document = found
+    document.pop("identity", None)
+    digest = hashlib.sha256(b"parquet column chunks\0")
+    digest.update(chunks)
+    digest.update(json.dumps(document, sort_keys=True, ensure_ascii=True).encode())
+    return digest.hexdigest()
+
+
+def _parquet_parts(data: bytes):
+    """(column chunks, hilqual document) of a Parquet file's bytes, or None."""
+    if len(data) < 12 or data[:4] != _PARQUET_MAGIC or data[-4:] != _PARQUET_MAGIC:
+        return None
+    start = len(data) - 8 - struct.unpack("<I", data[-8:-4])[0]
+    if start < 4:
+        return None
+    footer = data[start:-8].decode("latin-1")
+    found = _DOCUMENT.search(data, start, len(data) - 8)
+    if found is None:
+        return None
+    try:
+        document, _ = json.JSONDecoder().raw_decode(footer, found.start() - start)
+    except ValueError:
+        return None
+    return (memoryview(data)[4:start], document) if isinstance(document, dict) else None
 
 
 @dataclass(frozen=True)
@@ -110,18 +152,18 @@ class Trace:
         if data is None:
             self.frame   # noqa: B018 - raises the reader's own error for this file
             data = self.path.read_bytes()
-        self.digest = hashlib.sha256(data).hexdigest()
+        self.digest = content_digest(self.path, data)
         del data
         self.shape = self._shape(cache if cache is not None else PlotCache())
 
     @property
     def frame(self) -> pd.DataFrame:
-        """The columns read from the file (once); a TraceError when the file's bytes are no
-        longer those its digest was taken of (a plot is never drawn, nor kept in the plot
-        cache, from other data than its fingerprint names)."""
+        """The columns read from the file (once); a TraceError when the file no longer holds
+        what its digest was taken of (a plot is never drawn, nor kept in the plot cache, from
+        other data than its fingerprint names)."""
         if self._frame is None:
             frame = read_trace_columns(self.path, self.wanted)
-            if self.digest is not None and _sha256(self.path) != self.digest:
+            if self.digest is not None and _digest(self.path) != self.digest:
                 raise TraceError("the trace file changed while the report was being made",
                                  file=str(self.path))
             self._frame = frame
@@ -143,9 +185,9 @@ class Trace:
         return shape
 
 
-def _sha256(path: Path) -> str | None:
+def _digest(path: Path) -> str | None:
     try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
+        return content_digest(path, path.read_bytes())
     except OSError:
         return None
 

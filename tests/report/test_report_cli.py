@@ -90,3 +90,14 @@ def test_pdf_unavailable_exits_1_with_the_html_written(tmp_path, monkeypatch, ca
     captured = capsys.readouterr()
     assert "install-system-deps" in captured.err and "report.html" in captured.out
     assert (run_dir / "report.html").is_file() and not (run_dir / "report.pdf").exists()
+
+
+def test_the_next_run_of_the_same_experiment_reads_its_plots_back(tmp_path, capsys):
+    """Two runs of one experiment write the same data with another run id in each trace
+    file: the second run's report draws no plot (the plot cache knows a trace by its data)."""
+    for name in ("first", "second"):
+        out = tmp_path / name
+        assert cli.main(["run", "S3-speed-step", "--seed", "0", "--out", str(out),
+                         "--no-report", "-q"]) == 0
+        assert cli.main(["report", str(out), "--no-pdf"]) == 0
+    assert "0 to draw" in capsys.readouterr().err.split("report: reading")[-1]

@@ -2,6 +2,8 @@
 from it is the plot made from its frame (same height, same pixels), its fingerprint moves
 with the file's bytes, and an unreadable trace is said as before."""
 
+import hashlib
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -143,3 +145,41 @@ def test_a_trace_rewritten_after_its_digest_is_not_drawn_from(tmp_path):
     _trace(path, step=450.0)
     with pytest.raises(TraceError, match="changed while the report was being made"):
         trace.frame  # noqa: B018
+
+
+def _parquet(path, identity, step=500.0):
+    from hilqual.tracefile import write_trace_file
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    csv = _trace(path.with_suffix(".csv"), step=step)
+    return write_trace_file(pd.read_csv(csv), path, identity=identity)
+
+
+def test_a_parquet_trace_is_known_by_its_data_not_by_the_run_that_wrote_it(tmp_path):
+    """The same data written by two runs (another run id and rig path in the file's
+    identity, so other bytes) is one trace, whose plot the next run reads back from the
+    plot cache; other values or other columns are another trace."""
+    cache = PlotCache(tmp_path / "cache")
+    first = _parquet(tmp_path / "a" / "S3.parquet", {"run_id": "20261225T000000Z-aaaaaa",
+                                                    "rig": "/one/gatech-2005.toml"})
+    second = _parquet(tmp_path / "b" / "S3.parquet", {"run_id": "20261225T010000Z-bbbbbb",
+                                                     "rig": "/two/gatech-2005.toml"})
+    other = _parquet(tmp_path / "c" / "S3.parquet", {"run_id": "20261225T000000Z-aaaaaa",
+                                                    "rig": "/one/gatech-2005.toml"}, step=501.0)
+    assert first.read_bytes() != second.read_bytes()
+    digests = [Trace(p, WANTED, cache=cache).digest for p in (first, second, other)]
+    assert digests[0] == digests[1] != digests[2]
+    frame = pd.read_csv(first.with_suffix(".csv")).rename(columns={"valve_cmd_v": "spool_pos"})
+    from hilqual.tracefile import write_trace_file
+
+    (tmp_path / "d").mkdir()
+    renamed = write_trace_file(frame, tmp_path / "d" / "S3.parquet",
+                               identity={"run_id": "20261225T000000Z-aaaaaa"})
+    assert Trace(renamed, WANTED, cache=cache).digest != digests[0]
+
+
+def test_a_file_that_is_not_parquet_inside_is_known_by_its_bytes(tmp_path):
+    path = tmp_path / "odd.parquet"
+    for data in (b"", b"PAR1", b"PAR1\x00\x00\x00\x00PAR1", b"PAR1 no footer PAR1" * 3):
+        path.write_bytes(data)
+        assert lazytrace.content_digest(path, data) == hashlib.sha256(data).hexdigest()
