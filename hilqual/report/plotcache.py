@@ -3,7 +3,8 @@
 A plot's *fingerprint* is a hash of everything its drawing depends on: the values its
 ``draw`` closure holds (traces, frequency responses, marks, history rows: numpy arrays and
 pandas frames by their bytes, plain values by their repr, nested functions by their code and
-closures), its key and height, and the drawing version -- the source of the hilqual package,
+closures, an object with a ``__fingerprint__()`` method -- a trace read only when drawn,
+:mod:`hilqual.report.lazytrace` -- by what that returns), its key and height, and the drawing version -- the source of the hilqual package,
 the matplotlib and numpy versions, the report's rcParams, resolution and compression.  A
 closure holding anything else (an object this module does not know) has no fingerprint and is
 always drawn.  The same fingerprint draws the same bytes (matplotlib's Agg and SVG writers are
@@ -27,12 +28,13 @@ import tempfile
 import types
 from pathlib import Path
 
+import sys
+
 import numpy as np
-import pandas as pd
 
 from hilqual._jit_cache import cache_root
 
-__all__ = ["PlotCache", "fingerprint", "drawing_version", "MAX_BYTES"]
+__all__ = ["PlotCache", "fingerprint", "drawing_version", "source_digest", "MAX_BYTES"]
 
 #: the cache folder is pruned to three quarters of this [bytes] when it grows past it
 MAX_BYTES = 512 * 1024 * 1024
@@ -41,7 +43,8 @@ _PACKAGE = Path(__file__).resolve().parents[1]
 
 
 @functools.lru_cache(maxsize=None)
-def _source_digest() -> bytes:
+def source_digest() -> bytes:
+    """A digest of the hilqual package's source (every ``.py`` file, by path and bytes)."""
     digest = hashlib.blake2b(digest_size=_DIGEST)
     for path in sorted(_PACKAGE.rglob("*.py")):
         digest.update(str(path.relative_to(_PACKAGE)).encode())
@@ -53,7 +56,7 @@ def drawing_version(settings) -> bytes:
     """What every plot's drawing depends on beyond its data: the package source, the library
     versions and ``settings`` (the rcParams, resolution and compression, as a repr-able
     value)."""
-    digest = hashlib.blake2b(_source_digest(), digest_size=_DIGEST)
+    digest = hashlib.blake2b(source_digest(), digest_size=_DIGEST)
     digest.update(f"{_matplotlib_version()}|{np.__version__}|{settings!r}".encode())
     return digest.digest()
 
@@ -79,12 +82,14 @@ class _Unknown(TypeError):
 
 def _feed_array(digest, values: np.ndarray) -> None:
     if values.dtype == object:
+        import pandas as pd
+
         values = pd.util.hash_array(values)   # strings, None: by value, never by address
     digest.update(f"a{values.dtype.str}{values.shape}".encode())
     digest.update(np.ascontiguousarray(values).tobytes())
 
 
-def _feed_frame(digest, frame: pd.DataFrame) -> None:
+def _feed_frame(digest, frame) -> None:
     digest.update(f"f{list(map(str, frame.columns))!r}".encode())
     _feed_array(digest, frame.index.to_numpy())
     for column in frame.columns:
@@ -104,6 +109,17 @@ def _feed_function(digest, function, seen) -> None:
 _PLAIN = (type(None), bool, int, float, complex, str, bytes, np.generic)
 
 
+def _as_frame(value):
+    """``value`` as a pandas DataFrame when it is a frame or a series, else None (when pandas
+    was never imported, nothing is either)."""
+    pd = sys.modules.get("pandas")
+    if pd is None:
+        return None
+    if isinstance(value, pd.DataFrame):
+        return value
+    return value.to_frame() if isinstance(value, pd.Series) else None
+
+
 def _feed(digest, value, seen: set) -> None:
     """Feed ``value`` into ``digest``, or raise _Unknown."""
     if isinstance(value, _PLAIN):
@@ -118,10 +134,8 @@ def _feed(digest, value, seen: set) -> None:
     seen.add(id(value))
     if isinstance(value, np.ndarray):
         _feed_array(digest, value)
-    elif isinstance(value, pd.DataFrame):
-        _feed_frame(digest, value)
-    elif isinstance(value, pd.Series):
-        _feed_frame(digest, value.to_frame())
+    elif (frame := _as_frame(value)) is not None:
+        _feed_frame(digest, frame)
     elif isinstance(value, (list, tuple)):
         digest.update(f"l{len(value)}".encode())
         for item in value:
@@ -140,6 +154,8 @@ def _feed(digest, value, seen: set) -> None:
         _feed_function(digest, value, seen)
     elif isinstance(value, functools.partial):
         _feed(digest, (value.func, value.args, value.keywords), seen)
+    elif callable(getattr(type(value), "__fingerprint__", None)):
+        digest.update(f"F{type(value).__qualname__}:{value.__fingerprint__()};".encode())
     else:
         raise _Unknown(type(value).__qualname__)
 
