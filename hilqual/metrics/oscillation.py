@@ -184,31 +184,90 @@ def _peak_estimate(t_ext: np.ndarray, x_ext: np.ndarray) -> tuple[float, float]:
     return fd, max(-float(slope), 0.0)
 
 
+class _DampedSine:
+    """The fit's residual ``amp exp(-rate tau) cos(2 pi freq tau + phase) + offset - xs`` and
+    its Jacobian.
+
+    The Jacobian is the one least_squares' default ``jac="2-point"`` computes, to the bit --
+    the same steps ``h = sqrt(eps) sign(p) max(1, |p|)``, the same residual at each stepped
+    point, ``(r(p + h_i e_i) - r(p)) / ((p_i + h_i) - p_i)`` -- but each stepped residual is
+    made from the pieces of ``r(p)`` that its step leaves unchanged, with the same operations
+    in the same order: a step in the amplitude or the offset needs neither exp nor cos, one in
+    the rate no cos, one in the frequency or the phase no exp.
+    """
+
+    def __init__(self, tau: np.ndarray, xs: np.ndarray):
+        self.tau, self.xs = tau, xs
+        self._at: bytes | None = None
+        self._pieces: tuple = ()
+
+    def _decay(self, amp, rate):
+        raw = np.exp(np.multiply(-rate, self.tau))
+        return raw, np.multiply(amp, raw)
+
+    def _wave(self, freq, phase):
+        arg = np.multiply(2 * np.pi * freq, self.tau)
+        return arg, np.cos(np.add(arg, phase))
+
+    def _finish(self, product, offset):
+        out = product + offset
+        out -= self.xs
+        return out
+
+    def _at_point(self, p: np.ndarray) -> tuple:
+        """(raw decay, decay, phase argument, wave, decay * wave, residual) at ``p``."""
+        key = np.asarray(p, dtype=float).tobytes()
+        if key != self._at:
+            amp, rate, freq, phase, offset = p
+            raw, decay = self._decay(amp, rate)
+            arg, wave = self._wave(freq, phase)
+            product = decay * wave
+            self._pieces = (raw, decay, arg, wave, product, self._finish(product, offset))
+            self._at = key
+        return self._pieces
+
+    def residual(self, p: np.ndarray) -> np.ndarray:
+        return self._at_point(p)[-1].copy()
+
+    def _stepped(self, i: int, q: np.ndarray, pieces: tuple) -> np.ndarray:
+        """The residual at ``q``, ``p`` stepped in parameter ``i`` only."""
+        raw, decay, arg, wave, product, _ = pieces
+        amp, rate, freq, phase, offset = q
+        if i == 0:
+            product = np.multiply(amp, raw) * wave
+        elif i == 1:
+            product = self._decay(amp, rate)[1] * wave
+        elif i == 2:
+            product = decay * self._wave(freq, phase)[1]
+        elif i == 3:
+            product = decay * np.cos(np.add(arg, phase))
+        return self._finish(product, offset)
+
+    def jacobian(self, p: np.ndarray) -> np.ndarray:
+        p = np.asarray(p, dtype=float)
+        pieces = self._at_point(p)
+        f0 = pieces[-1]
+        sign = (p >= 0).astype(float) * 2 - 1
+        h = np.finfo(np.float64).eps ** 0.5 * sign * np.maximum(1.0, np.abs(p))
+        rows = np.empty((p.size, f0.size))
+        for i in range(p.size):
+            q = np.copy(p)
+            q[i] = p[i] + h[i]
+            rows[i] = (self._stepped(i, q, pieces) - f0) / ((p[i] + h[i]) - p[i])
+        return rows.T
+
+
 def _fit(t, x, idx, fd, sigma):
     """Least-squares damped sinusoid; returns ``(fd, sigma, amplitude, rms residual)``."""
     half_period = int(round((idx[-1] - idx[0]) / (idx.size - 1)))
     end = min(x.size, int(idx[-1]) + half_period + 1)
-    tau, xs = t[:end] - t[0], x[:end]
-
-    decay, wave = np.empty_like(tau), np.empty_like(tau)
-
-    def residual(p):
-        # amp * exp(-rate * tau) * cos(2 pi freq tau + phase) + offset - xs, the same
-        # operations in the same order, two of its temporaries made once for the fit
-        amp, rate, freq, phase, offset = p
-        np.exp(np.multiply(-rate, tau, out=decay), out=decay)
-        np.multiply(amp, decay, out=decay)
-        np.cos(np.add(np.multiply(2 * np.pi * freq, tau, out=wave), phase, out=wave), out=wave)
-        out = decay * wave
-        out += offset
-        out -= xs
-        return out
+    model = _DampedSine(t[:end] - t[0], x[:end])
 
     from scipy.optimize import least_squares
 
     start = (float(x[0]), sigma, fd, 0.0, 0.0)
-    sol = least_squares(residual, start, x_scale=(abs(x[0]), max(sigma, fd * 0.01), fd, 1.0,
-                                                   abs(x[0])))
+    sol = least_squares(model.residual, start, jac=model.jacobian,
+                        x_scale=(abs(x[0]), max(sigma, fd * 0.01), fd, 1.0, abs(x[0])))
     amp, rate, freq, _, _ = sol.x
     rms = float(np.sqrt(np.mean(sol.fun**2)))
     return float(abs(freq)), float(rate), float(abs(amp)), rms

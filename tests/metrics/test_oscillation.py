@@ -134,3 +134,28 @@ def test_local_maxima_of_a_noisy_ring_match_find_peaks():
         np.testing.assert_array_equal(local_maxima(x, height), find_peaks(x, height=height)[0])
         np.testing.assert_array_equal(local_maxima(-x, height), find_peaks(-x, height=height)[0])
     assert local_maxima(x, 2e4).size > 10
+
+
+@settings(max_examples=60, deadline=None)
+@given(amp=st.floats(-1e6, 1e6), rate=st.floats(0.0, 30.0), freq=st.floats(0.2, 60.0),
+       phase=st.floats(-3.0, 3.0), offset=st.floats(-1e4, 1e4), seed=st.integers(0, 50))
+def test_fit_jacobian_is_scipys_two_point_difference_to_the_bit(amp, rate, freq, phase, offset,
+                                                                seed):
+    """The fit's Jacobian, made from the residual's pieces, is the matrix least_squares'
+    default '2-point' differences give (every element, and its memory order), so the fit
+    takes the very same steps."""
+    from scipy.optimize._numdiff import approx_derivative
+
+    from hilqual.metrics.oscillation import _DampedSine
+
+    tau = np.arange(1500) * DT
+    xs = np.random.default_rng(seed).standard_normal(tau.size) * (abs(amp) + 1.0)
+    model = _DampedSine(tau, xs)
+    p = np.array([amp, rate, freq, phase, offset])
+    f0 = model.residual(p)
+    expected = approx_derivative(model.residual, p, method="2-point", f0=f0)
+    got = model.jacobian(p.copy())
+    assert got.shape == expected.shape and got.strides == expected.strides
+    assert np.array_equal(got, expected)
+    # the residual is unchanged by the Jacobian's stepped evaluations
+    assert np.array_equal(model.residual(p), f0)

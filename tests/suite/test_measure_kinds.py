@@ -180,3 +180,28 @@ def test_frequency_and_decay_time_of_one_signal_share_one_fit(context):
     assert shared == alone
     np.testing.assert_allclose(shared["frequency_hz"].value, f, rtol=0.01)
     np.testing.assert_allclose(shared["decay_time_s"].value, 1 / (zeta * wn), rtol=0.05)
+
+
+def test_a_motor_and_the_worse_motor_share_one_tracking_error(context):
+    """Motor A's NRMSE and the worse of A and B read A's errors once (one memo entry per
+    pair), and each metric is what it is alone: B tracks worse, so the worse motor's is B's."""
+    ref = np.sin(2 * math.pi * T)
+    trace = pd.DataFrame({"time_s": T, "ref_a": ref, "meas_a": ref + 0.01 * np.cos(7 * T),
+                          "ref_b": ref, "meas_b": ref + 0.03 * np.cos(5 * T)})
+    window = ("1 s", "4 s")
+    specs = {"nrmse_a_pct": dict(pairs=[]),
+             "nrmse_worse_motor_pct": dict(pairs=[["ref_b", "meas_b"]])}
+    specs = {name: dict(name=name, kind="tracking", input="ref_a", output="meas_a",
+                        window=window, options={"statistic": "nrmse_pct", **options})
+             for name, options in specs.items()}
+    memo, done = {}, {}
+    experiment, rig = context
+    shared = {name: measure_one(MetricSpec(**spec), experiment, trace, twin_view(rig), done, memo)
+              for name, spec in specs.items()}
+    alone = {name: _measure(context, trace, **spec) for name, spec in specs.items()}
+    assert shared == alone
+    assert len([key for key in memo if key[0] == "tracking"]) == 2  # pairs A and B
+    b = _measure(context, trace, name="nrmse_b_pct", kind="tracking", input="ref_b",
+                 output="meas_b", window=window, options={"statistic": "nrmse_pct"})
+    assert shared["nrmse_worse_motor_pct"] == b
+    assert shared["nrmse_a_pct"].value < b.value

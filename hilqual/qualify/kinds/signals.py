@@ -124,7 +124,14 @@ def _tracking_one(spec: Spec, ctx: Context, desired: str, achieved: str) -> floa
     d, a = ctx.column(desired)[sel], ctx.column(achieved)[sel]
     if opts.statistic == "recovery":
         return recovery_time(t, d, a, after=opts.after, tolerance=opts.tolerance)
-    result = tracking_error(t, d, a)
+    # one pair's errors on one window serve every tracking metric that reads them (a motor's
+    # NRMSE and the worse motor's): computed once (the columns read above keep the frame, so
+    # its id names no other while the memo lives)
+    key = ("tracking", id(ctx.trace), desired, achieved,
+           None if spec.window is None else tuple(spec.window))
+    if key not in ctx.memo:
+        ctx.memo[key] = tracking_error(t, d, a)
+    result = ctx.memo[key]
     name = {"peak": "peak_error", "rms": "rms_error"}.get(opts.statistic, opts.statistic)
     value = getattr(result, name)
     if not np.isfinite(value):
