@@ -298,6 +298,24 @@ class _ImportAhead:
             self.thread.join()
 
 
+def warm_for_workers(spec: SweepSpec) -> None:
+    """Do here, once, what each forked worker of a local pool would otherwise do first on its
+    own (the engine is loaded by :meth:`SweepStudy.preparing`): import the oscillation fit's
+    ``scipy.optimize``, and -- when the samples override values -- build pint's registry.
+
+    A worker answers the quantity texts of its samples in the order it happens to get them,
+    so the answers remembered on disk (:mod:`hilqual._units_pint`, keyed by the sequence of
+    questions) miss and every worker built the registry for itself; built here, each worker
+    inherits it with the questions asked so far, as it would have replayed them.  The
+    numbers do not change."""
+    import scipy.optimize  # noqa: F401 - inherited by the workers
+
+    if spec.parameters:
+        from hilqual._units_pint import registry
+
+        registry()
+
+
 def _check_out(out: Path) -> None:
     """The sweep folder can be written and holds no link where a sweep writes (InputError)."""
     from hilqual.fileio import output_folder_problem
@@ -347,6 +365,8 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
                                     for c in prepared.context.criteria])})
         done = store.done_indices(connection)
         ahead = _ImportAhead(plots) if executor.name == "local" else None
+        if executor.name == "local" and executor.workers > 1:
+            warm_for_workers(spec)
         computed, errors = run_study(
             SweepStudy(prepared, connection, done, progress, ahead and ahead.start),
             executor=executor, stage=stage)

@@ -75,3 +75,41 @@ def test_same_seed_same_summary_other_seed_other_numbers(spec, local_pool_rows, 
     assert again.summary["metrics"] == run_sweep(spec, tmp_path / "a", plots=False).summary["metrics"]
     assert _rows(tmp_path / "b") != local_pool_rows
     assert other.summary["metrics"] != again.summary["metrics"]
+
+
+def _new_text_in_a_forked_child(queue) -> None:
+    """In a forked child: parse a quantity text nobody asked before, with building a unit
+    registry forbidden (what a pool worker does with a sample's drawn value)."""
+    from hilqual import _units_pint
+    from hilqual.units import quantity_problem
+
+    def refuse():
+        raise AssertionError("the worker built its own unit registry")
+
+    _units_pint._new_registry = refuse
+    try:
+        queue.put(quantity_problem("1234567.890123 Pa", "[pressure]"))
+    except AssertionError as exc:
+        queue.put(str(exc))
+
+
+def test_workers_inherit_the_parents_unit_registry_and_fit_imports(spec, monkeypatch):
+    """warm_for_workers builds pint's registry and imports scipy.optimize here, so a forked
+    worker neither builds the one nor imports the other for its first sample."""
+    import multiprocessing
+    import sys
+
+    from hilqual import _units_pint
+    from hilqual.sweep.runner import warm_for_workers
+
+    monkeypatch.setitem(_units_pint._state, "registry", None)  # restored afterwards, with
+    monkeypatch.setitem(_units_pint._state, "asked", list(_units_pint._state["asked"]))
+    warm_for_workers(spec)
+    assert _units_pint._state["registry"] is not None and "scipy.optimize" in sys.modules
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    child = context.Process(target=_new_text_in_a_forked_child, args=(queue,))
+    child.start()
+    answer = queue.get(timeout=60)
+    child.join()
+    assert answer == (1234567.890123, None)
