@@ -51,11 +51,12 @@ SPEC = ROOT / "experiments" / "sweeps" / "mc-c3-rig-uncertainty.toml"
 #: samples each of the two engine-only processes runs at once
 ENGINE_PER_PROCESS = 40
 
-#: runs one sweep through the command line and prints its peak RSS [kB] as JSON
+#: runs one sweep through the command line as the console script does (``console``: main,
+#: then the quick exit) and prints its peak RSS [kB] as JSON
 _CHILD = """
 import json, resource, sys
-from hilqual.cli import main
-code = main(sys.argv[1:])
+from hilqual.cli import console
+code = console()
 own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
 print("RSS " + json.dumps({"code": code, "self_kb": own, "worker_kb": workers}))

@@ -339,9 +339,16 @@ def trace_frame(out: np.ndarray, env_out: np.ndarray, environment, rig: RigParam
     """The recorded rows as the trace DataFrame (environment signals prefixed ``env_``);
     ``columns``: the rig's own trace columns (the servo-valve rig's differ)."""
     trace = pd.DataFrame(out, columns=list(columns), copy=False)
-    if environment is not None:
-        for j, name in enumerate(environment.signal_names):
-            trace[f"env_{name}"] = env_out[:, 2 + j]
+    names = [f"env_{name}" for name in environment.signal_names] if environment is not None else []
+    if names and len(set(names)) == len(names) and not set(names) & set(trace.columns):
+        # the environment's columns as one block of contiguous rows -- each column as
+        # inserting it alone would hold it -- made at once (inserting them one by one took a
+        # 14 s record 1-2.5 ms)
+        block = np.ascontiguousarray(env_out[:, 2:2 + len(names)].T)
+        trace = pd.concat([trace, pd.DataFrame(block.T, columns=names, copy=False)], axis=1)
+    else:
+        for j, name in enumerate(names):
+            trace[name] = env_out[:, 2 + j]
     trace.attrs.update({"rig": rig.name, "rig_sha256": rig.sha256, "seed": int(seed)})
     return trace
 

@@ -92,3 +92,29 @@ def test_another_seed_changes_only_the_noise(rig):
     difference = (a["pressure_a_pa"] - b["pressure_a_pa"]).std()
     noise = pressure_noise(rig, 1000, 1e-3, 1)[0].std()
     assert 0.8 * np.sqrt(2) * noise < difference < 1.2 * np.sqrt(2) * noise
+
+
+def test_trace_frame_holds_the_environments_columns_as_inserting_them_one_by_one_would(rig):
+    """The environment's signals join the engine's columns in one block: the same frame
+    (names, order, values, dtypes, attrs) and each column laid out in memory as a column
+    inserted alone is (contiguous), the engine's own still views of its output array."""
+    from hilqual.rig.engine import MAX_SIGNALS, TRACE_COLUMNS
+    from hilqual.rig.scenario import trace_frame
+
+    class Environment:
+        signal_names = ("position_m", "velocity_m_s", "force_n")
+
+    rng = np.random.default_rng(5)
+    out = rng.standard_normal((700, len(TRACE_COLUMNS)))
+    env_out = rng.standard_normal((700, MAX_SIGNALS))
+    got = trace_frame(out, env_out, Environment(), rig, 3)
+    expected = pd.DataFrame(out, columns=list(TRACE_COLUMNS), copy=False)
+    for j, name in enumerate(Environment.signal_names):
+        expected[f"env_{name}"] = env_out[:, 2 + j]
+    expected.attrs.update({"rig": rig.name, "rig_sha256": rig.sha256, "seed": 3})
+    assert got.equals(expected) and list(got.columns) == list(expected.columns)
+    assert got.attrs == expected.attrs
+    for column in got.columns:
+        a, b = got[column].to_numpy(), expected[column].to_numpy()
+        assert a.strides == b.strides and np.shares_memory(a, out) == np.shares_memory(b, out)
+    assert list(trace_frame(out, env_out, None, rig, 3).columns) == list(TRACE_COLUMNS)
