@@ -118,3 +118,27 @@ def test_trace_frame_holds_the_environments_columns_as_inserting_them_one_by_one
         a, b = got[column].to_numpy(), expected[column].to_numpy()
         assert a.strides == b.strides and np.shares_memory(a, out) == np.shares_memory(b, out)
     assert list(trace_frame(out, env_out, None, rig, 3).columns) == list(TRACE_COLUMNS)
+
+
+def test_a_rig_without_read_out_noise_reads_what_its_zero_noise_would_give(rig, monkeypatch):
+    """The quiet rig (H1's re-run) draws no noise: its trace is, to the bit (signs of zero
+    included), the one its drawn noise of zero amplitude gives; a noisy rig still draws."""
+    from hilqual.rig import scenario
+    from hilqual.rig.twin import quiet_rig
+
+    quiet, tables = quiet_rig(rig), calibrated_tables(rig)
+    run = speed_step_scenario(quiet, duration=1.0)
+    got = scenario.run_scenario(quiet, run, tables=tables, seed=4)
+    drawn = []
+
+    def drawing(rig_, n, dt, seed):
+        drawn.append(seed)
+        return np.ascontiguousarray(pressure_noise(rig_, n, dt, seed).T)
+
+    monkeypatch.setattr(scenario, "_read_out_noise", drawing)
+    expected = scenario.run_scenario(quiet, run, tables=tables, seed=4)
+    assert drawn == [4]
+    assert got.to_numpy().tobytes() == expected.to_numpy().tobytes()
+    monkeypatch.undo()
+    assert not np.any(scenario._read_out_noise(quiet, 50, 1e-3, 4))
+    assert np.all(scenario._read_out_noise(rig, 50, 1e-3, 4) == pressure_noise(rig, 50, 1e-3, 4).T)
