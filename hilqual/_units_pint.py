@@ -22,7 +22,9 @@ The file's name is a hash of hilqual's unit code (``units.py`` and this module),
 numpy and the installed pint (its folder, and the size and time of its definition files): an
 edit or an upgrade starts a new file.  A file that cannot be read is ignored; one that cannot
 be written (a read-only home) is not written.  New answers are written when the process ends
-(also a pool's worker process), at most :data:`LIMIT` of them, the newest kept.
+(also a pool's worker process), at most :data:`LIMIT` of them, the newest kept; answers found
+under :func:`unremembered` (a sweep's sampled values, which no later process asks again) are
+not, so they do not push out those the next run asks.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import json
 import os
 import pickle
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
@@ -46,12 +49,12 @@ if TYPE_CHECKING:
     import pint
 
 __all__ = ["registry", "answer", "LEAVES", "set_warm_up", "magnitude_as", "save", "memo_path",
-           "LIMIT"]
+           "LIMIT", "unremembered"]
 
 #: most answers kept in the file (a sweep asks new questions for every sampled value)
 LIMIT = 10000
 _state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False,
-                "chain": "", "asked": [], "registry": None, "warm_up": None}
+                "chain": "", "asked": [], "registry": None, "warm_up": None, "learn": True}
 #: question kind -> the function that asks pint (its arguments: those given to :func:`answer`)
 LEAVES: dict[str, Callable[..., tuple]] = {}
 
@@ -104,7 +107,22 @@ def _tables() -> dict:
     return _state["tables"]
 
 
+@contextmanager
+def unremembered():
+    """While this is open, pint's new answers are not kept for the memo file (they are still
+    pint's, and the questions still lead the chain); a process forked meanwhile -- a pool's
+    worker -- keeps to it."""
+    was = _state["learn"]
+    _state["learn"] = False
+    try:
+        yield
+    finally:
+        _state["learn"] = was
+
+
 def _remember(chain: str, value: tuple) -> None:
+    if not _state["learn"]:
+        return
     _tables().setdefault("chain", {})[chain] = list(value)
     _state["dirty"] = True
     if not _state["hooked"]:

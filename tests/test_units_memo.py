@@ -130,3 +130,33 @@ def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypat
     assert worker.exitcode == 0
     saved = json.loads(_units_pint.memo_path().read_text())["chain"]
     assert list(units._parse("123.25 psi", "[pressure]")) in saved.values()
+
+
+def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhile(
+        tmp_path, monkeypatch):
+    """A sweep's sampled values are pint's answers all the same, but the memo does not keep
+    them (in this process or in a pool's worker forked meanwhile): no later process asks
+    them, and they would push out the answers it does ask."""
+    import multiprocessing
+
+    monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
+    psi = 6894.757293168361
+    with _units_pint.unremembered():
+        assert units._parse("321.75 psi", "[pressure]")[0] == pytest.approx(321.75 * psi)
+        worker = multiprocessing.get_context("fork").Process(target=_parse_in_worker,
+                                                              args=("123.5 psi",))
+        worker.start()
+        worker.join()
+    assert worker.exitcode == 0
+    _units_pint.save()
+
+    def saved() -> list:
+        path = _units_pint.memo_path()
+        chains = json.loads(path.read_text())["chain"] if path.exists() else {}
+        return [v[0] for v in chains.values() if isinstance(v[0], float)]
+
+    assert not [v for v in saved() if v in (pytest.approx(321.75 * psi),
+                                             pytest.approx(123.5 * psi))]
+    units.quantity_problem("77.25 psi", "[pressure]")   # remembered again once it is closed
+    _units_pint.save()
+    assert pytest.approx(77.25 * psi) in saved()

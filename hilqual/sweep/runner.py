@@ -330,6 +330,16 @@ def _check_out(out: Path) -> None:
                              "into folders it creates; remove it", file=str(sub), key="--out")
 
 
+def _write_meta(connection, spec: SweepSpec, prepared) -> None:
+    """The sweep's identity in samples.sqlite (what a resumed sweep is checked against)."""
+    store.write_meta(connection, {
+        "fingerprint": prepared.fingerprint, "experiment": prepared.experiment_id,
+        "spec": json.dumps(spec.model_dump(mode="json")), "hilqual_version": __version__,
+        "parameters": json.dumps(list(spec.parameters)),
+        "criteria": json.dumps([c.__dict__ | {"band": c.band.expected()}
+                                for c in prepared.context.criteria])})
+
+
 def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
               scheduler: str | None = None, keep_traces: bool = False,
               figures_path: str | None = None, plots: bool = True,
@@ -340,6 +350,7 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     ``progress(done, total)`` is called after each finished sample; ``progress.stage(text)``,
     when it has one, before the steps between (calibration, plots).
     """
+    from hilqual._units_pint import unremembered
     from hilqual.executors import make_executor
 
     start = time.perf_counter()
@@ -357,19 +368,15 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     total = spec.total_samples
     try:
         connection = store.open_store(out)
-        store.write_meta(connection, {
-            "fingerprint": prepared.fingerprint, "experiment": prepared.experiment_id,
-            "spec": json.dumps(spec.model_dump(mode="json")), "hilqual_version": __version__,
-            "parameters": json.dumps(list(spec.parameters)),
-            "criteria": json.dumps([c.__dict__ | {"band": c.band.expected()}
-                                    for c in prepared.context.criteria])})
+        _write_meta(connection, spec, prepared)
         done = store.done_indices(connection)
         ahead = _ImportAhead(plots) if executor.name == "local" else None
         if executor.name == "local" and executor.workers > 1:
             warm_for_workers(spec)
-        computed, errors = run_study(
-            SweepStudy(prepared, connection, done, progress, ahead and ahead.start),
-            executor=executor, stage=stage)
+        with unremembered():   # the samples' values: no later process asks them again
+            computed, errors = run_study(
+                SweepStudy(prepared, connection, done, progress, ahead and ahead.start),
+                executor=executor, stage=stage)
         if ahead is not None:
             ahead.join()
         from hilqual.sweep.analysis import summarise, write_summary

@@ -113,3 +113,21 @@ def test_workers_inherit_the_parents_unit_registry_and_fit_imports(spec, monkeyp
     answer = queue.get(timeout=60)
     child.join()
     assert answer == (1234567.890123, None)
+
+
+def test_the_samples_answers_are_not_kept_for_the_unit_memo(spec, tmp_path, monkeypatch):
+    """The samples run under _units_pint.unremembered (their values are asked by no later
+    process); the memo learns again once they are done."""
+    from hilqual import _units_pint
+    from hilqual.sweep import runner
+
+    seen = []
+    real = runner.run_study
+
+    def spying(*args, **kwargs):
+        seen.append(_units_pint._state["learn"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runner, "run_study", spying)
+    run_sweep(spec, tmp_path, jobs=1, plots=False)
+    assert seen == [False] and _units_pint._state["learn"] is True
