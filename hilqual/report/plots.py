@@ -399,6 +399,8 @@ def bode_plot(frf: dict, exp_id: str, input_column: str, output_column: str) -> 
                              label=f"{label} bandwidth {value:.3g} Hz")
         axes[2].semilogx(f, frf["coherence"], color="#555555")
         axes[2].set_ylim(0, 1.05)
+        _span_coherent(axes[0], mag, ok, (0.0, -3.0), 3.0)
+        _span_coherent(axes[1], ph, ok, (0.0, -90.0), 15.0)
         axes[0].set_ylabel("magnitude [dB]")
         axes[1].set_ylabel("phase [deg]")
         axes[2].set_ylabel("coherence [1]")
@@ -413,5 +415,16 @@ def bode_plot(frf: dict, exp_id: str, input_column: str, output_column: str) -> 
 
     caption = (f"Frequency response as the run recorded it ({output_column} over "
                f"{input_column}): −90° bandwidth {_fmt(f90)}, −3 dB bandwidth {_fmt(f3)}. "
-               "Coloured: the bins coherent enough to count; grey: every bin.")
+               "Coloured: the bins coherent enough to count; grey: every bin (the magnitude "
+               "and phase axes span the coloured bins, 0 dB, −3 dB, 0° and −90°: grey bins "
+               "beyond them run off the axes).")
     return Plot(f"{exp_id}-bode-{output_column}", "Frequency response", caption, draw, 4.2)
+
+
+def _span_coherent(ax, values, ok, always: tuple[float, ...], pad: float) -> None:
+    """The y axis from the coherent bins' ``values`` and the levels ``always`` read against
+    them, ``pad`` beyond (a non-coherent bin -- noise over a vanishing input -- can lie
+    thousands of degrees away and would squash the curve the bandwidths are read from)."""
+    shown = np.asarray(values, float)[np.asarray(ok, bool)]
+    shown = np.concatenate([shown[np.isfinite(shown)], always])
+    ax.set_ylim(shown.min() - pad, shown.max() + pad)

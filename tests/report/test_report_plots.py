@@ -146,6 +146,23 @@ def test_bode_draws_the_file_as_written():
     assert "−90° bandwidth 10 Hz" in labels and not any("3 dB" in t for t in labels)
 
 
+def test_bode_axes_span_the_coherent_bins_not_the_wild_ones():
+    """A non-coherent bin far off (noise over a vanishing input) runs off the axes; the
+    coherent curve, 0 dB, −3 dB, 0° and −90° stay on them."""
+    f = np.geomspace(0.5, 400.0, 60)
+    coherent = f < 30
+    mag, phase = np.where(coherent, -f / 10, 45.0), np.where(coherent, -6.0 * f, -6000.0)
+    frf = {"frequency_hz": f, "magnitude_db": mag, "phase_deg": phase,
+           "coherence": np.where(coherent, 0.99, 0.2), "coherent": coherent,
+           "bandwidth_90deg_hz": 15.0, "bandwidth_3db_hz": float("nan")}
+    magnitude, phase_axis, _ = _draw(plots.bode_plot(frf, "S1-demo", "ref_speed_a_rad_s",
+                                                     "speed_meas_a_rad_s")).axes
+    low, high = phase_axis.get_ylim()
+    assert low <= (-6.0 * f[coherent]).min() and high >= 0.0 and low > -6000.0
+    low, high = magnitude.get_ylim()
+    assert low <= (-f[coherent] / 10).min() and 0.0 <= high < 45.0
+
+
 @pytest.mark.parametrize("column, label", [
     ("pressure_a_pa", "pressure [psi]"), ("ref_speed_b_rad_s", "speed [normalized]"),
     ("supply_flow_m3_s", "flow [gpm]"), ("torque_amp_a_nm", "torque [N·m]"),
