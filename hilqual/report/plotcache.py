@@ -4,8 +4,9 @@ A plot's *fingerprint* is a hash of everything its drawing depends on: the value
 ``draw`` closure holds (traces, frequency responses, marks, history rows: numpy arrays and
 pandas frames by their bytes, plain values by their repr, nested functions by their code and
 closures, an object with a ``__fingerprint__()`` method -- a trace read only when drawn,
-:mod:`hilqual.report.lazytrace` -- by what that returns), its key and height, and the drawing version -- the source of the hilqual package,
-the matplotlib and numpy versions, the report's rcParams, resolution and compression.  A
+:mod:`hilqual.report.lazytrace` -- by what that returns), its key and height, and the
+drawing version -- the source of the hilqual package, the matplotlib and numpy versions, the
+report's rcParams, resolution and compression.  A
 closure holding anything else (an object this module does not know) has no fingerprint and is
 always drawn.  The same fingerprint draws the same bytes (matplotlib's Agg and SVG writers are
 deterministic with the report's ``svg.hashsalt``), so a cached plot is the plot.
@@ -24,11 +25,10 @@ import dataclasses
 import functools
 import hashlib
 import os
+import sys
 import tempfile
 import types
 from pathlib import Path
-
-import sys
 
 import numpy as np
 
