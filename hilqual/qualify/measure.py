@@ -72,13 +72,13 @@ def _at_full_scale(ctx: Context, column: str) -> np.ndarray | None:
     """Indices of the samples at which ``column`` reads its full scale (None: never), found
     once for every metric of one :func:`measure` (the memo keeps the frame its id names:
     :meth:`Context.array`)."""
-    key = ("at full scale", id(ctx.trace), column)
-    if key not in ctx.memo:
+    def make() -> np.ndarray | None:
         scale, tolerance = ctx.rig.full_scale[column]
         at = np.flatnonzero(full_scale_samples(ctx.array(column), full_scale=scale,
                                                tolerance=tolerance))
-        ctx.memo[key] = at if at.size else None
-    return ctx.memo[key]
+        return at if at.size else None
+
+    return ctx.once(("at full scale", id(ctx.trace), column), make)
 
 
 def _clipping(spec: MetricSpec, ctx: Context) -> str | None:

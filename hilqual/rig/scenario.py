@@ -50,7 +50,7 @@ from hilqual.rig.params import RigParameters
 from hilqual.rig.plant import (COMP_A, COMP_B, MOOG_X, P_A, P_B, P_GAL, P_UP, Q_TURB, RC_A, RC_B, RC_GAL, RC_UP, W_A, W_B,
                                initial_state, plant_params)
 from hilqual.rig.integrator import substep_constants
-from hilqual.rig.sensors import N_PRESSURE_SENSORS, pressure_noise
+from hilqual.rig.sensors import N_PRESSURE_SENSORS, has_read_out_noise, pressure_noise
 from hilqual.series import per_step
 
 __all__ = ["PortSetup", "Scenario", "run_scenario", "control_params", "nominal_tables", "DESIGNS", "MODES",
@@ -297,16 +297,11 @@ def _plant(rig: RigParameters, timing: Timing):
     return plant, substep_constants(plant, timing.dt / timing.n_sub)
 
 
-#: the sensor values that make the pressure read-out noise (:func:`pressure_noise`)
-_NOISE_KEYS = ("pressure_noise", "drift_noise", "line_24hz", "line_75hz")
-
-
 def _read_out_noise(rig: RigParameters, n: int, dt: float, seed: int) -> np.ndarray:
     """The pressure read-out noise, (n, 4) C-ordered [Pa].  A rig with none of it (the quiet
     rig of H1's re-run) would draw ±0 noise, which the read-out's range and a positive A/D
     quantum turn into the same +0 reading as no noise: zeros then, nothing drawn."""
-    sensors = rig.section("sensors")
-    if sensors["adc_resolution"] > 0 and not any(sensors[key] for key in _NOISE_KEYS):
+    if rig.section("sensors")["adc_resolution"] > 0 and not has_read_out_noise(rig):
         return np.zeros((n, N_PRESSURE_SENSORS))
     return np.ascontiguousarray(pressure_noise(rig, n, dt, seed).T)
 

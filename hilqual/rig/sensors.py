@@ -17,11 +17,23 @@ from numba import njit
 
 from hilqual.rig.params import RigParameters
 
-__all__ = ["pressure_noise", "quantize", "N_PRESSURE_SENSORS"]
+__all__ = ["pressure_noise", "quantize", "N_PRESSURE_SENSORS", "has_read_out_noise"]
 
 #: rod port, cap port, orifice-meter upstream, orifice-meter downstream (P gallery)
 N_PRESSURE_SENSORS = 4
 DRIFT_CUTOFF_HZ = 2.0  # [Hz] corner of the low-frequency noise (Fig. 17)
+
+
+#: the sensor values whose product with the full scale makes the read-out noise
+#: (:func:`pressure_noise`: broadband, drift, the 24 Hz and 75 Hz lines)
+NOISE_TERMS = ("pressure_noise", "drift_noise", "line_24hz", "line_75hz")
+
+
+def has_read_out_noise(rig: RigParameters) -> bool:
+    """Whether :func:`pressure_noise` draws any noise for ``rig`` (False: every term is 0,
+    each reading's noise is ±0)."""
+    sensors = rig.section("sensors")
+    return any(sensors[key] for key in NOISE_TERMS)
 
 
 def pressure_noise(rig: RigParameters, n_samples: int, dt: float, seed: int) -> np.ndarray:

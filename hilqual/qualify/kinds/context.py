@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import pandas as pd
@@ -86,16 +86,24 @@ class Context:
             return np.ones(t.size, bool)
         return (t >= window[0]) & (t <= window[1])
 
+    def once(self, key, make: Callable[[], Any]) -> Any:
+        """``make()``, made once for every metric of one measure() that asks ``key`` (a key
+        naming a frame by its id: one read through :meth:`array`, which keeps it)."""
+        if key not in self.memo:
+            self.memo[key] = make()
+        return self.memo[key]
+
     def window_times(self, window) -> tuple[np.ndarray, np.ndarray]:
         """(:meth:`mask` of ``window``, the times it selects), made once for every metric of
         one measure() that reads the window."""
-        key = ("window", id(self.trace), None if window is None else tuple(window))
-        if key not in self.memo:
+        def make() -> tuple[np.ndarray, np.ndarray]:
             sel = self.mask(window)
             times = self.t[sel]
             times.flags.writeable = False  # shared by the metrics that read the window
-            self.memo[key] = (sel, times)
-        return self.memo[key]
+            return sel, times
+
+        return self.once(("window", id(self.trace), None if window is None else tuple(window)),
+                         make)
 
     @property
     def torque_limit(self) -> float:

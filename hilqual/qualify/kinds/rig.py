@@ -67,11 +67,8 @@ def emulation(spec: Spec, ctx: Context) -> float:
         raise Missing("the experiment has no [environment]")
     if ctx.rig.rig is None:
         raise Missing("closed-form emulation figures need the twin's rig file")
-    environment = ctx.memo.get(ENVIRONMENT_MEMO)
-    if environment is None:
-        environment = make_environment_on_rig(spec_env.kind, spec_env.parameters, ctx.rig.rig,
-                                              file=ctx.experiment.source)
-        ctx.memo[ENVIRONMENT_MEMO] = environment
+    environment = ctx.once(ENVIRONMENT_MEMO, lambda: make_environment_on_rig(
+        spec_env.kind, spec_env.parameters, ctx.rig.rig, file=ctx.experiment.source))
     arm = None
     if opts.at is not None:
         index = int(np.searchsorted(ctx.t, opts.at))

@@ -129,9 +129,7 @@ def _tracking_one(spec: Spec, ctx: Context, desired: str, achieved: str) -> floa
     # its id names no other while the memo lives)
     key = ("tracking", id(ctx.trace), desired, achieved,
            None if spec.window is None else tuple(spec.window))
-    if key not in ctx.memo:
-        ctx.memo[key] = tracking_error(t, d, a)
-    result = ctx.memo[key]
+    result = ctx.once(key, lambda: tracking_error(t, d, a))
     name = {"peak": "peak_error", "rms": "rms_error"}.get(opts.statistic, opts.statistic)
     value = getattr(result, name)
     if not np.isfinite(value):
@@ -151,10 +149,8 @@ def oscillation(spec: Spec, ctx: Context) -> float:
     # decay_time_s and frequency_hz of one signal and window are one fit: made once
     window = None if spec.window is None else tuple(spec.window)
     key = ("oscillation", spec.output, window, opts.smooth, tuple(sorted(kwargs.items())))
-    if key not in ctx.memo:
-        ctx.memo[key] = oscillation_metrics(ctx.t, ctx.column(spec.output), window=spec.window,
-                                            **kwargs)
-    result = ctx.memo[key]
+    result = ctx.once(key, lambda: oscillation_metrics(ctx.t, ctx.column(spec.output),
+                                                       window=spec.window, **kwargs))
     if opts.field == "decay_time_s":
         wn, zeta = 2 * math.pi * result.natural_frequency_hz, result.damping_ratio
         value = 1.0 / (zeta * wn) if zeta > 0 and wn > 0 else NAN
