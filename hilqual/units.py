@@ -47,6 +47,7 @@ __all__ = [  # noqa: F822 - ureg is made by __getattr__ at its first use
     "NORMALIZED_SPEED_RAD_S",
     "parse_quantity",
     "quantity_problem",
+    "texts_answered_alone",
     "parse_any_quantity",
     "convert",
     "psi_to_pa",
@@ -189,20 +190,74 @@ def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None
     target seen before is remembered (a sweep parses the same rig values for every sample).
     """
     if isinstance(text, (str, int, float)) and isinstance(dimension_or_unit, str):
+        if type(text) is str:
+            value = _product(text, dimension_or_unit)
+            if value is not None:
+                return value, None
         return _quantity_problem(type(text), text, dimension_or_unit)
     return _parse(text, dimension_or_unit)
 
 
+def _product(text: str, dimension_or_unit: str) -> float | None:
+    """The value of ``text`` as its number times its unit's factor (:func:`_unit_factor`),
+    or None where that is not pint's answer (an offset or unknown unit, a wrong dimension, a
+    value that is not finite: :func:`_parse` then answers, with the problem).
+
+    pint gives a number written in a multiplicative unit as ``number * factor``, so the
+    product is its answer to the bit; the factor is asked once per unit and target, so a new
+    number in a known unit (a sweep's sampled values) needs neither pint nor the memo."""
+    match = _QUANTITY_RE.fullmatch(text)
+    if match is None:
+        return None
+    factor = _unit_factor(match.group(2), dimension_or_unit)
+    if factor is None:
+        return None
+    value = float(match.group(1)) * factor
+    return value if math.isfinite(value) else None
+
+
+@functools.lru_cache(maxsize=1024)
+def _unit_factor(unit_text: str, dimension_or_unit: str) -> float | None:
+    return _answer("factor", _key(str, unit_text, dimension_or_unit),
+                   (unit_text, dimension_or_unit))[0]
+
+
+def _probed_factor(unit_text: str, dimension_or_unit: str) -> tuple:
+    """``(factor,)`` by which pint turns a number in ``unit_text`` into SI (a dimension) or
+    into the unit ``dimension_or_unit`` -- what :func:`_parse` computes, asked of the probe
+    values -- or ``(None,)`` where that conversion is not a plain product or not allowed."""
+    try:
+        expected = _dimensionality(dimension_or_unit)
+        quantity = registry().Quantity(_PROBE, _unit(unit_text or "dimensionless"))
+        if quantity.dimensionality != expected:
+            return (None,)
+        converted = (quantity.to_base_units().magnitude if "[" in dimension_or_unit
+                     else quantity.m_as(dimension_or_unit))
+    except Exception:  # noqa: BLE001 - pint's parser raises many kinds on bad text
+        return (None,)
+    factor = float(converted[1])
+    return (factor if np.array_equal(converted, _PROBE * factor) else None,)
 
 
 def _key(kind: type, text, target: str) -> str:
     return f"{kind.__module__}.{kind.__qualname__}|{text!r}|{target}"
 
 
+#: how many texts were answered one by one (not as a number times a known factor)
+_ALONE = {"texts": 0}
+
+
+def texts_answered_alone() -> int:
+    """How many texts this process had answered by pint (or its memo) one by one: the texts
+    :func:`_product` cannot answer, whose number each needs pint's registry when it is new."""
+    return _ALONE["texts"]
+
+
 @functools.lru_cache(maxsize=4096)
 def _quantity_problem(kind: type, text, dimension_or_unit: str):
     """:func:`_parse` by (the text's type, the text, the target): ``1`` and ``1.0`` and
     ``True`` are equal keys to a dict, not the same input."""
+    _ALONE["texts"] += 1
     return _answer("quantity", _key(kind, text, dimension_or_unit), (text, dimension_or_unit))
 
 
@@ -333,7 +388,7 @@ def _probed_scale(from_unit: str, to_unit: str) -> tuple:
 
 
 _units_pint.LEAVES.update(quantity=lambda text, target: _parse(text, target), dims=_dims,
-                          scale=_probed_scale)
+                          scale=_probed_scale, factor=_probed_factor)
 
 
 

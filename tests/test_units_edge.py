@@ -134,3 +134,34 @@ def test_remembered_parse_tells_number_types_apart():
     assert units.quantity_problem(1.0, "dimensionless") == (1.0, None)
     with pytest.raises(InputError, match="missing unit"):
         units.parse_quantity("3", "s", file="f.toml", key="k")
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.floats(min_value=-1e12, max_value=1e12, allow_nan=False),
+       st.sampled_from([("Pa", "[pressure]"), ("psi", "[pressure]"), ("psi", "Pa"),
+                        ("m^3", "m^3"), ("in^3", "m^3"), ("N*m*s/rad", "N*m*s/rad"),
+                        ("lbf*in*s^2", "[force]*[length]*[time]^2"), ("kg*m^2", "kg*m^2"),
+                        ("gpm", "[volume]/[time]"), ("normalized", "rad/s"),
+                        ("degC", "degC"), ("degF", "degC"), ("degC", "[temperature]"),
+                        ("dimensionless", "dimensionless"), ("", "dimensionless"),
+                        ("%", "dimensionless"), ("lb", "[force]"), ("furlong", "m")]))
+def test_a_new_number_is_the_answer_pint_gives_its_text(value, pair):
+    """A number in a unit of a plain factor is answered as number x factor; any text, so
+    answered or not, gets pint's own answer (value or problem) to the bit."""
+    unit, target = pair
+    text = f"{value!r} {unit}".strip()
+    assert units.quantity_problem(text, target) == units._parse(text, target)
+    product = units._product(text, target)
+    assert product is None or product == units._parse(text, target)[0]
+
+
+def test_only_texts_of_offset_or_unknown_units_are_answered_alone():
+    """``30 degC`` in degC and ``2.5e9 Pa`` in SI are products of a factor asked once; ``86
+    degF`` in degC is answered by pint as a whole (what a sweep's workers would each need
+    pint's registry for)."""
+    before = units.texts_answered_alone()
+    assert units.quantity_problem("31.25 degC", "degC") == (31.25, None)
+    assert units.quantity_problem("2512345678.5 Pa", "[pressure]") == (2512345678.5, None)
+    assert units.texts_answered_alone() == before
+    assert units.quantity_problem("86.123 degF", "degC")[0] == pytest.approx(30.0683333)
+    assert units.texts_answered_alone() == before + 1

@@ -116,7 +116,15 @@ def test_a_folder_that_cannot_be_written_is_left_alone(tmp_path, monkeypatch):
 
 
 def _parse_in_worker(text):
-    units.quantity_problem(text, "[pressure]")
+    units.quantity_problem(text, "degC")
+
+
+def _celsius(fahrenheit: float) -> float:
+    return (fahrenheit - 32.0) * 5.0 / 9.0
+
+
+# the texts of these tests are in degF, asked in degC: an offset conversion, so pint answers
+# each text as a whole (a number in a unit of a plain factor asks only the factor, once)
 
 
 def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypatch):
@@ -124,12 +132,12 @@ def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypat
 
     monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
     worker = multiprocessing.get_context("fork").Process(target=_parse_in_worker,
-                                                          args=("123.25 psi",))
+                                                          args=("123.25 degF",))
     worker.start()
     worker.join()
     assert worker.exitcode == 0
     saved = json.loads(_units_pint.memo_path().read_text())["chain"]
-    assert list(units._parse("123.25 psi", "[pressure]")) in saved.values()
+    assert list(units._parse("123.25 degF", "degC")) in saved.values()
 
 
 def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhile(
@@ -140,11 +148,11 @@ def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhi
     import multiprocessing
 
     monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
-    psi = 6894.757293168361
     with _units_pint.unremembered():
-        assert units._parse("321.75 psi", "[pressure]")[0] == pytest.approx(321.75 * psi)
+        assert units.quantity_problem("321.75 degF", "degC")[0] == \
+            pytest.approx(_celsius(321.75))
         worker = multiprocessing.get_context("fork").Process(target=_parse_in_worker,
-                                                              args=("123.5 psi",))
+                                                              args=("123.5 degF",))
         worker.start()
         worker.join()
     assert worker.exitcode == 0
@@ -155,8 +163,8 @@ def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhi
         chains = json.loads(path.read_text())["chain"] if path.exists() else {}
         return [v[0] for v in chains.values() if isinstance(v[0], float)]
 
-    assert not [v for v in saved() if v in (pytest.approx(321.75 * psi),
-                                             pytest.approx(123.5 * psi))]
-    units.quantity_problem("77.25 psi", "[pressure]")   # remembered again once it is closed
+    assert not [v for v in saved() if v in (pytest.approx(_celsius(321.75)),
+                                             pytest.approx(_celsius(123.5)))]
+    units.quantity_problem("77.25 degF", "degC")   # remembered again once it is closed
     _units_pint.save()
-    assert pytest.approx(77.25 * psi) in saved()
+    assert pytest.approx(_celsius(77.25)) in saved()

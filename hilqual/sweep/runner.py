@@ -39,6 +39,8 @@ class PreparedSweep:
     context: SweepContext
     fingerprint: str
     base_seed: int
+    #: a sampled value's text is answered by pint itself (its unit is not a plain factor)
+    samples_need_pint: bool = False
 
 
 @dataclass
@@ -185,6 +187,7 @@ def prepare_sweep(spec: SweepSpec, *, figures_path: str | None = None,
     from hilqual.catalogue.loader import load_experiment
     from hilqual.qualify.figures import load_figures
     from hilqual.rig import calibrated_tables, load_rig
+    from hilqual.units import texts_answered_alone
 
     source = resolve_experiment(spec.experiment, spec.source)
     figures = load_figures(figures_path)
@@ -195,7 +198,9 @@ def prepare_sweep(spec: SweepSpec, *, figures_path: str | None = None,
     rig = load_rig(rig_path)
     for key, overrides in _edge_overrides(spec):
         _validate_overrides(spec, source, figures, rig, overrides, f"parameters.{key}")
+    alone = texts_answered_alone()
     _validate_overrides(spec, source, figures, rig, draw_sample(spec, 0).overrides, "parameters")
+    samples_need_pint = texts_answered_alone() > alone
     criteria = _criteria(spec, experiment, figures)
     fingerprint = _fingerprint(spec, source, rig_path)
     context = SweepContext(
@@ -205,7 +210,7 @@ def prepare_sweep(spec: SweepSpec, *, figures_path: str | None = None,
         fingerprint=fingerprint,
         tables_per_sample=spec.tables == "per_sample")
     return PreparedSweep(spec, experiment.id, context, fingerprint,
-                         int(experiment.seed) + spec.seed_offset)
+                         int(experiment.seed) + spec.seed_offset, samples_need_pint)
 
 
 def default_out(spec: SweepSpec) -> Path:
@@ -298,19 +303,23 @@ class _ImportAhead:
             self.thread.join()
 
 
-def warm_for_workers(spec: SweepSpec) -> None:
+def warm_for_workers(prepared: PreparedSweep) -> None:
     """Do here, once, what each forked worker of a local pool would otherwise do first on its
     own (the engine is loaded by :meth:`SweepStudy.preparing`): import the oscillation fit's
-    ``scipy.optimize``, and -- when the samples override values -- build pint's registry.
+    ``scipy.optimize``, and -- when a sampled value's text needs pint itself -- build pint's
+    registry.
 
-    A worker answers the quantity texts of its samples in the order it happens to get them,
-    so the answers remembered on disk (:mod:`hilqual._units_pint`, keyed by the sequence of
-    questions) miss and every worker built the registry for itself; built here, each worker
-    inherits it with the questions asked so far, as it would have replayed them.  The
-    numbers do not change."""
+    A sampled number in a unit of a plain factor is that number times the factor, asked once
+    (:func:`hilqual.units.quantity_problem`; the checks of the spec asked it here, and the
+    workers inherit the answer).  A text in another unit (an offset unit converted, say
+    ``degF`` to ``degC``) is asked of pint as a whole: a worker answers its samples' texts in
+    the order it happens to get them, so the answers remembered on disk
+    (:mod:`hilqual._units_pint`, keyed by the sequence of questions) miss and every worker
+    would build the registry for itself; built here, each worker inherits it with the
+    questions asked so far, as it would have replayed them.  The numbers do not change."""
     import scipy.optimize  # noqa: F401 - inherited by the workers
 
-    if spec.parameters:
+    if prepared.samples_need_pint:
         from hilqual._units_pint import registry
 
         registry()
@@ -372,7 +381,7 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
         done = store.done_indices(connection)
         ahead = _ImportAhead(plots) if executor.name == "local" else None
         if executor.name == "local" and executor.workers > 1:
-            warm_for_workers(spec)
+            warm_for_workers(prepared)
         with unremembered():   # the samples' values: no later process asks them again
             computed, errors = run_study(
                 SweepStudy(prepared, connection, done, progress, ahead and ahead.start),

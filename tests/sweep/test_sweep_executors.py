@@ -77,7 +77,7 @@ def test_same_seed_same_summary_other_seed_other_numbers(spec, local_pool_rows, 
     assert other.summary["metrics"] != again.summary["metrics"]
 
 
-def _new_text_in_a_forked_child(queue) -> None:
+def _new_text_in_a_forked_child(queue, text: str, target: str) -> None:
     """In a forked child: parse a quantity text nobody asked before, with building a unit
     registry forbidden (what a pool worker does with a sample's drawn value)."""
     from hilqual import _units_pint
@@ -88,31 +88,64 @@ def _new_text_in_a_forked_child(queue) -> None:
 
     _units_pint._new_registry = refuse
     try:
-        queue.put(quantity_problem("1234567.890123 Pa", "[pressure]"))
+        queue.put(quantity_problem(text, target))
     except AssertionError as exc:
         queue.put(str(exc))
 
 
-def test_workers_inherit_the_parents_unit_registry_and_fit_imports(spec, monkeypatch):
-    """warm_for_workers builds pint's registry and imports scipy.optimize here, so a forked
-    worker neither builds the one nor imports the other for its first sample."""
+def _in_a_forked_child(text: str, target: str):
     import multiprocessing
-    import sys
 
-    from hilqual import _units_pint
-    from hilqual.sweep.runner import warm_for_workers
-
-    monkeypatch.setitem(_units_pint._state, "registry", None)  # restored afterwards, with
-    monkeypatch.setitem(_units_pint._state, "asked", list(_units_pint._state["asked"]))
-    warm_for_workers(spec)
-    assert _units_pint._state["registry"] is not None and "scipy.optimize" in sys.modules
     context = multiprocessing.get_context("fork")
     queue = context.Queue()
-    child = context.Process(target=_new_text_in_a_forked_child, args=(queue,))
+    child = context.Process(target=_new_text_in_a_forked_child, args=(queue, text, target))
     child.start()
     answer = queue.get(timeout=60)
     child.join()
-    assert answer == (1234567.890123, None)
+    return answer
+
+
+@pytest.fixture
+def no_registry(monkeypatch):
+    """This process as one that has not built pint's registry (restored afterwards)."""
+    from hilqual import _units_pint
+
+    monkeypatch.setitem(_units_pint._state, "registry", None)
+    monkeypatch.setitem(_units_pint._state, "asked", list(_units_pint._state["asked"]))
+    return _units_pint._state
+
+
+def test_workers_answer_sampled_numbers_of_a_known_unit_without_pint(spec, no_registry):
+    """The spec's checks asked each sampled unit's factor here: a worker forked afterwards
+    answers a new number in that unit as the number times the factor, building no registry,
+    and warm_for_workers builds none for such a sweep (but imports scipy.optimize)."""
+    import sys
+
+    from hilqual.sweep.runner import prepare_sweep, warm_for_workers
+
+    prepared = prepare_sweep(spec)
+    assert not prepared.samples_need_pint
+    warm_for_workers(prepared)
+    assert "scipy.optimize" in sys.modules
+    assert _in_a_forked_child("1234567.890123 Pa", "Pa") == (1234567.890123, None)
+
+
+def test_workers_inherit_the_registry_when_a_sampled_unit_needs_pint(spec, no_registry):
+    """A sampled value in an offset unit converted to another (degF for the oil's degC) is
+    answered by pint text by text: warm_for_workers builds the registry here, and a forked
+    worker answers a new text with it."""
+    from hilqual.sweep.runner import prepare_sweep, warm_for_workers
+
+    fahrenheit = spec.model_copy(update={"parameters": {
+        **spec.parameters, "setup.oil_temperature": spec.parameters[
+            "setup.oil_temperature"].model_copy(update={"low": 77.0, "high": 109.0,
+                                                        "unit": "degF"})}})
+    prepared = prepare_sweep(fahrenheit)
+    assert prepared.samples_need_pint
+    warm_for_workers(prepared)
+    assert no_registry["registry"] is not None
+    value, problem = _in_a_forked_child("95.123456 degF", "degC")
+    assert problem is None and value == pytest.approx(35.06858666, rel=1e-9)
 
 
 def test_the_samples_answers_are_not_kept_for_the_unit_memo(spec, tmp_path, monkeypatch):
