@@ -29,6 +29,7 @@ from hilqual.metrics.health import (
     record_health,
 )
 from hilqual.units import pa_to_psi
+from hilqual.qualify.arrays import TraceArrays
 from hilqual.qualify.rigview import (
     PORT_PRESSURE_COLUMNS,
     PRESSURE_SENSOR_COLUMNS,
@@ -61,31 +62,24 @@ def _full_scale(column: str, rig: RigView) -> float:
 
 
 def experiment_health(experiment: Experiment, trace, rig: RigView, *,
-                      quiet: bool = False) -> HealthMetrics:
+                      quiet: bool = False, arrays: TraceArrays | None = None) -> HealthMetrics:
     """H1 of one run of ``experiment`` (its trace on ``rig``), read on the record.
 
     ``quiet``: a quiet re-run of the experiment judges its limit cycles
     (:func:`quiet_health`), so the record's own oscillation check fails only above 3 % of the
     sensor's full scale; without one the floor is 1 %.  Combine the two with
-    :func:`hilqual.metrics.health.with_quiet`.
+    :func:`hilqual.metrics.health.with_quiet`.  ``arrays``: the trace's columns as the run's
+    metrics read them (:class:`~hilqual.qualify.arrays.TraceArrays`; default: read here).
     """
-    columns = set(trace.columns)
-    arrays: dict = {}
-
-    def read(column: str):  # each column read from the frame once
-        if column not in arrays:
-            arrays[column] = trace[column].to_numpy()
-        return arrays[column]
-
+    read = TraceArrays(trace) if arrays is None or arrays.trace is not trace else arrays
     share = RECORD_SHARE_WITH_QUIET if quiet else RECORD_SHARE_ALONE
-    oscillation = {c: (read(c), share * _full_scale(c, rig))
-                   for c in OSCILLATION_COLUMNS if c in columns}
+    oscillation = {c: (read[c], share * _full_scale(c, rig))
+                   for c in OSCILLATION_COLUMNS if c in read}
     torque = {}
     if rig.torque_limit is not None:
-        torque = {c: (read(c), rig.torque_limit) for c in TORQUE_COMMAND_COLUMNS
-                  if c in columns}
-    full_scale = {c: (read(c), *rig.full_scale[c]) for c in rig.full_scale if c in columns}
-    return record_health(read("time_s"), oscillation=oscillation, torque=torque,
+        torque = {c: (read[c], rig.torque_limit) for c in TORQUE_COMMAND_COLUMNS if c in read}
+    full_scale = {c: (read[c], *rig.full_scale[c]) for c in rig.full_scale if c in read}
+    return record_health(read["time_s"], oscillation=oscillation, torque=torque,
                          full_scale=full_scale,
                          change_times=experiment.change_times(), display=_display())
 
@@ -93,11 +87,10 @@ def experiment_health(experiment: Experiment, trace, rig: RigView, *,
 def quiet_health(experiment: Experiment, trace) -> HealthMetrics:
     """H1's limit-cycle check on the quiet re-run of ``experiment`` (its ``trace``): floors
     of 1 psi on the pressures and 0.02 rad/s on the speeds."""
-    columns = set(trace.columns)
+    read = TraceArrays(trace)
     floors = {c: QUIET_FLOOR_PRESSURE_PA for c in PORT_PRESSURE_COLUMNS}
     floors.update({c: QUIET_FLOOR_SPEED_RAD_S for c in SPEED_SENSOR_COLUMNS})
-    oscillation = {c: (trace[c].to_numpy(), floors[c]) for c in OSCILLATION_COLUMNS
-                   if c in columns}
-    return record_health(trace["time_s"].to_numpy(), oscillation=oscillation, torque={},
+    oscillation = {c: (read[c], floors[c]) for c in OSCILLATION_COLUMNS if c in read}
+    return record_health(read["time_s"], oscillation=oscillation, torque={},
                          full_scale={}, change_times=experiment.change_times(),
                          record="quiet", display=_display())

@@ -28,8 +28,10 @@ from hilqual.errors import TraceError
 from hilqual.metrics import levels
 from hilqual.metrics.health import full_scale_samples
 from hilqual.metrics.levels import MetricUndefined
+from hilqual.qualify.arrays import TraceArrays
 from hilqual.qualify.kinds import METRIC_KINDS
-from hilqual.qualify.kinds.context import ENVIRONMENT_MEMO, NAN, Context, Missing, Value, pint_unit
+from hilqual.qualify.kinds.context import (ARRAYS_MEMO, ENVIRONMENT_MEMO, NAN, Context, Missing,
+                                           Value, pint_unit)
 from hilqual.qualify.rigview import RigView
 from hilqual.units import convert, metric_si_unit, metric_unit, pa_to_psi
 
@@ -159,7 +161,7 @@ def measure_one(spec: MetricSpec, experiment: Experiment, trace: pd.DataFrame, r
 
 
 def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView, *,
-            environment=None) -> dict[str, Measurement]:
+            environment=None, arrays: TraceArrays | None = None) -> dict[str, Measurement]:
     """Every ``[[metrics]]`` entry of ``experiment`` on ``trace``, in file order.
 
     Parameters
@@ -170,6 +172,9 @@ def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView, *,
     environment : optional
         The experiment's environment built on ``rig.rig`` (the one the run's scenario held),
         so the ``emulation`` metrics need not build it again.
+    arrays : TraceArrays, optional
+        ``trace``'s columns as arrays, shared with the run's other readers (H1's checks:
+        :func:`hilqual.qualify.health.experiment_health`); default: read here.
 
     Returns
     -------
@@ -194,6 +199,8 @@ def measure(experiment: Experiment, trace: pd.DataFrame, rig: RigView, *,
     """
     done: dict[str, Measurement] = {}
     memo: dict = {} if environment is None else {ENVIRONMENT_MEMO: environment}
+    if arrays is not None and arrays.trace is trace:
+        memo[ARRAYS_MEMO] = {id(trace): arrays}
     for spec in experiment.metrics:
         done[spec.name] = measure_one(spec, experiment, trace, rig, done, memo)
     return done

@@ -36,6 +36,7 @@ from hilqual.catalogue.schema import Experiment
 from hilqual.errors import failure_text
 from hilqual.fileio import write_atomic
 from hilqual.metrics.health import HealthMetrics, with_quiet
+from hilqual.qualify.arrays import TraceArrays
 from hilqual.qualify.figures import FigureTable, load_figures
 from hilqual.qualify.health import experiment_health
 from hilqual.qualify.measure import Measurement, measure
@@ -179,9 +180,10 @@ def run_experiment(experiment: Experiment, rig, *, seed: int, tables=None,
     trace = adapter.run(name or experiment.id, scenario, seed)
     # the scenario's environment was built on the rig the view describes: measured, not rebuilt
     built = scenario.environment if view.rig is adapter.parameters else None
-    metrics = measure(experiment, trace, view, environment=built)
+    arrays = TraceArrays(trace)  # the columns as arrays, read once for metrics and health
+    metrics = measure(experiment, trace, view, environment=built, arrays=arrays)
     runs_quiet = bool(getattr(adapter, "runs_quiet", False))
-    health = experiment_health(experiment, trace, view, quiet=runs_quiet)
+    health = experiment_health(experiment, trace, view, quiet=runs_quiet, arrays=arrays)
     if runs_quiet and quiet == "run":
         quiet = quiet_run(experiment, adapter, name=name, environment=scenario.environment)
     if isinstance(quiet, QuietRun):

@@ -11,11 +11,12 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import pandas as pd
 
+from hilqual.qualify.arrays import TraceArrays
 from hilqual.qualify.rigview import RigView
 
 __all__ = ["Context", "Missing", "Value", "Spec", "NAN", "STEP_LEAD_S", "REACHED_SMOOTH_S",
-           "ENVIRONMENT_MEMO", "pint_unit", "guard", "step_windows", "window", "step_reads",
-           "steady_state_reads", "peak_reads"]
+           "ENVIRONMENT_MEMO", "ARRAYS_MEMO", "pint_unit", "guard", "step_windows", "window",
+           "step_reads", "steady_state_reads", "peak_reads"]
 
 #: a metric spec (:class:`hilqual.catalogue.schema.MetricSpec`; not imported: the catalogue
 #: reads the kinds' registry)
@@ -29,9 +30,9 @@ STEP_LEAD_S = 0.5
 REACHED_SMOOTH_S = 0.05
 #: the memo key of the experiment's environment built on the rig (emulation metrics)
 ENVIRONMENT_MEMO = "environment"
-#: the memo key of the trace columns read as arrays: {id(trace): (trace, {column: array})}
-#: (the trace is kept with them, so its id cannot name another frame while the memo lives)
-_ARRAYS_MEMO = "arrays"
+#: the memo key of the trace columns read as arrays: {id(trace): TraceArrays} (which keeps
+#: the trace, so its id cannot name another frame while the memo lives)
+ARRAYS_MEMO = "arrays"
 
 
 def pint_unit(unit: str) -> str:
@@ -72,12 +73,13 @@ class Context:
         return self.array(name)
 
     def array(self, name: str) -> np.ndarray:
-        """The trace column ``name`` as a (read-only) array, read from the frame once for
-        every metric of one :func:`~hilqual.qualify.measure.measure`."""
-        traces = self.memo.setdefault(_ARRAYS_MEMO, {})
-        arrays = traces.setdefault(id(self.trace), (self.trace, {}))[1]
-        if name not in arrays:
-            arrays[name] = self.trace[name].to_numpy()
+        """The trace column ``name`` as a contiguous read-only array, read from the frame once
+        for every metric of one :func:`~hilqual.qualify.measure.measure`
+        (:class:`~hilqual.qualify.arrays.TraceArrays`)."""
+        traces = self.memo.setdefault(ARRAYS_MEMO, {})
+        arrays = traces.get(id(self.trace))
+        if arrays is None:
+            arrays = traces[id(self.trace)] = TraceArrays(self.trace)
         return arrays[name]
 
     def mask(self, window) -> np.ndarray:
