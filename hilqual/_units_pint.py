@@ -22,9 +22,10 @@ The file's name is a hash of hilqual's unit code (``units.py`` and this module),
 numpy and the installed pint (its folder, and the size and time of its definition files): an
 edit or an upgrade starts a new file.  A file that cannot be read is ignored; one that cannot
 be written (a read-only home) is not written.  New answers are written when the process ends
-(also a pool's worker process), at most :data:`LIMIT` of them, the newest kept; answers found
-under :func:`unremembered` (a sweep's sampled values, which no later process asks again) are
-not, so they do not push out those the next run asks.
+(also a pool's worker process), at most :data:`LIMIT` of them, the newest kept.  A question
+about a value asked under :func:`unremembered` (a sweep's sampled value, which no later process
+asks again) makes the sequence one no later process repeats: neither its answer nor any after
+it is kept, so they do not push out those the next run asks.
 """
 
 from __future__ import annotations
@@ -49,12 +50,16 @@ if TYPE_CHECKING:
     import pint
 
 __all__ = ["registry", "answer", "LEAVES", "set_warm_up", "magnitude_as", "save", "memo_path",
-           "LIMIT", "unremembered"]
+           "LIMIT", "unremembered", "PER_VALUE"]
 
 #: most answers kept in the file (a sweep asks new questions for every sampled value)
 LIMIT = 10000
 _state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False,
-                "chain": "", "asked": [], "registry": None, "warm_up": None, "learn": True}
+                "chain": "", "asked": [], "registry": None, "warm_up": None, "learn": True,
+          "unique": False}
+#: question kinds about one value (a text), not about a unit: under :func:`unremembered` they
+#: make the sequence of questions this process's own
+PER_VALUE: set[str] = {"magnitude"}
 #: question kind -> the function that asks pint (its arguments: those given to :func:`answer`)
 LEAVES: dict[str, Callable[..., tuple]] = {}
 
@@ -109,9 +114,11 @@ def _tables() -> dict:
 
 @contextmanager
 def unremembered():
-    """While this is open, pint's new answers are not kept for the memo file (they are still
-    pint's, and the questions still lead the chain); a process forked meanwhile -- a pool's
-    worker -- keeps to it."""
+    """While this is open, a question about a value (:data:`PER_VALUE`) makes the sequence of
+    questions one no later process repeats: from then on this process keeps no new answer
+    for the memo file (they are still pint's, and the questions still lead the chain).
+    Questions about units asked meanwhile before any such one are kept as ever.  A process
+    forked meanwhile -- a pool's worker -- keeps to it."""
     was = _state["learn"]
     _state["learn"] = False
     try:
@@ -121,7 +128,7 @@ def unremembered():
 
 
 def _remember(chain: str, value: tuple) -> None:
-    if not _state["learn"]:
+    if _state["unique"]:
         return
     _tables().setdefault("chain", {})[chain] = list(value)
     _state["dirty"] = True
@@ -137,6 +144,8 @@ def answer(kind: str, key: str, args: tuple) -> tuple:
     """``LEAVES[kind](*args)``, pint's answer (a tuple of JSON values) to a question written
     ``key`` -- or the answer remembered for the same questions in the same order."""
     chain = hashlib.sha1(f"{_state['chain']}\x00{kind}\x00{key}".encode()).hexdigest()[:20]
+    if not _state["learn"] and kind in PER_VALUE:
+        _state["unique"] = True
     if _state["registry"] is None:
         found = _tables().get("chain", {}).get(chain)
         if found is not None:

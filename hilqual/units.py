@@ -49,6 +49,7 @@ __all__ = [  # noqa: F822 - ureg is made by __getattr__ at its first use
     "quantity_problem",
     "texts_answered_alone",
     "parse_any_quantity",
+    "magnitude_in",
     "convert",
     "psi_to_pa",
     "pa_to_psi",
@@ -190,53 +191,77 @@ def quantity_problem(text: object, dimension_or_unit: str) -> tuple[float | None
     target seen before is remembered (a sweep parses the same rig values for every sample).
     """
     if isinstance(text, (str, int, float)) and isinstance(dimension_or_unit, str):
-        if type(text) is str:
-            value = _product(text, dimension_or_unit)
-            if value is not None:
-                return value, None
+        if type(text) in (str, int, float):  # not a bool: _parse refuses it
+            answer = _product(str(text), dimension_or_unit)
+            if answer is not None:
+                return answer
         return _quantity_problem(type(text), text, dimension_or_unit)
     return _parse(text, dimension_or_unit)
 
 
-def _product(text: str, dimension_or_unit: str) -> float | None:
-    """The value of ``text`` as its number times its unit's factor (:func:`_unit_factor`),
-    or None where that is not pint's answer (an offset or unknown unit, a wrong dimension, a
-    value that is not finite: :func:`_parse` then answers, with the problem).
+def _product(text: str, dimension_or_unit: str) -> tuple[float | None, str | None] | None:
+    """:func:`_parse`'s answer to ``text`` from what its unit alone says (:func:`_unit_answer`),
+    or None where that is not enough (an offset or unknown unit, a missing one, a value that
+    is not finite: :func:`_parse` then answers the text itself).
 
     pint gives a number written in a multiplicative unit as ``number * factor``, so the
-    product is its answer to the bit; the factor is asked once per unit and target, so a new
-    number in a known unit (a sweep's sampled values) needs neither pint nor the memo."""
+    product is its answer to the bit, and a unit of the wrong dimension is wrong whatever the
+    number; the unit is asked once per target, so a new number in a known unit (a sweep's
+    sampled values) needs neither pint nor the memo."""
     match = _QUANTITY_RE.fullmatch(text)
     if match is None:
         return None
-    factor = _unit_factor(match.group(2), dimension_or_unit)
-    if factor is None:
-        return None
-    value = float(match.group(1)) * factor
-    return value if math.isfinite(value) else None
+    factor, mismatch = _unit_answer(match.group(2), dimension_or_unit)
+    if factor is not None:
+        value = float(match.group(1)) * factor
+        return (value, None) if math.isfinite(value) else None
+    return None if mismatch is None else (None, f"{text!r}{mismatch}")
 
 
 @functools.lru_cache(maxsize=1024)
-def _unit_factor(unit_text: str, dimension_or_unit: str) -> float | None:
-    return _answer("factor", _key(str, unit_text, dimension_or_unit),
-                   (unit_text, dimension_or_unit))[0]
+def _unit_answer(unit_text: str, dimension_or_unit: str) -> tuple:
+    return _answer("unit", _key(str, unit_text, dimension_or_unit),
+                   (unit_text, dimension_or_unit))
 
 
-def _probed_factor(unit_text: str, dimension_or_unit: str) -> tuple:
-    """``(factor,)`` by which pint turns a number in ``unit_text`` into SI (a dimension) or
-    into the unit ``dimension_or_unit`` -- what :func:`_parse` computes, asked of the probe
-    values -- or ``(None,)`` where that conversion is not a plain product or not allowed."""
+def _probed_unit(unit_text: str, dimension_or_unit: str) -> tuple:
+    """``(factor, None)``: the factor by which pint turns a number in ``unit_text`` into SI (a
+    dimension) or into the unit ``dimension_or_unit`` -- what :func:`_parse` computes, asked of
+    the probe values; ``(None, why)`` for a unit of another dimension (``why`` follows the
+    text in :func:`_parse`'s problem); ``(None, None)`` where the conversion is not a plain
+    product, the unit is unknown or missing."""
     try:
         expected = _dimensionality(dimension_or_unit)
+        if not unit_text and expected:
+            return None, None
         quantity = registry().Quantity(_PROBE, _unit(unit_text or "dimensionless"))
         if quantity.dimensionality != expected:
-            return (None,)
+            return None, _mismatch(quantity.dimensionality, expected, unit_text)
         converted = (quantity.to_base_units().magnitude if "[" in dimension_or_unit
                      else quantity.m_as(dimension_or_unit))
     except Exception:  # noqa: BLE001 - pint's parser raises many kinds on bad text
-        return (None,)
+        return None, None
     factor = float(converted[1])
-    return (factor if np.array_equal(converted, _PROBE * factor) else None,)
+    return (factor if np.array_equal(converted, _PROBE * factor) else None), None
+
+
+def _mismatch(dimensionality, expected, unit_text: str) -> str:
+    """What follows a text of the dimension ``dimensionality`` in its problem."""
+    hint = ""
+    if re.search(r"\blbs?\b", unit_text):
+        hint = " ('lb' is pound-mass; write 'lbf' for a force in pounds)"
+    return (f" has dimension {dimensionality}, expected {expected}{hint}; "
+            f"write e.g. {_example(expected)}")
+
+
+def magnitude_in(text: str, unit: str) -> float:
+    """``Quantity(text).m_as(unit)`` (:func:`hilqual._units_pint.magnitude_as`) of a quantity
+    text already checked to have the dimension of ``unit``: a number in a unit of a plain
+    factor is that number times the factor (:func:`_product`), any other text pint's."""
+    answer = _product(text, unit)
+    if answer is not None and answer[1] is None:
+        return answer[0]
+    return magnitude_as(text, unit)
 
 
 def _key(kind: type, text, target: str) -> str:
@@ -279,13 +304,7 @@ def _parse(text: object, dimension_or_unit: str) -> tuple[float | None, str | No
     except Exception as exc:  # noqa: BLE001 - pint's parser raises many kinds on bad text
         return None, f"unknown unit in {text!r} ({_why(exc)}); write e.g. {example}"
     if quantity.dimensionality != expected:
-        hint = ""
-        if re.search(r"\blbs?\b", unit_text):
-            hint = " ('lb' is pound-mass; write 'lbf' for a force in pounds)"
-        return None, (
-            f"{text!r} has dimension {quantity.dimensionality}, expected {expected}{hint}; "
-            f"write e.g. {example}"
-        )
+        return None, f"{text!r}{_mismatch(quantity.dimensionality, expected, unit_text)}"
     unit = None if "[" in dimension_or_unit else dimension_or_unit
     value = quantity.to_base_units().magnitude if unit is None else quantity.m_as(unit)
     if not math.isfinite(value):
@@ -342,14 +361,19 @@ def parse_any_quantity(text: object) -> tuple[float, str]:
     match = _QUANTITY_RE.fullmatch(text) if isinstance(text, str) else None
     if match is None:
         raise ValueError(f"cannot parse {text!r} as a quantity, e.g. \"250 kg*m^2\"")
-    unit_text = match.group(2) or "dimensionless"
-    dimensionality, why = _answer("dims", _key(type(unit_text), unit_text, ""), (unit_text,))
+    dimensionality, why = _dimensions(match.group(2) or "dimensionless")
     if why is not None:
         raise ValueError(f"unknown unit in {text!r} ({why})")
     value, problem = quantity_problem(text, dimensionality)
     if problem:
         raise ValueError(problem)
     return value, dimensionality
+
+
+@functools.lru_cache(maxsize=1024)
+def _dimensions(unit_text: str) -> tuple:
+    """:func:`_dims` of a unit text, asked once per process."""
+    return _answer("dims", _key(str, unit_text, ""), (unit_text,))
 
 
 def _dims(unit_text: str) -> tuple:
@@ -388,7 +412,8 @@ def _probed_scale(from_unit: str, to_unit: str) -> tuple:
 
 
 _units_pint.LEAVES.update(quantity=lambda text, target: _parse(text, target), dims=_dims,
-                          scale=_probed_scale, factor=_probed_factor)
+                          scale=_probed_scale, unit=_probed_unit)
+_units_pint.PER_VALUE.add("quantity")
 
 
 

@@ -151,8 +151,8 @@ def test_a_new_number_is_the_answer_pint_gives_its_text(value, pair):
     unit, target = pair
     text = f"{value!r} {unit}".strip()
     assert units.quantity_problem(text, target) == units._parse(text, target)
-    product = units._product(text, target)
-    assert product is None or product == units._parse(text, target)[0]
+    answer = units._product(text, target)
+    assert answer is None or answer == units._parse(text, target)
 
 
 def test_only_texts_of_offset_or_unknown_units_are_answered_alone():
@@ -165,3 +165,25 @@ def test_only_texts_of_offset_or_unknown_units_are_answered_alone():
     assert units.texts_answered_alone() == before
     assert units.quantity_problem("86.123 degF", "degC")[0] == pytest.approx(30.0683333)
     assert units.texts_answered_alone() == before + 1
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(min_value=-1e9, max_value=1e9, allow_nan=False),
+       st.sampled_from([("lbf/normalized", "N/normalized"), ("lbf*s/normalized", "N*s/normalized"),
+                        ("N*s/normalized", "N*s/normalized"), ("kN/normalized", "N/normalized")]))
+def test_magnitude_in_is_pints_expression_to_the_bit(value, pair):
+    """A number in a unit of a plain factor is what pint's expression parser gives the text."""
+    unit, target = pair
+    text = f"{value!r} {unit}"
+    assert units.magnitude_in(text, target) == units.ureg.Quantity(text).m_as(target)
+
+
+@pytest.mark.parametrize("text, target", [
+    ("30000 lb", "[force]"), ("3 m", "[time]"), ("2 lbs", "[force]"), ("5 psi", "s"),
+    ("1 kg*m^2", "[force]*[time]^2"), ("3", "s"), ("1e999 Pa", "[pressure]"),
+])
+def test_a_problem_from_the_unit_alone_is_pints_own(text, target):
+    """A unit of the wrong dimension is answered from the unit (no question about the text),
+    with :func:`_parse`'s very message; a missing unit or an infinite value by _parse."""
+    assert units.quantity_problem(text, target) == units._parse(text, target)
+    assert units.quantity_problem(text, target)[1] is not None

@@ -92,7 +92,7 @@ def test_answers_are_those_of_the_same_questions_asked_in_the_same_order(tmp_pat
 def _memo_state(monkeypatch, cache):
     monkeypatch.setenv("HILQUAL_CACHE_DIR", str(cache))
     for key, value in {"digest": "d", "path": None, "tables": None, "dirty": False,
-                       "hooked": True}.items():
+                       "hooked": True, "unique": False}.items():
         monkeypatch.setitem(_units_pint._state, key, value)
 
 
@@ -131,6 +131,7 @@ def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypat
     import multiprocessing
 
     monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setitem(_units_pint._state, "unique", False)  # as a process of its own
     worker = multiprocessing.get_context("fork").Process(target=_parse_in_worker,
                                                           args=("123.25 degF",))
     worker.start()
@@ -144,11 +145,15 @@ def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhi
         tmp_path, monkeypatch):
     """A sweep's sampled values are pint's answers all the same, but the memo does not keep
     them (in this process or in a pool's worker forked meanwhile): no later process asks
-    them, and they would push out the answers it does ask."""
+    them, and they would push out the answers it does ask.  Nor is any answer after them:
+    no other process asks the same questions in the same order.  A question about a unit
+    asked before them is kept as ever."""
     import multiprocessing
 
     monkeypatch.setenv("HILQUAL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setitem(_units_pint._state, "unique", False)  # restored afterwards
     with _units_pint.unremembered():
+        speed = units.quantity_problem("5 furlong/fortnight", "m/s")[0]  # the unit's factor
         assert units.quantity_problem("321.75 degF", "degC")[0] == \
             pytest.approx(_celsius(321.75))
         worker = multiprocessing.get_context("fork").Process(target=_parse_in_worker,
@@ -156,6 +161,7 @@ def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhi
         worker.start()
         worker.join()
     assert worker.exitcode == 0
+    units.quantity_problem("77.25 degF", "degC")   # after them: a sequence of this process
     _units_pint.save()
 
     def saved() -> list:
@@ -163,8 +169,7 @@ def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhi
         chains = json.loads(path.read_text())["chain"] if path.exists() else {}
         return [v[0] for v in chains.values() if isinstance(v[0], float)]
 
+    assert pytest.approx(speed / 5) in saved()
     assert not [v for v in saved() if v in (pytest.approx(_celsius(321.75)),
-                                             pytest.approx(_celsius(123.5)))]
-    units.quantity_problem("77.25 degF", "degC")   # remembered again once it is closed
-    _units_pint.save()
-    assert pytest.approx(_celsius(77.25)) in saved()
+                                             pytest.approx(_celsius(123.5)),
+                                             pytest.approx(_celsius(77.25)))]

@@ -29,7 +29,7 @@ from typing import Annotated, Any, ClassVar, Mapping, NamedTuple
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, ValidationInfo
 
-from hilqual.units import (magnitude_as, parse_any_quantity, per_normalized_to_cylinder,
+from hilqual.units import (magnitude_in, parse_any_quantity, per_normalized_to_cylinder,
                            quantity_problem)
 from hilqual.errors import InputError
 from hilqual.uncertain import Uncertain, parse_uncertain
@@ -81,7 +81,7 @@ def parse_kind(value: Any, kind: str) -> tuple[float, bool]:
         dimension, unit, _ = PER_NORMALIZED[kind]
         per_normalized, problem = quantity_problem(value, dimension)
         if problem is None:
-            return magnitude_as(value, unit), True
+            return magnitude_in(value, unit), True
     si, problem = quantity_problem(value, KIND_DIMENSIONS[kind])
     if problem is not None:
         alternative = (f" or per normalized speed, e.g. {PER_NORMALIZED[kind][2]!r}"
