@@ -3,7 +3,7 @@
 Prints ``name: value`` lines:
 
 - ``monte_carlo_1000_wall_s``: ``hilqual sweep experiments/sweeps/mc-c3-rig-uncertainty.toml
-  --samples 1000 --jobs 2`` (C3: a 10 s experiment, six uncertain rig values), the whole
+  --samples 1000 --jobs 2`` (C3: a 14 s experiment, six uncertain rig values), the whole
   command as a user waits for it — start-up, 1000 simulations and metrics, SQLite, summary,
   plots.  Goal on the 2-core machine: ≤ 60 s.
 - ``engine_only_1000_s``: what the engine alone needs for the same simulated seconds on the

@@ -18,14 +18,15 @@ to the bit.  At the first question the memo cannot answer, the registry is built
 :mod:`hilqual.units` builds it (:func:`set_warm_up`) and asked again the questions answered so
 far, in their order, before it answers; from then on pint answers (and the memo learns).
 
-The file's name is a hash of hilqual's unit code (``units.py`` and this module), of Python,
-numpy and the installed pint (its folder, and the size and time of its definition files): an
-edit or an upgrade starts a new file.  A file that cannot be read is ignored; one that cannot
-be written (a read-only home) is not written.  New answers are written when the process ends
-(also a pool's worker process), at most :data:`LIMIT` of them, the newest kept.  A question
-about a value asked under :func:`unremembered` (a sweep's sampled value, which no later process
-asks again) makes the sequence one no later process repeats: neither its answer nor any after
-it is kept, so they do not push out those the next run asks.
+The file's name is a hash of hilqual's unit code (``units.py``, ``_quantities.py`` and this
+module), of Python, numpy and the installed pint (its folder, and the size and time of its
+definition files): an edit or an upgrade starts a new file. A file that cannot be read is
+ignored; one that cannot be written (a read-only home) is not written. New answers are
+written when the process ends (also a pool's worker process), at most :data:`LIMIT` of them,
+the newest kept. A question about a value asked under :func:`unremembered` (a sweep's
+sampled value, which no later process asks again) makes the sequence one no later process
+repeats: neither its answer nor any after it is kept, so they do not push out those the next
+run asks.
 """
 
 from __future__ import annotations
@@ -92,7 +93,7 @@ def memo_path() -> Path:
     if _state["digest"] is None:
         digest = hashlib.sha256(_pint_stamp().encode())
         here = Path(__file__).resolve().parent
-        for name in ("units.py", "_units_pint.py"):
+        for name in ("units.py", "_quantities.py", "_units_pint.py"):
             digest.update((here / name).read_bytes())
         _state["digest"] = digest.hexdigest()[:16]
     return cache_root() / f"units-{_state['digest']}.json"

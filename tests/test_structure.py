@@ -83,7 +83,7 @@ LAYERS = (
     ("qualify", "rig"),                                     # metric kinds, bands, verdicts; the motor rig
     ("store", "traceio", "executors", "baselines", "environments", "rigfile", "results"),
     ("metrics", "_sqlite", "limits", "_toml", "tracefile", "units", "timings", "uncertain",
-     "series", "_units_pint"),
+     "series", "_units_pint", "_quantities"),
     ("_git", "errors", "citations", "paths", "fileio", "interrupts", "_spec", "csvformat",
      "columns", "_jit_cache"),
 )

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hilqual import units
+from hilqual import _quantities, units
 from hilqual.errors import InputError
 
 finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
@@ -150,9 +150,9 @@ def test_a_new_number_is_the_answer_pint_gives_its_text(value, pair):
     answered or not, gets pint's own answer (value or problem) to the bit."""
     unit, target = pair
     text = f"{value!r} {unit}".strip()
-    assert units.quantity_problem(text, target) == units._parse(text, target)
-    answer = units._product(text, target)
-    assert answer is None or answer == units._parse(text, target)
+    assert units.quantity_problem(text, target) == _quantities._parse(text, target)
+    answer = _quantities._product(text, target)
+    assert answer is None or answer == _quantities._parse(text, target)
 
 
 def test_only_texts_of_offset_or_unknown_units_are_answered_alone():
@@ -185,5 +185,5 @@ def test_magnitude_in_is_pints_expression_to_the_bit(value, pair):
 def test_a_problem_from_the_unit_alone_is_pints_own(text, target):
     """A unit of the wrong dimension is answered from the unit (no question about the text),
     with :func:`_parse`'s very message; a missing unit or an infinite value by _parse."""
-    assert units.quantity_problem(text, target) == units._parse(text, target)
+    assert units.quantity_problem(text, target) == _quantities._parse(text, target)
     assert units.quantity_problem(text, target)[1] is not None

@@ -9,7 +9,7 @@ import textwrap
 
 import pytest
 
-from hilqual import _units_pint, units
+from hilqual import _quantities, _units_pint, units
 
 TEXTS = [("300 psi", "[pressure]"), ("2.1 gpm", "[length] ** 3 / [time]"),
          ("0.1 normalized", "rad/s"), ("30 degC", "degC"), ("30000 lb", "[mass]"),
@@ -61,7 +61,7 @@ def test_an_unreadable_memo_is_ignored_and_replaced(tmp_path):
 
 @pytest.mark.parametrize("text,target", TEXTS)
 def test_remembered_answers_are_pints(text, target):
-    assert units.quantity_problem(text, target) == units._parse(text, target)
+    assert units.quantity_problem(text, target) == _quantities._parse(text, target)
 
 
 def test_magnitude_as_is_pints_expression_parse():
@@ -138,7 +138,7 @@ def test_a_forked_workers_new_answers_are_saved_when_it_ends(tmp_path, monkeypat
     worker.join()
     assert worker.exitcode == 0
     saved = json.loads(_units_pint.memo_path().read_text())["chain"]
-    assert list(units._parse("123.25 degF", "degC")) in saved.values()
+    assert list(_quantities._parse("123.25 degF", "degC")) in saved.values()
 
 
 def test_answers_found_unremembered_are_not_saved_nor_by_a_worker_forked_meanwhile(
