@@ -15,9 +15,15 @@ Sampling rules (documented once, used everywhere):
 - spectral metrics need uniform sampling: a record whose sample period varies
   by more than :data:`UNIFORM_RTOL` is linearly resampled onto a uniform grid
   at its median sample period (:func:`uniform`).
+
+A read-only array that owns its values (the trace columns of
+:class:`hilqual.qualify.arrays.TraceArrays`, read by every metric of a run) is checked
+once: the checks it passed are kept by its identity for as long as it lives.
 """
 
 from __future__ import annotations
+
+import weakref
 
 import numpy as np
 
@@ -57,6 +63,8 @@ def as_time(t, name: str = "time_s", min_samples: int = 2) -> np.ndarray:
     t = _as_1d(t, name)
     if t.size < min_samples:
         raise TraceError(f"needs at least {min_samples} samples, got {t.size}", key=name)
+    if _passed(t, "time"):
+        return t
     _check_finite(t, name)
     dt = np.diff(t)
     bad = np.flatnonzero(dt <= 0)
@@ -68,6 +76,7 @@ def as_time(t, name: str = "time_s", min_samples: int = 2) -> np.ndarray:
             "time must be strictly increasing",
             key=name,
         )
+    _pass(t, "finite", "time")
     return t
 
 
@@ -82,8 +91,34 @@ def as_signal(y, t: np.ndarray, name: str) -> np.ndarray:
     y = _as_1d(y, name)
     if y.size != t.size:
         raise TraceError(f"has {y.size} samples but time has {t.size}", key=name)
-    _check_finite(y, name)
+    if not _passed(y, "finite"):
+        _check_finite(y, name)
+        _pass(y, "finite")
     return y
+
+
+#: the checks passed by read-only arrays that own their values: id -> (reference, checks)
+_PASSED: dict[int, tuple[weakref.ref, set[str]]] = {}
+
+
+def _passed(x: np.ndarray, check: str) -> bool:
+    """Did this very array pass ``check`` before (and cannot have changed since)?"""
+    entry = _PASSED.get(id(x))
+    return entry is not None and entry[0]() is x and check in entry[1]
+
+
+def _pass(x: np.ndarray, *checks: str) -> None:
+    """Keep that ``x`` passed ``checks`` -- when its values cannot change: read-only and its
+    own (a writeable array, or a view of another's values, is checked at every use)."""
+    if x.flags.writeable or not x.flags.owndata:
+        return
+    key = id(x)
+    entry = _PASSED.get(key)
+    if entry is None or entry[0]() is not x:
+        # forgotten when the array goes (before its id can name another)
+        entry = _PASSED[key] = (weakref.ref(x, lambda _, key=key: _PASSED.pop(key, None)),
+                                set())
+    entry[1].update(checks)
 
 
 def sample_period(t: np.ndarray) -> float:

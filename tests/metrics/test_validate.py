@@ -62,3 +62,53 @@ def test_window_mask():
     assert window_mask(t, None).all()
     with pytest.raises(TraceError, match="key 'window'"):
         window_mask(t, (20.0, None))
+
+
+def _read_only(values) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
+def test_a_read_only_array_of_its_own_is_checked_once(monkeypatch):
+    """The trace columns every metric of a run reads: their checks are made at the first
+    use; a writeable array or a view is checked at every use."""
+    from hilqual.metrics import _validate
+
+    calls = []
+    real = _validate._check_finite
+    monkeypatch.setattr(_validate, "_check_finite",
+                        lambda x, name: (calls.append(name), real(x, name)))
+    t, y = _read_only(np.arange(6) * 1e-3), _read_only(np.ones(6))
+    for _ in range(3):
+        assert as_time(t) is t and as_signal(y, t, "y") is y
+    assert calls == ["time_s", "y"]
+    writeable = np.ones(6)
+    view = t[:]
+    for _ in range(2):
+        as_signal(writeable, t, "w")
+        as_time(view)
+    assert calls == ["time_s", "y", "w", "time_s", "w", "time_s"]
+
+
+def test_a_read_only_array_that_fails_fails_at_every_use():
+    t = _read_only([0.0, 1.0, 1.0])
+    y = _read_only([0.0, np.nan, 1.0])
+    for _ in range(2):
+        with pytest.raises(TraceError, match="repeated"):
+            as_time(t)
+        with pytest.raises(TraceError, match="non-finite"):
+            as_signal(y, _read_only([0.0, 1.0, 2.0]), "y")
+    with pytest.raises(TraceError, match="at least 5 samples"):
+        as_time(_read_only([0.0, 1.0, 2.0]), min_samples=5)
+
+
+def test_a_checked_array_is_forgotten_when_it_goes():
+    from hilqual.metrics import _validate
+
+    t = _read_only(np.arange(4.0))
+    as_time(t)
+    key = id(t)
+    assert key in _validate._PASSED
+    del t
+    assert key not in _validate._PASSED
