@@ -57,6 +57,12 @@ def apply_overrides(data: dict, overrides: Mapping[str, Any] | None) -> dict:
     Keys under ``rig.`` are left out: they address the rig file, not the experiment.
     """
     data = copy.deepcopy(data)
+    _set_overrides(data, overrides)
+    return data
+
+
+def _set_overrides(data: dict, overrides: Mapping[str, Any] | None) -> None:
+    """:func:`apply_overrides` in place."""
     for dotted, value in (overrides or {}).items():
         parts = dotted.split(".")
         if parts[0] == "rig" and len(parts) > 1:
@@ -67,7 +73,6 @@ def apply_overrides(data: dict, overrides: Mapping[str, Any] | None) -> dict:
             if not isinstance(table, dict):
                 raise ValueError(f"{dotted!r}: {part!r} is not a table")
         table[parts[-1]] = value
-    return data
 
 
 def _lookup(data: dict, dotted: str) -> Any:
@@ -253,10 +258,15 @@ def _signal_example(data: dict, loc: tuple) -> str | None:
     return SIGNAL_EXAMPLES["hold"]
 
 
-def _cross_check(exp: Experiment, data: dict, path: Path, figures: FigureTable,
-                 rigs_dir: Path | None) -> Experiment:
+def _check_consistency(exp: Experiment, path: Path) -> None:
     for key, problem in consistency_problems(exp):
         raise fail(problem, path, exp.id, key, _example_for_key(key))
+
+
+def _cross_check(exp: Experiment, data: dict, path: Path, figures: FigureTable,
+                 rigs_dir: Path | None) -> Experiment:
+    # what ExperimentVariants reuses of the nominal reads only id, figures, criteria and rig
+    _check_consistency(exp, path)
     for n, figure in enumerate(exp.figures):
         if figure not in figures:
             raise fail(f"figure {figure!r} is not in {figures.source}", path, exp.id,
@@ -313,8 +323,6 @@ def experiment_from_data(data: dict, path: str | Path, *, figures: FigureTable |
     """
     path = Path(path)
     figures = load_figures() if figures is None else figures
-    if not overrides:
-        data = copy.deepcopy(data)
     try:
         data = apply_overrides(data, overrides)
     except ValueError as exc:

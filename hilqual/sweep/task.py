@@ -91,12 +91,13 @@ class SampleResult:
 
 
 def _shared(context: SweepContext) -> tuple:
-    """(figures, nominal rig, unmodified experiment, environment memo, the experiment file's
-    TOML): loaded once per sweep and process (:func:`hilqual.executors.per_run`)."""
+    """(nominal rig, the experiment file's experiments by override
+    (:class:`~hilqual.catalogue.variants.ExperimentVariants`), environment memo): loaded once
+    per sweep and process (:func:`hilqual.executors.per_run`)."""
     def load() -> tuple:
         from hilqual.catalogue.index import read_toml
-        from hilqual.catalogue.loader import experiment_from_data
         from hilqual.catalogue.scenario import EnvironmentMemo
+        from hilqual.catalogue.variants import ExperimentVariants
         from hilqual.qualify.figures import load_figures
         from hilqual.rig import load_rig
         from hilqual.sweep.memory import keep_freed_memory
@@ -104,9 +105,9 @@ def _shared(context: SweepContext) -> tuple:
         keep_freed_memory()  # every sample allocates the same large arrays again
         figures = load_figures(context.figures_path)
         data = read_toml(Path(context.experiment_source))
-        return (figures, load_rig(context.rig_path),
-                experiment_from_data(data, context.experiment_source, figures=figures),
-                EnvironmentMemo(), data)
+        return (load_rig(context.rig_path),
+                ExperimentVariants(data, context.experiment_source, figures=figures),
+                EnvironmentMemo())
 
     return per_run(context.fingerprint, load)
 
@@ -133,7 +134,6 @@ def _evaluate(context: SweepContext, result: SampleResult, health=None,
 
 def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
     """Run one sample.  A simulation or input problem of this sample is recorded, not raised."""
-    from hilqual.catalogue.loader import experiment_from_data
     from hilqual.rig.params import split_overrides
     from hilqual.suite.runner import run_experiment, write_trace
 
@@ -142,12 +142,10 @@ def run_sample(context: SweepContext, sample: Sample) -> SampleResult:
                           dict(sample.overrides), dict(sample.values))
     health, unfit = None, False
     try:
-        figures, nominal_rig, nominal_experiment, environments, data = _shared(context)
+        nominal_rig, experiments, environments = _shared(context)
         rig_overrides, experiment_overrides = split_overrides(sample.overrides)
         rig = nominal_rig.with_overrides(rig_overrides)
-        experiment = (experiment_from_data(data, context.experiment_source, figures=figures,
-                                           overrides=experiment_overrides)
-                      if experiment_overrides else nominal_experiment)
+        experiment = experiments(experiment_overrides)
         tables = context.tables
         if context.tables_per_sample:
             from hilqual.rig import calibrated_tables

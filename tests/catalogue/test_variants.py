@@ -1,0 +1,105 @@
+"""ExperimentVariants: a sweep's experiments equal the whole loader's, errors included."""
+
+from __future__ import annotations
+
+import copy
+import functools
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hilqual.catalogue.index import catalogue_files, read_toml
+from hilqual.catalogue.loader import experiment_from_data
+from hilqual.catalogue.variants import ExperimentVariants
+from hilqual.errors import CatalogueError
+from hilqual.paths import DEFAULT_CATALOGUE
+from hilqual.qualify.figures import load_figures
+
+FILES = {path.stem.split("-")[0]: path for path in catalogue_files(DEFAULT_CATALOGUE)}
+
+
+@functools.cache
+def _figures():
+    return load_figures()
+
+
+@functools.cache
+def _family(name: str):
+    """(raw data, its variants) of a catalogue experiment (by figure prefix)."""
+    data = read_toml(FILES[name])
+    return data, ExperimentVariants(data, FILES[name], figures=_figures())
+
+
+def _whole(name, overrides):
+    data, _ = _family(name)
+    return experiment_from_data(data, FILES[name], figures=_figures(), overrides=overrides)
+
+
+def _same(fast, whole) -> None:
+    assert fast == whole
+    assert fast.model_dump() == whole.model_dump()
+    assert fast.model_fields_set == whole.model_fields_set
+    assert fast.setup.model_fields_set == whole.setup.model_fields_set
+    assert (fast.source, fast.rig_path) == (whole.source, whole.rig_path)
+
+
+def _outcome(make):
+    try:
+        return make()
+    except CatalogueError as exc:
+        return ("error", type(exc), str(exc))
+
+
+def _assert_same_outcome(name, overrides) -> None:
+    data, variants = _family(name)
+    before = copy.deepcopy(data)
+    fast = _outcome(lambda: variants(overrides))
+    whole = _outcome(lambda: _whole(name, overrides))
+    if isinstance(whole, tuple):
+        assert fast == whole
+    else:
+        _same(fast, whole)
+    assert data == before  # the shared raw data is never modified
+
+
+@pytest.mark.parametrize("name", sorted(FILES))
+def test_every_experiment_with_a_setup_override_equals_the_whole_loader(name):
+    for overrides in ({"setup.oil_temperature": "31.2 degC"}, {"setup.supply_flow": "4 gpm"},
+                      {"setup.oil_temperature": "88 degF", "setup.pressure_controller": "P2"},
+                      {"setup.oil_temperature": "30 degC", "rig.hose.volume": "1e-4 m^3"}):
+        _assert_same_outcome(name, overrides)
+    assert _family(name)[1]({}) == _whole(name, None)
+
+
+@settings(max_examples=60, deadline=None)
+@given(name=st.sampled_from(["C3", "P1", "Z4", "S3"]),
+       celsius=st.floats(min_value=-400.0, max_value=400.0, allow_nan=False),
+       unit=st.sampled_from(["degC", "K", "m", ""]))
+def test_a_sampled_oil_temperature_equals_the_whole_loader(name, celsius, unit):
+    """Valid or not (below absolute zero, a length, no unit): the same experiment, or the
+    same error naming the file and key."""
+    _assert_same_outcome(name, {"setup.oil_temperature": f"{celsius!r} {unit}"})
+
+
+@pytest.mark.parametrize("overrides", [
+    {"setup.supply": "regulated"},            # a bench runs on its own supply: cross-key
+    {"setup.supply": "maybe"},                # not a supply mode
+    {"setup.nonsense": 1},                    # not a setup key
+    {"setup.oil_temperature.x": "1 degC"},    # a value is not a table
+    {"setup": {"oil_temperature": "30 degC"}},  # a whole section goes the whole way
+    {"duration": "1 s"}, {"metrics.x": 1}, {"ports.a.mode": "speed"},
+    {"valve.command": {"kind": "hold", "level": "12 V"}},
+    {"trace_baseline.signals": ["no_such_column"]},
+])
+def test_bad_or_other_overrides_give_the_whole_loaders_answer(overrides):
+    for name in ("P1", "C3", "Z4"):
+        _assert_same_outcome(name, overrides)
+
+
+def test_only_section_keys_share_the_nominal():
+    _, variants = _family("C3")
+    fast = variants({"setup.oil_temperature": "40 degC"})
+    assert fast.setup.oil_temperature == 40.0
+    assert fast.ports is variants.nominal.ports and fast.metrics is variants.nominal.metrics
+    assert variants({}) is variants.nominal
