@@ -16,6 +16,7 @@ reader every rig type shares.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -31,7 +32,7 @@ from hilqual.rigfile import (FRACTION, NON_NEGATIVE, POSITIVE, ParameterSpec, di
 from hilqual.uncertain import Uncertain, parse_uncertain
 
 __all__ = ["RigParameters", "load_rig", "rig_from_mapping", "RIG_SCHEMA", "default_rig_path",
-           "split_overrides"]
+           "split_overrides", "parse_overrides"]
 
 _POS, _NONNEG, _FRACTION = POSITIVE, NON_NEGATIVE, FRACTION
 _s = ParameterSpec
@@ -223,20 +224,56 @@ class RigParameters:
         """
         if not overrides:
             return self
-        values = {section: dict(table) for section, table in self.values.items()}
-        texts, sources, fitted = dict(self.texts), dict(self.sources), dict(self.fitted_to)
-        for dotted, text in overrides.items():
+        return self.with_parsed(overrides, parse_overrides(overrides, self.file))
+
+    def with_parsed(self, overrides: Mapping[str, Any], parsed: Mapping[str, float]) -> "RigParameters":
+        """:meth:`with_overrides` with the values already parsed: ``parsed`` is
+        :func:`parse_overrides` of ``overrides`` (what a caller applying the same texts to
+        many rigs parses once).  Sections without a replaced value are shared with this rig.
+        """
+        changed: dict[str, dict[str, float]] = {}
+        for dotted, value in parsed.items():
             section, _, key = dotted.partition(".")
-            if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
-                raise RigFileError(_unknown_parameter(dotted), file=self.file, key=dotted)
-            values[section][key] = parse_value(text, RIG_SCHEMA[section][key], self.file, dotted)
+            table = changed.get(section)
+            if table is None:
+                table = changed[section] = self.values[section].copy()  # a dict: its proxy's
+            table[key] = value
+        values = {section: changed.get(section, table) for section, table in self.values.items()}
+        texts, sources, fitted = self.texts.copy(), self.sources.copy(), self.fitted_to.copy()
+        for dotted, text in overrides.items():
             texts[dotted] = str(text)
             was = self.sources.get(dotted, "")
             sources[dotted] = f"override (was: {was})" if was else "override"
             fitted.pop(dotted, None)
         _check_consistency(values, self.file)
-        return _frozen_rig(values, sources, texts, fitted, file=self.file, meta=self.meta, name=self.name,
+        fragments = {section: _section_json(table) if section in changed else
+                     self._section_fragments()[section] for section, table in values.items()}
+        frozen = {section: MappingProxyType(changed[section]) if section in changed else table
+                  for section, table in values.items()}
+        return _frozen_rig(frozen, sources, texts, fitted, file=self.file, meta=self.meta,
+                           name=self.name, fragments=fragments,
                            uncertain={k: v for k, v in self.uncertain.items() if k not in overrides})
+
+    def _section_fragments(self) -> dict[str, str]:
+        """section -> its values as :data:`json.dumps` (sorted keys) writes them in the hash's
+        text, kept with the rig (its values are frozen)."""
+        fragments = self.__dict__.get("_fragments")
+        if fragments is None:
+            fragments = {section: _section_json(table) for section, table in self.values.items()}
+            object.__setattr__(self, "_fragments", fragments)
+        return fragments
+
+
+def parse_overrides(overrides: Mapping[str, Any], file: str) -> dict[str, float]:
+    """dotted key -> the SI value of its text (unit, dimension, bounds checked); a key that
+    names no rig parameter or a bad value is a :class:`RigFileError` naming ``file``."""
+    parsed = {}
+    for dotted, text in overrides.items():
+        section, _, key = dotted.partition(".")
+        if section not in RIG_SCHEMA or key not in RIG_SCHEMA[section]:
+            raise RigFileError(_unknown_parameter(dotted), file=file, key=dotted)
+        parsed[dotted] = parse_value(text, RIG_SCHEMA[section][key], file, dotted)
+    return parsed
 
 
 def default_rig_path() -> Path:
@@ -306,14 +343,40 @@ def rig_from_mapping(raw: Mapping[str, Any], *, file: str = "<mapping>") -> RigP
                        name=meta.get("name", Path(file).stem), uncertain=read.uncertain)
 
 
-def _frozen_rig(values, sources, texts, fitted, *, file, meta, name, uncertain=None) -> RigParameters:
-    """A RigParameters of validated values; its hash is of the canonical SI values."""
-    frozen = MappingProxyType({s: MappingProxyType(v) for s, v in values.items()})
-    digest = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
-    return RigParameters(name=name, values=frozen, sources=MappingProxyType(sources),
-                         texts=MappingProxyType(texts), file=file, meta=MappingProxyType(dict(meta)),
-                         sha256=digest, fitted_to=MappingProxyType(fitted),
-                         uncertain=MappingProxyType(dict(uncertain or {})))
+#: what ``json.dumps(..., sort_keys=True)`` encodes with
+_SORTED_JSON = json.JSONEncoder(sort_keys=True)
+
+
+def _section_json(table: Mapping[str, float]) -> str:
+    return _SORTED_JSON.encode(dict(table))
+
+
+@functools.cache
+def _key_json(name: str) -> str:
+    return json.dumps(name)
+
+
+def _values_sha256(values: Mapping[str, Mapping[str, float]], fragments: Mapping[str, str]) -> str:
+    """SHA-256 of ``json.dumps(values, sort_keys=True)``, the text put together from each
+    section's own (``fragments``; the same characters: tested)."""
+    text = ", ".join(f"{_key_json(section)}: {fragments[section]}" for section in sorted(values))
+    return hashlib.sha256(f"{{{text}}}".encode()).hexdigest()
+
+
+def _frozen_rig(values, sources, texts, fitted, *, file, meta, name, uncertain=None,
+                fragments=None) -> RigParameters:
+    """A RigParameters of validated values; its hash is of the canonical SI values
+    (``fragments``: each section's JSON text, when known)."""
+    if fragments is None:
+        fragments = {section: _section_json(table) for section, table in values.items()}
+    frozen = MappingProxyType({s: v if isinstance(v, MappingProxyType) else MappingProxyType(v)
+                               for s, v in values.items()})
+    rig = RigParameters(name=name, values=frozen, sources=MappingProxyType(sources),
+                        texts=MappingProxyType(texts), file=file, meta=MappingProxyType(dict(meta)),
+                        sha256=_values_sha256(values, fragments), fitted_to=MappingProxyType(fitted),
+                        uncertain=MappingProxyType(dict(uncertain or {})))
+    object.__setattr__(rig, "_fragments", dict(fragments))
+    return rig
 
 
 def _unknown_parameter(dotted: str) -> str:

@@ -9,13 +9,14 @@ calibration, which itself runs the engine: no import cycle.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import pandas as pd
 
 from hilqual.rig.calibration import calibrated_tables
 from hilqual.rig.controllers import Tables
-from hilqual.rig.params import RigParameters
+from hilqual.rig.params import RigParameters, parse_overrides
 from hilqual.rig.scenario import Scenario, run_scenario
 
 __all__ = ["CalibratedRig", "calibrated", "simulate", "QUIET_VALUES", "quiet_rig"]
@@ -50,7 +51,13 @@ def quiet_rig(rig: RigParameters) -> RigParameters:
     tables=calibrated_tables(rig))``): calibrated on the quiet rig, the tables would belong
     to another controller.
     """
-    return rig.with_overrides(QUIET_VALUES)
+    return rig.with_parsed(QUIET_VALUES, _quiet_si())
+
+
+@functools.cache
+def _quiet_si() -> dict[str, float]:
+    """:data:`QUIET_VALUES` in SI: the same texts on every rig, parsed once."""
+    return parse_overrides(QUIET_VALUES, "hilqual.rig.twin.QUIET_VALUES")
 
 
 def simulate(rig: RigParameters | CalibratedRig, scenario: Scenario, seed: int = 0,
