@@ -18,8 +18,22 @@ from hilqual.rig.scenario import PortSetup, Scenario
 __all__ = ["build_scenario", "environment_on_rig", "environment_key", "EnvironmentMemo"]
 
 
+#: the last few specs sampled: id -> (spec, n, dt, samples).  A spec is frozen and its
+#: samples depend on (n, dt) alone: a record and its quiet re-run, and a sweep's samples (whose
+#: experiments share the nominal one's signals), sample each once.
+_SAMPLED: dict[int, tuple] = {}
+_SAMPLED_KEPT = 4  # the most an experiment samples: two port references, valve, pulse switch
+
+
 def _samples(spec, n: int, dt: float) -> np.ndarray:
-    return np.asarray(spec.sample(np.arange(n) * dt), dtype=float)
+    """``spec`` on the controller grid ``k * dt`` (k < n): a new array each call."""
+    hit = _SAMPLED.get(id(spec))
+    if hit is None or hit[0] is not spec or hit[1] != n or hit[2] != dt:
+        if len(_SAMPLED) >= _SAMPLED_KEPT:
+            del _SAMPLED[next(iter(_SAMPLED))]
+        hit = _SAMPLED[id(spec)] = (spec, n, dt,
+                                    np.asarray(spec.sample(np.arange(n) * dt), dtype=float))
+    return hit[3].copy()
 
 
 def _port(experiment: Experiment, name: str, n: int, dt: float) -> PortSetup:
