@@ -18,7 +18,7 @@ from hilqual.rig.scenario import PortSetup, Scenario
 __all__ = ["build_scenario", "environment_on_rig", "environment_key", "EnvironmentMemo"]
 
 
-#: the last few specs sampled: id -> (spec, n, dt, samples).  A spec is frozen and its
+#: the specs sampled last: id -> (spec, n, dt, samples).  A spec is frozen and its
 #: samples depend on (n, dt) alone: a record and its quiet re-run, and a sweep's samples (whose
 #: experiments share the nominal one's signals), sample each once.
 _SAMPLED: dict[int, tuple] = {}
@@ -30,7 +30,7 @@ def _samples(spec, n: int, dt: float) -> np.ndarray:
     hit = _SAMPLED.get(id(spec))
     if hit is None or hit[0] is not spec or hit[1] != n or hit[2] != dt:
         if len(_SAMPLED) >= _SAMPLED_KEPT:
-            del _SAMPLED[next(iter(_SAMPLED))]
+            _SAMPLED.clear()
         hit = _SAMPLED[id(spec)] = (spec, n, dt,
                                     np.asarray(spec.sample(np.arange(n) * dt), dtype=float))
     return hit[3].copy()

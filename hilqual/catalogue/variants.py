@@ -47,7 +47,8 @@ def _refuse(value: "_Sealed", what: str, *_args) -> None:
 class _Sealed:
     """A probe's stand-in for an overridden value: reading it in any way -- an attribute
     (``__class__`` too, which ``isinstance`` asks of anything not an instance), a comparison,
-    arithmetic, hashing, a conversion, formatting -- is noted in ``reads`` and raises."""
+    arithmetic, hashing, a conversion, formatting -- is noted in ``reads`` and raises.  Only
+    its identity and ``type()`` are not seen, which no check of a validated value asks."""
 
     __slots__ = ("_reads",)
 
