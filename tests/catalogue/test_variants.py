@@ -141,3 +141,15 @@ def test_a_sealed_value_notes_and_refuses_every_reading():
         with pytest.raises(_SealedRead):
             read(_Sealed(reads))
         assert reads, read
+
+
+@settings(max_examples=40, deadline=None)
+@given(at=st.floats(min_value=-1.0, max_value=5.0, allow_nan=False),
+       final=st.floats(min_value=-2.0, max_value=2.0, allow_nan=False),
+       valve=st.floats(min_value=0.0, max_value=12.0, allow_nan=False))
+def test_a_port_reference_and_a_valve_command_equal_the_whole_loader(at, final, valve):
+    """Keys whose values the cross-key checks read (a step time after the duration, a command
+    out of range): the checks run on the variant, with the whole loader's answer."""
+    _assert_same_outcome("S3", {"ports.a.reference.at": f"{at!r} s",
+                                "ports.a.reference.final": f"{final!r} normalized",
+                                "valve.command.value": valve})
