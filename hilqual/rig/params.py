@@ -226,7 +226,8 @@ class RigParameters:
             return self
         return self.with_parsed(overrides, parse_overrides(overrides, self.file))
 
-    def with_parsed(self, overrides: Mapping[str, Any], parsed: Mapping[str, float]) -> "RigParameters":
+    def with_parsed(self, overrides: Mapping[str, Any],
+                    parsed: Mapping[str, float]) -> "RigParameters":
         """:meth:`with_overrides` with the values already parsed: ``parsed`` is
         :func:`parse_overrides` of ``overrides`` (what a caller applying the same texts to
         many rigs parses once).  Sections without a replaced value are shared with this rig.
@@ -373,7 +374,8 @@ def _frozen_rig(values, sources, texts, fitted, *, file, meta, name, uncertain=N
                                for s, v in values.items()})
     rig = RigParameters(name=name, values=frozen, sources=MappingProxyType(sources),
                         texts=MappingProxyType(texts), file=file, meta=MappingProxyType(dict(meta)),
-                        sha256=_values_sha256(values, fragments), fitted_to=MappingProxyType(fitted),
+                        sha256=_values_sha256(values, fragments),
+                        fitted_to=MappingProxyType(fitted),
                         uncertain=MappingProxyType(dict(uncertain or {})))
     object.__setattr__(rig, "_fragments", dict(fragments))
     return rig
