@@ -11,7 +11,6 @@ from typing import Any, Mapping
 
 from pydantic import BaseModel
 
-from hilqual.catalogue.consistency import consistency_problems
 from hilqual.catalogue.experiment import Experiment
 from hilqual.catalogue.loader import (_check_consistency, _check_sweep, _set_overrides,
                                       experiment_from_data)
@@ -35,39 +34,6 @@ def _plain_sections() -> dict[str, type]:
 _SECTIONS = _plain_sections()
 
 
-class _SealedRead(Exception):
-    """A sealed value was read."""
-
-
-def _refuse(value: "_Sealed", what: str, *_args) -> None:
-    object.__getattribute__(value, "_reads").append(what)
-    raise _SealedRead(what)
-
-
-class _Sealed:
-    """A probe's stand-in for an overridden value: reading it in any way -- an attribute
-    (``__class__`` too, which ``isinstance`` asks of anything not an instance), a comparison,
-    arithmetic, hashing, a conversion, formatting -- is noted in ``reads`` and raises.  Only
-    its identity and ``type()`` are not seen, which no check of a validated value asks."""
-
-    __slots__ = ("_reads",)
-
-    def __init__(self, reads: list) -> None:
-        object.__setattr__(self, "_reads", reads)
-
-    def __getattribute__(self, name: str):
-        _refuse(self, name)
-
-
-for _name in ("eq ne lt le gt ge hash bool len iter next reversed contains getitem setitem "
-              "delitem float int index complex round trunc floor ceil str repr format bytes "
-              "neg pos abs invert add radd sub rsub mul rmul truediv rtruediv floordiv "
-              "rfloordiv mod rmod divmod rdivmod pow rpow lshift rlshift rshift rrshift and "
-              "rand or ror xor rxor matmul rmatmul call enter exit fspath setattr delattr "
-              "reduce reduce_ex copy deepcopy length_hint").split():
-    setattr(_Sealed, f"__{_name}__", lambda self, *args, _what=_name: _refuse(self, _what, *args))
-
-
 class ExperimentVariants:
     """The experiments of one file's ``data`` under overrides (a sweep's samples):
     ``variants(overrides)`` equals ``experiment_from_data(data, path, figures=figures,
@@ -75,8 +41,9 @@ class ExperimentVariants:
 
     When every override is a key inside sections validated alone (``setup.oil_temperature``:
     :func:`_plain_sections`), only those sections are copied and validated, into a copy of
-    the nominal experiment (which shares its other values); its cross-key problems and the
-    sweep's keys are checked again.  What else :func:`experiment_from_data` checks -- the
+    the nominal experiment (which shares its other values); its cross-key problems
+    (:func:`~hilqual.catalogue.consistency.consistency_problems`) and the sweep's keys are
+    checked again.  What else :func:`experiment_from_data` checks -- the
     figures, the criteria (:func:`~hilqual.catalogue.loader.resolve_criteria`), the rig
     file -- reads only the id, figures, criteria and rig, which no such override changes: the
     nominal passed them.  Any other override, and any failure of that path, goes the whole
@@ -88,7 +55,6 @@ class ExperimentVariants:
         self._data, self._path, self._rigs_dir = data, Path(path), rigs_dir
         self._figures = load_figures() if figures is None else figures
         self.nominal = self._whole(None)
-        self._probes: dict[frozenset, Experiment | None] = {}
 
     def _whole(self, overrides: Mapping[str, Any] | None) -> Experiment:
         return experiment_from_data(self._data, self._path, figures=self._figures,
@@ -111,43 +77,6 @@ class ExperimentVariants:
         except Exception:  # noqa: BLE001 - the whole way raises this input's own error
             return self._whole(overrides)
         experiment = self.nominal.model_copy(update=update)
-        sealed = frozenset((p[0], p[1]) for p in paths if p[0] in sections)
-        if not self._reads_none_of(sealed, update):
-            _check_consistency(experiment, self._path)
+        _check_consistency(experiment, self._path)
         _check_sweep(data, self._path, experiment.id)
         return experiment
-
-    def _reads_none_of(self, sealed: frozenset, update: Mapping[str, Any]) -> bool:
-        """Whether the cross-key checks give the nominal's answer (no problem) on this
-        variant: they read none of the ``sealed`` values (section, key) of a probe -- the
-        nominal with those values :class:`_Sealed` -- and its other values are the variant's.
-
-        The checks are a function of what they read, so on values equal to the probe's but
-        at the sealed keys they answer as on the probe; a read of a sealed value (caught, or
-        not) leaves the checks to run on each variant."""
-        if sealed not in self._probes:
-            self._probes[sealed] = self._probe(sealed)
-        probe = self._probes[sealed]
-        return probe is not None and all(
-            model.model_fields_set == getattr(probe, section).model_fields_set
-            and all(getattr(model, name) == getattr(probe, section).__dict__[name]
-                    for name in type(model).model_fields if (section, name) not in sealed)
-            for section, model in update.items())
-
-    def _probe(self, sealed: frozenset) -> Experiment | None:
-        """The nominal with the ``sealed`` values sealed, if the cross-key checks answer on
-        it as on the nominal without reading one of them (else None)."""
-        reads: list[str] = []
-        update = {}
-        for section in {section for section, _ in sealed}:
-            model = getattr(self.nominal, section)
-            names = {name for s, name in sealed if s == section}
-            if not names <= type(model).model_fields.keys():
-                return None
-            update[section] = model.model_copy(update={name: _Sealed(reads) for name in names})
-        probe = self.nominal.model_copy(update=update)
-        try:
-            same = list(consistency_problems(probe)) == list(consistency_problems(self.nominal))
-        except Exception:  # noqa: BLE001 - a sealed value read: the checks run on each variant
-            return None
-        return probe if same and not reads else None

@@ -105,42 +105,18 @@ def test_only_section_keys_share_the_nominal():
     assert variants({}) is variants.nominal
 
 
-def _checks_run(monkeypatch, name, overrides_list) -> int:
+def test_the_cross_key_checks_run_on_every_variant(monkeypatch):
     import hilqual.catalogue.variants as variants_module
 
     calls = []
     real = variants_module._check_consistency
     monkeypatch.setattr(variants_module, "_check_consistency",
                         lambda *args: calls.append(args) or real(*args))
-    variants = ExperimentVariants(*_family(name)[0:1], FILES[name], figures=_figures())
-    for overrides in overrides_list:
-        _same(variants(overrides), _whole(name, overrides))
-    return len(calls)
-
-
-def test_cross_key_checks_that_read_no_overridden_value_are_not_run_again(monkeypatch):
-    temperatures = [{"setup.oil_temperature": f"{t} degC"} for t in (25, 31.5, 43)]
-    assert _checks_run(monkeypatch, "C3", temperatures) == 0
-    # a bench experiment's checks read setup.supply; Z4's read its pulse-compensation signal
-    supplies = [{"setup.supply": "off", "setup.oil_temperature": "30 degC"}] * 2
-    assert _checks_run(monkeypatch, "P1", supplies) == 2
-    pulses = [{"setup.pulse_compensation": False}] * 2
-    assert _checks_run(monkeypatch, "Z4", pulses) == 2
-
-
-def test_a_sealed_value_notes_and_refuses_every_reading():
-    from hilqual.catalogue.variants import _Sealed, _SealedRead
-
-    readings = [lambda v: v == 1.0, lambda v: v < 1.0, lambda v: float(v), lambda v: hash(v),
-                lambda v: f"{v:g}", lambda v: str(v), lambda v: bool(v), lambda v: v + 1,
-                lambda v: 2 * v, lambda v: isinstance(v, float), lambda v: v.real,
-                lambda v: {v: 1}, lambda v: 1.0 in [v], lambda v: copy.deepcopy(v),
-                lambda v: round(v), lambda v: -v, lambda v: abs(v), lambda v: sorted([v, 1.0])]
-    for read in readings:
-        reads: list = []
-        with pytest.raises(_SealedRead):
-            read(_Sealed(reads))
-        assert reads, read
+    variants = ExperimentVariants(*_family("C3")[0:1], FILES["C3"], figures=_figures())
+    for t in (25, 31.5, 43):
+        overrides = {"setup.oil_temperature": f"{t} degC"}
+        _same(variants(overrides), _whole("C3", overrides))
+    assert len(calls) == 3
 
 
 @settings(max_examples=40, deadline=None)
