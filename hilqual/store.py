@@ -44,13 +44,15 @@ import math
 import sqlite3
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
 
 from hilqual._sqlite import (DEFAULT_WAIT_S, HistoryLocked, LockWait, _stderr,
                              database_problem, is_locked, open_database, open_out_store,
                              while_locked, write_meta)
 from hilqual.errors import InputError
-from hilqual.results import Results
+
+if TYPE_CHECKING:  # the run history reads a Results; a sweep's samples need none
+    from hilqual.results import Results
 
 __all__ = ["open_database", "database_problem", "while_locked", "is_locked", "HistoryLocked",
            "DEFAULT_WAIT_S", "SCHEMA", "SCHEMA_VERSION", "connect", "record_run",
