@@ -46,10 +46,20 @@ class _Figures:
     def close(fig) -> None:
         return None
 
+    @staticmethod
+    def tight_layout(fig) -> None:
+        """``fig.tight_layout()`` (its engine, as it makes it: ``rect=None``, one pass) without
+        leaving a layout engine on the figure: with one (``tight_layout`` leaves a
+        placeholder), every ``savefig`` lays the whole figure out once more before drawing it."""
+        from matplotlib.layout_engine import TightLayoutEngine
+
+        TightLayoutEngine(rect=None).execute(fig)
+
 
 def _pyplot():
     import matplotlib.backends.backend_agg  # noqa: F401 - imported once, before a fork
     import matplotlib.figure  # noqa: F401
+    import matplotlib.layout_engine  # noqa: F401
 
     return _Figures
 
@@ -105,7 +115,7 @@ def _metrics_figure(plt, summary: dict, data: dict):
                      fontsize=8)
         ax.tick_params(labelsize=7)
     fig.suptitle(f"{summary['experiment']}: metric distributions", fontsize=9)
-    fig.tight_layout()
+    plt.tight_layout(fig)
     return fig
 
 
@@ -129,7 +139,7 @@ def _probability_figure(plt, summary: dict):
     ax.set_xlim(0, 1)
     ax.set_xlabel("probability of passing (95 % Clopper-Pearson interval)", fontsize=8)
     ax.set_title(f"{summary['experiment']}: {summary['samples']['done']} samples", fontsize=9)
-    fig.tight_layout()
+    plt.tight_layout(fig)
     return fig
 
 
@@ -155,7 +165,7 @@ def _sensitivity_figure(plt, summary: dict):
     ax.set_yticks(range(len(parameters)), parameters, fontsize=7)
     fig.colorbar(image, ax=ax, label="Spearman ρ")
     ax.set_title(f"{summary['experiment']}: sensitivity (rank correlation)", fontsize=9)
-    fig.tight_layout()
+    plt.tight_layout(fig)
     return fig
 
 
