@@ -80,6 +80,7 @@ def run(args) -> int:
     from hilqual.limits import MAX_SWEEP_SAMPLES, check_count, check_seed
     from hilqual.errors import InputError
     from hilqual.interrupts import terminate_as_interrupt
+    from hilqual.sweep.collector import frozen_objects
     from hilqual.sweep.runner import run_sweep
     from hilqual.sweep.spec import load_sweep_spec
 
@@ -95,7 +96,7 @@ def run(args) -> int:
     spec = load_sweep_spec(args.spec, samples=args.samples, seed=args.seed)
     progress = Progress("sweep", lambda done, total: f"{done}/{total} samples",
                         verbosity_of(args), finished=lambda done, total: done == total)
-    with terminate_as_interrupt():
+    with terminate_as_interrupt(), frozen_objects():  # what is imported and built so far
         result = run_sweep(spec, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            keep_traces=args.keep_traces, figures_path=args.figures,
                            plots=not args.no_plots, progress=progress)

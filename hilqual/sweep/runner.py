@@ -276,13 +276,16 @@ class _ImportAhead:
         self.plots, self.thread = plots, None
 
     def _run(self) -> None:
-        try:
-            import hilqual.report.sweep  # noqa: F401
-            import hilqual.sweep.analysis  # noqa: F401
-            if self.plots:
-                from hilqual.sweep.plots import import_matplotlib
+        from hilqual.sweep.collector import frozen_objects
 
-                import_matplotlib()
+        try:
+            with frozen_objects():  # the engine, the rig: not walked again by the collector
+                import hilqual.report.sweep  # noqa: F401
+                import hilqual.sweep.analysis  # noqa: F401
+                if self.plots:
+                    from hilqual.sweep.plots import import_matplotlib
+
+                    import_matplotlib()
         except Exception:  # noqa: BLE001 - raised again where the module is used
             pass
 
