@@ -32,8 +32,8 @@ from scipy import stats
 from hilqual import store
 from hilqual.fileio import write_atomic
 
-__all__ = ["columns", "summarise", "write_summary", "pass_probability", "spearman_ranking",
-           "CONFIDENCE", "SUMMARY_NAME"]
+__all__ = ["columns", "summarise", "summary_and_columns", "write_summary", "pass_probability",
+           "spearman_ranking", "CONFIDENCE", "SUMMARY_NAME"]
 
 CONFIDENCE = 0.95
 SUMMARY_NAME = "summary.json"
@@ -121,6 +121,12 @@ def _criterion_summary(criterion: dict, verdicts: np.ndarray, grid: np.ndarray,
 
 def summarise(connection: sqlite3.Connection, spec, prepared) -> dict:
     """The sweep's ``summary.json`` document from every committed sample."""
+    return summary_and_columns(connection, spec, prepared)[0]
+
+
+def summary_and_columns(connection: sqlite3.Connection, spec, prepared) -> tuple[dict, dict]:
+    """:func:`summarise`'s document and the :func:`columns` it was made from (every
+    parameter, metric and criterion; what :func:`hilqual.sweep.plots.plot_summary` draws)."""
     from hilqual.units import metric_unit
 
     parameters = list(spec.parameters)
@@ -137,7 +143,7 @@ def summarise(connection: sqlite3.Connection, spec, prepared) -> dict:
         metrics[name] = {"unit": unit, **_distribution(values)}
     sensitivity = {name: spearman_ranking({k: data["values"][k] for k in parameters}, values)
                    for name, values in data["metrics"].items()} if parameters else {}
-    return {
+    summary = {
         "schema": 1,
         "experiment": prepared.experiment_id,
         "spec": spec.source,
@@ -156,6 +162,7 @@ def summarise(connection: sqlite3.Connection, spec, prepared) -> dict:
         "sensitivity_method": "Spearman rank correlation of each parameter with the metric",
         "sensitivity": sensitivity,
     }
+    return summary, data
 
 
 def write_summary(out: Path, summary: dict) -> Path:

@@ -197,18 +197,22 @@ def _draw_forked(name: str) -> list[Path]:
     return _draw(name, _FORKED["summary"], _FORKED["data"], _FORKED["folder"])
 
 
-def plot_summary(out: Path, summary: dict, *, parallel: bool = True) -> list[Path]:
+def plot_summary(out: Path, summary: dict, *, parallel: bool = True,
+                 data: dict | None = None) -> list[Path]:
     """Draw the three plots of a sweep from its database and summary; return the files.
 
-    The metric histograms (half the drawing time) are drawn in a forked process while this
-    one draws the other two, where ``fork`` exists, there is more than one core and
-    ``parallel``; the files are the same either way.
+    ``data`` is the summary's :func:`~hilqual.sweep.analysis.columns` when the caller has
+    them (:func:`~hilqual.sweep.analysis.summary_and_columns`); otherwise they are read from
+    the database.  The metric histograms (half the drawing time) are drawn in a forked
+    process while this one draws the other two, where ``fork`` exists, there is more than one
+    core and ``parallel``; the files are the same either way.
     """
-    connection = sqlite3.connect(Path(out) / store.DB_NAME)
-    try:
-        data = columns(connection, list(summary["parameters"]))
-    finally:
-        connection.close()
+    if data is None:
+        connection = sqlite3.connect(Path(out) / store.DB_NAME)
+        try:
+            data = columns(connection, list(summary["parameters"]))
+        finally:
+            connection.close()
     folder = Path(out) / "plots"
     forkable = "fork" in multiprocessing.get_all_start_methods()
     if not (parallel and forkable and (os.cpu_count() or 1) > 1):

@@ -382,9 +382,9 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
                 executor=executor, stage=stage)
         if ahead is not None:
             ahead.join()
-        from hilqual.sweep.analysis import summarise, write_summary
+        from hilqual.sweep.analysis import summary_and_columns, write_summary
 
-        summary = summarise(connection, spec, prepared)
+        summary, data = summary_and_columns(connection, spec, prepared)
         connection.close()
     finally:
         executor.close()
@@ -393,7 +393,7 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     if plots:
         from hilqual.sweep.plots import plot_summary
 
-        plot_summary(out, summary)
+        plot_summary(out, summary, data=data)  # the columns read once
     from hilqual.report.sweep import render_sweep_html
 
     render_sweep_html(out, summary)
