@@ -58,8 +58,12 @@ class _Figures:
 
 def _pyplot():
     import matplotlib.backends.backend_agg  # noqa: F401 - imported once, before a fork
+    import matplotlib.backends.backend_svg  # noqa: F401 - what savefig imports for an SVG
     import matplotlib.figure  # noqa: F401
     import matplotlib.layout_engine  # noqa: F401
+    from PIL import Image
+
+    Image.preinit()  # the image plugins the first PNG saved imports
 
     return _Figures
 
