@@ -89,7 +89,10 @@ def _save_split(fig, folder: Path, name: str) -> list[Path]:
     PNG: the figure is built once for both.  For a process with no other thread (the pool's
     worker of :func:`plot_summary`); a copy that fails leaves the SVG to this process."""
     folder.mkdir(parents=True, exist_ok=True)
-    pid = os.fork()
+    try:
+        pid = os.fork()
+    except OSError:  # no process to spare (a limit reached): both here
+        return _save(fig, folder, name)
     if pid == 0:  # the copy: the SVG, then out at once (nothing of the parent's to clean up)
         code = 1
         try:
@@ -227,8 +230,9 @@ def plot_summary(out: Path, summary: dict, *, parallel: bool = True,
 
     ``data`` is the summary's :func:`~hilqual.sweep.analysis.columns` when the caller has
     them (:func:`~hilqual.sweep.analysis.summary_and_columns`); otherwise they are read from
-    the database.  The metric histograms (half the drawing time) are drawn in a forked
-    process while this one draws the other two, where ``fork`` exists, there is more than one
+    the database.  The metric histograms (about 60 % of the drawing time) are drawn in a
+    forked process while this one draws the other two, and that process forks a copy of
+    itself for their SVG (:func:`_save_split`), where ``fork`` exists, there is more than one
     core and ``parallel``; the files are the same either way.
     """
     if data is None:

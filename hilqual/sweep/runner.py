@@ -270,7 +270,9 @@ class _ImportAhead:
 
     Started on the first result (:meth:`SweepStudy.record`: every worker of the pool has been
     forked by then, so no fork happens during an import) and joined before anything forks
-    again; an import that fails here fails again, with its error, where it is used."""
+    again; an import that fails here fails again, with its error, where it is used.  The
+    objects made so far (the engine's, the rig's) are frozen out of the cyclic collector first
+    (:func:`hilqual.sweep.collector.frozen_objects`): the imports' collections walked them all."""
 
     def __init__(self, plots: bool):
         self.plots, self.thread = plots, None

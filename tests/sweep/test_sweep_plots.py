@@ -80,3 +80,19 @@ def test_a_failed_copy_leaves_the_svg_to_the_process_that_forked_it(folders, mon
     monkeypatch.setattr(plots, "atomic_file", atomic_file)
     plots._draw("metrics", summary, data, b / "plots")
     assert _files(a) == _files(b)
+
+
+def test_no_process_to_fork_draws_both_files_here(folders, monkeypatch):
+    a, b = folders
+    summary = json.loads((a / "summary.json").read_text())
+    data = _columns(a, summary)
+
+    def no_fork():
+        raise BlockingIOError("Resource temporarily unavailable")
+
+    with monkeypatch.context() as patched:
+        patched.setattr(plots.os, "fork", no_fork)
+        drawn = plots._draw("metrics", summary, data, a / "plots", split=True)
+    assert [p.name for p in drawn] == ["metrics.png", "metrics.svg"]
+    plots._draw("metrics", summary, data, b / "plots")
+    assert _files(a) == _files(b)
