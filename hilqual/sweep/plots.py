@@ -46,10 +46,24 @@ class _Figures:
     def close(fig) -> None:
         return None
 
+    @staticmethod
+    def tight_layout(fig) -> None:
+        """``fig.tight_layout()`` (its engine, as it makes it: ``rect=None``, one pass) without
+        leaving a layout engine on the figure: with one (``tight_layout`` leaves a
+        placeholder), every ``savefig`` lays the whole figure out once more before drawing it."""
+        from matplotlib.layout_engine import TightLayoutEngine
+
+        TightLayoutEngine(rect=None).execute(fig)
+
 
 def _pyplot():
     import matplotlib.backends.backend_agg  # noqa: F401 - imported once, before a fork
+    import matplotlib.backends.backend_svg  # noqa: F401 - what savefig imports for an SVG
     import matplotlib.figure  # noqa: F401
+    import matplotlib.layout_engine  # noqa: F401
+    from PIL import Image
+
+    Image.preinit()  # the image plugins the first PNG saved imports
 
     return _Figures
 
@@ -59,15 +73,38 @@ def import_matplotlib() -> None:
     _pyplot()
 
 
-def _save(fig, folder: Path, name: str) -> list[Path]:
+def _save(fig, folder: Path, name: str, formats: tuple[str, ...] = ("png", "svg")) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
-    for ext in ("png", "svg"):
+    for ext in formats:
         path = folder / f"{name}.{ext}"
         with atomic_file(path, "wb") as handle:  # never through a link placed at path
             fig.savefig(handle, dpi=110, format=ext)
         paths.append(path)
     return paths
+
+
+def _save_split(fig, folder: Path, name: str) -> list[Path]:
+    """:func:`_save`, the SVG drawn in a forked copy of this process while this one draws the
+    PNG: the figure is built once for both.  For a process with no other thread (the pool's
+    worker of :func:`plot_summary`); a copy that fails leaves the SVG to this process."""
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        pid = os.fork()
+    except OSError:  # no process to spare (a limit reached): both here
+        return _save(fig, folder, name)
+    if pid == 0:  # the copy: the SVG, then out at once (nothing of the parent's to clean up)
+        code = 1
+        try:
+            _save(fig, folder, name, ("svg",))
+            code = 0
+        finally:
+            os._exit(code)
+    paths = _save(fig, folder, name, ("png",))
+    _, status = os.waitpid(pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        _save(fig, folder, name, ("svg",))
+    return paths + [folder / f"{name}.svg"]
 
 
 def _band_interval(expected: dict) -> tuple[float, float] | None:
@@ -105,7 +142,7 @@ def _metrics_figure(plt, summary: dict, data: dict):
                      fontsize=8)
         ax.tick_params(labelsize=7)
     fig.suptitle(f"{summary['experiment']}: metric distributions", fontsize=9)
-    fig.tight_layout()
+    plt.tight_layout(fig)
     return fig
 
 
@@ -129,7 +166,7 @@ def _probability_figure(plt, summary: dict):
     ax.set_xlim(0, 1)
     ax.set_xlabel("probability of passing (95 % Clopper-Pearson interval)", fontsize=8)
     ax.set_title(f"{summary['experiment']}: {summary['samples']['done']} samples", fontsize=9)
-    fig.tight_layout()
+    plt.tight_layout(fig)
     return fig
 
 
@@ -155,7 +192,7 @@ def _sensitivity_figure(plt, summary: dict):
     ax.set_yticks(range(len(parameters)), parameters, fontsize=7)
     fig.colorbar(image, ax=ax, label="Spearman ρ")
     ax.set_title(f"{summary['experiment']}: sensitivity (rank correlation)", fontsize=9)
-    fig.tight_layout()
+    plt.tight_layout(fig)
     return fig
 
 
@@ -168,14 +205,14 @@ def _figure(plt, name: str, summary: dict, data: dict):
     return _sensitivity_figure(plt, summary)
 
 
-def _draw(name: str, summary: dict, data: dict, folder: Path) -> list[Path]:
-    """Draw and save one plot; the files written."""
+def _draw(name: str, summary: dict, data: dict, folder: Path, split: bool = False) -> list[Path]:
+    """Draw and save one plot (``split``: with :func:`_save_split`); the files written."""
     plt = _pyplot()
     fig = _figure(plt, name, summary, data)
     if fig is None:
         return []
     try:
-        return _save(fig, folder, name)
+        return (_save_split if split else _save)(fig, folder, name)
     finally:
         plt.close(fig)
 
@@ -184,21 +221,26 @@ _FORKED: dict = {}   # what a forked worker draws (set before the fork)
 
 
 def _draw_forked(name: str) -> list[Path]:
-    return _draw(name, _FORKED["summary"], _FORKED["data"], _FORKED["folder"])
+    return _draw(name, _FORKED["summary"], _FORKED["data"], _FORKED["folder"], split=True)
 
 
-def plot_summary(out: Path, summary: dict, *, parallel: bool = True) -> list[Path]:
+def plot_summary(out: Path, summary: dict, *, parallel: bool = True,
+                 data: dict | None = None) -> list[Path]:
     """Draw the three plots of a sweep from its database and summary; return the files.
 
-    The metric histograms (half the drawing time) are drawn in a forked process while this
-    one draws the other two, where ``fork`` exists, there is more than one core and
-    ``parallel``; the files are the same either way.
+    ``data`` is the summary's :func:`~hilqual.sweep.analysis.columns` when the caller has
+    them (:func:`~hilqual.sweep.analysis.summary_and_columns`); otherwise they are read from
+    the database.  The metric histograms (about 60 % of the drawing time) are drawn in a
+    forked process while this one draws the other two, and that process forks a copy of
+    itself for their SVG (:func:`_save_split`), where ``fork`` exists, there is more than one
+    core and ``parallel``; the files are the same either way.
     """
-    connection = sqlite3.connect(Path(out) / store.DB_NAME)
-    try:
-        data = columns(connection, list(summary["parameters"]))
-    finally:
-        connection.close()
+    if data is None:
+        connection = sqlite3.connect(Path(out) / store.DB_NAME)
+        try:
+            data = columns(connection, list(summary["parameters"]))
+        finally:
+            connection.close()
     folder = Path(out) / "plots"
     forkable = "fork" in multiprocessing.get_all_start_methods()
     if not (parallel and forkable and (os.cpu_count() or 1) > 1):

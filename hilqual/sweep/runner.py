@@ -275,19 +275,24 @@ class _ImportAhead:
 
     Started on the first result (:meth:`SweepStudy.record`: every worker of the pool has been
     forked by then, so no fork happens during an import) and joined before anything forks
-    again; an import that fails here fails again, with its error, where it is used."""
+    again; an import that fails here fails again, with its error, where it is used.  The
+    objects made so far (the engine's, the rig's) are frozen out of the cyclic collector first
+    (:func:`hilqual.sweep.collector.frozen_objects`): the imports' collections walked them all."""
 
     def __init__(self, plots: bool):
         self.plots, self.thread = plots, None
 
     def _run(self) -> None:
-        try:
-            import hilqual.report.sweep  # noqa: F401
-            import hilqual.sweep.analysis  # noqa: F401
-            if self.plots:
-                from hilqual.sweep.plots import import_matplotlib
+        from hilqual.sweep.collector import frozen_objects
 
-                import_matplotlib()
+        try:
+            with frozen_objects():  # the engine, the rig: not walked again by the collector
+                import hilqual.report.sweep  # noqa: F401
+                import hilqual.sweep.analysis  # noqa: F401
+                if self.plots:
+                    from hilqual.sweep.plots import import_matplotlib
+
+                    import_matplotlib()
         except Exception:  # noqa: BLE001 - raised again where the module is used
             pass
 
@@ -388,9 +393,9 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
                 executor=executor, stage=stage)
         if ahead is not None:
             ahead.join()
-        from hilqual.sweep.analysis import summarise, write_summary
+        from hilqual.sweep.analysis import summary_and_columns, write_summary
 
-        summary = summarise(connection, spec, prepared)
+        summary, data = summary_and_columns(connection, spec, prepared)
         connection.close()
     finally:
         executor.close()
@@ -399,7 +404,7 @@ def run_sweep(spec: SweepSpec, out: Path | None = None, *, jobs: int = 1,
     if plots:
         from hilqual.sweep.plots import plot_summary
 
-        plot_summary(out, summary)
+        plot_summary(out, summary, data=data)  # the columns read once
     from hilqual.report.sweep import render_sweep_html
 
     render_sweep_html(out, summary)
