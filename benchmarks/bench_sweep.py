@@ -11,7 +11,9 @@ Prints ``name: value`` lines:
   ``simulate`` -- the record and H1's quiet re-run (:func:`hilqual.rig.twin.quiet_rig`, the
   nominal tables), each with the scenario made ready, the sensor noise, the compiled steps
   and the trace; median of 5 after a warm-up, in this process, its malloc set as the sweep
-  sets its workers' (:func:`hilqual.sweep.memory.keep_freed_memory`) -- / 2 workers.
+  sets its workers' (:func:`hilqual.sweep.memory.keep_freed_memory`) -- / 2 workers; each
+  engine figure is the mean of one measured just before the sweep and one just after it
+  (both printed: a shared machine's speed drifts while a sweep runs).
   ``monte_carlo_1000_vs_engine_ratio`` is the sweep's wall time over it (goal: <= 1.5): what a
   sweep adds -- start-up, the metrics and health of every sample, SQLite, summary, plots.
   ``engine_only_1000_2_processes_s`` is the same engine work timed on both cores at once (two
@@ -164,6 +166,14 @@ def _engine_concurrent_s(sample, per_process: int, processes: int = 2) -> float:
     return max(end for _, end in spans) - min(start for start, _ in spans)
 
 
+def _engine_times(pair, samples: int) -> tuple[float, float, float]:
+    """The engine's time for ``samples`` samples: (one process's wall time halved, two
+    processes' wall time, one sample's CPU time) [s]."""
+    sample_wall, sample_cpu = _engine_sample_s(pair)
+    both = samples / (2 * ENGINE_PER_PROCESS) * _engine_concurrent_s(pair, ENGINE_PER_PROCESS)
+    return samples * sample_wall / 2, both, sample_cpu
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=1000, help="Monte Carlo size (1000)")
@@ -180,15 +190,19 @@ def main() -> None:
         tmp = Path(tmp)
         _sweep(tmp / "warm", 4, plots=False)  # fills the calibration and numba caches
         _, rss_small = _sweep(tmp / "small", small)
-        wall, rss_large = _sweep(tmp / "large", large)
-        print(f"monte_carlo_{large}_wall_s: {wall:.2f}")
         pair = _engine_pair()
-        sample_wall, sample_cpu = _engine_sample_s(pair)
-        engine = large * sample_wall / 2
-        print(f"engine_only_{large}_s: {engine:.2f}")
+        # the engine's time is measured just before and just after the sweep, and their mean
+        # taken: the speed of a shared machine drifts while a sweep runs
+        before = _engine_times(pair, large)
+        wall, rss_large = _sweep(tmp / "large", large)
+        after = _engine_times(pair, large)
+        print(f"monte_carlo_{large}_wall_s: {wall:.2f}")
+        engine, both, sample_cpu = (0.5 * (b + a) for b, a in zip(before, after))
+        print(f"engine_only_{large}_s: {engine:.2f} (before {before[0]:.2f}, after "
+              f"{after[0]:.2f})")
         print(f"monte_carlo_{large}_vs_engine_ratio: {wall / engine:.2f}")
-        both = large / (2 * ENGINE_PER_PROCESS) * _engine_concurrent_s(pair, ENGINE_PER_PROCESS)
-        print(f"engine_only_{large}_2_processes_s: {both:.2f}")
+        print(f"engine_only_{large}_2_processes_s: {both:.2f} (before {before[1]:.2f}, after "
+              f"{after[1]:.2f})")
         print(f"monte_carlo_{large}_vs_engine_2_processes_ratio: {wall / both:.2f}")
         print(f"monte_carlo_{large}_cpu_s: {rss_large['cpu_s']:.2f}")
         print(f"engine_only_{large}_cpu_s: {large * sample_cpu:.2f}")
