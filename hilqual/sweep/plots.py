@@ -73,38 +73,15 @@ def import_matplotlib() -> None:
     _pyplot()
 
 
-def _save(fig, folder: Path, name: str, formats: tuple[str, ...] = ("png", "svg")) -> list[Path]:
+def _save(fig, folder: Path, name: str) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
-    for ext in formats:
+    for ext in ("png", "svg"):
         path = folder / f"{name}.{ext}"
         with atomic_file(path, "wb") as handle:  # never through a link placed at path
             fig.savefig(handle, dpi=110, format=ext)
         paths.append(path)
     return paths
-
-
-def _save_split(fig, folder: Path, name: str) -> list[Path]:
-    """:func:`_save`, the SVG drawn in a forked copy of this process while this one draws the
-    PNG: the figure is built once for both.  For a process with no other thread (the pool's
-    worker of :func:`plot_summary`); a copy that fails leaves the SVG to this process."""
-    folder.mkdir(parents=True, exist_ok=True)
-    try:
-        pid = os.fork()
-    except OSError:  # no process to spare (a limit reached): both here
-        return _save(fig, folder, name)
-    if pid == 0:  # the copy: the SVG, then out at once (nothing of the parent's to clean up)
-        code = 1
-        try:
-            _save(fig, folder, name, ("svg",))
-            code = 0
-        finally:
-            os._exit(code)
-    paths = _save(fig, folder, name, ("png",))
-    _, status = os.waitpid(pid, 0)
-    if os.waitstatus_to_exitcode(status) != 0:
-        _save(fig, folder, name, ("svg",))
-    return paths + [folder / f"{name}.svg"]
 
 
 def _band_interval(expected: dict) -> tuple[float, float] | None:
@@ -205,14 +182,14 @@ def _figure(plt, name: str, summary: dict, data: dict):
     return _sensitivity_figure(plt, summary)
 
 
-def _draw(name: str, summary: dict, data: dict, folder: Path, split: bool = False) -> list[Path]:
-    """Draw and save one plot (``split``: with :func:`_save_split`); the files written."""
+def _draw(name: str, summary: dict, data: dict, folder: Path) -> list[Path]:
+    """Draw and save one plot; the files written."""
     plt = _pyplot()
     fig = _figure(plt, name, summary, data)
     if fig is None:
         return []
     try:
-        return (_save_split if split else _save)(fig, folder, name)
+        return _save(fig, folder, name)
     finally:
         plt.close(fig)
 
@@ -221,7 +198,7 @@ _FORKED: dict = {}   # what a forked worker draws (set before the fork)
 
 
 def _draw_forked(name: str) -> list[Path]:
-    return _draw(name, _FORKED["summary"], _FORKED["data"], _FORKED["folder"], split=True)
+    return _draw(name, _FORKED["summary"], _FORKED["data"], _FORKED["folder"])
 
 
 def plot_summary(out: Path, summary: dict, *, parallel: bool = True,
@@ -231,9 +208,8 @@ def plot_summary(out: Path, summary: dict, *, parallel: bool = True,
     ``data`` is the summary's :func:`~hilqual.sweep.analysis.columns` when the caller has
     them (:func:`~hilqual.sweep.analysis.summary_and_columns`); otherwise they are read from
     the database.  The metric histograms (about 60 % of the drawing time) are drawn in a
-    forked process while this one draws the other two, and that process forks a copy of
-    itself for their SVG (:func:`_save_split`), where ``fork`` exists, there is more than one
-    core and ``parallel``; the files are the same either way.
+    forked process while this one draws the other two, where ``fork`` exists, there is more
+    than one core and ``parallel``; the files are the same either way.
     """
     if data is None:
         connection = sqlite3.connect(Path(out) / store.DB_NAME)

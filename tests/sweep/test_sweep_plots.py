@@ -1,10 +1,9 @@
-"""The sweep's plots: the same files drawn on two processes (and a third for the histograms' SVG)
-as in one, from the summary's columns as from the database; a copy that fails is made up for."""
+"""The sweep's plots: the same files drawn on two processes as in one, from the summary's
+columns as from the database."""
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import sqlite3
 
@@ -60,39 +59,4 @@ def test_the_columns_given_draw_what_the_database_gives(folders):
     data = _columns(a, summary)
     plots.plot_summary(a, summary, parallel=False, data=data)
     plots.plot_summary(b, summary, parallel=False)
-    assert _files(a) == _files(b)
-
-
-def test_a_failed_copy_leaves_the_svg_to_the_process_that_forked_it(folders, monkeypatch):
-    a, b = folders
-    summary = json.loads((a / "summary.json").read_text())
-    data = _columns(a, summary)
-    here, atomic_file = os.getpid(), plots.atomic_file
-
-    def failing_in_the_copy(path, mode):
-        if os.getpid() != here:
-            raise OSError("disk full")
-        return atomic_file(path, mode)
-
-    monkeypatch.setattr(plots, "atomic_file", failing_in_the_copy)
-    drawn = plots._draw("metrics", summary, data, a / "plots", split=True)
-    assert [p.name for p in drawn] == ["metrics.png", "metrics.svg"]
-    monkeypatch.setattr(plots, "atomic_file", atomic_file)
-    plots._draw("metrics", summary, data, b / "plots")
-    assert _files(a) == _files(b)
-
-
-def test_no_process_to_fork_draws_both_files_here(folders, monkeypatch):
-    a, b = folders
-    summary = json.loads((a / "summary.json").read_text())
-    data = _columns(a, summary)
-
-    def no_fork():
-        raise BlockingIOError("Resource temporarily unavailable")
-
-    with monkeypatch.context() as patched:
-        patched.setattr(plots.os, "fork", no_fork)
-        drawn = plots._draw("metrics", summary, data, a / "plots", split=True)
-    assert [p.name for p in drawn] == ["metrics.png", "metrics.svg"]
-    plots._draw("metrics", summary, data, b / "plots")
     assert _files(a) == _files(b)
