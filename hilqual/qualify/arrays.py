@@ -4,8 +4,9 @@ read from the frame once.
 The twin's trace frame holds its columns as strides through the rows its loop wrote (a
 column of a 14 s record is 14,000 values 256 bytes apart), and every pass over such a column
 (a window mask, an absolute value, a comparison with a limit) runs through one cache line
-per sample.  A column copied once into one contiguous array makes the dozens of passes the
-metrics and H1's checks make over it several times cheaper; the values are the same.
+per sample.  A column copied once into one contiguous array makes the passes after the copy
+cheap (H1's saturation check makes eight over the time column: 330 -> 40 us on C3's 14 s
+record); for a column read once the copy costs about what it saves.  The values are the same.
 """
 
 from __future__ import annotations
