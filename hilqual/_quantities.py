@@ -24,11 +24,18 @@ from hilqual._units_pint import magnitude_as, registry
 from hilqual.errors import InputError
 
 __all__ = ["quantity_problem", "parse_quantity", "parse_any_quantity", "magnitude_in",
-           "texts_answered_alone", "PROBE"]
+           "texts_answered_alone", "PROBE", "plain_factor"]
 
 #: the values a conversion is probed with: a product by one factor gives each to the bit
 #: (an offset conversion does not: 7e-9 degC is 273.150000007 K, and back is not 7e-9)
 PROBE = np.array([0.0, 1.0, -2.5, 1.0e3, 7.0e-9])
+
+
+def plain_factor(converted: np.ndarray) -> float | None:
+    """The factor by which a conversion turned :data:`PROBE` into ``converted``, or None
+    where the conversion is not that one product (an offset unit's, a logarithmic one's)."""
+    factor = float(converted[1])
+    return factor if np.array_equal(converted, PROBE * factor) else None
 
 # A number, then the unit text (possibly empty).  Splitting here lets offset units such as
 # "30 degC" parse (pint refuses ``30 * degC`` as an expression).
@@ -147,8 +154,7 @@ def _probed_unit(unit_text: str, dimension_or_unit: str) -> tuple:
                      else quantity.m_as(dimension_or_unit))
     except Exception:  # noqa: BLE001 - pint's parser raises many kinds on bad text
         return None, None
-    factor = float(converted[1])
-    return (factor if np.array_equal(converted, PROBE * factor) else None), None
+    return plain_factor(converted), None
 
 
 def _mismatch(dimensionality, expected, unit_text: str) -> str:

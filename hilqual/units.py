@@ -37,8 +37,9 @@ import re
 import numpy as np
 
 from hilqual import _units_pint
-from hilqual._quantities import (PROBE as _PROBE, magnitude_in, parse_any_quantity,
-                                 parse_quantity, quantity_problem, texts_answered_alone)
+from hilqual._quantities import (PROBE, magnitude_in, parse_any_quantity,
+                                 parse_quantity, plain_factor, quantity_problem,
+                                 texts_answered_alone)
 from hilqual._units_pint import answer as _answer
 from hilqual._units_pint import magnitude_as, registry
 
@@ -145,9 +146,7 @@ def _scale(from_unit: str, to_unit: str) -> float | None:
 
 
 def _probed_scale(from_unit: str, to_unit: str) -> tuple:
-    converted = registry().Quantity(_PROBE, from_unit).m_as(to_unit)
-    factor = float(converted[1])
-    return (factor if np.array_equal(converted, _PROBE * factor) else None,)
+    return (plain_factor(registry().Quantity(PROBE, from_unit).m_as(to_unit)),)
 
 
 _units_pint.LEAVES.update(scale=_probed_scale)
