@@ -32,7 +32,7 @@ from scipy import stats
 from hilqual import store
 from hilqual.fileio import write_atomic
 
-__all__ = ["columns", "summarise", "summary_and_columns", "write_summary", "pass_probability",
+__all__ = ["columns", "summary_and_columns", "write_summary", "pass_probability",
            "spearman_ranking", "CONFIDENCE", "SUMMARY_NAME"]
 
 CONFIDENCE = 0.95
@@ -119,14 +119,10 @@ def _criterion_summary(criterion: dict, verdicts: np.ndarray, grid: np.ndarray,
     return entry
 
 
-def summarise(connection: sqlite3.Connection, spec, prepared) -> dict:
-    """The sweep's ``summary.json`` document from every committed sample."""
-    return summary_and_columns(connection, spec, prepared)[0]
-
-
 def summary_and_columns(connection: sqlite3.Connection, spec, prepared) -> tuple[dict, dict]:
-    """:func:`summarise`'s document and the :func:`columns` it was made from (every
-    parameter, metric and criterion; what :func:`hilqual.sweep.plots.plot_summary` draws)."""
+    """The sweep's ``summary.json`` document from every committed sample, and the
+    :func:`columns` it was made from (every parameter, metric and criterion; what
+    :func:`hilqual.sweep.plots.plot_summary` draws)."""
     from hilqual.units import metric_unit
 
     parameters = list(spec.parameters)
