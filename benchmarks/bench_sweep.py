@@ -24,6 +24,11 @@ Prints ``name: value`` lines:
   ``engine_only_1000_cpu_s`` 1000 x the CPU time of one sample's two runs; their ratio
   (``monte_carlo_1000_vs_engine_cpu_ratio``) moves less with the other work of a shared
   machine than the wall times do.
+- ``sample_engine_cpu_ms`` and ``sample_in_process_cpu_ms``: one sample's CPU time in this
+  process, its two runs through ``simulate`` and the whole sample (the same runs, then its
+  metrics, H1 and criteria), medians over ``--split-samples`` samples timed alternately;
+  ``sample_in_process_vs_engine_cpu_ratio`` is what the Monte Carlo's ratio would be with no
+  start-up, no pool and no end stage: the part of it that is the samples' own work.
 - ``dask_scaling_2_vs_1``: samples per second with a 2-worker ``LocalCluster`` over a
   1-worker one (same sweep, after a warm-up sweep on each cluster, cluster start-up
   excluded).  ≤ 2 by construction; near 2 when the two cores are free.
@@ -166,6 +171,38 @@ def _engine_concurrent_s(sample, per_process: int, processes: int = 2) -> float:
     return max(end for _, end in spans) - min(start for start, _ in spans)
 
 
+def _sample_split(pair, samples: int) -> tuple[float, float]:
+    """(engine, whole sample) CPU time [s] of one sample in this process, the medians over
+    ``samples`` Monte Carlo samples, each timed as the twin's two runs (``pair``, at its noise
+    seed) and then as a whole :func:`~hilqual.sweep.task.run_sample` -- the same two runs,
+    then the metrics, H1 and the criteria -- one after the other: what a sample costs with no
+    start-up, no pool and no end stage around it."""
+    import statistics
+
+    from hilqual._units_pint import unremembered
+    from hilqual.sweep import load_sweep_spec
+    from hilqual.sweep.runner import prepare_sweep
+    from hilqual.sweep.sampling import draw_sample
+    from hilqual.sweep.task import run_sample
+
+    spec = load_sweep_spec(SPEC, samples=samples + 5)
+    prepared = prepare_sweep(spec)
+    drawn = [draw_sample(spec, i, prepared.base_seed) for i in range(samples + 5)]
+    engine, whole = [], []
+    with unremembered():   # as the sweep asks its samples' values
+        for sample in drawn[:5]:  # warm-up
+            pair(sample.noise_seed)
+            run_sample(prepared.context, sample)
+        for sample in drawn[5:]:
+            cpu = time.process_time()
+            pair(sample.noise_seed)
+            engine.append(time.process_time() - cpu)
+            cpu = time.process_time()
+            run_sample(prepared.context, sample)
+            whole.append(time.process_time() - cpu)
+    return statistics.median(engine), statistics.median(whole)
+
+
 def _engine_times(pair, samples: int) -> tuple[float, float, float]:
     """The engine's time for ``samples`` samples: (one process's wall time halved, two
     processes' wall time, one sample's CPU time) [s]."""
@@ -179,6 +216,8 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=1000, help="Monte Carlo size (1000)")
     parser.add_argument("--dask-samples", type=int, default=200,
                         help="samples per Dask throughput run (200)")
+    parser.add_argument("--split-samples", type=int, default=100,
+                        help="samples timed in process, engine and whole sample (100)")
     parser.add_argument("--no-dask", action="store_true", help="skip the Dask throughput runs")
     args = parser.parse_args()
     large, small = args.samples, max(1, args.samples // 10)
@@ -208,6 +247,10 @@ def main() -> None:
         print(f"engine_only_{large}_cpu_s: {large * sample_cpu:.2f}")
         print(f"monte_carlo_{large}_vs_engine_cpu_ratio: "
               f"{rss_large['cpu_s'] / (large * sample_cpu):.2f}")
+        engine_ms, whole_ms = (1e3 * x for x in _sample_split(pair, args.split_samples))
+        print(f"sample_engine_cpu_ms: {engine_ms:.2f}")
+        print(f"sample_in_process_cpu_ms: {whole_ms:.2f}")
+        print(f"sample_in_process_vs_engine_cpu_ratio: {whole_ms / engine_ms:.3f}")
         peak_small = rss_small["self_kb"] + rss_small["worker_kb"]
         peak_large = rss_large["self_kb"] + rss_large["worker_kb"]
         print(f"peak_rss_{small}_mb: {peak_small / 1024:.1f}")

@@ -9,6 +9,7 @@ the compiled engine loop.
 """
 
 import ast
+import json
 import re
 import subprocess
 import sys
@@ -104,45 +105,82 @@ def test_no_import_runs_up_the_layers():
                   for d in illegal) == []
 
 
+#: imports each module of argv[2] (JSON) alone in a child forked from this process, which has
+#: loaded only third-party libraries; the packages of argv[1] first, each child writing the
+#: hilqual modules its import loaded; a module that its own package's import loaded is not
+#: imported again (importing it alone imports its package first: the same import); prints
+#: the modules whose import failed, then how many children ran
+_IMPORT_ALONE = """
+import importlib, json, os, sys, tempfile
+import numpy, scipy.signal, scipy.io, pandas, numba, pint, pydantic, matplotlib
+import scipy.optimize, scipy.ndimage, scipy.linalg, scipy.interpolate, scipy.stats
+import matplotlib.figure, matplotlib.ticker, matplotlib.backends.backend_agg
+import tomlkit, jinja2, markupsafe, pytest
+from pydantic import BaseModel, ConfigDict, Field
+packages, modules = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+bad, running, loaded, started = [], {}, {}, 0
+folder = tempfile.mkdtemp()
+def reap():
+    pid, status = os.wait()
+    name = running.pop(pid)
+    if status != 0:
+        bad.append(name)
+    else:
+        with open(os.path.join(folder, name)) as f:
+            loaded[name] = set(f.read().split())
+def start(name):
+    global started
+    while len(running) >= (os.cpu_count() or 1):
+        reap()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            importlib.import_module(name)
+            names = [m for m in sys.modules if m == "hilqual" or m.startswith("hilqual.")]
+            with open(os.path.join(folder, name), "w") as f:
+                f.write(" ".join(names))
+        except BaseException as exc:
+            print(name, type(exc).__name__, exc, file=sys.stderr)
+            os._exit(1)
+        os._exit(0)
+    running[pid] = name
+    started += 1
+for name in packages:
+    start(name)
+while running:
+    reap()
+for name in modules:
+    if name not in packages and name not in loaded.get(name.rpartition(".")[0], ()):
+        start(name)
+while running:
+    reap()
+print(sorted(bad))
+print(started, "children")
+"""
+
+
 def test_every_module_imports_on_its_own():
     """Each hilqual module imported alone (an import that only works after another hilqual
     module happens to be loaded is an import-order bug).  A child process is forked per module
     from a parent that has loaded only the third-party libraries, so each child starts with no
     hilqual module loaded; one child per core at a time.  The parent loads every third-party
-    library a hilqual module imports at its top (each child would import them again)."""
-    modules = sorted(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts)
-                     .removesuffix(".__init__") for p in PACKAGE.rglob("*.py")
-                     if p.name != "__main__.py")
-    script = ("import os, sys, importlib\n"
-              "import numpy, scipy.signal, scipy.io, pandas, numba, pint, pydantic, matplotlib\n"
-              "import scipy.optimize, scipy.ndimage, scipy.linalg, scipy.interpolate, scipy.stats\n"
-              "import matplotlib.figure, matplotlib.ticker, matplotlib.backends.backend_agg\n"
-              "import tomlkit, jinja2, markupsafe, pytest\n"
-              "from pydantic import BaseModel, ConfigDict, Field\n"
-              "bad, running = [], {}\n"
-              "def reap():\n"
-              "    pid, status = os.wait()\n"
-              "    if status != 0:\n"
-              "        bad.append(running[pid])\n"
-              "    del running[pid]\n"
-              "for m in sys.argv[1:]:\n"
-              "    if len(running) >= (os.cpu_count() or 1):\n"
-              "        reap()\n"
-              "    pid = os.fork()\n"
-              "    if pid == 0:\n"
-              "        try:\n"
-              "            importlib.import_module(m)\n"
-              "        except BaseException as exc:\n"
-              "            print(m, type(exc).__name__, exc, file=sys.stderr)\n"
-              "            os._exit(1)\n"
-              "        os._exit(0)\n"
-              "    running[pid] = m\n"
-              "while running:\n"
-              "    reap()\n"
-              "print(sorted(bad))\n")
-    result = subprocess.run([sys.executable, "-c", script, *modules], capture_output=True,
-                            text=True, timeout=600)
-    assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout + result.stderr
+    library a hilqual module imports at its top (each child would import them again).  A
+    module that its package's own import loads is covered by the package's child: imported
+    alone, it would first import its package, which loads it -- that same import."""
+    files = [p for p in PACKAGE.rglob("*.py") if p.name != "__main__.py"]
+
+    def name(path: Path) -> str:
+        return ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(
+            ".__init__")
+
+    modules = sorted(name(p) for p in files)
+    packages = sorted(name(p) for p in files if p.name == "__init__.py")
+    result = subprocess.run([sys.executable, "-c", _IMPORT_ALONE, json.dumps(packages),
+                             json.dumps(modules)], capture_output=True, text=True, timeout=600)
+    lines = result.stdout.strip().splitlines()
+    assert len(lines) >= 2 and lines[-2] == "[]", result.stdout + result.stderr
+    # every module was imported: alone, or by its package's import
+    assert len(modules) > 200 and int(lines[-1].split()[0]) > len(packages)
 
 
 def _modules():
