@@ -37,6 +37,7 @@ def plain_factor(converted: np.ndarray) -> float | None:
     factor = float(converted[1])
     return factor if np.array_equal(converted, PROBE * factor) else None
 
+
 # A number, then the unit text (possibly empty).  Splitting here lets offset units such as
 # "30 degC" parse (pint refuses ``30 * degC`` as an expression).
 _QUANTITY_RE = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*")

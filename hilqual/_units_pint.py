@@ -57,7 +57,7 @@ __all__ = ["registry", "answer", "LEAVES", "set_warm_up", "magnitude_as", "save"
 LIMIT = 10000
 _state: dict = {"digest": None, "path": None, "tables": None, "dirty": False, "hooked": False,
                 "chain": "", "asked": [], "registry": None, "warm_up": None, "learn": True,
-          "unique": False}
+                "unique": False}
 #: question kinds about one value (a text), not about a unit: under :func:`unremembered` they
 #: make the sequence of questions this process's own
 PER_VALUE: set[str] = {"magnitude"}

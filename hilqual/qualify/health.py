@@ -28,7 +28,6 @@ from hilqual.metrics.health import (
     HealthMetrics,
     record_health,
 )
-from hilqual.units import pa_to_psi
 from hilqual.qualify.arrays import TraceArrays
 from hilqual.qualify.rigview import (
     PORT_PRESSURE_COLUMNS,
@@ -37,6 +36,7 @@ from hilqual.qualify.rigview import (
     TORQUE_COMMAND_COLUMNS,
     RigView,
 )
+from hilqual.units import pa_to_psi
 
 if TYPE_CHECKING:  # the catalogue's schema: its types only (the catalogue reads this layer)
     from hilqual.catalogue.schema import Experiment
